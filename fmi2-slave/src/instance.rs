@@ -1,0 +1,459 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine and the safe logic behind every
+//! entry point. [`crate::abi`] turns C arguments into the Rust ones used here.
+
+use crate::log::Logger;
+use crate::snapshot::Snapshot;
+use crate::values::Values;
+use crate::{FmuModel, InstantiateContext};
+use fmi_sys::fmi2 as sys;
+use model_description::{BaseType, Causality, SetPhase, Value};
+use std::collections::HashSet;
+use std::ffi::CStr;
+
+/// States of the FMI 2.0 Co-Simulation state machine (standard, section 4.2.4). `doStep` is
+/// synchronous, so `StepInProgress` and `StepCanceled` never occur; a panic or a model
+/// failure leads to `Error`, from which only get (for diagnostics), reset and free lead on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+use Mode::*;
+
+/// The states each entry point is allowed in (the standard's table, CS columns).
+pub(crate) mod allowed {
+    use super::Mode::{self, *};
+    pub const ANY: &[Mode] = &[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    pub const SETUP: &[Mode] = &[Instantiated];
+    pub const EXIT_INIT: &[Mode] = &[InitializationMode];
+    pub const TERMINATE: &[Mode] = &[StepComplete, StepFailed];
+    pub const GET: &[Mode] = &[
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        Terminated,
+        Error,
+    ];
+    pub const SET: &[Mode] = &[Instantiated, InitializationMode, StepComplete];
+    pub const DO_STEP: &[Mode] = &[StepComplete];
+    pub const STATUS: &[Mode] = &[StepComplete, StepFailed, Terminated];
+}
+
+/// A failed call: the status to return and the message to log.
+#[derive(Debug)]
+pub struct Fail {
+    pub status: sys::fmi2Status,
+    pub message: String,
+}
+
+impl Fail {
+    pub fn error(message: impl Into<String>) -> Self {
+        Fail {
+            status: sys::fmi2Status_fmi2Error,
+            message: message.into(),
+        }
+    }
+    pub fn discard(message: impl Into<String>) -> Self {
+        Fail {
+            status: sys::fmi2Status_fmi2Discard,
+            message: message.into(),
+        }
+    }
+}
+
+pub type Outcome<T = ()> = Result<T, Fail>;
+
+/// One instance of an FMU of model type `M`.
+pub struct Instance<M: FmuModel> {
+    ctx: InstantiateContext,
+    model: M,
+    values: Values,
+    mode: Mode,
+    time: f64,
+    start_time: f64,
+    guid: String,
+    pub(crate) logger: Logger,
+    /// Parameters or start values changed since the calculated values were last computed.
+    dirty: bool,
+    /// FMU states created by this instance (addresses of boxed snapshots).
+    states: HashSet<usize>,
+}
+
+impl<M: FmuModel> Instance<M> {
+    /// `fmi2Instantiate` after the C arguments have been checked.
+    pub(crate) fn new(ctx: InstantiateContext, logger: Logger) -> Result<Self, (Logger, String)> {
+        let model = match M::instantiate(&ctx) {
+            Ok(m) => m,
+            Err(e) => return Err((logger, e)),
+        };
+        let md = model.description();
+        if let Err(e) = md.validate() {
+            return Err((
+                logger,
+                format!("the FMU's own variable table is invalid: {e}"),
+            ));
+        }
+        let guid = md.guid();
+        if guid != ctx.guid {
+            return Err((
+                logger,
+                format!(
+                    "GUID mismatch: the importer passed {} but this FMU ({}) is {guid}; \
+                     the modelDescription.xml and the binary or resources do not belong together",
+                    ctx.guid, md.model_identifier
+                ),
+            ));
+        }
+        let values = Values::from_start(md);
+        Ok(Instance {
+            ctx,
+            model,
+            values,
+            mode: Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            guid,
+            logger,
+            dirty: true,
+            states: HashSet::new(),
+        })
+    }
+
+    pub fn mode(&self) -> Mode {
+        self.mode
+    }
+
+    pub fn values(&self) -> &Values {
+        &self.values
+    }
+
+    pub(crate) fn enter_error(&mut self) {
+        self.mode = Error;
+    }
+
+    pub(crate) fn require(&self, allowed: &[Mode]) -> Outcome {
+        if allowed.contains(&self.mode) {
+            Ok(())
+        } else {
+            Err(Fail::error(format!(
+                "not allowed in state {:?} (allowed in: {allowed:?})",
+                self.mode
+            )))
+        }
+    }
+
+    pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[&CStr]) -> Outcome {
+        self.require(allowed::ANY)?;
+        self.logger
+            .set_debug_logging(on, categories)
+            .map_err(Fail::error)
+    }
+
+    pub(crate) fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
+        self.require(allowed::SETUP)?;
+        if !start.is_finite() {
+            return Err(Fail::error(format!("startTime {start} is not finite")));
+        }
+        if let Some(stop) = stop {
+            if stop.is_nan() || stop < start {
+                return Err(Fail::error(format!(
+                    "stopTime {stop} is before startTime {start}"
+                )));
+            }
+        }
+        self.start_time = start;
+        self.time = start;
+        Ok(())
+    }
+
+    pub(crate) fn enter_initialization_mode(&mut self) -> Outcome {
+        self.require(allowed::SETUP)?;
+        self.mode = InitializationMode;
+        Ok(())
+    }
+
+    /// Runs the model's initialisation; a failure is the model's (invalid parameters).
+    fn recompute(&mut self) -> Outcome {
+        self.model
+            .initialize(&mut self.values)
+            .map_err(Fail::error)?;
+        self.check_outputs_finite()?;
+        self.dirty = false;
+        Ok(())
+    }
+
+    pub(crate) fn exit_initialization_mode(&mut self) -> Outcome {
+        self.require(allowed::EXIT_INIT)?;
+        if let Err(e) = self.recompute() {
+            self.mode = Error;
+            return Err(e);
+        }
+        self.mode = StepComplete;
+        Ok(())
+    }
+
+    pub(crate) fn terminate(&mut self) -> Outcome {
+        self.require(allowed::TERMINATE)?;
+        self.mode = Terminated;
+        Ok(())
+    }
+
+    pub(crate) fn reset(&mut self) -> Outcome {
+        self.require(allowed::ANY)?;
+        self.model = M::instantiate(&self.ctx).map_err(|e| {
+            self.mode = Error;
+            Fail::error(format!("re-instantiating failed: {e}"))
+        })?;
+        self.values = Values::from_start(self.model.description());
+        self.time = 0.0;
+        self.start_time = 0.0;
+        self.dirty = true;
+        self.mode = Instantiated;
+        Ok(())
+    }
+
+    fn check_vr(&self, vr: u32, want: BaseType) -> Outcome<&model_description::ScalarVariable> {
+        let md = self.model.description();
+        let var = md.variable(vr).ok_or_else(|| {
+            Fail::error(format!(
+                "unknown value reference {vr} (this FMU has 0..{})",
+                md.variables().len()
+            ))
+        })?;
+        if var.base_type != want {
+            return Err(Fail::error(format!(
+                "value reference {vr} ('{}') is {:?}, not {want:?}",
+                var.name, var.base_type
+            )));
+        }
+        Ok(var)
+    }
+
+    /// `fmi2GetReal/Integer/Boolean/String`: all references are checked before any value is
+    /// written.
+    pub(crate) fn get(&mut self, vrs: &[u32], want: BaseType) -> Outcome<Vec<&Value>> {
+        self.require(allowed::GET)?;
+        for vr in vrs {
+            self.check_vr(*vr, want)?;
+        }
+        if self.mode == InitializationMode && self.dirty {
+            self.recompute()?;
+        }
+        Ok(vrs
+            .iter()
+            .map(|vr| self.values.slot(*vr).expect("checked"))
+            .collect())
+    }
+
+    /// `fmi2SetXXX`: checks every reference, the causality/variability rules of the current
+    /// phase, finiteness and [min, max] before changing anything.
+    pub(crate) fn set(&mut self, vrs: &[u32], new: Vec<Value>) -> Outcome {
+        self.require(allowed::SET)?;
+        let phase = match self.mode {
+            Instantiated => SetPhase::Instantiated,
+            InitializationMode => SetPhase::Initialization,
+            _ => SetPhase::Stepping,
+        };
+        let mut seen = HashSet::with_capacity(vrs.len());
+        for (vr, value) in vrs.iter().zip(&new) {
+            let var = self.check_vr(*vr, value.base_type())?;
+            if !seen.insert(*vr) {
+                return Err(Fail::error(format!(
+                    "value reference {vr} ('{}') appears twice in one call",
+                    var.name
+                )));
+            }
+            var.settable(phase).map_err(|why| {
+                Fail::error(format!(
+                    "cannot set '{}' in state {:?}: {why}",
+                    var.name, self.mode
+                ))
+            })?;
+            if let Value::Real(x) = value {
+                if !x.is_finite() {
+                    return Err(Fail::error(format!(
+                        "cannot set '{}' to {x}: not finite",
+                        var.name
+                    )));
+                }
+                let below = var.min.is_some_and(|m| *x < m);
+                let above = var.max.is_some_and(|m| *x > m);
+                if below || above {
+                    return Err(Fail::error(format!(
+                        "cannot set '{}' to {x}: outside [{}, {}]",
+                        var.name,
+                        var.min.unwrap_or(f64::NEG_INFINITY),
+                        var.max.unwrap_or(f64::INFINITY)
+                    )));
+                }
+            }
+            if let (Value::Integer(i), Some(lo), Some(hi)) = (value, var.min, var.max) {
+                if f64::from(*i) < lo || f64::from(*i) > hi {
+                    return Err(Fail::error(format!(
+                        "cannot set '{}' to {i}: outside [{lo}, {hi}]",
+                        var.name
+                    )));
+                }
+            }
+        }
+        let md = self.model.description();
+        for (vr, value) in vrs.iter().zip(new) {
+            if md
+                .variable(*vr)
+                .is_some_and(|v| v.causality != Causality::Input)
+            {
+                self.dirty = true;
+            }
+            *self.values.slot_mut(*vr).expect("checked") = value;
+        }
+        Ok(())
+    }
+
+    fn check_outputs_finite(&self) -> Outcome {
+        for (var, value) in self
+            .model
+            .description()
+            .variables()
+            .iter()
+            .zip(self.values.slots())
+        {
+            if let Value::Real(x) = value {
+                if !x.is_finite() {
+                    return Err(Fail::error(format!(
+                        "'{}' became {x} at t = {}: the model produced a non-finite value",
+                        var.name, self.time
+                    )));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Outcome {
+        self.require(allowed::DO_STEP)?;
+        if !t.is_finite() {
+            return Err(Fail::error(format!(
+                "currentCommunicationPoint {t} is not finite"
+            )));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return Err(Fail::error(format!(
+                "communicationStepSize must be finite and > 0, got {h}"
+            )));
+        }
+        // The importer's clock and ours may differ by accumulated rounding only.
+        let tol = 1e-8 * self.time.abs().max(1.0);
+        if (t - self.time).abs() > tol {
+            return Err(Fail::error(format!(
+                "currentCommunicationPoint {t} does not match the FMU's time {}",
+                self.time
+            )));
+        }
+        if let Err(e) = self.model.do_step(&mut self.values, t, h) {
+            self.mode = Error;
+            return Err(Fail::error(e));
+        }
+        self.time = t + h;
+        if let Err(e) = self.check_outputs_finite() {
+            self.mode = Error;
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    pub(crate) fn last_successful_time(&self) -> Outcome<f64> {
+        self.require(allowed::STATUS)?;
+        Ok(self.time)
+    }
+
+    pub(crate) fn status_query(&self) -> Outcome {
+        self.require(allowed::STATUS)?;
+        Err(Fail::discard(
+            "fmi2DoStep is synchronous in this FMU: there is never a pending step to ask about",
+        ))
+    }
+
+    // --- FMU state ---------------------------------------------------------------------
+
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            guid: self.guid.clone(),
+            time: self.time,
+            values: self.values.slots().to_vec(),
+            internal: self.model.internal_state(),
+        }
+    }
+
+    pub(crate) fn owns_state(&self, addr: usize) -> bool {
+        self.states.contains(&addr)
+    }
+
+    /// Registers a new boxed state and returns its address.
+    pub(crate) fn adopt_state(&mut self, s: Box<Snapshot>) -> usize {
+        let addr = Box::into_raw(s) as usize;
+        self.states.insert(addr);
+        addr
+    }
+
+    /// Unregisters a state; the caller frees it.
+    pub(crate) fn release_state(&mut self, addr: usize) -> bool {
+        self.states.remove(&addr)
+    }
+
+    pub(crate) fn get_state(
+        &self,
+        existing: Option<&mut Snapshot>,
+    ) -> Outcome<Option<Box<Snapshot>>> {
+        self.require(allowed::ANY)?;
+        let s = self.snapshot();
+        Ok(match existing {
+            Some(slot) => {
+                *slot = s;
+                None
+            }
+            None => Some(Box::new(s)),
+        })
+    }
+
+    pub(crate) fn set_state(&mut self, s: &Snapshot) -> Outcome {
+        self.require(allowed::ANY)?;
+        if s.guid != self.guid || s.values.len() != self.values.slots().len() {
+            return Err(Fail::error("FMU state belongs to another FMU"));
+        }
+        let values = Values::from_slots(s.values.clone());
+        self.model
+            .restore(&values, &s.internal)
+            .map_err(|e| Fail::error(format!("restoring the FMU state failed: {e}")))?;
+        self.values = values;
+        self.time = s.time;
+        self.dirty = self.mode == InitializationMode;
+        Ok(())
+    }
+
+    pub(crate) fn serialize(&self, s: &Snapshot) -> Outcome<Vec<u8>> {
+        self.require(allowed::ANY)?;
+        Ok(s.to_bytes())
+    }
+
+    pub(crate) fn deserialize(&self, bytes: &[u8]) -> Outcome<Snapshot> {
+        self.require(allowed::ANY)?;
+        Snapshot::from_bytes(bytes, &self.guid, self.model.description()).map_err(Fail::error)
+    }
+
+    /// Addresses of the states still registered (freed with the instance).
+    pub(crate) fn take_states(&mut self) -> Vec<usize> {
+        self.states.drain().collect()
+    }
+}

@@ -1,0 +1,74 @@
+//! The FMI 2.0 Co-Simulation slave ABI, written once for every flexarm FMU.
+//!
+//! A model is one Rust type implementing [`FmuModel`]; `export_fmi2!(Type)` in a `cdylib`
+//! crate emits all `fmi2*` entry points with their C names. This crate owns everything that is
+//! the same for all FMUs: the FMI 2.0 state machine, argument checks, GUID check, resource URI
+//! parsing, logging through the importer's callback, `catch_unwind` around every entry, get/set
+//! dispatch through the variable table, and FMU-state get/set/serialize.
+//!
+//! `unsafe` lives in [`abi`] only; [`instance`] is the safe logic behind it.
+
+pub mod abi;
+mod instance;
+mod log;
+mod snapshot;
+mod uri;
+mod values;
+
+pub use fmi_sys::fmi2 as sys;
+pub use instance::{Instance, Mode};
+pub use log::{Category, Logger};
+pub use model_description::{ModelDescription, Value};
+pub use snapshot::Snapshot;
+pub use uri::resource_dir_from_uri;
+pub use values::Values;
+
+use std::path::PathBuf;
+
+/// What `fmi2Instantiate` hands the model.
+#[derive(Debug, Clone)]
+pub struct InstantiateContext {
+    pub instance_name: String,
+    /// The GUID the importer read from modelDescription.xml.
+    pub guid: String,
+    /// The unpacked `resources/` folder, if the importer gave a usable location.
+    pub resource_dir: Option<PathBuf>,
+}
+
+/// One FMU's model. The slave ABI calls these in the order the FMI state machine allows; the
+/// model never sees a call that the standard forbids in the current state.
+pub trait FmuModel: Send + Sized + 'static {
+    /// Builds the model: reads its configuration (from `resources/` when given) and its
+    /// variable table. The ABI then checks the table's GUID against the importer's.
+    fn instantiate(ctx: &InstantiateContext) -> Result<Self, String>;
+
+    /// The variable table this instance serves.
+    fn description(&self) -> &ModelDescription;
+
+    /// Computes every calculated variable (outputs, calculated parameters) from the current
+    /// parameters and start values, validating the parameters. Called in initialization mode
+    /// before values are read, and at `fmi2ExitInitializationMode`.
+    fn initialize(&mut self, values: &mut Values) -> Result<(), String>;
+
+    /// Advances from `time` to `time + h` with the inputs in `values` held constant, then
+    /// writes the outputs at `time + h` into `values`.
+    fn do_step(&mut self, values: &mut Values, time: f64, h: f64) -> Result<(), String>;
+
+    /// Internal state beyond the variable values (for FMU state get/set/serialize).
+    fn internal_state(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
+    /// Restores the model from variable values and internal state taken by
+    /// [`FmuModel::internal_state`] of the same FMU.
+    fn restore(&mut self, values: &Values, internal: &[f64]) -> Result<(), String>;
+}
+
+/// Emits every FMI 2.0 entry point (`fmi2Instantiate`, `fmi2DoStep`, ...) for `$model`.
+/// Use it once, in the `cdylib` crate of one FMU binary.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        $crate::__export_fmi2_functions!($model);
+    };
+}

@@ -1,0 +1,454 @@
+//! The planar N-link arm: kinematics, inertia matrix `B(q)`, velocity terms `h(q, q')`,
+//! elastic and damping forces, energies. The physics of the model reads here, in one place;
+//! `docs/model-notes.md` derives it.
+//!
+//! Generalised coordinates `q = (theta_1..theta_N, delta_1.., ..delta_N..)`. Frame i sits at
+//! joint i with its x axis tangent to link i at the base; a point at abscissa x of link i is at
+//! `(x, w_i(x))` in frame i. Frame i+1 is rotated from frame i by `theta_{i+1} + w_i'(L_i)`
+//! exactly (no small-angle linearisation), so every absolute frame angle is *linear* in q.
+//! Equations of motion by Kane's method (equivalent to Lagrange for this holonomic system):
+//! `B = sum int J' J dm` and `h = sum int J' (J' q')_dot dm` over all mass, with the integrals
+//! over each link reduced to its precomputed modal integrals.
+
+use crate::modes::{link_modes, LinkModes, TipLoad};
+use nalgebra::{DMatrix, DVector};
+
+/// Which boundary conditions the assumed modes of a flexible link satisfy.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModeShapes {
+    /// Clamped base, free tip (Khorrami & Zheng Eq. 19).
+    ClampedFree,
+    /// Clamped base, tip loaded by everything distal as lumped mass and rotary inertia
+    /// (De Luca & Siciliano).
+    ClampedMass,
+}
+
+/// Physical description of one link.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LinkParams {
+    pub length: f64,
+    pub mass_per_length: f64,
+    /// Flexural rigidity; unused for a rigid link.
+    pub ei: f64,
+    /// Number of assumed modes; 0 makes the link rigid.
+    pub modes: usize,
+    pub shapes: ModeShapes,
+    /// Modal damping `D_jj = factor * sqrt(K_jj)`.
+    pub damping_factor: f64,
+}
+
+/// A lumped body: mass and rotary inertia about its own axis.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Body {
+    pub mass: f64,
+    pub inertia: f64,
+}
+
+/// Everything that defines an arm. `hubs[i]` sits at joint i (its rotor turns with link i);
+/// the payload sits at the tip of the last link and turns with the tip's tangent.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmParams {
+    pub links: Vec<LinkParams>,
+    pub hubs: Vec<Body>,
+    pub payload: Body,
+}
+
+/// One link with its precomputed modal data.
+#[derive(Clone, Debug)]
+pub struct Link {
+    pub params: LinkParams,
+    pub mass: f64,
+    /// `int rho x dx`, `int rho x^2 dx`
+    s1: f64,
+    s2: f64,
+    /// Index of this link's first modal coordinate in q.
+    pub offset: usize,
+    pub modes: Option<LinkModes>,
+    /// `diag(factor sqrt(K_jj))`
+    damping: DVector<f64>,
+}
+
+impl Link {
+    pub fn mode_count(&self) -> usize {
+        self.params.modes
+    }
+}
+
+/// The arm: immutable model data (the `Model` of Model/Data).
+#[derive(Clone, Debug)]
+pub struct Arm {
+    pub links: Vec<Link>,
+    pub hubs: Vec<Body>,
+    pub payload: Body,
+    ndof: usize,
+}
+
+/// Kinematic quantities of the last link's tip: its Jacobian and velocity-product
+/// acceleration in frame N, and the tip slope angle.
+#[derive(Clone, Debug)]
+struct TipJacobian {
+    j0: DVector<f64>,
+    j1: DVector<f64>,
+    a0: f64,
+    a1: f64,
+    slope: f64,
+}
+
+/// Mutable buffers for one evaluation (the `Data` of Model/Data).
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    pub b: DMatrix<f64>,
+    pub h: DVector<f64>,
+    tip: TipJacobian,
+}
+
+impl Workspace {
+    pub fn new(arm: &Arm) -> Self {
+        let n = arm.ndof();
+        Workspace {
+            b: DMatrix::zeros(n, n),
+            h: DVector::zeros(n),
+            tip: TipJacobian {
+                j0: DVector::zeros(n),
+                j1: DVector::zeros(n),
+                a0: 0.0,
+                a1: 0.0,
+                slope: 0.0,
+            },
+        }
+    }
+}
+
+/// Everything an output needs at one instant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Kinematics {
+    /// Tip of each link in the base frame.
+    pub tips: Vec<(f64, f64)>,
+    /// `w_i(L_i)` and its rate, per link (0 for rigid links).
+    pub deflection: Vec<(f64, f64)>,
+}
+
+fn check_positive(name: &str, x: f64) -> Result<(), String> {
+    if x.is_finite() && x > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{name} must be finite and > 0, got {x}"))
+    }
+}
+
+fn check_non_negative(name: &str, x: f64) -> Result<(), String> {
+    if x.is_finite() && x >= 0.0 {
+        Ok(())
+    } else {
+        Err(format!("{name} must be finite and >= 0, got {x}"))
+    }
+}
+
+/// Mass and rotary inertia about joint `i+1` of everything distal to link `i` with the
+/// distal links straight and rigid: the clamped-mass tip load of link i.
+fn distal_load(p: &ArmParams, i: usize) -> TipLoad {
+    let mut mass = 0.0;
+    let mut inertia = 0.0;
+    let mut d = 0.0; // distance from joint i+1 along the straightened chain
+    for k in i + 1..p.links.len() {
+        let hub = p.hubs[k];
+        mass += hub.mass;
+        inertia += hub.inertia + hub.mass * d * d;
+        let l = &p.links[k];
+        let m = l.mass_per_length * l.length;
+        mass += m;
+        inertia +=
+            l.mass_per_length * (d * d * l.length + d * l.length.powi(2) + l.length.powi(3) / 3.0);
+        d += l.length;
+    }
+    mass += p.payload.mass;
+    inertia += p.payload.inertia + p.payload.mass * d * d;
+    TipLoad { mass, inertia }
+}
+
+impl Arm {
+    /// Validates the parameters, solves each flexible link's frequency equation and
+    /// precomputes its modal integrals.
+    pub fn new(p: &ArmParams) -> Result<Arm, String> {
+        let n = p.links.len();
+        if n == 0 {
+            return Err("an arm needs at least one link".into());
+        }
+        if p.hubs.len() != n {
+            return Err(format!("{n} links need {n} hubs, got {}", p.hubs.len()));
+        }
+        for (i, h) in p.hubs.iter().enumerate() {
+            check_non_negative(&format!("hub[{}].mass", i + 1), h.mass)?;
+            check_non_negative(&format!("hub[{}].inertia", i + 1), h.inertia)?;
+        }
+        check_non_negative("payload.mass", p.payload.mass)?;
+        check_non_negative("payload.inertia", p.payload.inertia)?;
+        let mut links = Vec::with_capacity(n);
+        let mut offset = n;
+        for (i, lp) in p.links.iter().enumerate() {
+            let name = |f: &str| format!("link[{}].{f}", i + 1);
+            check_positive(&name("length"), lp.length)?;
+            check_positive(&name("massPerLength"), lp.mass_per_length)?;
+            let modes = if lp.modes > 0 {
+                check_positive(&name("EI"), lp.ei)?;
+                check_non_negative(&name("dampingFactor"), lp.damping_factor)?;
+                let tip = match lp.shapes {
+                    ModeShapes::ClampedFree => TipLoad {
+                        mass: 0.0,
+                        inertia: 0.0,
+                    },
+                    ModeShapes::ClampedMass => distal_load(p, i),
+                };
+                let m = link_modes(lp.modes, lp.length, lp.mass_per_length, lp.ei, tip)
+                    .map_err(|e| format!("link[{}]: {e}", i + 1))?;
+                Some(m)
+            } else {
+                None
+            };
+            let damping = match &modes {
+                Some(m) => m
+                    .stiffness
+                    .diagonal()
+                    .map(|k| lp.damping_factor * k.max(0.0).sqrt()),
+                None => DVector::zeros(0),
+            };
+            let rho = lp.mass_per_length;
+            links.push(Link {
+                params: lp.clone(),
+                mass: rho * lp.length,
+                s1: rho * lp.length.powi(2) / 2.0,
+                s2: rho * lp.length.powi(3) / 3.0,
+                offset,
+                modes,
+                damping,
+            });
+            offset += lp.modes;
+        }
+        Ok(Arm {
+            links,
+            hubs: p.hubs.clone(),
+            payload: p.payload,
+            ndof: offset,
+        })
+    }
+
+    /// Number of generalised coordinates, `N + M`.
+    pub fn ndof(&self) -> usize {
+        self.ndof
+    }
+
+    pub fn joints(&self) -> usize {
+        self.links.len()
+    }
+
+    /// Natural frequencies [Hz] of every link's modes, link by link.
+    pub fn frequencies(&self) -> Vec<Vec<f64>> {
+        self.links
+            .iter()
+            .map(|l| {
+                l.modes
+                    .as_ref()
+                    .map(|m| m.shapes.iter().map(|s| s.frequency).collect())
+                    .unwrap_or_default()
+            })
+            .collect()
+    }
+
+    /// `B(q)` and `h(q, q')` into `ws.b`, `ws.h`, and the last tip's Jacobian.
+    pub fn mass_and_bias(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &mut Workspace) {
+        let n = self.ndof;
+        let (b, h) = (&mut ws.b, &mut ws.h);
+        b.fill(0.0);
+        h.fill(0.0);
+        // a: gradient of the current frame's absolute angle with respect to q (constant).
+        let mut a = DVector::zeros(n);
+        a[0] = 1.0;
+        // Jacobian rows of the frame origin, and its velocity-product acceleration, both
+        // expressed in the current frame.
+        let mut jo0 = DVector::zeros(n);
+        let mut jo1 = DVector::zeros(n);
+        let (mut al0, mut al1) = (0.0, 0.0);
+        b.ger(self.hubs[0].inertia, &a, &a, 1.0);
+        let last = self.links.len() - 1;
+        for (i, link) in self.links.iter().enumerate() {
+            let om = a.dot(qd);
+            let om2 = om * om;
+            let (m, s1, s2, l) = (link.mass, link.s1, link.s2, link.params.length);
+            let mu = link.mode_count();
+            let off = link.offset;
+            // Modal quantities of this link (all zero for a rigid link).
+            let (mut cd, mut vd, mut dmd, mut cdd, mut dmdd, mut wl, mut wld, mut sl) =
+                (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+            let mut chat = DVector::zeros(n);
+            let mut vhat = DVector::zeros(n);
+            let mut tiphat = DVector::zeros(n);
+            let mut slopehat = DVector::zeros(n);
+            if let Some(md) = &link.modes {
+                let d = q.rows(off, mu);
+                let dd = qd.rows(off, mu);
+                let mdel = &md.mass * d;
+                cd = md.c.dot(&d);
+                vd = md.v.dot(&d);
+                dmd = d.dot(&mdel);
+                cdd = md.c.dot(&dd);
+                dmdd = mdel.dot(&dd);
+                wl = md.tip.dot(&d);
+                wld = md.tip.dot(&dd);
+                sl = md.tip_slope.dot(&d);
+                chat.rows_mut(off, mu).copy_from(&md.c);
+                vhat.rows_mut(off, mu).copy_from(&md.v);
+                tiphat.rows_mut(off, mu).copy_from(&md.tip);
+                slopehat.rows_mut(off, mu).copy_from(&md.tip_slope);
+                // B: E' M E
+                let mut blk = b.view_mut((off, off), (mu, mu));
+                blk += &md.mass;
+                // h: E' (c al1 - om^2 M delta)
+                let mut hb = h.rows_mut(off, mu);
+                hb.axpy(al1, &md.c, 1.0);
+                hb.axpy(-om2, &mdel, 1.0);
+            }
+            // Distributed link mass. Local Jacobian rows of the point at abscissa x:
+            //   tangential: jo0 - w(x) a,   normal: jo1 + x a + E' phi(x).
+            b.ger(m, &jo0, &jo0, 1.0);
+            b.ger(m, &jo1, &jo1, 1.0);
+            b.ger(s2 + dmd, &a, &a, 1.0);
+            let u = &jo0 * (-cd) + &jo1 * s1 + &vhat;
+            b.ger(1.0, &u, &a, 1.0);
+            b.ger(1.0, &a, &u, 1.0);
+            b.ger(1.0, &jo1, &chat, 1.0);
+            b.ger(1.0, &chat, &jo1, 1.0);
+            // Velocity-product acceleration of that point, in frame i:
+            //   (al0 - x om^2 - 2 om w'(x), al1 - w(x) om^2)   (w' here the time rate)
+            let f0 = m * al0 - s1 * om2 - 2.0 * om * cdd;
+            let g0 = cd * al0 - om2 * vd - 2.0 * om * dmdd;
+            let f1 = m * al1 - om2 * cd;
+            let g1 = s1 * al1 - om2 * vd;
+            h.axpy(f0, &jo0, 1.0);
+            h.axpy(f1, &jo1, 1.0);
+            h.axpy(g1 - g0, &a, 1.0);
+
+            // The tip of link i.
+            let jt0 = &jo0 - &a * wl;
+            let jt1 = &jo1 + &a * l + &tiphat;
+            let at0 = al0 - l * om2 - 2.0 * om * wld;
+            let at1 = al1 - wl * om2;
+            let tip_mass = if i == last {
+                self.payload.mass
+            } else {
+                self.hubs[i + 1].mass
+            };
+            b.ger(tip_mass, &jt0, &jt0, 1.0);
+            b.ger(tip_mass, &jt1, &jt1, 1.0);
+            h.axpy(tip_mass * at0, &jt0, 1.0);
+            h.axpy(tip_mass * at1, &jt1, 1.0);
+            let a_tip = &a + &slopehat;
+            if i == last {
+                b.ger(self.payload.inertia, &a_tip, &a_tip, 1.0);
+                ws.tip.j0.copy_from(&jt0);
+                ws.tip.j1.copy_from(&jt1);
+                ws.tip.a0 = at0;
+                ws.tip.a1 = at1;
+                ws.tip.slope = sl;
+                break;
+            }
+            // Into frame i+1, rotated by theta_{i+1} + w_i'(L_i) from frame i.
+            let mut a_next = a_tip;
+            a_next[i + 1] += 1.0;
+            b.ger(self.hubs[i + 1].inertia, &a_next, &a_next, 1.0);
+            let delta = q[i + 1] + sl;
+            let (c, s) = (delta.cos(), delta.sin());
+            jo0 = &jt0 * c + &jt1 * s;
+            jo1 = &jt1 * c - &jt0 * s;
+            al0 = c * at0 + s * at1;
+            al1 = c * at1 - s * at0;
+            a = a_next;
+        }
+    }
+
+    /// Elastic plus damping generalised forces `[0; K delta + D delta']`.
+    pub fn elastic_forces(&self, q: &DVector<f64>, qd: &DVector<f64>, out: &mut DVector<f64>) {
+        out.fill(0.0);
+        for link in &self.links {
+            if let Some(md) = &link.modes {
+                let mu = link.mode_count();
+                let d = q.rows(link.offset, mu);
+                let dd = qd.rows(link.offset, mu);
+                let mut o = out.rows_mut(link.offset, mu);
+                o.gemv(1.0, &md.stiffness, &d, 0.0);
+                o += link.damping.component_mul(&dd);
+            }
+        }
+    }
+
+    /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` (Cholesky: B is symmetric
+    /// positive definite but poorly conditioned, so no explicit inverse).
+    pub fn accelerations(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        u: &[f64],
+        ws: &mut Workspace,
+    ) -> Result<DVector<f64>, String> {
+        self.mass_and_bias(q, qd, ws);
+        let mut rhs = DVector::zeros(self.ndof);
+        self.elastic_forces(q, qd, &mut rhs);
+        rhs += &ws.h;
+        rhs.neg_mut();
+        for (k, tau) in u.iter().enumerate() {
+            rhs[k] += tau;
+        }
+        let chol = ws.b.clone().cholesky().ok_or_else(|| {
+            format!(
+                "the inertia matrix B(q) is not positive definite at q = {:?}",
+                q.as_slice()
+            )
+        })?;
+        chol.solve_mut(&mut rhs);
+        Ok(rhs)
+    }
+
+    /// Tip positions and deflections.
+    pub fn kinematics(&self, q: &DVector<f64>, qd: &DVector<f64>) -> Kinematics {
+        let mut phi = 0.0;
+        let (mut x, mut y) = (0.0, 0.0);
+        let mut tips = Vec::with_capacity(self.links.len());
+        let mut deflection = Vec::with_capacity(self.links.len());
+        for (i, link) in self.links.iter().enumerate() {
+            phi += q[i];
+            let (mut wl, mut wld, mut sl) = (0.0, 0.0, 0.0);
+            if let Some(md) = &link.modes {
+                let mu = link.mode_count();
+                wl = md.tip.dot(&q.rows(link.offset, mu));
+                wld = md.tip.dot(&qd.rows(link.offset, mu));
+                sl = md.tip_slope.dot(&q.rows(link.offset, mu));
+            }
+            let l = link.params.length;
+            x += phi.cos() * l - phi.sin() * wl;
+            y += phi.sin() * l + phi.cos() * wl;
+            tips.push((x, y));
+            deflection.push((wl, wld));
+            phi += sl;
+        }
+        Kinematics { tips, deflection }
+    }
+
+    /// Acceleration of the last tip in the tip's own frame (tangential, normal): what an
+    /// accelerometer mounted there reads (no gravity in this model). Uses the Jacobian left in
+    /// `ws` by the last `mass_and_bias`, so call it after `accelerations` at the same state.
+    pub fn tip_acceleration(&self, qdd: &DVector<f64>, ws: &Workspace) -> (f64, f64) {
+        let t = &ws.tip;
+        let a0 = t.j0.dot(qdd) + t.a0;
+        let a1 = t.j1.dot(qdd) + t.a1;
+        let (c, s) = (t.slope.cos(), t.slope.sin());
+        (c * a0 + s * a1, c * a1 - s * a0)
+    }
+
+    /// Kinetic energy `q' B q' / 2` (needs `ws.b` at this q) and elastic energy `delta' K delta / 2`.
+    pub fn energies(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &Workspace) -> (f64, f64) {
+        let kinetic = 0.5 * qd.dot(&(&ws.b * qd));
+        let mut f = DVector::zeros(self.ndof);
+        let no_rate = DVector::zeros(self.ndof);
+        self.elastic_forces(q, &no_rate, &mut f);
+        (kinetic, 0.5 * q.dot(&f))
+    }
+}

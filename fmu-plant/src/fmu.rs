@@ -1,0 +1,562 @@
+//! The plant FMU: the variable table of an arm configuration and the [`FmuModel`] that serves
+//! it. The same table function generates `modelDescription.xml` (via `flexarm package`) and
+//! drives the binary's get/set, so the two cannot drift apart.
+
+use crate::arm::{Arm, ArmParams, Body, ModeShapes, Workspace};
+use crate::config::{ArmConfig, RESOURCE_FILE};
+use crate::integrate::{integrate, Method, Rhs, Solver};
+use fmi2_slave::{FmuModel, InstantiateContext, Values};
+use model_description::{DefaultExperiment, ModelDescription, ScalarVariable as Var, Value};
+use nalgebra::DVector;
+
+/// Value references of one link's variables.
+#[derive(Clone, Debug)]
+struct LinkVrs {
+    length: u32,
+    mass_per_length: u32,
+    ei: Option<u32>,
+    damping_factor: Option<u32>,
+    mode_shapes: Option<u32>,
+    mode_q: Vec<u32>,
+    mode_rate: Vec<u32>,
+    frequency: Vec<u32>,
+    tip_x: u32,
+    tip_y: u32,
+    deflection: Option<(u32, u32)>,
+}
+
+/// Value references of every variable of an arm FMU.
+#[derive(Clone, Debug)]
+struct Vrs {
+    torque: Vec<u32>,
+    angle: Vec<u32>,
+    rate: Vec<u32>,
+    links: Vec<LinkVrs>,
+    hub_mass: Vec<u32>,
+    hub_inertia: Vec<u32>,
+    payload_mass: u32,
+    payload_inertia: u32,
+    acc_tangential: u32,
+    acc_normal: u32,
+    kinetic: u32,
+    potential: u32,
+    max_step: u32,
+    tolerance: u32,
+    method: u32,
+}
+
+/// `solver.method` values.
+const METHOD_RK4: i32 = 1;
+const METHOD_DOPRI5: i32 = 2;
+/// `link[i].modeShapes` values.
+const SHAPES_CLAMPED_FREE: i32 = 1;
+const SHAPES_CLAMPED_MASS: i32 = 2;
+
+fn real(v: f64) -> Value {
+    Value::Real(v)
+}
+
+/// The variable table of the arm `c` (names as the issue fixes them; see README).
+fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
+    let mut md = ModelDescription::new(&c.model_identifier, &c.model_identifier, &c.description);
+    md.default_experiment = c.default_experiment.map(|e| DefaultExperiment {
+        start_time: 0.0,
+        stop_time: e.stop_time,
+        step_size: e.step_size,
+        tolerance: None,
+    });
+    let n = c.links.len();
+    let torque: Vec<u32> = (1..=n)
+        .map(|i| {
+            md.add(
+                Var::real(
+                    &format!("joint[{i}].torque"),
+                    &format!("Torque of the motor at joint {i}, held over each step"),
+                )
+                .input(real(0.0))
+                .unit("N.m"),
+            )
+        })
+        .collect();
+    let angle = (1..=n)
+        .map(|i| {
+            md.add(
+                Var::real(
+                    &format!("joint[{i}].angle"),
+                    &format!("Angle of joint {i}; its start value is the initial state"),
+                )
+                .state_output(0.0)
+                .unit("rad"),
+            )
+        })
+        .collect();
+    let rate = (1..=n)
+        .map(|i| {
+            md.add(
+                Var::real(
+                    &format!("joint[{i}].rate"),
+                    &format!("Angular rate of joint {i}; its start value is the initial state"),
+                )
+                .state_output(0.0)
+                .unit("rad/s"),
+            )
+        })
+        .collect();
+    let mut mode_q = Vec::new();
+    let mut mode_rate = Vec::new();
+    for (i, l) in c.links.iter().enumerate() {
+        let i = i + 1;
+        mode_q.push(
+            (1..=l.modes)
+                .map(|j| md.add(Var::real(&format!("link[{i}].mode[{j}].q"), &format!("Modal coordinate {j} of link {i} (shape normalised to the link mass)")).state_output(0.0).unit("m")))
+                .collect::<Vec<_>>(),
+        );
+        mode_rate.push(
+            (1..=l.modes)
+                .map(|j| {
+                    md.add(
+                        Var::real(
+                            &format!("link[{i}].mode[{j}].rate"),
+                            &format!("Rate of modal coordinate {j} of link {i}"),
+                        )
+                        .state_output(0.0)
+                        .unit("m/s"),
+                    )
+                })
+                .collect::<Vec<_>>(),
+        );
+    }
+    let mut tips = Vec::new();
+    for (i, l) in c.links.iter().enumerate() {
+        let i = i + 1;
+        let x = md.add(
+            Var::real(
+                &format!("link[{i}].tip.x"),
+                &format!("x of the tip of link {i} in the base frame"),
+            )
+            .output(vec![])
+            .unit("m"),
+        );
+        let y = md.add(
+            Var::real(
+                &format!("link[{i}].tip.y"),
+                &format!("y of the tip of link {i} in the base frame"),
+            )
+            .output(vec![])
+            .unit("m"),
+        );
+        let defl = (l.modes > 0).then(|| {
+            (
+                md.add(Var::real(&format!("link[{i}].tip.deflection"), &format!("Tip deflection w(L) of link {i} in its own frame")).output(vec![]).unit("m")),
+                md.add(Var::real(&format!("link[{i}].tip.deflectionRate"), &format!("Rate of the tip deflection of link {i}: the tip velocity relative to the link's base frame")).output(vec![]).unit("m/s")),
+            )
+        });
+        tips.push((x, y, defl));
+    }
+    // The accelerometer reading at the end of the last step, with the torque held over that
+    // step: it does not change when a new torque is set, so it has no direct feedthrough.
+    let acc_tangential = md.add(Var::real("tip.acceleration.tangential", "Acceleration of the last tip along the tip tangent, as an accelerometer there reads (end of the last step)").output(vec![]).unit("m/s2"));
+    let acc_normal = md.add(
+        Var::real(
+            "tip.acceleration.normal",
+            "Acceleration of the last tip normal to the tip tangent (end of the last step)",
+        )
+        .output(vec![])
+        .unit("m/s2"),
+    );
+    let kinetic = md.add(
+        Var::real("energy.kinetic", "Kinetic energy of the arm")
+            .output(vec![])
+            .unit("J"),
+    );
+    let potential = md.add(
+        Var::real("energy.potential", "Elastic energy of the links")
+            .output(vec![])
+            .unit("J"),
+    );
+
+    let mut links = Vec::new();
+    for (k, l) in c.links.iter().enumerate() {
+        let i = k + 1;
+        let length = md.add(
+            Var::real(&format!("link[{i}].length"), &format!("Length of link {i}"))
+                .fixed(real(l.length))
+                .unit("m")
+                .min(0.0),
+        );
+        let mass_per_length = md.add(
+            Var::real(
+                &format!("link[{i}].massPerLength"),
+                &format!("Mass per unit length of link {i}"),
+            )
+            .fixed(real(l.mass_per_length))
+            .unit("kg/m")
+            .min(0.0),
+        );
+        let flexible = l.modes > 0;
+        let ei = flexible.then(|| {
+            md.add(
+                Var::real(
+                    &format!("link[{i}].EI"),
+                    &format!("Flexural rigidity of link {i}"),
+                )
+                .fixed(real(l.ei.unwrap_or(0.0)))
+                .unit("N.m2")
+                .min(0.0),
+            )
+        });
+        let damping_factor = flexible.then(|| {
+            md.add(
+                Var::real(
+                    &format!("link[{i}].dampingFactor"),
+                    &format!("Modal damping of link {i}: D_jj = dampingFactor * sqrt(K_jj)"),
+                )
+                .fixed(real(l.damping_factor))
+                .min(0.0),
+            )
+        });
+        let mode_shapes = flexible.then(|| {
+            let start = match l.mode_shapes {
+                crate::config::ShapesConfig::ClampedFree => SHAPES_CLAMPED_FREE,
+                crate::config::ShapesConfig::ClampedMass => SHAPES_CLAMPED_MASS,
+            };
+            md.add(Var::integer(&format!("link[{i}].modeShapes"), &format!("Assumed modes of link {i}: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)")).fixed(Value::Integer(start)).min(1.0).max(2.0))
+        });
+        let (tip_x, tip_y, deflection) = tips[k];
+        links.push(LinkVrs {
+            length,
+            mass_per_length,
+            ei,
+            damping_factor,
+            mode_shapes,
+            mode_q: mode_q[k].clone(),
+            mode_rate: mode_rate[k].clone(),
+            frequency: Vec::new(),
+            tip_x,
+            tip_y,
+            deflection,
+        });
+    }
+    let hub_mass = (1..=n)
+        .map(|i| {
+            md.add(
+                Var::real(
+                    &format!("hub[{i}].mass"),
+                    &format!(
+                        "Mass of the hub at joint {i} (at the tip of link {})",
+                        i - 1
+                    ),
+                )
+                .fixed(real(c.hubs[i - 1].mass))
+                .unit("kg")
+                .min(0.0),
+            )
+        })
+        .collect();
+    let hub_inertia = (1..=n)
+        .map(|i| {
+            md.add(
+                Var::real(
+                    &format!("hub[{i}].inertia"),
+                    &format!("Rotor inertia of the hub at joint {i}, turning with link {i}"),
+                )
+                .fixed(real(c.hubs[i - 1].inertia))
+                .unit("kg.m2")
+                .min(0.0),
+            )
+        })
+        .collect();
+    let payload_mass = md.add(
+        Var::real("payload.mass", "Payload mass at the last tip")
+            .fixed(real(c.payload.mass))
+            .unit("kg")
+            .min(0.0),
+    );
+    let payload_inertia = md.add(
+        Var::real(
+            "payload.inertia",
+            "Payload inertia about its centre, at the last tip",
+        )
+        .fixed(real(c.payload.inertia))
+        .unit("kg.m2")
+        .min(0.0),
+    );
+    let max_step = md.add(
+        Var::real(
+            "solver.maxStep",
+            "Largest integrator step inside fmi2DoStep",
+        )
+        .tunable(real(1e-3))
+        .unit("s")
+        .min(0.0),
+    );
+    let tolerance = md.add(
+        Var::real(
+            "solver.tolerance",
+            "Relative and absolute error tolerance of the adaptive integrator",
+        )
+        .tunable(real(1e-6))
+        .min(0.0),
+    );
+    let method = md.add(Var::integer("solver.method", "Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4)").tunable(Value::Integer(METHOD_RK4)).min(1.0).max(2.0));
+    for (k, l) in c.links.iter().enumerate() {
+        let i = k + 1;
+        links[k].frequency = (1..=l.modes)
+            .map(|j| {
+                md.add(
+                    Var::real(
+                        &format!("link[{i}].mode[{j}].frequency"),
+                        &format!("Natural frequency of mode {j} of link {i} (clamped at its base)"),
+                    )
+                    .calculated_parameter()
+                    .unit("Hz"),
+                )
+            })
+            .collect();
+    }
+    let vrs = Vrs {
+        torque,
+        angle,
+        rate,
+        links,
+        hub_mass,
+        hub_inertia,
+        payload_mass,
+        payload_inertia,
+        acc_tangential,
+        acc_normal,
+        kinetic,
+        potential,
+        max_step,
+        tolerance,
+        method,
+    };
+    (md, vrs)
+}
+
+/// The variable table of an arm configuration (for `flexarm package` and the tests).
+pub fn model_description(c: &ArmConfig) -> ModelDescription {
+    table(c).0
+}
+
+/// One instance of an arm FMU.
+pub struct PlantFmu {
+    config: ArmConfig,
+    md: ModelDescription,
+    vrs: Vrs,
+    /// Built from the parameter values at initialisation (and after a state restore).
+    arm: Option<(Arm, Workspace)>,
+}
+
+struct ArmRhs<'a> {
+    arm: &'a Arm,
+    ws: &'a mut Workspace,
+    u: &'a [f64],
+}
+
+impl Rhs for ArmRhs<'_> {
+    fn eval(&mut self, t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
+        let n = self.arm.ndof();
+        let q = y.rows(0, n).into_owned();
+        let qd = y.rows(n, n).into_owned();
+        let qdd = self
+            .arm
+            .accelerations(&q, &qd, self.u, self.ws)
+            .map_err(|e| format!("at t = {t}: {e}"))?;
+        let mut dy = DVector::zeros(2 * n);
+        dy.rows_mut(0, n).copy_from(&qd);
+        dy.rows_mut(n, n).copy_from(&qdd);
+        Ok(dy)
+    }
+}
+
+impl PlantFmu {
+    /// An instance for a configuration, without the FMI machinery (tests, tools).
+    pub fn from_config(config: ArmConfig) -> Self {
+        let (md, vrs) = table(&config);
+        PlantFmu {
+            config,
+            md,
+            vrs,
+            arm: None,
+        }
+    }
+
+    fn params(&self, v: &Values) -> Result<ArmParams, String> {
+        let mut p = self.config.params();
+        for (lp, lv) in p.links.iter_mut().zip(&self.vrs.links) {
+            lp.length = v.real(lv.length);
+            lp.mass_per_length = v.real(lv.mass_per_length);
+            if let Some(vr) = lv.ei {
+                lp.ei = v.real(vr);
+            }
+            if let Some(vr) = lv.damping_factor {
+                lp.damping_factor = v.real(vr);
+            }
+            if let Some(vr) = lv.mode_shapes {
+                lp.shapes = match v.integer(vr) {
+                    SHAPES_CLAMPED_FREE => ModeShapes::ClampedFree,
+                    SHAPES_CLAMPED_MASS => ModeShapes::ClampedMass,
+                    other => return Err(format!("modeShapes must be 1 or 2, got {other}")),
+                };
+            }
+        }
+        for (k, h) in p.hubs.iter_mut().enumerate() {
+            *h = Body {
+                mass: v.real(self.vrs.hub_mass[k]),
+                inertia: v.real(self.vrs.hub_inertia[k]),
+            };
+        }
+        p.payload = Body {
+            mass: v.real(self.vrs.payload_mass),
+            inertia: v.real(self.vrs.payload_inertia),
+        };
+        Ok(p)
+    }
+
+    fn solver(&self, v: &Values) -> Result<Solver, String> {
+        let method = match v.integer(self.vrs.method) {
+            METHOD_RK4 => Method::Rk4,
+            METHOD_DOPRI5 => Method::Dopri5,
+            other => {
+                return Err(format!(
+                    "solver.method must be 1 (RK4) or 2 (Dormand-Prince), got {other}"
+                ))
+            }
+        };
+        Ok(Solver {
+            method,
+            max_step: v.real(self.vrs.max_step),
+            tolerance: v.real(self.vrs.tolerance),
+        })
+    }
+
+    fn build_arm(&mut self, v: &Values) -> Result<(), String> {
+        let arm = Arm::new(&self.params(v)?)?;
+        let ws = Workspace::new(&arm);
+        self.arm = Some((arm, ws));
+        Ok(())
+    }
+
+    /// The state `[q; q']` from the state outputs.
+    fn state(&self, v: &Values) -> DVector<f64> {
+        let vr = &self.vrs;
+        let q = vr
+            .angle
+            .iter()
+            .chain(vr.links.iter().flat_map(|l| &l.mode_q));
+        let qd = vr
+            .rate
+            .iter()
+            .chain(vr.links.iter().flat_map(|l| &l.mode_rate));
+        DVector::from_iterator(self.md_state_len(), q.chain(qd).map(|r| v.real(*r)))
+    }
+
+    fn md_state_len(&self) -> usize {
+        2 * (self.vrs.angle.len() + self.vrs.links.iter().map(|l| l.mode_q.len()).sum::<usize>())
+    }
+
+    fn torques(&self, v: &Values) -> Vec<f64> {
+        self.vrs.torque.iter().map(|r| v.real(*r)).collect()
+    }
+
+    /// Writes the state and every output derived from it.
+    fn write_outputs(&mut self, v: &mut Values, y: &DVector<f64>) -> Result<(), String> {
+        let u = self.torques(v);
+        let (arm, ws) = self.arm.as_mut().expect("arm built before outputs");
+        let n = arm.ndof();
+        let q = y.rows(0, n).into_owned();
+        let qd = y.rows(n, n).into_owned();
+        let qdd = arm.accelerations(&q, &qd, &u, ws)?;
+        let (at, an) = arm.tip_acceleration(&qdd, ws);
+        let (ek, ep) = arm.energies(&q, &qd, ws);
+        let kin = arm.kinematics(&q, &qd);
+        let vr = &self.vrs;
+        let qvrs = vr
+            .angle
+            .iter()
+            .chain(vr.links.iter().flat_map(|l| &l.mode_q));
+        let qdvrs = vr
+            .rate
+            .iter()
+            .chain(vr.links.iter().flat_map(|l| &l.mode_rate));
+        for (r, x) in qvrs.chain(qdvrs).zip(y.iter()) {
+            v.set_real(*r, *x);
+        }
+        for (k, l) in vr.links.iter().enumerate() {
+            v.set_real(l.tip_x, kin.tips[k].0);
+            v.set_real(l.tip_y, kin.tips[k].1);
+            if let Some((d, dr)) = l.deflection {
+                v.set_real(d, kin.deflection[k].0);
+                v.set_real(dr, kin.deflection[k].1);
+            }
+        }
+        v.set_real(vr.acc_tangential, at);
+        v.set_real(vr.acc_normal, an);
+        v.set_real(vr.kinetic, ek);
+        v.set_real(vr.potential, ep);
+        Ok(())
+    }
+}
+
+impl FmuModel for PlantFmu {
+    fn instantiate(ctx: &InstantiateContext) -> Result<Self, String> {
+        let config = match &ctx.resource_dir {
+            Some(dir) => {
+                let path = dir.join(RESOURCE_FILE);
+                let text = std::fs::read_to_string(&path).map_err(|e| {
+                    format!("cannot read the arm configuration {}: {e}", path.display())
+                })?;
+                ArmConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?
+            }
+            // No resources: a built-in arm whose description has the importer's GUID.
+            None => ArmConfig::presets()
+                .into_iter()
+                .find(|c| model_description(c).guid() == ctx.guid)
+                .ok_or_else(|| {
+                    format!(
+                        "no fmuResourceLocation given and no built-in arm has GUID {}",
+                        ctx.guid
+                    )
+                })?,
+        };
+        Ok(PlantFmu::from_config(config))
+    }
+
+    fn description(&self) -> &ModelDescription {
+        &self.md
+    }
+
+    fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
+        self.build_arm(v)?;
+        let (arm, _) = self.arm.as_ref().expect("just built");
+        for (lv, freqs) in self.vrs.links.iter().zip(arm.frequencies()) {
+            for (r, f) in lv.frequency.iter().zip(freqs) {
+                v.set_real(*r, f);
+            }
+        }
+        self.solver(v)?;
+        let y = self.state(v);
+        self.write_outputs(v, &y)
+    }
+
+    fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
+        if self.arm.is_none() {
+            self.build_arm(v)?;
+        }
+        let solver = self.solver(v)?;
+        let u = self.torques(v);
+        let mut y = self.state(v);
+        let (arm, ws) = self.arm.as_mut().expect("arm built");
+        let mut rhs = ArmRhs { arm, ws, u: &u };
+        integrate(&mut rhs, &mut y, time, h, &solver)?;
+        self.write_outputs(v, &y)
+    }
+
+    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> Result<(), String> {
+        // The state lives in the state outputs; the arm is rebuilt from the restored
+        // parameters on the next step.
+        self.arm = None;
+        Ok(())
+    }
+}

@@ -1,0 +1,259 @@
+//! Integrators used inside `fmi2DoStep`: fixed-step RK4 (as both papers) and the adaptive
+//! Dormand-Prince 5(4) pair with error control for stiffer configurations.
+
+use nalgebra::DVector;
+
+/// Which integrator `fmi2DoStep` uses (`solver.method`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Classical RK4, sub-steps of at most `max_step`.
+    Rk4,
+    /// Dormand-Prince 5(4), steps of at most `max_step`, local error below `tolerance`.
+    Dopri5,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solver {
+    pub method: Method,
+    pub max_step: f64,
+    pub tolerance: f64,
+}
+
+/// A communication step may ask for at most this many integrator steps: a huge step size
+/// is refused instead of hanging the importer.
+pub const MAX_STEPS_PER_CALL: usize = 10_000_000;
+
+/// `dy/dt = f(t, y)`; an error aborts the integration.
+pub trait Rhs {
+    fn eval(&mut self, t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String>;
+}
+
+fn check_finite(t: f64, y: &DVector<f64>) -> Result<(), String> {
+    if y.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(format!(
+            "the state became non-finite at t = {t}: {:?}",
+            y.as_slice()
+        ))
+    }
+}
+
+/// Advances `y` from `t0` to `t0 + h`. Returns the number of steps taken.
+pub fn integrate(
+    f: &mut impl Rhs,
+    y: &mut DVector<f64>,
+    t0: f64,
+    h: f64,
+    s: &Solver,
+) -> Result<usize, String> {
+    if !(s.max_step.is_finite() && s.max_step > 0.0) {
+        return Err(format!("solver.maxStep must be > 0, got {}", s.max_step));
+    }
+    let needed = (h / s.max_step).ceil();
+    if needed > MAX_STEPS_PER_CALL as f64 {
+        return Err(format!(
+            "a step of {h} s needs {needed:.0} integrator steps of at most solver.maxStep = {} s, \
+             more than the {MAX_STEPS_PER_CALL} allowed per fmi2DoStep",
+            s.max_step
+        ));
+    }
+    match s.method {
+        Method::Rk4 => rk4(f, y, t0, h, needed as usize),
+        Method::Dopri5 => dopri5(f, y, t0, h, s),
+    }
+}
+
+fn rk4(f: &mut impl Rhs, y: &mut DVector<f64>, t0: f64, h: f64, n: usize) -> Result<usize, String> {
+    let n = n.max(1);
+    let dt = h / n as f64;
+    for k in 0..n {
+        let t = t0 + k as f64 * dt;
+        let k1 = f.eval(t, y)?;
+        let k2 = f.eval(t + dt / 2.0, &(&*y + &k1 * (dt / 2.0)))?;
+        let k3 = f.eval(t + dt / 2.0, &(&*y + &k2 * (dt / 2.0)))?;
+        let k4 = f.eval(t + dt, &(&*y + &k3 * dt))?;
+        *y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+        check_finite(t + dt, y)?;
+    }
+    Ok(n)
+}
+
+// Dormand & Prince (1980) coefficients.
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+/// 5th-order weights minus the embedded 4th-order ones.
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+
+fn dopri5(
+    f: &mut impl Rhs,
+    y: &mut DVector<f64>,
+    t0: f64,
+    h: f64,
+    s: &Solver,
+) -> Result<usize, String> {
+    let tol = s.tolerance;
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(format!("solver.tolerance must be > 0, got {tol}"));
+    }
+    let t_end = t0 + h;
+    let mut t = t0;
+    let mut dt = h.min(s.max_step);
+    let mut steps = 0;
+    let mut k: Vec<DVector<f64>> = vec![f.eval(t, y)?];
+    while t < t_end {
+        if steps >= MAX_STEPS_PER_CALL {
+            return Err(format!("the adaptive solver needed more than {MAX_STEPS_PER_CALL} steps in one fmi2DoStep (t = {t})"));
+        }
+        let last = t + dt >= t_end - 1e-12 * h;
+        if last {
+            dt = t_end - t;
+        }
+        k.truncate(1);
+        for stage in 1..7 {
+            let mut ys = y.clone();
+            for (j, kj) in k.iter().enumerate() {
+                if A[stage][j] != 0.0 {
+                    ys.axpy(dt * A[stage][j], kj, 1.0);
+                }
+            }
+            k.push(f.eval(t + C[stage] * dt, &ys)?);
+        }
+        let mut y_new = y.clone();
+        for (j, kj) in k.iter().enumerate().take(6) {
+            y_new.axpy(dt * A[6][j], kj, 1.0);
+        }
+        let mut err = 0.0;
+        for i in 0..y.len() {
+            let e: f64 = (0..7).map(|j| E[j] * k[j][i]).sum::<f64>() * dt;
+            let sc = tol + tol * y[i].abs().max(y_new[i].abs());
+            err += (e / sc).powi(2);
+        }
+        let err = (err / y.len() as f64).sqrt();
+        if !err.is_finite() {
+            return Err(format!(
+                "the state became non-finite at t = {t}: {:?}",
+                y_new.as_slice()
+            ));
+        }
+        if err <= 1.0 {
+            t = if last { t_end } else { t + dt };
+            *y = y_new;
+            let k7 = k.pop().expect("7 stages");
+            k.clear();
+            k.push(k7); // first-same-as-last
+            steps += 1;
+        }
+        let factor = if err == 0.0 {
+            5.0
+        } else {
+            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+        };
+        dt = (dt * factor).min(s.max_step);
+        if dt < 1e-14 * t.abs().max(1.0) {
+            return Err(format!("the adaptive solver's step fell below {dt:e} s at t = {t}: the model is too stiff or diverging"));
+        }
+    }
+    Ok(steps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Harmonic oscillator, exact solution cos t.
+    struct Osc(usize);
+    impl Rhs for Osc {
+        fn eval(&mut self, _t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
+            self.0 += 1;
+            Ok(DVector::from_vec(vec![y[1], -y[0]]))
+        }
+    }
+
+    #[test]
+    fn rk4_is_fourth_order() {
+        let err = |n: usize| {
+            let mut y = DVector::from_vec(vec![1.0, 0.0]);
+            let s = Solver {
+                method: Method::Rk4,
+                max_step: 1.0 / n as f64,
+                tolerance: 1e-6,
+            };
+            integrate(&mut Osc(0), &mut y, 0.0, 1.0, &s).unwrap();
+            (y[0] - 1f64.cos()).abs()
+        };
+        let ratio = err(10) / err(20);
+        assert!((ratio.log2() - 4.0).abs() < 0.2, "order {}", ratio.log2());
+    }
+
+    #[test]
+    fn dopri5_meets_its_tolerance_with_few_steps() {
+        for tol in [1e-4, 1e-8] {
+            let mut y = DVector::from_vec(vec![1.0, 0.0]);
+            let s = Solver {
+                method: Method::Dopri5,
+                max_step: 10.0,
+                tolerance: tol,
+            };
+            let steps = integrate(&mut Osc(0), &mut y, 0.0, 10.0, &s).unwrap();
+            assert!(
+                (y[0] - 10f64.cos()).abs() < 100.0 * tol,
+                "tol {tol}: error {}",
+                (y[0] - 10f64.cos()).abs()
+            );
+            assert!(steps < 400, "{steps} steps");
+        }
+    }
+
+    #[test]
+    fn huge_steps_are_refused_not_run() {
+        let mut y = DVector::from_vec(vec![1.0, 0.0]);
+        let s = Solver {
+            method: Method::Rk4,
+            max_step: 1e-3,
+            tolerance: 1e-6,
+        };
+        let mut f = Osc(0);
+        assert!(integrate(&mut f, &mut y, 0.0, 1e6, &s)
+            .unwrap_err()
+            .contains("allowed"));
+        assert_eq!(f.0, 0);
+    }
+}

@@ -1,0 +1,15 @@
+//! Lightweight planar robot arms with flexible links, and the plant FMU that simulates them.
+//!
+//! - [`modes`]: assumed modes of one clamped link (frequency equation, shapes, integrals);
+//! - [`arm`]: the N-link arm's Lagrangian dynamics, kinematics and energies;
+//! - [`integrate`]: RK4 and Dormand-Prince inside `fmi2DoStep`;
+//! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
+//! - [`fmu`]: the variable table and the [`fmi2_slave::FmuModel`] implementation.
+
+pub mod arm;
+pub mod config;
+pub mod fmu;
+pub mod integrate;
+pub mod modes;
+
+pub use fmu::{model_description, PlantFmu};

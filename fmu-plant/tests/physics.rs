@@ -1,0 +1,354 @@
+//! Physics checks of the arm model: properties any correct Lagrangian model has, and
+//! comparisons with formulas derived independently of `arm.rs`.
+
+use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
+use fmu_plant::config::ArmConfig;
+use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
+use nalgebra::{DMatrix, DVector};
+
+fn preset(name: &str) -> ArmParams {
+    ArmConfig::presets()
+        .into_iter()
+        .find(|c| c.model_identifier == name)
+        .unwrap()
+        .params()
+}
+
+fn undamped(mut p: ArmParams) -> ArmParams {
+    for l in &mut p.links {
+        l.damping_factor = 0.0;
+    }
+    p
+}
+
+/// A three-link arm mixing rigid and flexible links of both mode-shape kinds.
+fn mixed() -> ArmParams {
+    let link = |modes, shapes| LinkParams {
+        length: 0.4,
+        mass_per_length: 0.3,
+        ei: 2.0,
+        modes,
+        shapes,
+        damping_factor: 0.0,
+    };
+    ArmParams {
+        links: vec![
+            link(2, ModeShapes::ClampedMass),
+            link(0, ModeShapes::ClampedFree),
+            link(3, ModeShapes::ClampedFree),
+        ],
+        hubs: vec![
+            Body {
+                mass: 0.0,
+                inertia: 0.05,
+            },
+            Body {
+                mass: 0.5,
+                inertia: 0.01,
+            },
+            Body {
+                mass: 0.2,
+                inertia: 0.003,
+            },
+        ],
+        payload: Body {
+            mass: 0.05,
+            inertia: 1e-4,
+        },
+    }
+}
+
+/// Deterministic pseudo-random numbers in [-1, 1] (no dependency needed for a test).
+fn noise(seed: u64, n: usize) -> DVector<f64> {
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    DVector::from_fn(n, |_, _| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s % 2_000_001) as f64 / 1_000_000.0 - 1.0
+    })
+}
+
+/// A state with joint angles of order 1 rad and deflections of a few cm.
+fn state(arm: &Arm, seed: u64) -> (DVector<f64>, DVector<f64>) {
+    let n = arm.ndof();
+    let nj = arm.joints();
+    let mut q = noise(seed, n);
+    let mut qd = noise(seed + 1, n);
+    for k in nj..n {
+        q[k] *= 0.03;
+        qd[k] *= 0.1;
+    }
+    (q, qd)
+}
+
+struct Free<'a> {
+    arm: &'a Arm,
+    ws: Workspace,
+    u: Vec<f64>,
+}
+
+impl Rhs for Free<'_> {
+    fn eval(&mut self, _t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
+        let n = self.arm.ndof();
+        let q = y.rows(0, n).into_owned();
+        let qd = y.rows(n, n).into_owned();
+        let qdd = self.arm.accelerations(&q, &qd, &self.u, &mut self.ws)?;
+        let mut dy = DVector::zeros(2 * n);
+        dy.rows_mut(0, n).copy_from(&qd);
+        dy.rows_mut(n, n).copy_from(&qdd);
+        Ok(dy)
+    }
+}
+
+fn energy_and_momentum(arm: &Arm, y: &DVector<f64>) -> (f64, f64) {
+    let n = arm.ndof();
+    let q = y.rows(0, n).into_owned();
+    let qd = y.rows(n, n).into_owned();
+    let mut ws = Workspace::new(arm);
+    arm.mass_and_bias(&q, &qd, &mut ws);
+    let (t, v) = arm.energies(&q, &qd, &ws);
+    // theta_1 turns the whole arm about the base, so dT/dtheta_1' is the angular momentum.
+    (t + v, (&ws.b * &qd)[0])
+}
+
+#[test]
+fn inertia_matrix_is_symmetric_positive_definite() {
+    for p in [
+        preset("DeLucaSicilianoArm"),
+        preset("KhorramiZhengArm"),
+        mixed(),
+    ] {
+        let arm = Arm::new(&p).unwrap();
+        let mut ws = Workspace::new(&arm);
+        for seed in 0..20 {
+            let (q, qd) = state(&arm, seed);
+            arm.mass_and_bias(&q, &qd, &mut ws);
+            let b = &ws.b;
+            assert!((b - b.transpose()).abs().max() < 1e-14 * b.abs().max());
+            let eig = b.clone().symmetric_eigen().eigenvalues;
+            assert!(eig.min() > 0.0, "eigenvalues {eig}");
+        }
+    }
+}
+
+/// h from the Christoffel symbols of B, by central differences of B: an independent route
+/// from the one `mass_and_bias` takes.
+#[test]
+fn velocity_terms_are_the_christoffel_terms_of_b() {
+    for p in [
+        preset("DeLucaSicilianoArm"),
+        preset("KhorramiZhengArm"),
+        mixed(),
+    ] {
+        let arm = Arm::new(&p).unwrap();
+        let n = arm.ndof();
+        let mut ws = Workspace::new(&arm);
+        let zero = DVector::zeros(n);
+        let b_at = |q: &DVector<f64>, ws: &mut Workspace| {
+            arm.mass_and_bias(q, &zero, ws);
+            ws.b.clone()
+        };
+        for seed in 0..5 {
+            let (q, qd) = state(&arm, 100 + seed);
+            let eps = 1e-6;
+            let db: Vec<DMatrix<f64>> = (0..n)
+                .map(|k| {
+                    let mut qp = q.clone();
+                    let mut qm = q.clone();
+                    qp[k] += eps;
+                    qm[k] -= eps;
+                    (b_at(&qp, &mut ws) - b_at(&qm, &mut ws)) / (2.0 * eps)
+                })
+                .collect();
+            let mut expected = DVector::zeros(n);
+            for i in 0..n {
+                for j in 0..n {
+                    for k in 0..n {
+                        expected[i] += (db[k][(i, j)] - 0.5 * db[i][(j, k)]) * qd[j] * qd[k];
+                    }
+                }
+            }
+            arm.mass_and_bias(&q, &qd, &mut ws);
+            let err = (&ws.h - &expected).abs().max();
+            assert!(
+                err < 1e-7 * (1.0 + expected.abs().max()),
+                "seed {seed}: |h - h_christoffel| = {err}\nh = {}\nexpected = {expected}",
+                ws.h
+            );
+        }
+    }
+}
+
+#[test]
+fn energy_and_angular_momentum_are_conserved_without_input_and_damping() {
+    for p in [
+        undamped(preset("DeLucaSicilianoArm")),
+        preset("KhorramiZhengArm"),
+        mixed(),
+    ] {
+        let arm = Arm::new(&p).unwrap();
+        let n = arm.ndof();
+        let (q, qd) = state(&arm, 7);
+        let mut y = DVector::zeros(2 * n);
+        y.rows_mut(0, n).copy_from(&q);
+        y.rows_mut(n, n).copy_from(&(qd * 0.5));
+        let (e0, p0) = energy_and_momentum(&arm, &y);
+        let mut f = Free {
+            arm: &arm,
+            ws: Workspace::new(&arm),
+            u: vec![0.0; arm.joints()],
+        };
+        // Adaptive and tight, so that what is left is the model's own (in)consistency, not the
+        // integrator's error on the stiffest mode (158 Hz in the mixed arm).
+        let solver = Solver {
+            method: Method::Dopri5,
+            max_step: 1e-2,
+            tolerance: 1e-11,
+        };
+        for k in 0..100 {
+            integrate(&mut f, &mut y, k as f64 * 0.1, 0.1, &solver).unwrap();
+        }
+        let (e1, p1) = energy_and_momentum(&arm, &y);
+        assert!(((e1 - e0) / e0).abs() < 1e-6, "energy {e0} -> {e1}");
+        assert!(
+            (p1 - p0).abs() < 1e-6 * p0.abs().max(1e-3),
+            "momentum {p0} -> {p1}"
+        );
+    }
+}
+
+/// Khorrami & Zheng's Appendix gives the inertia matrix of their rigid-flexible arm in
+/// closed form (m11, m12, m22, the coupling row and rho2 L2 on the modal diagonal).
+#[test]
+fn rigid_flexible_inertia_matches_khorrami_appendix() {
+    let p = preset("KhorramiZhengArm");
+    let arm = Arm::new(&p).unwrap();
+    let (l1, l2) = (p.links[0].length, p.links[1].length);
+    let (rho1, rho2) = (p.links[0].mass_per_length, p.links[1].mass_per_length);
+    let ih = p.hubs[0].inertia;
+    let modes = arm.links[1].modes.as_ref().unwrap();
+    let pm = modes.shapes.len();
+    let one_phi: Vec<f64> = (0..pm).map(|j| modes.c[j] / rho2).collect(); // <1, Phi_j>
+    let l_phi: Vec<f64> = (0..pm).map(|j| modes.v[j] / rho2).collect(); // <l2, Phi_j>
+    let mut ws = Workspace::new(&arm);
+    for seed in 0..10 {
+        let (q, qd) = state(&arm, 200 + seed);
+        arm.mass_and_bias(&q, &qd, &mut ws);
+        let (c2, s2) = (q[1].cos(), q[1].sin());
+        let eta = q.rows(2, pm);
+        let sum_eta_phi: f64 = (0..pm).map(|j| eta[j] * one_phi[j]).sum();
+        let sum_eta2: f64 = eta.iter().map(|e| e * e).sum();
+        let m11 = ih
+            + rho1 * l1.powi(3) / 3.0
+            + rho2 * l1 * l1 * l2
+            + rho2 * l2.powi(3) / 3.0
+            + rho2 * l1 * l2 * l2 * c2
+            - 2.0 * rho2 * l1 * s2 * sum_eta_phi
+            + rho2 * l2 * sum_eta2;
+        let m12 = rho2 * l2.powi(3) / 3.0 + 0.5 * rho2 * l1 * l2 * l2 * c2
+            - rho2 * l1 * s2 * sum_eta_phi
+            + rho2 * l2 * sum_eta2;
+        let m22 = rho2 * l2.powi(3) / 3.0 + rho2 * l2 * sum_eta2;
+        let b = &ws.b;
+        let tol = 1e-12;
+        assert!((b[(0, 0)] - m11).abs() < tol, "m11 {} vs {m11}", b[(0, 0)]);
+        assert!((b[(0, 1)] - m12).abs() < tol, "m12 {} vs {m12}", b[(0, 1)]);
+        assert!((b[(1, 1)] - m22).abs() < tol, "m22 {} vs {m22}", b[(1, 1)]);
+        for j in 0..pm {
+            let m_j1 = rho2 * l_phi[j] + rho2 * l1 * c2 * one_phi[j];
+            assert!((b[(2 + j, 0)] - m_j1).abs() < tol);
+            assert!((b[(2 + j, 1)] - rho2 * l_phi[j]).abs() < tol);
+            for k in 0..pm {
+                let expected = if j == k { rho2 * l2 } else { 0.0 };
+                assert!((b[(2 + j, 2 + k)] - expected).abs() < 1e-10);
+            }
+        }
+    }
+}
+
+/// With no modes the model must be the textbook rigid two-link arm (Craig): uniform links,
+/// hub inertias, hub mass and payload at the joints/tip.
+#[test]
+fn rigid_limit_is_the_textbook_two_link_arm() {
+    let mut p = preset("DeLucaSicilianoArm");
+    for l in &mut p.links {
+        l.modes = 0;
+    }
+    let arm = Arm::new(&p).unwrap();
+    let mut ws = Workspace::new(&arm);
+    let (l1, l2) = (p.links[0].length, p.links[1].length);
+    let (m1, m2) = (
+        p.links[0].mass_per_length * l1,
+        p.links[1].mass_per_length * l2,
+    );
+    let (mh2, mp) = (p.hubs[1].mass, p.payload.mass);
+    let (jh1, jh2, jp) = (p.hubs[0].inertia, p.hubs[1].inertia, p.payload.inertia);
+    for seed in 0..10 {
+        let (q, qd) = state(&arm, 300 + seed);
+        arm.mass_and_bias(&q, &qd, &mut ws);
+        let c2 = q[1].cos();
+        // link 2 (centre at l2/2, inertia m2 l2^2/12) plus payload at l2 from joint 2
+        let a = m2 * l2 * l2 / 3.0 + mp * l2 * l2 + jh2 + jp;
+        let bcoef = (m2 * l2 / 2.0 + mp * l2) * l1;
+        let m11 = jh1 + m1 * l1 * l1 / 3.0 + (mh2 + m2 + mp) * l1 * l1 + a + 2.0 * bcoef * c2;
+        let m12 = a + bcoef * c2;
+        let m22 = a;
+        let s2 = q[1].sin();
+        let h1 = -bcoef * s2 * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]);
+        let h2 = bcoef * s2 * qd[0] * qd[0];
+        let b = &ws.b;
+        for (got, want) in [
+            (b[(0, 0)], m11),
+            (b[(0, 1)], m12),
+            (b[(1, 1)], m22),
+            (ws.h[0], h1),
+            (ws.h[1], h2),
+        ] {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+    }
+}
+
+/// The frequencies of the De Luca arm against the paper's (0.48, 1.80, 2.18, 15.91 Hz): the
+/// paper gives two decimals and does not list every inertia it used (it rounds J_o = 0.0083),
+/// so agreement to 2% is what the comparison can support. The deviations are reported in the
+/// README (`flexarm modes`).
+#[test]
+fn de_luca_frequencies_agree_with_the_paper() {
+    let arm = Arm::new(&preset("DeLucaSicilianoArm")).unwrap();
+    let f = arm.frequencies();
+    let paper = [[0.48, 1.80], [2.18, 15.91]];
+    for i in 0..2 {
+        for j in 0..2 {
+            let dev = f[i][j] / paper[i][j] - 1.0;
+            assert!(
+                dev.abs() < 0.02,
+                "f{}{} = {:.4} Hz vs paper {} Hz ({:+.2}%)",
+                i + 1,
+                j + 1,
+                f[i][j],
+                paper[i][j],
+                100.0 * dev
+            );
+        }
+    }
+}
+
+#[test]
+fn invalid_parameters_are_refused_with_the_parameter_named() {
+    let mut p = preset("DeLucaSicilianoArm");
+    p.links[1].ei = -1.0;
+    assert!(Arm::new(&p).unwrap_err().contains("link[2].EI"));
+    let mut p = preset("DeLucaSicilianoArm");
+    p.links[0].length = 0.0;
+    assert!(Arm::new(&p).unwrap_err().contains("link[1].length"));
+    let mut p = preset("KhorramiZhengArm");
+    p.hubs[0].inertia = f64::NAN;
+    assert!(Arm::new(&p).unwrap_err().contains("hub[1].inertia"));
+    let mut p = preset("KhorramiZhengArm");
+    p.payload.mass = -0.1;
+    assert!(Arm::new(&p).unwrap_err().contains("payload.mass"));
+}

@@ -1,0 +1,407 @@
+//! The FMI 2.0 variable table of one FMU and the `modelDescription.xml` derived from it.
+//!
+//! One table per FMU is the single source of truth: the XML, the get/set dispatch of the
+//! slave ABI (`fmi2-slave`), the generated documentation and the tests all read it.
+
+mod units;
+mod xml;
+
+pub use units::{unit_definition, BaseUnit};
+
+/// `causality` attribute of a ScalarVariable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+}
+
+/// `variability` attribute of a ScalarVariable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// `initial` attribute of a ScalarVariable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+/// The FMI 2.0 base type of a variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BaseType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+/// A value of one of the FMI base types (start values, stored values).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+impl Value {
+    pub fn base_type(&self) -> BaseType {
+        match self {
+            Value::Real(_) => BaseType::Real,
+            Value::Integer(_) => BaseType::Integer,
+            Value::Boolean(_) => BaseType::Boolean,
+            Value::String(_) => BaseType::String,
+        }
+    }
+    /// The zero of a base type, used for variables without a start value.
+    pub fn zero(t: BaseType) -> Value {
+        match t {
+            BaseType::Real => Value::Real(0.0),
+            BaseType::Integer => Value::Integer(0),
+            BaseType::Boolean => Value::Boolean(false),
+            BaseType::String => Value::String(String::new()),
+        }
+    }
+}
+
+/// One row of the variable table.
+#[derive(Clone, Debug)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub value_reference: u32,
+    pub description: String,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub base_type: BaseType,
+    pub start: Option<Value>,
+    pub unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// For outputs: value references of the inputs this output depends on directly
+    /// (direct feedthrough). `Some(vec![])` means no input dependency.
+    pub depends_on: Option<Vec<u32>>,
+}
+
+impl ScalarVariable {
+    fn new(name: &str, description: &str, base_type: BaseType) -> Self {
+        ScalarVariable {
+            name: name.to_string(),
+            value_reference: 0,
+            description: description.to_string(),
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            initial: None,
+            base_type,
+            start: None,
+            unit: None,
+            min: None,
+            max: None,
+            depends_on: None,
+        }
+    }
+    pub fn real(name: &str, description: &str) -> Self {
+        Self::new(name, description, BaseType::Real)
+    }
+    pub fn integer(name: &str, description: &str) -> Self {
+        let mut v = Self::new(name, description, BaseType::Integer);
+        v.variability = Variability::Discrete;
+        v
+    }
+    pub fn boolean(name: &str, description: &str) -> Self {
+        let mut v = Self::new(name, description, BaseType::Boolean);
+        v.variability = Variability::Discrete;
+        v
+    }
+    /// A continuous input with a start value.
+    pub fn input(mut self, start: Value) -> Self {
+        self.causality = Causality::Input;
+        if self.base_type != BaseType::Real {
+            self.variability = Variability::Discrete;
+        }
+        self.start = Some(start);
+        self
+    }
+    /// An output whose initial value is its start value (`initial="exact"`): the state.
+    pub fn state_output(mut self, start: f64) -> Self {
+        self.causality = Causality::Output;
+        self.variability = Variability::Continuous;
+        self.initial = Some(Initial::Exact);
+        self.start = Some(Value::Real(start));
+        self.depends_on = Some(vec![]);
+        self
+    }
+    /// An output computed by the model (`initial="calculated"`), depending on the given inputs.
+    pub fn output(mut self, depends_on: Vec<u32>) -> Self {
+        self.causality = Causality::Output;
+        self.initial = Some(Initial::Calculated);
+        self.depends_on = Some(depends_on);
+        self
+    }
+    /// A parameter set before initialisation (`variability="fixed"`).
+    pub fn fixed(mut self, start: Value) -> Self {
+        self.causality = Causality::Parameter;
+        self.variability = Variability::Fixed;
+        self.initial = Some(Initial::Exact);
+        self.start = Some(start);
+        self
+    }
+    /// A parameter that may change between communication steps (`variability="tunable"`).
+    pub fn tunable(mut self, start: Value) -> Self {
+        self.causality = Causality::Parameter;
+        self.variability = Variability::Tunable;
+        self.initial = Some(Initial::Exact);
+        self.start = Some(start);
+        self
+    }
+    /// A parameter computed from the others at initialisation.
+    pub fn calculated_parameter(mut self) -> Self {
+        self.causality = Causality::CalculatedParameter;
+        self.variability = Variability::Fixed;
+        self.initial = Some(Initial::Calculated);
+        self
+    }
+    pub fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = Some(unit);
+        self
+    }
+    pub fn min(mut self, min: f64) -> Self {
+        self.min = Some(min);
+        self
+    }
+    pub fn max(mut self, max: f64) -> Self {
+        self.max = Some(max);
+        self
+    }
+
+    /// Whether the importer may set this variable in the given phase (FMI 2.0, section 3.2.3 and
+    /// the CS state table): `None` when allowed, else the reason.
+    pub fn settable(&self, phase: SetPhase) -> Result<(), &'static str> {
+        if self.variability == Variability::Constant {
+            return Err("it is a constant");
+        }
+        let has_start = matches!(self.initial, Some(Initial::Exact | Initial::Approx));
+        match (phase, self.causality) {
+            (_, Causality::Input) => Ok(()),
+            (SetPhase::Instantiated | SetPhase::Initialization, _) if has_start => Ok(()),
+            (SetPhase::Stepping, Causality::Parameter)
+                if self.variability == Variability::Tunable =>
+            {
+                Ok(())
+            }
+            (SetPhase::Stepping, Causality::Parameter) => {
+                Err("it is a fixed parameter, settable only before fmi2ExitInitializationMode")
+            }
+            (_, Causality::Output) if has_start => {
+                Err("it is an output, settable only before fmi2ExitInitializationMode")
+            }
+            _ => Err("its causality and initial attribute do not allow setting it"),
+        }
+    }
+}
+
+/// The phase of a slave in which a set call happens.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SetPhase {
+    Instantiated,
+    Initialization,
+    Stepping,
+}
+
+/// The `DefaultExperiment` element.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: f64,
+    pub stop_time: f64,
+    pub step_size: f64,
+    pub tolerance: Option<f64>,
+}
+
+/// Co-Simulation capability flags we declare (see DESIGN.md section 3). Only flags that the
+/// slave ABI implements truthfully are offered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CoSimulationCapabilities {
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+}
+
+impl Default for CoSimulationCapabilities {
+    fn default() -> Self {
+        CoSimulationCapabilities {
+            can_handle_variable_communication_step_size: true,
+            can_get_and_set_fmu_state: true,
+            can_serialize_fmu_state: true,
+        }
+    }
+}
+
+/// Log categories every flexarm FMU offers (names from the FMI 2.0 standard, section 2.2.4).
+pub const LOG_CATEGORIES: &[(&str, &str)] = &[
+    ("logStatusWarning", "Messages of status fmi2Warning"),
+    ("logStatusDiscard", "Messages of status fmi2Discard"),
+    ("logStatusError", "Messages of status fmi2Error"),
+    ("logStatusFatal", "Messages of status fmi2Fatal"),
+    (
+        "logAll",
+        "All messages, including informational ones (fmi2OK)",
+    ),
+];
+
+/// Everything `modelDescription.xml` says about one FMU.
+#[derive(Clone, Debug)]
+pub struct ModelDescription {
+    pub model_name: String,
+    pub model_identifier: String,
+    pub description: String,
+    pub version: String,
+    pub generation_tool: String,
+    pub capabilities: CoSimulationCapabilities,
+    pub default_experiment: Option<DefaultExperiment>,
+    variables: Vec<ScalarVariable>,
+}
+
+impl ModelDescription {
+    pub fn new(model_name: &str, model_identifier: &str, description: &str) -> Self {
+        ModelDescription {
+            model_name: model_name.to_string(),
+            model_identifier: model_identifier.to_string(),
+            description: description.to_string(),
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            generation_tool: format!("flexarm {}", env!("CARGO_PKG_VERSION")),
+            capabilities: CoSimulationCapabilities::default(),
+            default_experiment: None,
+            variables: Vec::new(),
+        }
+    }
+
+    /// Appends a variable, assigns it the next value reference and returns that reference.
+    /// Value references are dense (`0..n`) and unique across all base types, so that the
+    /// slave ABI resolves them by indexing.
+    pub fn add(&mut self, mut var: ScalarVariable) -> u32 {
+        let vr = self.variables.len() as u32;
+        var.value_reference = vr;
+        self.variables.push(var);
+        vr
+    }
+
+    pub fn variables(&self) -> &[ScalarVariable] {
+        &self.variables
+    }
+
+    /// The variable with this value reference.
+    pub fn variable(&self, vr: u32) -> Option<&ScalarVariable> {
+        self.variables.get(vr as usize)
+    }
+
+    pub fn by_name(&self, name: &str) -> Option<&ScalarVariable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// Checks the rules of FMI 2.0 section 2.2.7 that a table can break: unique names,
+    /// start values where `initial` requires one and none where it forbids one, valid
+    /// combinations of causality, variability and initial, known units, dependencies on inputs.
+    pub fn validate(&self) -> Result<(), String> {
+        let mut names = std::collections::HashSet::new();
+        for v in &self.variables {
+            let ctx = |m: &str| format!("variable '{}': {m}", v.name);
+            if !names.insert(v.name.as_str()) {
+                return Err(ctx("duplicate name"));
+            }
+            if let Some(s) = &v.start {
+                if s.base_type() != v.base_type {
+                    return Err(ctx("start value has the wrong type"));
+                }
+                if let Value::Real(x) = s {
+                    if !x.is_finite() {
+                        return Err(ctx("start value is not finite"));
+                    }
+                    if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
+                        return Err(ctx("start value outside [min, max]"));
+                    }
+                }
+            }
+            match (v.causality, v.initial) {
+                (Causality::Input, None) if v.start.is_none() => {
+                    return Err(ctx("an input needs a start value"))
+                }
+                (Causality::Input, Some(_)) => return Err(ctx("an input has no initial")),
+                (Causality::Parameter, Some(Initial::Exact)) if v.start.is_none() => {
+                    return Err(ctx("a parameter needs a start value"))
+                }
+                (Causality::Parameter, Some(Initial::Exact)) => {}
+                (Causality::Parameter, _) => return Err(ctx("a parameter has initial=exact")),
+                (Causality::CalculatedParameter, Some(Initial::Calculated | Initial::Approx)) => {}
+                (Causality::CalculatedParameter, _) => {
+                    return Err(ctx(
+                        "a calculated parameter has initial=calculated or approx",
+                    ))
+                }
+                (_, Some(Initial::Calculated)) if v.start.is_some() => {
+                    return Err(ctx("initial=calculated forbids a start value"))
+                }
+                (_, Some(Initial::Exact | Initial::Approx)) if v.start.is_none() => {
+                    return Err(ctx("initial=exact/approx needs a start value"))
+                }
+                _ => {}
+            }
+            let param = matches!(
+                v.causality,
+                Causality::Parameter | Causality::CalculatedParameter
+            );
+            let fixed_or_tunable =
+                matches!(v.variability, Variability::Fixed | Variability::Tunable);
+            if param != fixed_or_tunable {
+                return Err(ctx("parameters, and only they, are fixed or tunable"));
+            }
+            if v.base_type != BaseType::Real && v.variability == Variability::Continuous {
+                return Err(ctx("only Real variables can be continuous"));
+            }
+            if let Some(u) = v.unit {
+                if unit_definition(u).is_none() {
+                    return Err(ctx(&format!("unit '{u}' has no definition")));
+                }
+            }
+            if let Some(deps) = &v.depends_on {
+                if v.causality != Causality::Output {
+                    return Err(ctx("only outputs declare dependencies"));
+                }
+                for d in deps {
+                    match self.variable(*d) {
+                        Some(i) if i.causality == Causality::Input => {}
+                        _ => return Err(ctx("depends on something that is not an input")),
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The GUID: a name-based (v5) UUID of the description itself, so that it changes
+    /// whenever anything in the XML changes and two different FMUs never share one.
+    pub fn guid(&self) -> String {
+        let body = xml::write(self, "");
+        let ns = uuid::Uuid::NAMESPACE_OID;
+        format!("{{{}}}", uuid::Uuid::new_v5(&ns, body.as_bytes()))
+    }
+
+    /// The complete `modelDescription.xml`.
+    pub fn to_xml(&self) -> String {
+        xml::write(self, &self.guid())
+    }
+
+    /// Human documentation (`documentation/index.html`) generated from the same table.
+    pub fn to_html(&self) -> String {
+        xml::html(self)
+    }
+}

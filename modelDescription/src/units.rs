@@ -1,0 +1,39 @@
+//! SI decomposition of every unit a flexarm FMU may use (FMI 2.0 `BaseUnit`).
+
+/// Exponents of the SI base units (and rad), as in FMI 2.0's `BaseUnit` element.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BaseUnit {
+    pub kg: i32,
+    pub m: i32,
+    pub s: i32,
+    pub rad: i32,
+}
+
+const fn bu(kg: i32, m: i32, s: i32, rad: i32) -> BaseUnit {
+    BaseUnit { kg, m, s, rad }
+}
+
+/// The base-unit decomposition of a unit name, or `None` if the unit is unknown.
+pub fn unit_definition(name: &str) -> Option<BaseUnit> {
+    Some(match name {
+        "1" => bu(0, 0, 0, 0),
+        "rad" => bu(0, 0, 0, 1),
+        "rad/s" => bu(0, 0, -1, 1),
+        "rad/s2" => bu(0, 0, -2, 1),
+        "m" => bu(0, 1, 0, 0),
+        "m/s" => bu(0, 1, -1, 0),
+        "m/s2" => bu(0, 1, -2, 0),
+        "s" => bu(0, 0, 1, 0),
+        "1/s" | "Hz" => bu(0, 0, -1, 0),
+        "1/s2" => bu(0, 0, -2, 0),
+        "kg" => bu(1, 0, 0, 0),
+        "kg/m" => bu(1, -1, 0, 0),
+        "kg.m2" => bu(1, 2, 0, 0),
+        "N.m" => bu(1, 2, -2, 0),
+        "N.m2" => bu(1, 3, -2, 0),
+        "N.m/rad" => bu(1, 2, -2, -1),
+        "N.m.s/rad" => bu(1, 2, -1, -1),
+        "J" => bu(1, 2, -2, 0),
+        _ => return None,
+    })
+}

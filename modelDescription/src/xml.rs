@@ -1,0 +1,402 @@
+//! `modelDescription.xml` and `documentation/index.html` writers.
+
+use crate::{
+    unit_definition, BaseType, Causality, Initial, ModelDescription, ScalarVariable, Value,
+    Variability, LOG_CATEGORIES,
+};
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
+use quick_xml::Writer;
+
+/// Shortest text that reads back to the same f64 (Rust's `Debug` formatting is round-trip exact).
+fn real(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn boolean(b: bool) -> &'static str {
+    if b {
+        "true"
+    } else {
+        "false"
+    }
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn initial(i: Initial) -> &'static str {
+    match i {
+        Initial::Exact => "exact",
+        Initial::Approx => "approx",
+        Initial::Calculated => "calculated",
+    }
+}
+
+fn value_text(v: &Value) -> String {
+    match v {
+        Value::Real(x) => real(*x),
+        Value::Integer(i) => i.to_string(),
+        Value::Boolean(b) => boolean(*b).to_string(),
+        Value::String(s) => s.clone(),
+    }
+}
+
+struct Xml(Writer<Vec<u8>>);
+
+impl Xml {
+    // Writing into a Vec<u8> cannot fail, so the io::Result of quick-xml is unwrapped here once.
+    fn event(&mut self, e: Event) {
+        self.0.write_event(e).expect("writing XML into memory");
+    }
+    fn empty(&mut self, name: &str, attrs: &[(&str, String)]) {
+        let mut el = BytesStart::new(name);
+        for (k, v) in attrs {
+            el.push_attribute((*k, v.as_str()));
+        }
+        self.event(Event::Empty(el));
+    }
+    fn open(&mut self, name: &str, attrs: &[(&str, String)]) {
+        let mut el = BytesStart::new(name);
+        for (k, v) in attrs {
+            el.push_attribute((*k, v.as_str()));
+        }
+        self.event(Event::Start(el));
+    }
+    fn close(&mut self, name: &str) {
+        self.event(Event::End(BytesEnd::new(name)));
+    }
+    fn text(&mut self, t: &str) {
+        self.event(Event::Text(BytesText::new(t)));
+    }
+}
+
+/// 1-based indices of the variables listed in ModelStructure/Outputs and InitialUnknowns.
+fn structure(md: &ModelDescription) -> (Vec<&ScalarVariable>, Vec<&ScalarVariable>) {
+    let outputs: Vec<_> = md
+        .variables()
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .collect();
+    // FMI 2.0, 2.2.8: outputs with initial approx/calculated and all calculated parameters.
+    let initial_unknowns = md
+        .variables()
+        .iter()
+        .filter(|v| {
+            v.causality == Causality::CalculatedParameter
+                || (v.causality == Causality::Output
+                    && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
+        })
+        .collect();
+    (outputs, initial_unknowns)
+}
+
+fn index_of(v: &ScalarVariable) -> String {
+    (v.value_reference + 1).to_string()
+}
+
+pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
+    let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
+    x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+    x.open(
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", "2.0".into()),
+            ("modelName", md.model_name.clone()),
+            ("guid", guid.into()),
+            ("description", md.description.clone()),
+            ("generationTool", md.generation_tool.clone()),
+            ("version", md.version.clone()),
+            ("variableNamingConvention", "structured".into()),
+            ("numberOfEventIndicators", "0".into()),
+        ],
+    );
+    let c = md.capabilities;
+    x.empty(
+        "CoSimulation",
+        &[
+            ("modelIdentifier", md.model_identifier.clone()),
+            ("needsExecutionTool", "false".into()),
+            (
+                "canHandleVariableCommunicationStepSize",
+                boolean(c.can_handle_variable_communication_step_size).into(),
+            ),
+            ("canInterpolateInputs", "false".into()),
+            ("maxOutputDerivativeOrder", "0".into()),
+            ("canRunAsynchronuously", "false".into()),
+            ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
+            ("canNotUseMemoryManagementFunctions", "true".into()),
+            (
+                "canGetAndSetFMUstate",
+                boolean(c.can_get_and_set_fmu_state).into(),
+            ),
+            (
+                "canSerializeFMUstate",
+                boolean(c.can_serialize_fmu_state).into(),
+            ),
+            ("providesDirectionalDerivative", "false".into()),
+        ],
+    );
+
+    let mut units: Vec<&str> = md.variables().iter().filter_map(|v| v.unit).collect();
+    units.sort_unstable();
+    units.dedup();
+    if !units.is_empty() {
+        x.open("UnitDefinitions", &[]);
+        for u in units {
+            let b = unit_definition(u).unwrap_or_default();
+            x.open("Unit", &[("name", u.into())]);
+            let attrs: Vec<(&str, String)> = [("kg", b.kg), ("m", b.m), ("s", b.s), ("rad", b.rad)]
+                .into_iter()
+                .filter(|(_, e)| *e != 0)
+                .map(|(k, e)| (k, e.to_string()))
+                .collect();
+            x.empty("BaseUnit", &attrs);
+            x.close("Unit");
+        }
+        x.close("UnitDefinitions");
+    }
+
+    x.open("LogCategories", &[]);
+    for (name, description) in LOG_CATEGORIES {
+        x.empty(
+            "Category",
+            &[
+                ("name", (*name).into()),
+                ("description", (*description).into()),
+            ],
+        );
+    }
+    x.close("LogCategories");
+
+    if let Some(d) = md.default_experiment {
+        let mut attrs = vec![
+            ("startTime", real(d.start_time)),
+            ("stopTime", real(d.stop_time)),
+            ("stepSize", real(d.step_size)),
+        ];
+        if let Some(t) = d.tolerance {
+            attrs.push(("tolerance", real(t)));
+        }
+        x.empty("DefaultExperiment", &attrs);
+    }
+
+    x.open("ModelVariables", &[]);
+    for v in md.variables() {
+        let mut attrs = vec![
+            ("name", v.name.clone()),
+            ("valueReference", v.value_reference.to_string()),
+            ("description", v.description.clone()),
+            ("causality", causality(v.causality).into()),
+            ("variability", variability(v.variability).into()),
+        ];
+        if let Some(i) = v.initial {
+            attrs.push(("initial", initial(i).into()));
+        }
+        x.open("ScalarVariable", &attrs);
+        let mut tattrs = Vec::new();
+        if let Some(s) = &v.start {
+            tattrs.push(("start", value_text(s)));
+        }
+        if let Some(u) = v.unit {
+            tattrs.push(("unit", u.into()));
+        }
+        if let Some(m) = v.min {
+            tattrs.push(("min", real(m)));
+        }
+        if let Some(m) = v.max {
+            tattrs.push(("max", real(m)));
+        }
+        let tag = match v.base_type {
+            BaseType::Real => "Real",
+            BaseType::Integer => "Integer",
+            BaseType::Boolean => "Boolean",
+            BaseType::String => "String",
+        };
+        x.empty(tag, &tattrs);
+        x.close("ScalarVariable");
+    }
+    x.close("ModelVariables");
+
+    let (outputs, initial_unknowns) = structure(md);
+    x.open("ModelStructure", &[]);
+    if !outputs.is_empty() {
+        x.open("Outputs", &[]);
+        for v in outputs {
+            let mut attrs = vec![("index", index_of(v))];
+            if let Some(deps) = &v.depends_on {
+                let list: Vec<String> = deps.iter().map(|d| (d + 1).to_string()).collect();
+                attrs.push(("dependencies", list.join(" ")));
+            }
+            x.empty("Unknown", &attrs);
+        }
+        x.close("Outputs");
+    }
+    if !initial_unknowns.is_empty() {
+        x.open("InitialUnknowns", &[]);
+        for v in initial_unknowns {
+            x.empty("Unknown", &[("index", index_of(v))]);
+        }
+        x.close("InitialUnknowns");
+    }
+    x.close("ModelStructure");
+    x.close("fmiModelDescription");
+    let mut s = String::from_utf8(x.0.into_inner()).expect("XML writer emits UTF-8");
+    s.push('\n');
+    s
+}
+
+pub(crate) fn html(md: &ModelDescription) -> String {
+    let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 1));
+    x.event(Event::DocType(BytesText::from_escaped("html")));
+    x.open("html", &[]);
+    x.open("head", &[]);
+    x.open("meta", &[("charset", "utf-8".into())]);
+    x.close("meta");
+    x.open("title", &[]);
+    x.text(&md.model_name);
+    x.close("title");
+    x.close("head");
+    x.open("body", &[]);
+    x.open("h1", &[]);
+    x.text(&md.model_name);
+    x.close("h1");
+    x.open("p", &[]);
+    x.text(&md.description);
+    x.close("p");
+    x.open("p", &[]);
+    x.text("FMI 2.0 Co-Simulation. Generated from the FMU's variable table by ");
+    x.text(&md.generation_tool);
+    x.text(".");
+    x.close("p");
+    x.open("table", &[("border", "1".into())]);
+    x.open("tr", &[]);
+    for h in [
+        "name",
+        "vr",
+        "causality",
+        "variability",
+        "initial",
+        "type",
+        "start",
+        "unit",
+        "min",
+        "max",
+        "description",
+    ] {
+        x.open("th", &[]);
+        x.text(h);
+        x.close("th");
+    }
+    x.close("tr");
+    for v in md.variables() {
+        x.open("tr", &[]);
+        let cells = [
+            v.name.clone(),
+            v.value_reference.to_string(),
+            causality(v.causality).into(),
+            variability(v.variability).into(),
+            v.initial.map(initial).unwrap_or("").into(),
+            format!("{:?}", v.base_type),
+            v.start.as_ref().map(value_text).unwrap_or_default(),
+            v.unit.unwrap_or("").into(),
+            v.min.map(real).unwrap_or_default(),
+            v.max.map(real).unwrap_or_default(),
+            v.description.clone(),
+        ];
+        for c in cells {
+            x.open("td", &[]);
+            x.text(&c);
+            x.close("td");
+        }
+        x.close("tr");
+    }
+    x.close("table");
+    x.close("body");
+    x.close("html");
+    String::from_utf8(x.0.into_inner()).expect("HTML writer emits UTF-8")
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{ModelDescription, ScalarVariable, Value};
+
+    fn sample() -> ModelDescription {
+        let mut md = ModelDescription::new("M", "M", "a <test> & \"quote\"");
+        let u = md.add(
+            ScalarVariable::real("u", "input")
+                .input(Value::Real(0.0))
+                .unit("N.m"),
+        );
+        md.add(
+            ScalarVariable::real("x", "state")
+                .state_output(1.5)
+                .unit("rad"),
+        );
+        md.add(ScalarVariable::real("y", "feedthrough").output(vec![u]));
+        md.add(ScalarVariable::real("k", "gain").tunable(Value::Real(1e-6)));
+        md.add(
+            ScalarVariable::real("f", "computed")
+                .calculated_parameter()
+                .unit("Hz"),
+        );
+        md
+    }
+
+    #[test]
+    fn table_validates_and_xml_escapes() {
+        let md = sample();
+        md.validate().unwrap();
+        let xml = md.to_xml();
+        assert!(xml.contains("description=\"a &lt;test&gt; &amp; &quot;quote&quot;\""));
+        assert!(xml.contains("<Unknown index=\"2\" dependencies=\"\"/>"));
+        assert!(xml.contains("<Unknown index=\"3\" dependencies=\"1\"/>"));
+        assert!(xml.contains("start=\"1e-6\""));
+    }
+
+    #[test]
+    fn guid_is_deterministic_and_content_sensitive() {
+        let a = sample();
+        let mut b = sample();
+        assert_eq!(a.guid(), sample().guid());
+        b.description.push('!');
+        assert_ne!(a.guid(), b.guid());
+        assert!(a.to_xml().contains(&a.guid()));
+    }
+
+    #[test]
+    fn validate_rejects_bad_rows() {
+        let mut md = sample();
+        md.add(ScalarVariable::real("x", "duplicate").state_output(0.0));
+        assert!(md.validate().unwrap_err().contains("duplicate"));
+        let mut md = sample();
+        md.add(
+            ScalarVariable::real("v", "bad unit")
+                .state_output(0.0)
+                .unit("furlong"),
+        );
+        assert!(md.validate().unwrap_err().contains("furlong"));
+        let mut md = sample();
+        md.add(
+            ScalarVariable::real("p", "out of range")
+                .tunable(Value::Real(-1.0))
+                .min(0.0),
+        );
+        assert!(md.validate().is_err());
+    }
+}

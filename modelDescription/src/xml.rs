@@ -216,11 +216,19 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
         if let Some(u) = v.unit {
             tattrs.push(("unit", u.into()));
         }
+        // Integer bounds are xs:int in the schema.
+        let bound = |x: f64| {
+            if v.base_type == BaseType::Integer {
+                format!("{}", x as i64)
+            } else {
+                real(x)
+            }
+        };
         if let Some(m) = v.min {
-            tattrs.push(("min", real(m)));
+            tattrs.push(("min", bound(m)));
         }
         if let Some(m) = v.max {
-            tattrs.push(("max", real(m)));
+            tattrs.push(("max", bound(m)));
         }
         let tag = match v.base_type {
             BaseType::Real => "Real",

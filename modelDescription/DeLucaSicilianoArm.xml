@@ -1,0 +1,248 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{966f444d-93fd-5ee4-9f1a-72f13d07988f}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m2">
+      <BaseUnit kg="1" m="3" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="kg/m">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Messages of status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages of status fmi2Discard"/>
+    <Category name="logStatusError" description="Messages of status fmi2Error"/>
+    <Category name="logStatusFatal" description="Messages of status fmi2Fatal"/>
+    <Category name="logAll" description="All messages, including informational ones (fmi2OK)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="joint[1].torque" valueReference="0" description="Torque of the motor at joint 1, held over each step" causality="input" variability="continuous">
+      <Real start="0.0" unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].torque" valueReference="1" description="Torque of the motor at joint 2, held over each step" causality="input" variability="continuous">
+      <Real start="0.0" unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].angle" valueReference="2" description="Angle of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].angle" valueReference="3" description="Angle of joint 2; its start value is the initial state" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].rate" valueReference="4" description="Angular rate of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].rate" valueReference="5" description="Angular rate of joint 2; its start value is the initial state" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].mode[1].q" valueReference="6" description="Modal coordinate 1 of link 1 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].mode[2].q" valueReference="7" description="Modal coordinate 2 of link 1 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].mode[1].rate" valueReference="8" description="Rate of modal coordinate 1 of link 1" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].mode[2].rate" valueReference="9" description="Rate of modal coordinate 2 of link 1" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].mode[1].q" valueReference="10" description="Modal coordinate 1 of link 2 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].mode[2].q" valueReference="11" description="Modal coordinate 2 of link 2 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].mode[1].rate" valueReference="12" description="Rate of modal coordinate 1 of link 2" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].mode[2].rate" valueReference="13" description="Rate of modal coordinate 2 of link 2" causality="output" variability="continuous" initial="exact">
+      <Real start="0.0" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].tip.x" valueReference="14" description="x of the tip of link 1 in the base frame" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].tip.y" valueReference="15" description="y of the tip of link 1 in the base frame" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].tip.deflection" valueReference="16" description="Tip deflection w(L) of link 1 in its own frame" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].tip.deflectionRate" valueReference="17" description="Rate of the tip deflection of link 1: the tip velocity relative to the link&apos;s base frame" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].tip.x" valueReference="18" description="x of the tip of link 2 in the base frame" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].tip.y" valueReference="19" description="y of the tip of link 2 in the base frame" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].tip.deflection" valueReference="20" description="Tip deflection w(L) of link 2 in its own frame" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].tip.deflectionRate" valueReference="21" description="Rate of the tip deflection of link 2: the tip velocity relative to the link&apos;s base frame" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="tip.acceleration.tangential" valueReference="22" description="Acceleration of the last tip along the tip tangent, as an accelerometer there reads (end of the last step)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="tip.acceleration.normal" valueReference="23" description="Acceleration of the last tip normal to the tip tangent (end of the last step)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="energy.kinetic" valueReference="24" description="Kinetic energy of the arm" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="energy.potential" valueReference="25" description="Elastic energy of the links" causality="output" variability="continuous" initial="calculated">
+      <Real unit="J"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].length" valueReference="26" description="Length of link 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].massPerLength" valueReference="27" description="Mass per unit length of link 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.2" unit="kg/m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].EI" valueReference="28" description="Flexural rigidity of link 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0" unit="N.m2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].dampingFactor" valueReference="29" description="Modal damping of link 1: D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].modeShapes" valueReference="30" description="Assumed modes of link 1: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="2" min="1" max="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].length" valueReference="31" description="Length of link 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].massPerLength" valueReference="32" description="Mass per unit length of link 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.2" unit="kg/m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].EI" valueReference="33" description="Flexural rigidity of link 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0" unit="N.m2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].dampingFactor" valueReference="34" description="Modal damping of link 2: D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].modeShapes" valueReference="35" description="Assumed modes of link 2: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="2" min="1" max="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="hub[1].mass" valueReference="36" description="Mass of the hub at joint 1 (at the tip of link 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="kg" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hub[2].mass" valueReference="37" description="Mass of the hub at joint 2 (at the tip of link 1)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0" unit="kg" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hub[1].inertia" valueReference="38" description="Rotor inertia of the hub at joint 1, turning with link 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1" unit="kg.m2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="hub[2].inertia" valueReference="39" description="Rotor inertia of the hub at joint 2, turning with link 2" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1" unit="kg.m2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.mass" valueReference="40" description="Payload mass at the last tip" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.1" unit="kg" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.inertia" valueReference="41" description="Payload inertia about its centre, at the last tip" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0005" unit="kg.m2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.maxStep" valueReference="42" description="Largest integrator step inside fmi2DoStep" causality="parameter" variability="tunable" initial="exact">
+      <Real start="0.001" unit="s" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.tolerance" valueReference="43" description="Relative and absolute error tolerance of the adaptive integrator" causality="parameter" variability="tunable" initial="exact">
+      <Real start="1e-6" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.method" valueReference="44" description="Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4)" causality="parameter" variability="tunable" initial="exact">
+      <Integer start="1" min="1" max="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].mode[1].frequency" valueReference="45" description="Natural frequency of mode 1 of link 1 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].mode[2].frequency" valueReference="46" description="Natural frequency of mode 2 of link 1 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].mode[1].frequency" valueReference="47" description="Natural frequency of mode 1 of link 2 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].mode[2].frequency" valueReference="48" description="Natural frequency of mode 2 of link 2 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="Hz"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="3" dependencies=""/>
+      <Unknown index="4" dependencies=""/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="6" dependencies=""/>
+      <Unknown index="7" dependencies=""/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="9" dependencies=""/>
+      <Unknown index="10" dependencies=""/>
+      <Unknown index="11" dependencies=""/>
+      <Unknown index="12" dependencies=""/>
+      <Unknown index="13" dependencies=""/>
+      <Unknown index="14" dependencies=""/>
+      <Unknown index="15" dependencies=""/>
+      <Unknown index="16" dependencies=""/>
+      <Unknown index="17" dependencies=""/>
+      <Unknown index="18" dependencies=""/>
+      <Unknown index="19" dependencies=""/>
+      <Unknown index="20" dependencies=""/>
+      <Unknown index="21" dependencies=""/>
+      <Unknown index="22" dependencies=""/>
+      <Unknown index="23" dependencies=""/>
+      <Unknown index="24" dependencies=""/>
+      <Unknown index="25" dependencies=""/>
+      <Unknown index="26" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+      <Unknown index="25"/>
+      <Unknown index="26"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

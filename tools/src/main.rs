@@ -1,0 +1,149 @@
+//! `flexarm`: the command line of the flexarm FMUs.
+
+mod catalogue;
+mod package;
+
+use clap::{Parser, Subcommand};
+use fmu_plant::arm::Arm;
+use fmu_plant::config::ArmConfig;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "flexarm",
+    version,
+    about = "Flexible-link robot arm FMUs: packaging and model tools"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Build the FMU shared libraries (release) and write every .fmu archive.
+    Package {
+        /// Output folder.
+        #[arg(long, default_value = "target/fmus")]
+        out: PathBuf,
+        /// Use the libraries already built instead of running cargo build.
+        #[arg(long)]
+        no_build: bool,
+    },
+    /// Regenerate modelDescription/<id>.xml from the variable tables (or, with --check,
+    /// fail if a committed file is stale).
+    Xml {
+        #[arg(long)]
+        check: bool,
+    },
+    /// Print the natural frequencies and modal stiffness of an arm's links.
+    Modes {
+        /// A shipped arm (DeLucaSicilianoArm, KhorramiZhengArm) ...
+        #[arg(long, default_value = "DeLucaSicilianoArm", conflicts_with = "config")]
+        arm: String,
+        /// ... or an arm configuration file (the format of resources/arm.json).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Cmd::Package { out, no_build } => {
+            let specs = catalogue::catalogue();
+            if !no_build {
+                package::build_libraries(&specs)?;
+            }
+            let out = if out.is_relative() {
+                package::workspace_root().join(out)
+            } else {
+                out
+            };
+            for spec in &specs {
+                let path = package::write_fmu(spec, &out)?;
+                println!("wrote {}", path.display());
+            }
+            Ok(())
+        }
+        Cmd::Xml { check } => {
+            let mut stale = Vec::new();
+            for spec in catalogue::catalogue() {
+                let path = package::committed_xml_path(&spec);
+                let xml = spec.description.to_xml();
+                if check {
+                    if std::fs::read_to_string(&path).ok().as_deref() != Some(xml.as_str()) {
+                        stale.push(path.display().to_string());
+                    }
+                } else {
+                    std::fs::write(&path, xml)
+                        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                    println!("wrote {}", path.display());
+                }
+            }
+            if stale.is_empty() {
+                Ok(())
+            } else {
+                Err(format!(
+                    "stale model descriptions (run `flexarm xml`): {}",
+                    stale.join(", ")
+                ))
+            }
+        }
+        Cmd::Modes { arm, config } => {
+            let config = match config {
+                Some(path) => {
+                    let text = std::fs::read_to_string(&path)
+                        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+                    ArmConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?
+                }
+                None => ArmConfig::presets()
+                    .into_iter()
+                    .find(|c| c.model_identifier == arm)
+                    .ok_or_else(|| {
+                        let names: Vec<_> = ArmConfig::presets()
+                            .into_iter()
+                            .map(|c| c.model_identifier)
+                            .collect();
+                        format!("unknown arm '{arm}'; shipped arms: {}", names.join(", "))
+                    })?,
+            };
+            let model = Arm::new(&config.params())?;
+            println!(
+                "{}: natural frequencies of the links clamped at their base",
+                config.model_identifier
+            );
+            println!(
+                "{:>6} {:>6} {:>14} {:>16}",
+                "link", "mode", "frequency [Hz]", "K_jj [kg/s2]"
+            );
+            for (i, link) in model.links.iter().enumerate() {
+                match &link.modes {
+                    None => println!("{:>6} {:>6} {:>14}", i + 1, "-", "rigid"),
+                    Some(m) => {
+                        for (j, s) in m.shapes.iter().enumerate() {
+                            println!(
+                                "{:>6} {:>6} {:>14.4} {:>16.4}",
+                                i + 1,
+                                j + 1,
+                                s.frequency,
+                                m.stiffness[(j, j)]
+                            );
+                        }
+                    }
+                }
+            }
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("flexarm: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

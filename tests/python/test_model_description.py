@@ -1,0 +1,119 @@
+"""Every packaged FMU: `fmpy validate` clean, and its modelDescription.xml read back with an
+independent parser (ElementTree) and checked against the FMI 2.0 rules and our naming."""
+
+import re
+import xml.etree.ElementTree as ET
+import zipfile
+
+from conftest import FMPY, PLANTS, ROOT, fmu_path, run
+
+STRUCTURED = re.compile(r"^[A-Za-z_]\w*(\[\d+(,\d+)*\])?(\.[A-Za-z_]\w*(\[\d+(,\d+)*\])?)*$")
+
+
+def test_fmpy_validate_reports_no_problems(plant):
+    r = run(FMPY + ["validate", plant])
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "No problems found" in r.stdout
+
+
+def test_archive_layout(plant):
+    with zipfile.ZipFile(plant) as z:
+        names = set(z.namelist())
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    ident = root.find("CoSimulation").get("modelIdentifier")
+    for required in ["modelDescription.xml", f"binaries/linux64/{ident}.so",
+                     "resources/arm.json", "documentation/index.html"]:
+        assert required in names
+
+
+def test_packaged_xml_is_the_committed_one(plant):
+    with zipfile.ZipFile(plant) as z:
+        packaged = z.read("modelDescription.xml").decode()
+    name = plant.stem
+    committed = (ROOT / "modelDescription" / f"{name}.xml").read_text()
+    assert packaged == committed, "run `flexarm xml` and commit the result"
+
+
+def read(name):
+    return ET.parse(ROOT / "modelDescription" / f"{name}.xml").getroot()
+
+
+def test_fmi2_rules_hold_in_every_description():
+    guids = set()
+    for name in PLANTS:
+        root = read(name)
+        assert root.get("fmiVersion") == "2.0"
+        assert root.get("variableNamingConvention") == "structured"
+        guids.add(root.get("guid"))
+        cs = root.find("CoSimulation")
+        assert cs.get("modelIdentifier") == name
+        for flag in ["canHandleVariableCommunicationStepSize", "canGetAndSetFMUstate",
+                     "canSerializeFMUstate", "canNotUseMemoryManagementFunctions"]:
+            assert cs.get(flag) == "true", flag
+        assert cs.get("canBeInstantiatedOnlyOncePerProcess") == "false"
+        units = {u.get("name") for u in root.iter("Unit")}
+        variables = root.find("ModelVariables").findall("ScalarVariable")
+        vrs = [int(v.get("valueReference")) for v in variables]
+        assert len(set(vrs)) == len(vrs), "value references unique"
+        names = [v.get("name") for v in variables]
+        assert len(set(names)) == len(names), "names unique"
+        for v in variables:
+            assert STRUCTURED.match(v.get("name")), v.get("name")
+            typ = v[0]
+            if typ.get("unit"):
+                assert typ.get("unit") in units, f"{v.get('name')}: unit {typ.get('unit')} undefined"
+            initial = v.get("initial")
+            if initial in ("exact", "approx") or v.get("causality") in ("input", "parameter"):
+                assert typ.get("start") is not None, v.get("name")
+            if initial == "calculated":
+                assert typ.get("start") is None, v.get("name")
+        # ModelStructure: outputs listed exactly, in order; no direct feedthrough in a plant.
+        outputs = [i + 1 for i, v in enumerate(variables) if v.get("causality") == "output"]
+        listed = [int(u.get("index")) for u in root.find("ModelStructure/Outputs")]
+        assert listed == outputs
+        for u in root.find("ModelStructure/Outputs"):
+            assert u.get("dependencies") == "", "plant outputs do not depend on inputs"
+        unknowns = [i + 1 for i, v in enumerate(variables)
+                    if v.get("causality") == "calculatedParameter"
+                    or (v.get("causality") == "output" and v.get("initial") in ("approx", "calculated"))]
+        assert [int(u.get("index")) for u in root.find("ModelStructure/InitialUnknowns")] == unknowns
+    assert len(guids) == len(PLANTS), "two FMUs never share a GUID"
+
+
+def test_the_documented_variable_names_exist():
+    expected = {
+        "DeLucaSicilianoArm": (2, {1: 2, 2: 2}),
+        "KhorramiZhengArm": (2, {2: 2}),
+    }
+    for name, (joints, modes) in expected.items():
+        root = read(name)
+        by_name = {v.get("name"): v for v in root.iter("ScalarVariable")}
+        for i in range(1, joints + 1):
+            assert by_name[f"joint[{i}].torque"].get("causality") == "input"
+            for out in ["angle", "rate"]:
+                v = by_name[f"joint[{i}].{out}"]
+                assert (v.get("causality"), v.get("initial")) == ("output", "exact")
+            for out in ["tip.x", "tip.y"]:
+                assert by_name[f"link[{i}].{out}"].get("causality") == "output"
+            for p in ["length", "massPerLength"]:
+                assert by_name[f"link[{i}].{p}"].get("variability") == "fixed"
+            assert by_name[f"hub[{i}].mass"].get("causality") == "parameter"
+            assert by_name[f"hub[{i}].inertia"].get("causality") == "parameter"
+        for link, count in modes.items():
+            assert by_name[f"link[{link}].EI"].get("causality") == "parameter"
+            assert by_name[f"link[{link}].dampingFactor"].get("causality") == "parameter"
+            assert by_name[f"link[{link}].tip.deflection"].get("causality") == "output"
+            assert by_name[f"link[{link}].tip.deflectionRate"].get("causality") == "output"
+            for j in range(1, count + 1):
+                for s in ["q", "rate"]:
+                    assert by_name[f"link[{link}].mode[{j}].{s}"].get("initial") == "exact"
+                f = by_name[f"link[{link}].mode[{j}].frequency"]
+                assert f.get("causality") == "calculatedParameter"
+                assert f[0].get("unit") == "Hz"
+        for n in ["tip.acceleration.tangential", "tip.acceleration.normal",
+                  "energy.kinetic", "energy.potential"]:
+            assert by_name[n].get("causality") == "output"
+        for n in ["payload.mass", "payload.inertia"]:
+            assert by_name[n].get("variability") == "fixed"
+        for n in ["solver.maxStep", "solver.tolerance", "solver.method"]:
+            assert by_name[n].get("variability") == "tunable"

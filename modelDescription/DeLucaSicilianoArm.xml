@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{966f444d-93fd-5ee4-9f1a-72f13d07988f}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{061b21ee-b74f-554c-a50c-28f294f91430}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
@@ -159,10 +159,10 @@
     <ScalarVariable name="link[2].modeShapes" valueReference="35" description="Assumed modes of link 2: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="2" min="1" max="2"/>
     </ScalarVariable>
-    <ScalarVariable name="hub[1].mass" valueReference="36" description="Mass of the hub at joint 1 (at the tip of link 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hub[1].mass" valueReference="36" description="Mass of the hub at joint 1" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="kg" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="hub[2].mass" valueReference="37" description="Mass of the hub at joint 2 (at the tip of link 1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hub[2].mass" valueReference="37" description="Mass of the hub at joint 2" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.0" unit="kg" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="hub[1].inertia" valueReference="38" description="Rotor inertia of the hub at joint 1, turning with link 1" causality="parameter" variability="fixed" initial="exact">

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{6a98fd46-4eb2-5b04-ad70-99b8177b7198}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{5b72c4f5-9c5b-5679-91c9-1d31940c2bf4}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
@@ -132,10 +132,10 @@
     <ScalarVariable name="link[2].modeShapes" valueReference="26" description="Assumed modes of link 2: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1" min="1" max="2"/>
     </ScalarVariable>
-    <ScalarVariable name="hub[1].mass" valueReference="27" description="Mass of the hub at joint 1 (at the tip of link 0)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hub[1].mass" valueReference="27" description="Mass of the hub at joint 1" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="kg" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="hub[2].mass" valueReference="28" description="Mass of the hub at joint 2 (at the tip of link 1)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="hub[2].mass" valueReference="28" description="Mass of the hub at joint 2" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="kg" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="hub[1].inertia" valueReference="29" description="Rotor inertia of the hub at joint 1, turning with link 1" causality="parameter" variability="fixed" initial="exact">

@@ -6,7 +6,7 @@ use crate::snapshot::Snapshot;
 use crate::values::Values;
 use crate::{FmuModel, InstantiateContext};
 use fmi_sys::fmi2 as sys;
-use model_description::{BaseType, Causality, SetPhase, Value};
+use model_description::{BaseType, SetPhase, Value};
 use std::collections::HashSet;
 use std::ffi::CStr;
 
@@ -87,6 +87,8 @@ pub struct Instance<M: FmuModel> {
     pub(crate) logger: Logger,
     /// Parameters or start values changed since the calculated values were last computed.
     dirty: bool,
+    /// Inputs changed while stepping since the direct-feedthrough outputs were computed.
+    inputs_dirty: bool,
     /// FMU states created by this instance (addresses of boxed snapshots).
     states: HashSet<usize>,
 }
@@ -127,6 +129,7 @@ impl<M: FmuModel> Instance<M> {
             guid,
             logger,
             dirty: true,
+            inputs_dirty: false,
             states: HashSet::new(),
         })
     }
@@ -187,7 +190,7 @@ impl<M: FmuModel> Instance<M> {
     /// Runs the model's initialisation; a failure is the model's (invalid parameters).
     fn recompute(&mut self) -> Outcome {
         self.model
-            .initialize(&mut self.values)
+            .initialize(&mut self.values, self.time)
             .map_err(Fail::error)?;
         self.check_outputs_finite()?;
         self.dirty = false;
@@ -220,6 +223,7 @@ impl<M: FmuModel> Instance<M> {
         self.time = 0.0;
         self.start_time = 0.0;
         self.dirty = true;
+        self.inputs_dirty = false;
         self.mode = Instantiated;
         Ok(())
     }
@@ -250,6 +254,13 @@ impl<M: FmuModel> Instance<M> {
         }
         if self.mode == InitializationMode && self.dirty {
             self.recompute()?;
+        }
+        if self.mode == StepComplete && self.inputs_dirty {
+            self.model
+                .update_outputs(&mut self.values, self.time)
+                .map_err(Fail::error)?;
+            self.check_outputs_finite()?;
+            self.inputs_dirty = false;
         }
         Ok(vrs
             .iter()
@@ -308,15 +319,15 @@ impl<M: FmuModel> Instance<M> {
                 }
             }
         }
-        let md = self.model.description();
         for (vr, value) in vrs.iter().zip(new) {
-            if md
-                .variable(*vr)
-                .is_some_and(|v| v.causality != Causality::Input)
-            {
-                self.dirty = true;
-            }
             *self.values.slot_mut(*vr).expect("checked") = value;
+        }
+        // While stepping only inputs and tunable parameters can change: the outputs that
+        // depend on them directly are recomputed before the next get.
+        if self.mode == StepComplete {
+            self.inputs_dirty = true;
+        } else {
+            self.dirty = true;
         }
         Ok(())
     }
@@ -366,6 +377,7 @@ impl<M: FmuModel> Instance<M> {
             return Err(Fail::error(e));
         }
         self.time = t + h;
+        self.inputs_dirty = false;
         if let Err(e) = self.check_outputs_finite() {
             self.mode = Error;
             return Err(e);
@@ -439,6 +451,7 @@ impl<M: FmuModel> Instance<M> {
         self.values = values;
         self.time = s.time;
         self.dirty = self.mode == InitializationMode;
+        self.inputs_dirty = self.mode == StepComplete;
         Ok(())
     }
 

@@ -47,8 +47,15 @@ pub trait FmuModel: Send + Sized + 'static {
 
     /// Computes every calculated variable (outputs, calculated parameters) from the current
     /// parameters and start values, validating the parameters. Called in initialization mode
-    /// before values are read, and at `fmi2ExitInitializationMode`.
-    fn initialize(&mut self, values: &mut Values) -> Result<(), String>;
+    /// before values are read, and at `fmi2ExitInitializationMode`; `time` is the start time.
+    fn initialize(&mut self, values: &mut Values, time: f64) -> Result<(), String>;
+
+    /// Recomputes the outputs that depend directly on inputs (declared in ModelStructure),
+    /// after the importer changed inputs and before it reads outputs. The default serves
+    /// models without direct feedthrough.
+    fn update_outputs(&mut self, _values: &mut Values, _time: f64) -> Result<(), String> {
+        Ok(())
+    }
 
     /// Advances from `time` to `time + h` with the inputs in `values` held constant, then
     /// writes the outputs at `time + h` into `values`.

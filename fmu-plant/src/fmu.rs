@@ -2,9 +2,10 @@
 //! it. The same table function generates `modelDescription.xml` (via `flexarm package`) and
 //! drives the binary's get/set, so the two cannot drift apart.
 
-use crate::arm::{Arm, ArmParams, Body, ModeShapes, Workspace};
+use crate::arm::{Arm, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
 use crate::integrate::{integrate, Method, Rhs, Solver};
+use crate::parameters::ArmParameters;
 use fmi2_slave::{FmuModel, InstantiateContext, Values};
 use model_description::{DefaultExperiment, ModelDescription, ScalarVariable as Var, Value};
 use nalgebra::DVector;
@@ -12,11 +13,6 @@ use nalgebra::DVector;
 /// Value references of one link's variables.
 #[derive(Clone, Debug)]
 struct LinkVrs {
-    length: u32,
-    mass_per_length: u32,
-    ei: Option<u32>,
-    damping_factor: Option<u32>,
-    mode_shapes: Option<u32>,
     mode_q: Vec<u32>,
     mode_rate: Vec<u32>,
     frequency: Vec<u32>,
@@ -32,10 +28,7 @@ struct Vrs {
     angle: Vec<u32>,
     rate: Vec<u32>,
     links: Vec<LinkVrs>,
-    hub_mass: Vec<u32>,
-    hub_inertia: Vec<u32>,
-    payload_mass: u32,
-    payload_inertia: u32,
+    arm: ArmParameters,
     acc_tangential: u32,
     acc_normal: u32,
     kinetic: u32,
@@ -48,9 +41,6 @@ struct Vrs {
 /// `solver.method` values.
 const METHOD_RK4: i32 = 1;
 const METHOD_DOPRI5: i32 = 2;
-/// `link[i].modeShapes` values.
-const SHAPES_CLAMPED_FREE: i32 = 1;
-const SHAPES_CLAMPED_MASS: i32 = 2;
 
 fn real(v: f64) -> Value {
     Value::Real(v)
@@ -175,112 +165,19 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             .unit("J"),
     );
 
-    let mut links = Vec::new();
-    for (k, l) in c.links.iter().enumerate() {
-        let i = k + 1;
-        let length = md.add(
-            Var::real(&format!("link[{i}].length"), &format!("Length of link {i}"))
-                .fixed(real(l.length))
-                .unit("m")
-                .min(0.0),
-        );
-        let mass_per_length = md.add(
-            Var::real(
-                &format!("link[{i}].massPerLength"),
-                &format!("Mass per unit length of link {i}"),
-            )
-            .fixed(real(l.mass_per_length))
-            .unit("kg/m")
-            .min(0.0),
-        );
-        let flexible = l.modes > 0;
-        let ei = flexible.then(|| {
-            md.add(
-                Var::real(
-                    &format!("link[{i}].EI"),
-                    &format!("Flexural rigidity of link {i}"),
-                )
-                .fixed(real(l.ei.unwrap_or(0.0)))
-                .unit("N.m2")
-                .min(0.0),
-            )
-        });
-        let damping_factor = flexible.then(|| {
-            md.add(
-                Var::real(
-                    &format!("link[{i}].dampingFactor"),
-                    &format!("Modal damping of link {i}: D_jj = dampingFactor * sqrt(K_jj)"),
-                )
-                .fixed(real(l.damping_factor))
-                .min(0.0),
-            )
-        });
-        let mode_shapes = flexible.then(|| {
-            let start = match l.mode_shapes {
-                crate::config::ShapesConfig::ClampedFree => SHAPES_CLAMPED_FREE,
-                crate::config::ShapesConfig::ClampedMass => SHAPES_CLAMPED_MASS,
-            };
-            md.add(Var::integer(&format!("link[{i}].modeShapes"), &format!("Assumed modes of link {i}: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)")).fixed(Value::Integer(start)).min(1.0).max(2.0))
-        });
-        let (tip_x, tip_y, deflection) = tips[k];
-        links.push(LinkVrs {
-            length,
-            mass_per_length,
-            ei,
-            damping_factor,
-            mode_shapes,
+    let arm = ArmParameters::declare(&mut md, c, true, "");
+    let mut links: Vec<LinkVrs> = tips
+        .iter()
+        .enumerate()
+        .map(|(k, (tip_x, tip_y, deflection))| LinkVrs {
             mode_q: mode_q[k].clone(),
             mode_rate: mode_rate[k].clone(),
             frequency: Vec::new(),
-            tip_x,
-            tip_y,
-            deflection,
-        });
-    }
-    let hub_mass = (1..=n)
-        .map(|i| {
-            md.add(
-                Var::real(
-                    &format!("hub[{i}].mass"),
-                    &format!(
-                        "Mass of the hub at joint {i} (at the tip of link {})",
-                        i - 1
-                    ),
-                )
-                .fixed(real(c.hubs[i - 1].mass))
-                .unit("kg")
-                .min(0.0),
-            )
+            tip_x: *tip_x,
+            tip_y: *tip_y,
+            deflection: *deflection,
         })
         .collect();
-    let hub_inertia = (1..=n)
-        .map(|i| {
-            md.add(
-                Var::real(
-                    &format!("hub[{i}].inertia"),
-                    &format!("Rotor inertia of the hub at joint {i}, turning with link {i}"),
-                )
-                .fixed(real(c.hubs[i - 1].inertia))
-                .unit("kg.m2")
-                .min(0.0),
-            )
-        })
-        .collect();
-    let payload_mass = md.add(
-        Var::real("payload.mass", "Payload mass at the last tip")
-            .fixed(real(c.payload.mass))
-            .unit("kg")
-            .min(0.0),
-    );
-    let payload_inertia = md.add(
-        Var::real(
-            "payload.inertia",
-            "Payload inertia about its centre, at the last tip",
-        )
-        .fixed(real(c.payload.inertia))
-        .unit("kg.m2")
-        .min(0.0),
-    );
     let max_step = md.add(
         Var::real(
             "solver.maxStep",
@@ -319,10 +216,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
         angle,
         rate,
         links,
-        hub_mass,
-        hub_inertia,
-        payload_mass,
-        payload_inertia,
+        arm,
         acc_tangential,
         acc_normal,
         kinetic,
@@ -341,7 +235,6 @@ pub fn model_description(c: &ArmConfig) -> ModelDescription {
 
 /// One instance of an arm FMU.
 pub struct PlantFmu {
-    config: ArmConfig,
     md: ModelDescription,
     vrs: Vrs,
     /// Built from the parameter values at initialisation (and after a state restore).
@@ -374,44 +267,7 @@ impl PlantFmu {
     /// An instance for a configuration, without the FMI machinery (tests, tools).
     pub fn from_config(config: ArmConfig) -> Self {
         let (md, vrs) = table(&config);
-        PlantFmu {
-            config,
-            md,
-            vrs,
-            arm: None,
-        }
-    }
-
-    fn params(&self, v: &Values) -> Result<ArmParams, String> {
-        let mut p = self.config.params();
-        for (lp, lv) in p.links.iter_mut().zip(&self.vrs.links) {
-            lp.length = v.real(lv.length);
-            lp.mass_per_length = v.real(lv.mass_per_length);
-            if let Some(vr) = lv.ei {
-                lp.ei = v.real(vr);
-            }
-            if let Some(vr) = lv.damping_factor {
-                lp.damping_factor = v.real(vr);
-            }
-            if let Some(vr) = lv.mode_shapes {
-                lp.shapes = match v.integer(vr) {
-                    SHAPES_CLAMPED_FREE => ModeShapes::ClampedFree,
-                    SHAPES_CLAMPED_MASS => ModeShapes::ClampedMass,
-                    other => return Err(format!("modeShapes must be 1 or 2, got {other}")),
-                };
-            }
-        }
-        for (k, h) in p.hubs.iter_mut().enumerate() {
-            *h = Body {
-                mass: v.real(self.vrs.hub_mass[k]),
-                inertia: v.real(self.vrs.hub_inertia[k]),
-            };
-        }
-        p.payload = Body {
-            mass: v.real(self.vrs.payload_mass),
-            inertia: v.real(self.vrs.payload_inertia),
-        };
-        Ok(p)
+        PlantFmu { md, vrs, arm: None }
     }
 
     fn solver(&self, v: &Values) -> Result<Solver, String> {
@@ -432,7 +288,7 @@ impl PlantFmu {
     }
 
     fn build_arm(&mut self, v: &Values) -> Result<(), String> {
-        let arm = Arm::new(&self.params(v)?)?;
+        let arm = Arm::new(&self.vrs.arm.read(v)?)?;
         let ws = Workspace::new(&arm);
         self.arm = Some((arm, ws));
         Ok(())
@@ -527,7 +383,7 @@ impl FmuModel for PlantFmu {
         &self.md
     }
 
-    fn initialize(&mut self, v: &mut Values) -> Result<(), String> {
+    fn initialize(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
         self.build_arm(v)?;
         let (arm, _) = self.arm.as_ref().expect("just built");
         for (lv, freqs) in self.vrs.links.iter().zip(arm.frequencies()) {

@@ -4,6 +4,7 @@
 //! - [`arm`]: the N-link arm's Lagrangian dynamics, kinematics and energies;
 //! - [`integrate`]: RK4 and Dormand-Prince inside `fmi2DoStep`;
 //! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
+//! - [`parameters`]: an arm's physical parameters as FMU variables (plant and controllers);
 //! - [`fmu`]: the variable table and the [`fmi2_slave::FmuModel`] implementation.
 
 pub mod arm;
@@ -11,5 +12,6 @@ pub mod config;
 pub mod fmu;
 pub mod integrate;
 pub mod modes;
+pub mod parameters;
 
 pub use fmu::{model_description, PlantFmu};

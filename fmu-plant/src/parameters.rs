@@ -1,0 +1,211 @@
+//! The physical parameters of an arm as FMU variables (`link[i].length`, `hub[i].mass`, ...):
+//! declared once here and used by the plant FMU and by the model-based controllers, whose
+//! nominal arm is a parameter set of its own.
+
+use crate::arm::{ArmParams, Body, ModeShapes};
+use crate::config::{ArmConfig, ShapesConfig};
+use fmi2_slave::Values;
+use model_description::{ModelDescription, ScalarVariable as Var, Value};
+
+/// `link[i].modeShapes` values.
+pub const SHAPES_CLAMPED_FREE: i32 = 1;
+pub const SHAPES_CLAMPED_MASS: i32 = 2;
+
+#[derive(Clone, Debug)]
+struct LinkVrs {
+    length: u32,
+    mass_per_length: u32,
+    ei: Option<u32>,
+    damping_factor: Option<u32>,
+    mode_shapes: Option<u32>,
+}
+
+/// Value references of an arm's parameters in one FMU's table.
+#[derive(Clone, Debug)]
+pub struct ArmParameters {
+    config: ArmConfig,
+    /// false: the links are taken rigid (modes, EI and damping not declared).
+    flexible: bool,
+    links: Vec<LinkVrs>,
+    hub_mass: Vec<u32>,
+    hub_inertia: Vec<u32>,
+    payload_mass: u32,
+    payload_inertia: u32,
+}
+
+fn real(x: f64) -> Value {
+    Value::Real(x)
+}
+
+impl ArmParameters {
+    /// Adds the parameters of arm `config` to `md`, with the configuration's values as start
+    /// values. With `flexible = false` the arm is its rigid version (a nominal model for
+    /// rigid-body control laws): only lengths, masses and inertias are declared.
+    pub fn declare(
+        md: &mut ModelDescription,
+        config: &ArmConfig,
+        flexible: bool,
+        what: &str,
+    ) -> Self {
+        let mut links = Vec::new();
+        for (k, l) in config.links.iter().enumerate() {
+            let i = k + 1;
+            let length = md.add(
+                Var::real(
+                    &format!("link[{i}].length"),
+                    &format!("Length of link {i}{what}"),
+                )
+                .fixed(real(l.length))
+                .unit("m")
+                .min(0.0),
+            );
+            let mass_per_length = md.add(
+                Var::real(
+                    &format!("link[{i}].massPerLength"),
+                    &format!("Mass per unit length of link {i}{what}"),
+                )
+                .fixed(real(l.mass_per_length))
+                .unit("kg/m")
+                .min(0.0),
+            );
+            let has_modes = flexible && l.modes > 0;
+            let ei = has_modes.then(|| {
+                md.add(
+                    Var::real(
+                        &format!("link[{i}].EI"),
+                        &format!("Flexural rigidity of link {i}{what}"),
+                    )
+                    .fixed(real(l.ei.unwrap_or(0.0)))
+                    .unit("N.m2")
+                    .min(0.0),
+                )
+            });
+            let damping_factor = has_modes.then(|| {
+                md.add(
+                    Var::real(
+                        &format!("link[{i}].dampingFactor"),
+                        &format!(
+                            "Modal damping of link {i}{what}: D_jj = dampingFactor * sqrt(K_jj)"
+                        ),
+                    )
+                    .fixed(real(l.damping_factor))
+                    .min(0.0),
+                )
+            });
+            let mode_shapes = has_modes.then(|| {
+                let start = match l.mode_shapes {
+                    ShapesConfig::ClampedFree => SHAPES_CLAMPED_FREE,
+                    ShapesConfig::ClampedMass => SHAPES_CLAMPED_MASS,
+                };
+                md.add(
+                    Var::integer(
+                        &format!("link[{i}].modeShapes"),
+                        &format!("Assumed modes of link {i}{what}: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)"),
+                    )
+                    .fixed(Value::Integer(start))
+                    .min(1.0)
+                    .max(2.0),
+                )
+            });
+            links.push(LinkVrs {
+                length,
+                mass_per_length,
+                ei,
+                damping_factor,
+                mode_shapes,
+            });
+        }
+        let n = config.links.len();
+        let hub_mass = (1..=n)
+            .map(|i| {
+                md.add(
+                    Var::real(
+                        &format!("hub[{i}].mass"),
+                        &format!("Mass of the hub at joint {i}{what}"),
+                    )
+                    .fixed(real(config.hubs[i - 1].mass))
+                    .unit("kg")
+                    .min(0.0),
+                )
+            })
+            .collect();
+        let hub_inertia = (1..=n)
+            .map(|i| {
+                md.add(
+                    Var::real(
+                        &format!("hub[{i}].inertia"),
+                        &format!(
+                            "Rotor inertia of the hub at joint {i}, turning with link {i}{what}"
+                        ),
+                    )
+                    .fixed(real(config.hubs[i - 1].inertia))
+                    .unit("kg.m2")
+                    .min(0.0),
+                )
+            })
+            .collect();
+        let payload_mass = md.add(
+            Var::real(
+                "payload.mass",
+                &format!("Payload mass at the last tip{what}"),
+            )
+            .fixed(real(config.payload.mass))
+            .unit("kg")
+            .min(0.0),
+        );
+        let payload_inertia = md.add(
+            Var::real(
+                "payload.inertia",
+                &format!("Payload inertia about its centre, at the last tip{what}"),
+            )
+            .fixed(real(config.payload.inertia))
+            .unit("kg.m2")
+            .min(0.0),
+        );
+        ArmParameters {
+            config: config.clone(),
+            flexible,
+            links,
+            hub_mass,
+            hub_inertia,
+            payload_mass,
+            payload_inertia,
+        }
+    }
+
+    /// The arm the current parameter values describe.
+    pub fn read(&self, v: &Values) -> Result<ArmParams, String> {
+        let mut p = self.config.params();
+        for (lp, lv) in p.links.iter_mut().zip(&self.links) {
+            lp.length = v.real(lv.length);
+            lp.mass_per_length = v.real(lv.mass_per_length);
+            if !self.flexible {
+                lp.modes = 0;
+            }
+            if let Some(vr) = lv.ei {
+                lp.ei = v.real(vr);
+            }
+            if let Some(vr) = lv.damping_factor {
+                lp.damping_factor = v.real(vr);
+            }
+            if let Some(vr) = lv.mode_shapes {
+                lp.shapes = match v.integer(vr) {
+                    SHAPES_CLAMPED_FREE => ModeShapes::ClampedFree,
+                    SHAPES_CLAMPED_MASS => ModeShapes::ClampedMass,
+                    other => return Err(format!("modeShapes must be 1 or 2, got {other}")),
+                };
+            }
+        }
+        for (k, h) in p.hubs.iter_mut().enumerate() {
+            *h = Body {
+                mass: v.real(self.hub_mass[k]),
+                inertia: v.real(self.hub_inertia[k]),
+            };
+        }
+        p.payload = Body {
+            mass: v.real(self.payload_mass),
+            inertia: v.real(self.payload_inertia),
+        };
+        Ok(p)
+    }
+}

@@ -451,4 +451,57 @@ impl Arm {
         self.elastic_forces(q, &no_rate, &mut f);
         (kinetic, 0.5 * q.dot(&f))
     }
+
+    /// Stiffness and damping matrices over all of q (zero rows and columns for the joints).
+    pub fn stiffness_and_damping(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.ndof;
+        let mut k = DMatrix::zeros(n, n);
+        let mut d = DMatrix::zeros(n, n);
+        for link in &self.links {
+            if let Some(md) = &link.modes {
+                let (o, mu) = (link.offset, link.mode_count());
+                k.view_mut((o, o), (mu, mu)).copy_from(&md.stiffness);
+                d.view_mut((o, o), (mu, mu)).set_diagonal(&link.damping);
+            }
+        }
+        (k, d)
+    }
+
+    /// Joint-space inversion (De Luca & Siciliano Eq. 19, clamped case): the torque that gives
+    /// joint accelerations `a` at state `(q, q')`,
+    /// `u = (B_tt - B_td B_dd^-1 B_td') a + h_t - B_td B_dd^-1 (h_d + K delta + D delta')`,
+    /// and the matrix `B_tt - B_td B_dd^-1 B_td'` (the Schur complement, Eqs. 35-36).
+    /// For a rigid arm this is the computed torque `B a + h`.
+    pub fn inversion(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        a: &[f64],
+        ws: &mut Workspace,
+    ) -> Result<(DVector<f64>, DMatrix<f64>), String> {
+        let nj = self.joints();
+        let m = self.ndof - nj;
+        self.mass_and_bias(q, qd, ws);
+        let a = DVector::from_column_slice(a);
+        let b = &ws.b;
+        let btt = b.view((0, 0), (nj, nj)).into_owned();
+        let h_t = ws.h.rows(0, nj).into_owned();
+        if m == 0 {
+            return Ok((&btt * a + h_t, btt));
+        }
+        let mut n_d = DVector::zeros(self.ndof);
+        self.elastic_forces(q, qd, &mut n_d);
+        let n_d = n_d.rows(nj, m) + ws.h.rows(nj, m);
+        let btd = b.view((0, nj), (nj, m)).into_owned();
+        let chol = b
+            .view((nj, nj), (m, m))
+            .into_owned()
+            .cholesky()
+            .ok_or_else(|| format!("B_dd is not positive definite at q = {:?}", q.as_slice()))?;
+        let x = chol.solve(&btd.transpose());
+        let y = chol.solve(&n_d);
+        let schur = btt - &btd * x;
+        let u = &schur * a + h_t - btd * y;
+        Ok((u, schur))
+    }
 }

@@ -352,3 +352,34 @@ fn invalid_parameters_are_refused_with_the_parameter_named() {
     p.payload.mass = -0.1;
     assert!(Arm::new(&p).unwrap_err().contains("payload.mass"));
 }
+
+/// Inversion (De Luca & Siciliano Eq. 19) fed to the forward dynamics must give exactly the
+/// requested joint accelerations (Eq. 20), whatever the deflection state.
+#[test]
+fn inversion_torque_produces_the_requested_joint_accelerations() {
+    for p in [
+        preset("DeLucaSicilianoArm"),
+        preset("KhorramiZhengArm"),
+        mixed(),
+    ] {
+        let arm = Arm::new(&p).unwrap();
+        let mut ws = Workspace::new(&arm);
+        for seed in 0..10 {
+            let (q, qd) = state(&arm, 400 + seed);
+            let a: Vec<f64> = noise(500 + seed, arm.joints())
+                .iter()
+                .map(|x| 3.0 * x)
+                .collect();
+            let (u, schur) = arm.inversion(&q, &qd, &a, &mut ws).unwrap();
+            let qdd = arm.accelerations(&q, &qd, u.as_slice(), &mut ws).unwrap();
+            for (k, ak) in a.iter().enumerate() {
+                assert!(
+                    (qdd[k] - ak).abs() < 1e-9 * (1.0 + ak.abs()),
+                    "joint {k}: {} vs {ak}",
+                    qdd[k]
+                );
+            }
+            assert!((&schur - schur.transpose()).abs().max() < 1e-12);
+        }
+    }
+}

@@ -33,6 +33,7 @@ pub fn unit_definition(name: &str) -> Option<BaseUnit> {
         "N.m2" => bu(1, 3, -2, 0),
         "N.m/rad" => bu(1, 2, -2, -1),
         "N.m.s/rad" => bu(1, 2, -1, -1),
+        "rad/(m.s)" => bu(0, -1, -1, 1),
         "J" => bu(1, 2, -2, 0),
         _ => return None,
     })

@@ -1,0 +1,432 @@
+//! De Luca & Siciliano's joint-based inversion laws, on the nominal flexible arm evaluated
+//! through `fmu_plant::arm::Arm::inversion` (Eq. 19, clamped case).
+//!
+//! - `InversionFeedback`: Eq. 19 at the measured state with `a` from Eq. 22.
+//! - `InversionFeedforward`: Eq. 19 along the reference and the nominal deflections
+//!   (Eq. 34), plus joint feedback with constant gains (Eq. 37) or gains scaled by the nominal
+//!   Schur complement (Eqs. 35-36). The nominal deflections follow Eq. 43,
+//!   `delta'' = -B_dd^-1 (K delta + D delta' + B_td' theta_ref'')`, with `B_dd` (its diagonal)
+//!   and `B_td` constant: evaluated once, at initialisation, at the reference configuration
+//!   of that instant with no deflection (docs/controllers.md).
+
+use crate::config::{per_joint, FeedforwardConfig, FeedforwardGains, InversionConfig};
+use crate::signals::{gains, read, torques, Measured, Reference};
+use crate::Law;
+use fmi2_slave::Values;
+use fmu_plant::arm::{Arm, Workspace};
+use fmu_plant::config::ArmConfig;
+use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
+use fmu_plant::parameters::ArmParameters;
+use model_description::{ModelDescription, ScalarVariable as Var, Value};
+use nalgebra::{DMatrix, DVector};
+
+const NOMINAL: &str = " (the controller's nominal model)";
+
+/// Per-link modal variables `link[i].mode[j].<suffix>`.
+fn modal(
+    md: &mut ModelDescription,
+    arm: &ArmConfig,
+    suffix: &str,
+    unit: &'static str,
+    make: impl Fn(Var) -> Var,
+    desc: &str,
+) -> Vec<u32> {
+    let mut out = Vec::new();
+    for (k, l) in arm.links.iter().enumerate() {
+        for j in 1..=l.modes {
+            let i = k + 1;
+            out.push(
+                md.add(
+                    make(Var::real(
+                        &format!("link[{i}].mode[{j}].{suffix}"),
+                        &format!("{desc} {j} of link {i}"),
+                    ))
+                    .unit(unit),
+                ),
+            );
+        }
+    }
+    out
+}
+
+fn build_arm(params: &ArmParameters, v: &Values) -> Result<(Arm, Workspace), String> {
+    let arm = Arm::new(&params.read(v)?)?;
+    let ws = Workspace::new(&arm);
+    Ok((arm, ws))
+}
+
+pub struct InversionFeedback {
+    md: ModelDescription,
+    measured: Measured,
+    mode_q: Vec<u32>,
+    mode_rate: Vec<u32>,
+    reference: Reference,
+    kp: Vec<u32>,
+    kd: Vec<u32>,
+    arm_params: ArmParameters,
+    torque: Vec<u32>,
+    nominal: Option<(Arm, Workspace)>,
+}
+
+impl InversionFeedback {
+    pub fn new(
+        mut md: ModelDescription,
+        c: &InversionConfig,
+        arm: &ArmConfig,
+    ) -> Result<Self, String> {
+        let n = arm.links.len();
+        per_joint("kp", &c.kp, n)?;
+        per_joint("kd", &c.kd, n)?;
+        let measured = Measured::declare(&mut md, n);
+        let mode_q = modal(
+            &mut md,
+            arm,
+            "q",
+            "m",
+            |v| v.input(Value::Real(0.0)),
+            "Measured modal coordinate",
+        );
+        let mode_rate = modal(
+            &mut md,
+            arm,
+            "rate",
+            "m/s",
+            |v| v.input(Value::Real(0.0)),
+            "Measured rate of modal coordinate",
+        );
+        let reference = Reference::declare(&mut md, n, true);
+        let mut inputs = measured.all();
+        inputs.extend(&mode_q);
+        inputs.extend(&mode_rate);
+        inputs.extend(reference.all());
+        let torque = torques(&mut md, n, &inputs, "Inversion-feedback torque");
+        let kp = gains(
+            &mut md,
+            "kp",
+            "1/s2",
+            &c.kp,
+            "Proportional gain K_P (Eq. 22)",
+        );
+        let kd = gains(&mut md, "kd", "1/s", &c.kd, "Derivative gain K_D (Eq. 22)");
+        let arm_params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
+        Ok(InversionFeedback {
+            md,
+            measured,
+            mode_q,
+            mode_rate,
+            reference,
+            kp,
+            kd,
+            arm_params,
+            torque,
+            nominal: None,
+        })
+    }
+}
+
+impl Law for InversionFeedback {
+    fn description(&self) -> &ModelDescription {
+        &self.md
+    }
+
+    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        self.nominal = Some(build_arm(&self.arm_params, v)?);
+        self.outputs(v, time)
+    }
+
+    fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
+        if self.nominal.is_none() {
+            self.nominal = Some(build_arm(&self.arm_params, v)?);
+        }
+        let (arm, ws) = self.nominal.as_mut().expect("built");
+        let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
+        let (th_r, w_r, a_r) = (
+            read(v, &self.reference.angle),
+            read(v, &self.reference.rate),
+            read(v, &self.reference.acceleration),
+        );
+        // Eq. 22
+        let a: Vec<f64> = (0..th.len())
+            .map(|k| {
+                a_r[k]
+                    + v.real(self.kd[k]) * (w_r[k] - w[k])
+                    + v.real(self.kp[k]) * (th_r[k] - th[k])
+            })
+            .collect();
+        let q = DVector::from_iterator(arm.ndof(), th.iter().copied().chain(read(v, &self.mode_q)));
+        let qd = DVector::from_iterator(
+            arm.ndof(),
+            w.iter().copied().chain(read(v, &self.mode_rate)),
+        );
+        let (u, _) = arm.inversion(&q, &qd, &a, ws)?;
+        for (r, x) in self.torque.iter().zip(u.iter()) {
+            v.set_real(*r, *x);
+        }
+        Ok(())
+    }
+
+    fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
+        self.nominal = None;
+        Ok(())
+    }
+}
+
+const GAINS_CONSTANT: i32 = 1;
+const GAINS_SCHEDULED: i32 = 2;
+
+/// Constant estimates of Eq. 43 and the nominal model.
+struct Nominal {
+    arm: Arm,
+    ws: Workspace,
+    /// diag(B_dd) and B_td at the initial reference configuration.
+    b_dd: DVector<f64>,
+    b_td: DMatrix<f64>,
+    k: DMatrix<f64>,
+    d: DMatrix<f64>,
+}
+
+/// Eq. 43 as a first-order system in `(delta, delta')`.
+struct Deflections<'a> {
+    nominal: &'a Nominal,
+    accel_ref: DVector<f64>,
+}
+
+impl Rhs for Deflections<'_> {
+    fn eval(&mut self, _t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
+        let nj = self.nominal.arm.joints();
+        let m = y.len() / 2;
+        let (k, d) = (&self.nominal.k, &self.nominal.d);
+        let delta = y.rows(0, m);
+        let rate = y.rows(m, m);
+        let kd = k.view((nj, nj), (m, m));
+        let dd = d.view((nj, nj), (m, m));
+        let force = kd * delta + dd * rate + self.nominal.b_td.transpose() * &self.accel_ref;
+        let mut dy = DVector::zeros(2 * m);
+        dy.rows_mut(0, m).copy_from(&rate);
+        dy.rows_mut(m, m)
+            .copy_from(&(-force.component_div(&self.nominal.b_dd)));
+        Ok(dy)
+    }
+}
+
+pub struct InversionFeedforward {
+    md: ModelDescription,
+    measured: Measured,
+    reference: Reference,
+    kp: Vec<u32>,
+    kd: Vec<u32>,
+    gains: u32,
+    max_step: u32,
+    arm_params: ArmParameters,
+    torque: Vec<u32>,
+    delta: Vec<u32>,
+    delta_rate: Vec<u32>,
+    nominal: Option<Nominal>,
+    /// The reference configuration at initialisation (where the estimates are taken).
+    theta0: Vec<f64>,
+}
+
+impl InversionFeedforward {
+    pub fn new(
+        mut md: ModelDescription,
+        c: &FeedforwardConfig,
+        arm: &ArmConfig,
+    ) -> Result<Self, String> {
+        let n = arm.links.len();
+        per_joint("kp", &c.kp, n)?;
+        per_joint("kd", &c.kd, n)?;
+        let measured = Measured::declare(&mut md, n);
+        let reference = Reference::declare(&mut md, n, true);
+        let mut inputs = measured.all();
+        inputs.extend(reference.all());
+        let torque = torques(&mut md, n, &inputs, "Inversion-feedforward torque");
+        let delta = modal(
+            &mut md,
+            arm,
+            "qDesired",
+            "m",
+            |v| v.state_output(0.0),
+            "Nominal modal coordinate (Eq. 43); start value = initial deflection",
+        );
+        let delta_rate = modal(
+            &mut md,
+            arm,
+            "rateDesired",
+            "m/s",
+            |v| v.state_output(0.0),
+            "Rate of the nominal modal coordinate",
+        );
+        // Torque gains with gains = 1 (N.m/rad, N.m.s/rad), acceleration gains with gains = 2.
+        let kp = gains(
+            &mut md,
+            "kp",
+            "",
+            &c.kp,
+            "Proportional gain K_P (N.m/rad with gains=1, 1/s2 with gains=2)",
+        );
+        let kd = gains(
+            &mut md,
+            "kd",
+            "",
+            &c.kd,
+            "Derivative gain K_D (N.m.s/rad with gains=1, 1/s with gains=2)",
+        );
+        let start = match c.gains {
+            FeedforwardGains::Constant => GAINS_CONSTANT,
+            FeedforwardGains::Scheduled => GAINS_SCHEDULED,
+        };
+        let gains_vr = md.add(
+            Var::integer(
+                "gains",
+                "1 = constant K_P, K_D (Eq. 37); 2 = K_P(t), K_D(t) of Eqs. 35-36",
+            )
+            .fixed(Value::Integer(start))
+            .min(1.0)
+            .max(2.0),
+        );
+        let max_step = md.add(
+            Var::real(
+                "solver.maxStep",
+                "Largest RK4 step integrating the nominal deflections (Eq. 43)",
+            )
+            .tunable(Value::Real(1e-3))
+            .unit("s")
+            .min(0.0),
+        );
+        let arm_params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
+        Ok(InversionFeedforward {
+            md,
+            measured,
+            reference,
+            kp,
+            kd,
+            gains: gains_vr,
+            max_step,
+            arm_params,
+            torque,
+            delta,
+            delta_rate,
+            nominal: None,
+            theta0: Vec::new(),
+        })
+    }
+
+    fn build(&mut self, v: &Values) -> Result<(), String> {
+        let (arm, mut ws) = build_arm(&self.arm_params, v)?;
+        let nj = arm.joints();
+        let m = arm.ndof() - nj;
+        if self.theta0.len() != nj {
+            // A state taken before initialisation carries no estimate point.
+            self.theta0 = read(v, &self.reference.angle);
+        }
+        let mut q = DVector::zeros(arm.ndof());
+        q.rows_mut(0, nj).copy_from_slice(&self.theta0);
+        arm.mass_and_bias(&q, &DVector::zeros(arm.ndof()), &mut ws);
+        let b_dd = ws.b.view((nj, nj), (m, m)).diagonal();
+        let b_td = ws.b.view((0, nj), (nj, m)).into_owned();
+        let (k, d) = arm.stiffness_and_damping();
+        self.nominal = Some(Nominal {
+            arm,
+            ws,
+            b_dd,
+            b_td,
+            k,
+            d,
+        });
+        Ok(())
+    }
+}
+
+impl Law for InversionFeedforward {
+    fn description(&self) -> &ModelDescription {
+        &self.md
+    }
+
+    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        if !matches!(v.integer(self.gains), GAINS_CONSTANT | GAINS_SCHEDULED) {
+            return Err("gains must be 1 or 2".into());
+        }
+        self.theta0 = read(v, &self.reference.angle);
+        self.build(v)?;
+        self.outputs(v, time)
+    }
+
+    fn advance(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
+        if self.nominal.is_none() {
+            self.build(v)?;
+        }
+        let nominal = self.nominal.as_ref().expect("built");
+        let mut y = DVector::from_iterator(
+            2 * self.delta.len(),
+            read(v, &self.delta)
+                .into_iter()
+                .chain(read(v, &self.delta_rate)),
+        );
+        let mut rhs = Deflections {
+            nominal,
+            accel_ref: DVector::from_vec(read(v, &self.reference.acceleration)),
+        };
+        let solver = Solver {
+            method: Method::Rk4,
+            max_step: v.real(self.max_step),
+            tolerance: 1e-6,
+        };
+        integrate(&mut rhs, &mut y, t, h, &solver)?;
+        let m = self.delta.len();
+        for k in 0..m {
+            v.set_real(self.delta[k], y[k]);
+            v.set_real(self.delta_rate[k], y[m + k]);
+        }
+        Ok(())
+    }
+
+    fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
+        if self.nominal.is_none() {
+            self.build(v)?;
+        }
+        let nominal = self.nominal.as_mut().expect("built");
+        let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
+        let (th_r, w_r, a_r) = (
+            read(v, &self.reference.angle),
+            read(v, &self.reference.rate),
+            read(v, &self.reference.acceleration),
+        );
+        let n = nominal.arm.ndof();
+        let q = DVector::from_iterator(n, th_r.iter().copied().chain(read(v, &self.delta)));
+        let qd = DVector::from_iterator(n, w_r.iter().copied().chain(read(v, &self.delta_rate)));
+        // Eq. 34: the inversion along the reference and the nominal deflections.
+        let (u_des, schur) = nominal.arm.inversion(&q, &qd, &a_r, &mut nominal.ws)?;
+        let nj = th.len();
+        let ep =
+            DVector::from_iterator(nj, (0..nj).map(|k| v.real(self.kp[k]) * (th_r[k] - th[k])));
+        let ed = DVector::from_iterator(nj, (0..nj).map(|k| v.real(self.kd[k]) * (w_r[k] - w[k])));
+        let feedback = if v.integer(self.gains) == GAINS_SCHEDULED {
+            &schur * (ep + ed)
+        } else {
+            ep + ed
+        };
+        let u = u_des + feedback;
+        for (r, x) in self.torque.iter().zip(u.iter()) {
+            v.set_real(*r, *x);
+        }
+        Ok(())
+    }
+
+    /// The reference configuration the constant estimates were taken at.
+    fn internal_state(&self) -> Vec<f64> {
+        self.theta0.clone()
+    }
+
+    fn restored(&mut self, _v: &Values, internal: &[f64]) -> Result<(), String> {
+        if !internal.is_empty() && internal.len() != self.reference.angle.len() {
+            return Err(format!(
+                "internal state has {} values, expected {}",
+                internal.len(),
+                self.reference.angle.len()
+            ));
+        }
+        self.theta0 = internal.to_vec();
+        self.nominal = None;
+        Ok(())
+    }
+}

@@ -1,0 +1,130 @@
+//! Controllers and reference trajectories of the two papers, each served as its own FMI 2.0
+//! Co-Simulation FMU by one shared library, and the outer-loop output-feedback LQ design.
+//!
+//! - [`trajectory`]: `JointTrajectory` (De Luca Eq. 38, Khorrami's quintic);
+//! - [`pd`](crate::pd): `JointPD`;
+//! - [`inner_loop`]: `InnerLoop` (Khorrami Eqs. 34-37);
+//! - [`tip_feedback`]: `TipVelocityFeedback` (Khorrami Eqs. 38-48);
+//! - [`inversion`]: `InversionFeedback` (De Luca Eqs. 19, 22) and `InversionFeedforward`
+//!   (Eqs. 33-37, 43);
+//! - [`lq`]: the outer-loop design (Khorrami Eqs. 39-47).
+//!
+//! Model-based laws evaluate their nominal arm through `fmu_plant::arm`: the equations exist
+//! once, shared with the plant.
+
+pub mod config;
+pub mod inner_loop;
+pub mod inversion;
+pub mod lq;
+pub mod pd;
+pub mod signals;
+pub mod tip_feedback;
+pub mod trajectory;
+
+use config::{ControllerConfig, LawConfig};
+use fmi2_slave::{FmuModel, InstantiateContext, Values};
+use fmu_plant::config::ArmConfig;
+use model_description::ModelDescription;
+
+/// One control law behind an FMU.
+pub trait Law: Send {
+    fn description(&self) -> &ModelDescription;
+    /// Checks the parameters, builds nominal models, and computes the outputs at `time`.
+    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String>;
+    /// The outputs from the current inputs, parameters and internal state at `time`.
+    fn outputs(&mut self, v: &mut Values, time: f64) -> Result<(), String>;
+    /// Advances the law's internal state over `[t, t + h]` with the inputs held.
+    fn advance(&mut self, _v: &mut Values, _t: f64, _h: f64) -> Result<(), String> {
+        Ok(())
+    }
+    /// Internal state beyond the variable values, for FMU state get/set/serialize.
+    fn internal_state(&self) -> Vec<f64> {
+        Vec::new()
+    }
+    /// Called after an FMU state was restored into `v`, with what [`Law::internal_state`]
+    /// returned when the state was taken.
+    fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Builds the law a configuration names (with the nominal arm for model-based laws).
+pub fn build(config: &ControllerConfig, arm: Option<&ArmConfig>) -> Result<Box<dyn Law>, String> {
+    let need_arm = || {
+        arm.ok_or_else(|| {
+            format!(
+                "{} needs a nominal arm (resources/arm.json)",
+                config.model_identifier
+            )
+        })
+    };
+    let md = ModelDescription::new(
+        &config.model_identifier,
+        &config.model_identifier,
+        &config.description,
+    );
+    Ok(match &config.law {
+        LawConfig::JointTrajectory(c) => Box::new(trajectory::Trajectory::new(md, c)?),
+        LawConfig::JointPD(c) => Box::new(pd::JointPd::new(md, c)?),
+        LawConfig::InnerLoop(c) => Box::new(inner_loop::InnerLoop::new(md, c, need_arm()?)?),
+        LawConfig::TipVelocityFeedback(c) => {
+            Box::new(tip_feedback::TipVelocityFeedback::new(md, c)?)
+        }
+        LawConfig::InversionFeedback(c) => {
+            Box::new(inversion::InversionFeedback::new(md, c, need_arm()?)?)
+        }
+        LawConfig::InversionFeedforward(c) => {
+            Box::new(inversion::InversionFeedforward::new(md, c, need_arm()?)?)
+        }
+    })
+}
+
+/// The variable table of a controller FMU (for `flexarm package` and the tests).
+pub fn model_description(
+    config: &ControllerConfig,
+    arm: Option<&ArmConfig>,
+) -> Result<ModelDescription, String> {
+    Ok(build(config, arm)?.description().clone())
+}
+
+/// One instance of a controller FMU.
+pub struct ControllerFmu {
+    law: Box<dyn Law>,
+}
+
+impl FmuModel for ControllerFmu {
+    fn instantiate(ctx: &InstantiateContext) -> Result<Self, String> {
+        let (config, arm) = match &ctx.resource_dir {
+            Some(dir) => config::read_resources(dir)?,
+            None => config::builtin_with_guid(&ctx.guid)?,
+        };
+        Ok(ControllerFmu {
+            law: build(&config, arm.as_ref())?,
+        })
+    }
+
+    fn description(&self) -> &ModelDescription {
+        self.law.description()
+    }
+
+    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        self.law.initialize(v, time)
+    }
+
+    fn update_outputs(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        self.law.outputs(v, time)
+    }
+
+    fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
+        self.law.advance(v, time, h)?;
+        self.law.outputs(v, time + h)
+    }
+
+    fn internal_state(&self) -> Vec<f64> {
+        self.law.internal_state()
+    }
+
+    fn restore(&mut self, v: &Values, internal: &[f64]) -> Result<(), String> {
+        self.law.restored(v, internal)
+    }
+}

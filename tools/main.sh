@@ -13,3 +13,4 @@ for arm in DeLucaSicilianoArm KhorramiZhengArm; do
     .venv/bin/python -m fmpy simulate "target/fmus/$arm.fmu" --output-file "out/$arm.csv"
     echo "simulated $arm: out/$arm.csv"
 done
+cargo run -q --release -p flexarm-tools -- design-outer-loop | tee out/outer-loop-design.txt

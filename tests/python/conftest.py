@@ -9,6 +9,9 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmus"
 PLANTS = ["DeLucaSicilianoArm", "KhorramiZhengArm"]
+CONTROLLERS = ["JointTrajectory", "JointPD", "InnerLoop", "TipVelocityFeedback",
+               "InversionFeedback", "InversionFeedforward"]
+ALL = PLANTS + CONTROLLERS
 
 
 def fmu_path(name):
@@ -21,6 +24,12 @@ def fmu_path(name):
 @pytest.fixture(params=PLANTS)
 def plant(request):
     """Path of each packaged plant FMU in turn."""
+    return fmu_path(request.param)
+
+
+@pytest.fixture(params=ALL)
+def any_fmu(request):
+    """Path of every packaged FMU in turn."""
     return fmu_path(request.param)
 
 

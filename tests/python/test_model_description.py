@@ -5,31 +5,32 @@ import re
 import xml.etree.ElementTree as ET
 import zipfile
 
-from conftest import FMPY, PLANTS, ROOT, fmu_path, run
+from conftest import ALL, FMPY, PLANTS, ROOT, fmu_path, run
 
 STRUCTURED = re.compile(r"^[A-Za-z_]\w*(\[\d+(,\d+)*\])?(\.[A-Za-z_]\w*(\[\d+(,\d+)*\])?)*$")
 
 
-def test_fmpy_validate_reports_no_problems(plant):
-    r = run(FMPY + ["validate", plant])
+def test_fmpy_validate_reports_no_problems(any_fmu):
+    r = run(FMPY + ["validate", any_fmu])
     assert r.returncode == 0, r.stdout + r.stderr
     assert "No problems found" in r.stdout
 
 
-def test_archive_layout(plant):
-    with zipfile.ZipFile(plant) as z:
+def test_archive_layout(any_fmu):
+    with zipfile.ZipFile(any_fmu) as z:
         names = set(z.namelist())
         root = ET.fromstring(z.read("modelDescription.xml"))
     ident = root.find("CoSimulation").get("modelIdentifier")
-    for required in ["modelDescription.xml", f"binaries/linux64/{ident}.so",
-                     "resources/arm.json", "documentation/index.html"]:
+    config = "resources/arm.json" if ident in PLANTS else "resources/controller.json"
+    for required in ["modelDescription.xml", f"binaries/linux64/{ident}.so", config,
+                     "documentation/index.html"]:
         assert required in names
 
 
-def test_packaged_xml_is_the_committed_one(plant):
-    with zipfile.ZipFile(plant) as z:
+def test_packaged_xml_is_the_committed_one(any_fmu):
+    with zipfile.ZipFile(any_fmu) as z:
         packaged = z.read("modelDescription.xml").decode()
-    name = plant.stem
+    name = any_fmu.stem
     committed = (ROOT / "modelDescription" / f"{name}.xml").read_text()
     assert packaged == committed, "run `flexarm xml` and commit the result"
 
@@ -40,7 +41,7 @@ def read(name):
 
 def test_fmi2_rules_hold_in_every_description():
     guids = set()
-    for name in PLANTS:
+    for name in ALL:
         root = read(name)
         assert root.get("fmiVersion") == "2.0"
         assert root.get("variableNamingConvention") == "structured"
@@ -71,13 +72,18 @@ def test_fmi2_rules_hold_in_every_description():
         outputs = [i + 1 for i, v in enumerate(variables) if v.get("causality") == "output"]
         listed = [int(u.get("index")) for u in root.find("ModelStructure/Outputs")]
         assert listed == outputs
+        inputs = {i + 1 for i, v in enumerate(variables) if v.get("causality") == "input"}
         for u in root.find("ModelStructure/Outputs"):
-            assert u.get("dependencies") == "", "plant outputs do not depend on inputs"
+            deps = u.get("dependencies")
+            assert deps is not None, "dependencies are declared exactly, never left open"
+            assert {int(d) for d in deps.split()} <= inputs, "outputs depend on inputs only"
+            if name in PLANTS:
+                assert deps == "", "plant outputs do not depend on inputs"
         unknowns = [i + 1 for i, v in enumerate(variables)
                     if v.get("causality") == "calculatedParameter"
                     or (v.get("causality") == "output" and v.get("initial") in ("approx", "calculated"))]
         assert [int(u.get("index")) for u in root.find("ModelStructure/InitialUnknowns")] == unknowns
-    assert len(guids) == len(PLANTS), "two FMUs never share a GUID"
+    assert len(guids) == len(ALL), "two FMUs never share a GUID"
 
 
 def test_the_documented_variable_names_exist():

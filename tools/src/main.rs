@@ -3,8 +3,10 @@
 mod catalogue;
 mod design;
 mod package;
+mod scenarios;
 
 use clap::{Parser, Subcommand};
+use flexarm_tools::master::{ParamValue, RunOptions, System};
 use fmu_plant::arm::Arm;
 use fmu_plant::config::ArmConfig;
 use std::path::PathBuf;
@@ -46,6 +48,41 @@ enum Cmd {
         /// ... or an arm configuration file (the format of resources/arm.json).
         #[arg(long)]
         config: Option<PathBuf>,
+    },
+    /// Write scenarios/<name>.ssd for every paper figure (or, with --check, fail if stale).
+    Scenarios {
+        #[arg(long)]
+        check: bool,
+    },
+    /// Run a system (SSP .ssd or .ssp) of FMUs through the co-simulation master.
+    Run {
+        /// The system structure description.
+        system: PathBuf,
+        #[arg(long)]
+        start: Option<f64>,
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Communication step [s].
+        #[arg(long)]
+        step: Option<f64>,
+        /// Interval between recorded rows [s] (a multiple of the step).
+        #[arg(long)]
+        output_interval: Option<f64>,
+        /// gauss-seidel or jacobi.
+        #[arg(long)]
+        algorithm: Option<flexarm_tools::master::Algorithm>,
+        /// Set a variable before initialisation: instance.variable=value (repeatable).
+        #[arg(long = "set", value_name = "INSTANCE.VAR=VALUE")]
+        set: Vec<String>,
+        /// Record only these instance.variable (repeatable); default all outputs.
+        #[arg(long = "output")]
+        outputs: Vec<String>,
+        /// Results CSV.
+        #[arg(long, short, default_value = "results.csv")]
+        out: PathBuf,
+        /// No progress indication.
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Design the outer-loop gain K of Khorrami & Zheng (output-feedback LQ, Eqs. 39-47).
     DesignOuterLoop {
@@ -122,6 +159,72 @@ fn run(cli: Cli) -> Result<(), String> {
                 ))
             }
         }
+        Cmd::Scenarios { check } => {
+            let dir = package::workspace_root().join("scenarios");
+            std::fs::create_dir_all(&dir)
+                .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+            let mut stale = Vec::new();
+            for s in scenarios::all() {
+                let path = dir.join(format!("{}.ssd", s.name));
+                let xml = s.system.to_xml();
+                if check {
+                    if std::fs::read_to_string(&path).ok().as_deref() != Some(xml.as_str()) {
+                        stale.push(path.display().to_string());
+                    }
+                } else {
+                    std::fs::write(&path, xml)
+                        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+                    println!("wrote {}", path.display());
+                }
+            }
+            if stale.is_empty() {
+                Ok(())
+            } else {
+                Err(format!(
+                    "stale scenarios (run `flexarm scenarios`): {}",
+                    stale.join(", ")
+                ))
+            }
+        }
+        Cmd::Run {
+            system,
+            start,
+            stop,
+            step,
+            output_interval,
+            algorithm,
+            set,
+            outputs,
+            out,
+            quiet,
+        } => {
+            let overrides = set
+                .iter()
+                .map(|s| parse_override(s))
+                .collect::<Result<Vec<_>, _>>()?;
+            let opts = RunOptions {
+                start,
+                stop,
+                step,
+                output_interval,
+                algorithm,
+                overrides,
+                outputs: (!outputs.is_empty()).then_some(outputs),
+                quiet,
+            };
+            let mut sys = System::from_file(&system)?;
+            let results = sys.run(&opts)?;
+            results.write_csv(&out)?;
+            if !quiet {
+                eprintln!(
+                    "wrote {} ({} rows, {} columns)",
+                    out.display(),
+                    results.rows.len(),
+                    results.names.len() + 1
+                );
+            }
+            Ok(())
+        }
         Cmd::DesignOuterLoop {
             arm,
             k1,
@@ -191,6 +294,25 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
     }
+}
+
+/// `instance.variable=value`: a Real, or an Integer, or true/false.
+fn parse_override(s: &str) -> Result<(String, ParamValue), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or(format!("--set '{s}' is not instance.variable=value"))?;
+    let v = value.trim();
+    let pv = if v == "true" || v == "false" {
+        ParamValue::Boolean(v == "true")
+    } else if let Ok(i) = v.parse::<i32>() {
+        ParamValue::Integer(i)
+    } else {
+        ParamValue::Real(
+            v.parse::<f64>()
+                .map_err(|_| format!("--set {name}: '{v}' is not a number"))?,
+        )
+    };
+    Ok((name.trim().to_string(), pv))
 }
 
 fn main() -> ExitCode {

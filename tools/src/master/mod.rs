@@ -1,0 +1,11 @@
+//! The flexarm co-simulation master: FMI 2.0 Co-Simulation FMUs of any vendor, wired by an
+//! SSP system structure description, stepped at a fixed communication step (docs/master.md).
+
+pub mod fmu;
+pub mod log;
+pub mod model;
+pub mod ssd;
+pub mod system;
+
+pub use ssd::{ParamValue, SystemDescription};
+pub use system::{Algorithm, Results, RunOptions, System};

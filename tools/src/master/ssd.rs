@@ -1,0 +1,466 @@
+//! SSP 1.0 System Structure Description (`.ssd`) reading and writing: components (FMUs),
+//! their parameter values, connections, the default experiment, and the master settings in a
+//! flexarm annotation that other tools ignore.
+
+use std::path::{Path, PathBuf};
+
+pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+pub const NS_FLEXARM: &str = "urn:flexarm:master";
+pub const ANNOTATION: &str = "org.flexarm.master";
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamValue {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connector {
+    pub name: String,
+    /// input, output, parameter, calculatedParameter
+    pub kind: String,
+    /// Real, Integer, Boolean
+    pub ty: String,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Component {
+    pub name: String,
+    /// FMU path, relative to the .ssd's folder (or the .ssp archive root).
+    pub source: String,
+    pub connectors: Vec<Connector>,
+    pub parameters: Vec<(String, ParamValue)>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Connection {
+    pub start_element: String,
+    pub start_connector: String,
+    pub end_element: String,
+    pub end_connector: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Settings {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub step_size: Option<f64>,
+    pub output_interval: Option<f64>,
+    pub algorithm: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct SystemDescription {
+    pub name: String,
+    pub description: String,
+    pub components: Vec<Component>,
+    pub connections: Vec<Connection>,
+    pub settings: Settings,
+}
+
+fn children<'a, 'i>(
+    n: roxmltree::Node<'a, 'i>,
+    name: &'static str,
+) -> impl Iterator<Item = roxmltree::Node<'a, 'i>> {
+    n.children()
+        .filter(move |c| c.is_element() && c.tag_name().name() == name)
+}
+
+fn child<'a, 'i>(
+    n: roxmltree::Node<'a, 'i>,
+    name: &'static str,
+) -> Option<roxmltree::Node<'a, 'i>> {
+    children(n, name).next()
+}
+
+fn need<'a>(n: roxmltree::Node<'a, '_>, attr: &str, what: &str) -> Result<&'a str, String> {
+    n.attribute(attr).ok_or_else(|| {
+        format!(
+            "{what} (line {}) has no '{attr}'",
+            n.document().text_pos_at(n.range().start).row
+        )
+    })
+}
+
+fn number(s: Option<&str>, what: &str) -> Result<Option<f64>, String> {
+    s.map(|v| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("{what} '{v}' is not a number"))
+    })
+    .transpose()
+}
+
+/// Parameter values of an `ssv:ParameterSet` element.
+fn parameter_set(set: roxmltree::Node) -> Result<Vec<(String, ParamValue)>, String> {
+    let mut out = Vec::new();
+    for params in children(set, "Parameters") {
+        for p in children(params, "Parameter") {
+            let name = need(p, "name", "ssv:Parameter")?.to_string();
+            let value = p
+                .children()
+                .filter(|c| c.is_element())
+                .find_map(|v| {
+                    let raw = v.attribute("value")?;
+                    Some(match v.tag_name().name() {
+                        "Real" => raw
+                            .trim()
+                            .parse()
+                            .map(ParamValue::Real)
+                            .map_err(|_| raw.to_string()),
+                        "Integer" => raw
+                            .trim()
+                            .parse()
+                            .map(ParamValue::Integer)
+                            .map_err(|_| raw.to_string()),
+                        "Boolean" => match raw.trim() {
+                            "true" | "1" => Ok(ParamValue::Boolean(true)),
+                            "false" | "0" => Ok(ParamValue::Boolean(false)),
+                            _ => Err(raw.to_string()),
+                        },
+                        _ => Err(format!("type {}", v.tag_name().name())),
+                    })
+                })
+                .ok_or_else(|| format!("parameter '{name}' has no Real, Integer or Boolean value"))?
+                .map_err(|bad| format!("parameter '{name}': cannot use value {bad}"))?;
+            out.push((name, value));
+        }
+    }
+    Ok(out)
+}
+
+impl SystemDescription {
+    /// Parses an `.ssd`; `base` is the folder external `.ssv` sources are relative to.
+    pub fn parse(xml: &str, base: &Path) -> Result<Self, String> {
+        let doc =
+            roxmltree::Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
+        let root = doc.root_element();
+        if root.tag_name().name() != "SystemStructureDescription" {
+            return Err("the root element is not ssd:SystemStructureDescription".into());
+        }
+        let system = child(root, "System").ok_or("the description has no ssd:System")?;
+        let mut components = Vec::new();
+        if let Some(elements) = child(system, "Elements") {
+            for e in elements.children().filter(|c| c.is_element()) {
+                match e.tag_name().name() {
+                    "Component" => {}
+                    "System" => {
+                        return Err("nested systems are not supported; flatten the system".into())
+                    }
+                    other => return Err(format!("element type '{other}' is not supported")),
+                }
+                let name = need(e, "name", "ssd:Component")?.to_string();
+                if let Some(t) = e.attribute("type") {
+                    if t != "application/x-fmu-sharedlibrary" {
+                        return Err(format!("component '{name}' has type '{t}'; only FMUs (application/x-fmu-sharedlibrary) run here"));
+                    }
+                }
+                let source = need(e, "source", "ssd:Component")?.to_string();
+                let mut connectors = Vec::new();
+                for c in child(e, "Connectors")
+                    .into_iter()
+                    .flat_map(|c| children(c, "Connector"))
+                {
+                    let ty = c
+                        .children()
+                        .find(|t| t.is_element())
+                        .map(|t| t.tag_name().name().to_string())
+                        .unwrap_or_default();
+                    connectors.push(Connector {
+                        name: need(c, "name", "ssd:Connector")?.to_string(),
+                        kind: need(c, "kind", "ssd:Connector")?.to_string(),
+                        ty,
+                    });
+                }
+                let mut parameters = Vec::new();
+                for b in child(e, "ParameterBindings")
+                    .into_iter()
+                    .flat_map(|b| children(b, "ParameterBinding"))
+                {
+                    if let Some(src) = b.attribute("source") {
+                        let path = base.join(src);
+                        let text = std::fs::read_to_string(&path).map_err(|e| {
+                            format!("component '{name}': cannot read {}: {e}", path.display())
+                        })?;
+                        let ssv = roxmltree::Document::parse(&text)
+                            .map_err(|e| format!("{}: {e}", path.display()))?;
+                        parameters.extend(
+                            parameter_set(ssv.root_element())
+                                .map_err(|e| format!("{}: {e}", path.display()))?,
+                        );
+                    }
+                    for values in children(b, "ParameterValues") {
+                        for set in children(values, "ParameterSet") {
+                            parameters.extend(
+                                parameter_set(set)
+                                    .map_err(|e| format!("component '{name}': {e}"))?,
+                            );
+                        }
+                    }
+                }
+                components.push(Component {
+                    name,
+                    source,
+                    connectors,
+                    parameters,
+                });
+            }
+        }
+        let mut connections = Vec::new();
+        for c in child(system, "Connections")
+            .into_iter()
+            .flat_map(|c| children(c, "Connection"))
+        {
+            let (Some(se), Some(ee)) = (c.attribute("startElement"), c.attribute("endElement"))
+            else {
+                return Err("connections to the system's own connectors are not supported: connect components directly".into());
+            };
+            connections.push(Connection {
+                start_element: se.to_string(),
+                start_connector: need(c, "startConnector", "ssd:Connection")?.to_string(),
+                end_element: ee.to_string(),
+                end_connector: need(c, "endConnector", "ssd:Connection")?.to_string(),
+            });
+        }
+        let mut settings = Settings::default();
+        if let Some(de) = child(root, "DefaultExperiment") {
+            settings.start_time = number(de.attribute("startTime"), "startTime")?;
+            settings.stop_time = number(de.attribute("stopTime"), "stopTime")?;
+            for a in child(de, "Annotations")
+                .into_iter()
+                .flat_map(|a| children(a, "Annotation"))
+            {
+                if a.attribute("type") != Some(ANNOTATION) {
+                    continue;
+                }
+                if let Some(m) = a.children().find(|c| c.is_element()) {
+                    settings.step_size = number(m.attribute("stepSize"), "stepSize")?;
+                    settings.output_interval =
+                        number(m.attribute("outputInterval"), "outputInterval")?;
+                    settings.algorithm = m.attribute("algorithm").map(str::to_string);
+                }
+            }
+        }
+        Ok(SystemDescription {
+            name: root.attribute("name").unwrap_or("system").to_string(),
+            description: root.attribute("description").unwrap_or("").to_string(),
+            components,
+            connections,
+            settings,
+        })
+    }
+
+    /// Reads an `.ssd` file, or the `SystemStructure.ssd` of an `.ssp` archive (unpacked next
+    /// to a temporary folder returned alongside, which holds the archive's resources).
+    pub fn read(path: &Path) -> Result<(Self, PathBuf), String> {
+        let is_ssp = path.extension().is_some_and(|e| e == "ssp");
+        if is_ssp {
+            let dir = std::env::temp_dir().join(format!(
+                "flexarm-ssp-{}-{}",
+                std::process::id(),
+                path.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            ));
+            let file = std::fs::File::open(path)
+                .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+            let mut zip = zip::ZipArchive::new(file)
+                .map_err(|e| format!("{} is not an .ssp archive: {e}", path.display()))?;
+            zip.extract(&dir)
+                .map_err(|e| format!("cannot unpack {}: {e}", path.display()))?;
+            let ssd = dir.join("SystemStructure.ssd");
+            let text = std::fs::read_to_string(&ssd).map_err(|e| {
+                format!(
+                    "{}: no SystemStructure.ssd at its root: {e}",
+                    path.display()
+                )
+            })?;
+            let sys = Self::parse(&text, &dir).map_err(|e| format!("{}: {e}", path.display()))?;
+            return Ok((sys, dir));
+        }
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let sys = Self::parse(&text, &base).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok((sys, base))
+    }
+
+    /// The description as SSP 1.0 XML.
+    pub fn to_xml(&self) -> String {
+        use std::fmt::Write;
+        let esc = |s: &str| {
+            s.replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;")
+                .replace('"', "&quot;")
+        };
+        let mut x = String::new();
+        let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+        let _ = writeln!(
+            x,
+            r#"<ssd:SystemStructureDescription xmlns:ssd="{NS_SSD}" xmlns:ssc="{NS_SSC}" xmlns:ssv="{NS_SSV}" version="1.0" name="{}" description="{}">"#,
+            esc(&self.name),
+            esc(&self.description)
+        );
+        let _ = writeln!(x, r#"  <ssd:System name="{}">"#, esc(&self.name));
+        let _ = writeln!(x, "    <ssd:Elements>");
+        for c in &self.components {
+            let _ = writeln!(
+                x,
+                r#"      <ssd:Component name="{}" type="application/x-fmu-sharedlibrary" source="{}">"#,
+                esc(&c.name),
+                esc(&c.source)
+            );
+            let _ = writeln!(x, "        <ssd:Connectors>");
+            for k in &c.connectors {
+                let _ = writeln!(
+                    x,
+                    r#"          <ssd:Connector name="{}" kind="{}"><ssc:{}/></ssd:Connector>"#,
+                    esc(&k.name),
+                    k.kind,
+                    k.ty
+                );
+            }
+            let _ = writeln!(x, "        </ssd:Connectors>");
+            if !c.parameters.is_empty() {
+                let _ = writeln!(x, "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>");
+                let _ = writeln!(
+                    x,
+                    r#"              <ssv:ParameterSet version="1.0" name="{}">"#,
+                    esc(&c.name)
+                );
+                let _ = writeln!(x, "                <ssv:Parameters>");
+                for (n, v) in &c.parameters {
+                    let value = match v {
+                        ParamValue::Real(r) => format!(r#"<ssv:Real value="{r:?}"/>"#),
+                        ParamValue::Integer(i) => format!(r#"<ssv:Integer value="{i}"/>"#),
+                        ParamValue::Boolean(b) => format!(r#"<ssv:Boolean value="{b}"/>"#),
+                    };
+                    let _ = writeln!(
+                        x,
+                        r#"                  <ssv:Parameter name="{}">{value}</ssv:Parameter>"#,
+                        esc(n)
+                    );
+                }
+                let _ = writeln!(
+                    x,
+                    "                </ssv:Parameters>\n              </ssv:ParameterSet>"
+                );
+                let _ = writeln!(x, "            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>");
+            }
+            let _ = writeln!(x, "      </ssd:Component>");
+        }
+        let _ = writeln!(x, "    </ssd:Elements>");
+        let _ = writeln!(x, "    <ssd:Connections>");
+        for c in &self.connections {
+            let _ = writeln!(
+                x,
+                r#"      <ssd:Connection startElement="{}" startConnector="{}" endElement="{}" endConnector="{}"/>"#,
+                esc(&c.start_element),
+                esc(&c.start_connector),
+                esc(&c.end_element),
+                esc(&c.end_connector)
+            );
+        }
+        let _ = writeln!(x, "    </ssd:Connections>");
+        let _ = writeln!(x, "  </ssd:System>");
+        let s = &self.settings;
+        let mut attrs = String::new();
+        if let Some(t) = s.start_time {
+            let _ = write!(attrs, r#" startTime="{t:?}""#);
+        }
+        if let Some(t) = s.stop_time {
+            let _ = write!(attrs, r#" stopTime="{t:?}""#);
+        }
+        let _ = writeln!(x, "  <ssd:DefaultExperiment{attrs}>");
+        let mut m = String::new();
+        if let Some(h) = s.step_size {
+            let _ = write!(m, r#" stepSize="{h:?}""#);
+        }
+        if let Some(h) = s.output_interval {
+            let _ = write!(m, r#" outputInterval="{h:?}""#);
+        }
+        if let Some(a) = &s.algorithm {
+            let _ = write!(m, r#" algorithm="{a}""#);
+        }
+        let _ = writeln!(
+            x,
+            r#"    <ssd:Annotations><ssc:Annotation type="{ANNOTATION}"><flexarm:Master xmlns:flexarm="{NS_FLEXARM}"{m}/></ssc:Annotation></ssd:Annotations>"#
+        );
+        let _ = writeln!(x, "  </ssd:DefaultExperiment>");
+        let _ = writeln!(x, "</ssd:SystemStructureDescription>");
+        x
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> SystemDescription {
+        SystemDescription {
+            name: "s".into(),
+            description: "a & b".into(),
+            components: vec![Component {
+                name: "plant".into(),
+                source: "fmus/A.fmu".into(),
+                connectors: vec![Connector {
+                    name: "joint[1].torque".into(),
+                    kind: "input".into(),
+                    ty: "Real".into(),
+                }],
+                parameters: vec![
+                    ("k".into(), ParamValue::Real(0.25)),
+                    ("n".into(), ParamValue::Integer(2)),
+                    ("b".into(), ParamValue::Boolean(true)),
+                ],
+            }],
+            connections: vec![Connection {
+                start_element: "plant".into(),
+                start_connector: "y".into(),
+                end_element: "plant".into(),
+                end_connector: "joint[1].torque".into(),
+            }],
+            settings: Settings {
+                start_time: Some(0.0),
+                stop_time: Some(8.0),
+                step_size: Some(1e-3),
+                output_interval: Some(1e-2),
+                algorithm: Some("jacobi".into()),
+            },
+        }
+    }
+
+    #[test]
+    fn round_trip() {
+        let s = sample();
+        assert_eq!(
+            SystemDescription::parse(&s.to_xml(), Path::new(".")).unwrap(),
+            s
+        );
+    }
+
+    #[test]
+    fn clear_errors() {
+        let xml = sample().to_xml();
+        assert!(SystemDescription::parse("<a/>", Path::new("."))
+            .unwrap_err()
+            .contains("SystemStructureDescription"));
+        assert!(SystemDescription::parse(
+            &xml.replace("source=\"fmus/A.fmu\"", ""),
+            Path::new(".")
+        )
+        .unwrap_err()
+        .contains("source"));
+        assert!(SystemDescription::parse(
+            &xml.replace("value=\"0.25\"", "value=\"x\""),
+            Path::new(".")
+        )
+        .unwrap_err()
+        .contains("'k'"));
+        assert!(SystemDescription::parse(&xml[..xml.len() / 2], Path::new(".")).is_err());
+    }
+}

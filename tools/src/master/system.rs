@@ -1,0 +1,585 @@
+//! A system of connected FMU instances and the fixed-step co-simulation that runs it.
+//!
+//! Connections are checked when the system is built (component and variable exist, output to
+//! input, same type, one source per input). The evaluation order follows the direct
+//! feedthrough of each FMU's ModelStructure: a component whose outputs depend directly on an
+//! input comes after that input's source; a cycle of such dependencies is an algebraic loop and
+//! is refused.
+//!
+//! - **Jacobi**: at `t_k` the connected values are propagated in that order (so feedthrough
+//!   outputs see their inputs at `t_k`), every input is set, then all components step.
+//! - **Gauss-Seidel**: components set their inputs and step one after the other in that order,
+//!   each seeing the values its predecessors reached at `t_{k+1}`.
+
+use super::fmu::{Fmu, Instance};
+use super::model::VarType;
+use super::ssd::{ParamValue, SystemDescription};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Algorithm {
+    GaussSeidel,
+    Jacobi,
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "gauss-seidel" | "gs" => Ok(Algorithm::GaussSeidel),
+            "jacobi" => Ok(Algorithm::Jacobi),
+            _ => Err(format!("unknown algorithm '{s}' (gauss-seidel or jacobi)")),
+        }
+    }
+}
+
+/// Run settings; `None` falls back to the system description, then the first FMU's
+/// DefaultExperiment.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    pub start: Option<f64>,
+    pub stop: Option<f64>,
+    pub step: Option<f64>,
+    pub output_interval: Option<f64>,
+    pub algorithm: Option<Algorithm>,
+    /// `instance.variable = value` applied after the description's parameters.
+    pub overrides: Vec<(String, ParamValue)>,
+    /// Record only these `instance.variable` (default: every output of every component).
+    pub outputs: Option<Vec<String>>,
+    pub quiet: bool,
+}
+
+/// Values of one base type moved along connections from one component to another.
+#[derive(Clone, Debug)]
+struct Link {
+    src: usize,
+    dst: usize,
+    ty: VarType,
+    src_vrs: Vec<u32>,
+    dst_vrs: Vec<u32>,
+}
+
+struct Component {
+    name: String,
+    fmu: Arc<Fmu>,
+    instance: Instance,
+}
+
+/// The results of a run: one column per recorded variable.
+pub struct Results {
+    pub names: Vec<String>,
+    pub rows: Vec<Vec<f64>>,
+}
+
+impl Results {
+    pub fn write_csv(&self, path: &Path) -> Result<(), String> {
+        let mut f = std::io::BufWriter::new(
+            std::fs::File::create(path)
+                .map_err(|e| format!("cannot create {}: {e}", path.display()))?,
+        );
+        let header: Vec<String> = std::iter::once("time".to_string())
+            .chain(self.names.iter().cloned())
+            .map(|n| format!("\"{n}\""))
+            .collect();
+        let io = |e: std::io::Error| format!("{}: {e}", path.display());
+        writeln!(f, "{}", header.join(",")).map_err(io)?;
+        for row in &self.rows {
+            let line: Vec<String> = row.iter().map(|x| format!("{x}")).collect();
+            writeln!(f, "{}", line.join(",")).map_err(io)?;
+        }
+        f.flush().map_err(io)
+    }
+
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let i = self.names.iter().position(|n| n == name)? + 1;
+        Some(self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
+pub struct System {
+    name: String,
+    components: Vec<Component>,
+    links: Vec<Link>,
+    /// Evaluation order (indices into `components`).
+    order: Vec<usize>,
+    /// Links into each component.
+    incoming: Vec<Vec<usize>>,
+    /// Links out of each component.
+    outgoing: Vec<Vec<usize>>,
+    /// Last values read for each link's sources.
+    cache: Vec<Vec<f64>>,
+    settings: super::ssd::Settings,
+    parameters: Vec<(usize, String, ParamValue)>,
+}
+
+fn kind_of(ty: VarType) -> Result<VarType, String> {
+    match ty {
+        VarType::Real | VarType::Integer | VarType::Boolean => Ok(ty),
+        other => Err(format!("{other:?} connections are not supported")),
+    }
+}
+
+impl System {
+    /// Loads every FMU the description names (paths relative to `base`) and checks the wiring.
+    pub fn build(desc: &SystemDescription, base: &Path) -> Result<System, String> {
+        super::log::install();
+        let mut fmus: HashMap<String, Arc<Fmu>> = HashMap::new();
+        let mut components = Vec::new();
+        let mut parameters = Vec::new();
+        for (k, c) in desc.components.iter().enumerate() {
+            if desc.components[..k].iter().any(|o| o.name == c.name) {
+                return Err(format!("two components are named '{}'", c.name));
+            }
+            let fmu = match fmus.get(&c.source) {
+                Some(f) => f.clone(),
+                None => {
+                    let f = Arc::new(
+                        Fmu::load(&base.join(&c.source))
+                            .map_err(|e| format!("component '{}': {e}", c.name))?,
+                    );
+                    fmus.insert(c.source.clone(), f.clone());
+                    f
+                }
+            };
+            let instance = fmu.instantiate(&c.name, false)?;
+            for (p, v) in &c.parameters {
+                parameters.push((k, p.clone(), v.clone()));
+            }
+            components.push(Component {
+                name: c.name.clone(),
+                fmu,
+                instance,
+            });
+        }
+        let index = |name: &str| components.iter().position(|c: &Component| c.name == name);
+        let mut links: Vec<Link> = Vec::new();
+        let mut driven: HashMap<(usize, u32), String> = HashMap::new();
+        // edges[a] contains b when b's outputs depend directly on an input driven by a.
+        let mut edges = vec![Vec::<usize>::new(); components.len()];
+        for conn in &desc.connections {
+            let what = format!(
+                "connection {}.{} -> {}.{}",
+                conn.start_element, conn.start_connector, conn.end_element, conn.end_connector
+            );
+            let src = index(&conn.start_element)
+                .ok_or(format!("{what}: no component '{}'", conn.start_element))?;
+            let dst = index(&conn.end_element)
+                .ok_or(format!("{what}: no component '{}'", conn.end_element))?;
+            let si = &components[src].fmu.info;
+            let di = &components[dst].fmu.info;
+            let sv = si.variable(&conn.start_connector).ok_or(format!(
+                "{what}: {} has no variable '{}'",
+                conn.start_element, conn.start_connector
+            ))?;
+            let dv = di.variable(&conn.end_connector).ok_or(format!(
+                "{what}: {} has no variable '{}'",
+                conn.end_element, conn.end_connector
+            ))?;
+            if !matches!(
+                sv.causality.as_str(),
+                "output" | "calculatedParameter" | "parameter"
+            ) {
+                return Err(format!(
+                    "{what}: the start '{}' is an {}, not an output",
+                    sv.name, sv.causality
+                ));
+            }
+            if dv.causality != "input" {
+                return Err(format!(
+                    "{what}: the end '{}' is a {}, not an input",
+                    dv.name, dv.causality
+                ));
+            }
+            if sv.ty != dv.ty {
+                return Err(format!(
+                    "{what}: type mismatch ({:?} -> {:?})",
+                    sv.ty, dv.ty
+                ));
+            }
+            let ty = kind_of(sv.ty).map_err(|e| format!("{what}: {e}"))?;
+            if let Some(prev) = driven.insert((dst, dv.vr), what.clone()) {
+                return Err(format!("{what}: the input is already driven by {prev}"));
+            }
+            let dpos = di.position(&dv.name).expect("exists");
+            if di.feeds_through(dpos) && !edges[src].contains(&dst) {
+                edges[src].push(dst);
+            }
+            match links
+                .iter_mut()
+                .find(|l| l.src == src && l.dst == dst && l.ty == ty)
+            {
+                Some(l) => {
+                    l.src_vrs.push(sv.vr);
+                    l.dst_vrs.push(dv.vr);
+                }
+                None => links.push(Link {
+                    src,
+                    dst,
+                    ty,
+                    src_vrs: vec![sv.vr],
+                    dst_vrs: vec![dv.vr],
+                }),
+            }
+        }
+        let order = topological(&edges).map_err(|cycle| {
+            let names: Vec<&str> = cycle.iter().map(|i| components[*i].name.as_str()).collect();
+            format!("algebraic loop: {} depend on each other through direct feedthrough; break it with a component without feedthrough (or a delay)", names.join(" -> "))
+        })?;
+        let mut incoming = vec![Vec::new(); components.len()];
+        let mut outgoing = vec![Vec::new(); components.len()];
+        for (i, l) in links.iter().enumerate() {
+            incoming[l.dst].push(i);
+            outgoing[l.src].push(i);
+        }
+        let cache = links.iter().map(|l| vec![0.0; l.src_vrs.len()]).collect();
+        Ok(System {
+            name: desc.name.clone(),
+            components,
+            links,
+            order,
+            incoming,
+            outgoing,
+            cache,
+            settings: desc.settings.clone(),
+            parameters,
+        })
+    }
+
+    /// Builds the system of an `.ssd` or `.ssp` file.
+    pub fn from_file(path: &Path) -> Result<System, String> {
+        let (desc, base) = SystemDescription::read(path)?;
+        Self::build(&desc, &base)
+    }
+
+    fn set_value(&mut self, comp: usize, var: &str, v: &ParamValue) -> Result<(), String> {
+        let c = &mut self.components[comp];
+        let info = &c.fmu.info;
+        let var = info
+            .variable(var)
+            .ok_or(format!("{} has no variable '{var}'", c.name))?;
+        let vr = [var.vr];
+        match (var.ty, v) {
+            (VarType::Real, ParamValue::Real(x)) => c.instance.set_real(&vr, &[*x]),
+            (VarType::Real, ParamValue::Integer(i)) => c.instance.set_real(&vr, &[f64::from(*i)]),
+            (VarType::Integer | VarType::Enumeration, ParamValue::Integer(i)) => {
+                c.instance.set_integer(&vr, &[*i])
+            }
+            (VarType::Boolean, ParamValue::Boolean(b)) => {
+                c.instance.set_boolean(&vr, &[i32::from(*b)])
+            }
+            (t, v) => Err(format!(
+                "{}.{}: cannot set a {t:?} variable to {v:?}",
+                c.name, var.name
+            )),
+        }
+    }
+
+    /// Reads the sources of every link leaving `comp` into the cache.
+    fn read_outputs(&mut self, comp: usize) -> Result<(), String> {
+        for &li in &self.outgoing[comp] {
+            let l = &self.links[li];
+            let inst = &mut self.components[comp].instance;
+            match l.ty {
+                VarType::Real => inst.get_real(&l.src_vrs, &mut self.cache[li])?,
+                VarType::Integer => {
+                    let mut v = vec![0; l.src_vrs.len()];
+                    inst.get_integer(&l.src_vrs, &mut v)?;
+                    self.cache[li] = v.into_iter().map(f64::from).collect();
+                }
+                _ => {
+                    let mut v = vec![0; l.src_vrs.len()];
+                    inst.get_boolean(&l.src_vrs, &mut v)?;
+                    self.cache[li] = v.into_iter().map(f64::from).collect();
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets every input of `comp` from the cache.
+    fn write_inputs(&mut self, comp: usize) -> Result<(), String> {
+        for &li in &self.incoming[comp] {
+            let l = &self.links[li];
+            let inst = &mut self.components[comp].instance;
+            let vals = &self.cache[li];
+            match l.ty {
+                VarType::Real => inst.set_real(&l.dst_vrs, vals)?,
+                VarType::Integer => inst.set_integer(
+                    &l.dst_vrs,
+                    &vals.iter().map(|x| *x as i32).collect::<Vec<_>>(),
+                )?,
+                _ => inst.set_boolean(
+                    &l.dst_vrs,
+                    &vals
+                        .iter()
+                        .map(|x| i32::from(*x != 0.0))
+                        .collect::<Vec<_>>(),
+                )?,
+            }
+        }
+        Ok(())
+    }
+
+    fn propagate(&mut self) -> Result<(), String> {
+        for k in 0..self.order.len() {
+            let c = self.order[k];
+            self.write_inputs(c)?;
+            self.read_outputs(c)?;
+        }
+        Ok(())
+    }
+
+    /// Runs the co-simulation and returns the recorded results.
+    pub fn run(&mut self, o: &RunOptions) -> Result<Results, String> {
+        let first = self.components.first().map(|c| &c.fmu.info);
+        let start = o
+            .start
+            .or(self.settings.start_time)
+            .or(first.and_then(|i| i.default_start))
+            .unwrap_or(0.0);
+        let stop = o
+            .stop
+            .or(self.settings.stop_time)
+            .or(first.and_then(|i| i.default_stop))
+            .ok_or("no stop time (give --stop)")?;
+        let h = o
+            .step
+            .or(self.settings.step_size)
+            .or(first.and_then(|i| i.default_step))
+            .ok_or("no step size (give --step)")?;
+        let algorithm = match (o.algorithm, &self.settings.algorithm) {
+            (Some(a), _) => a,
+            (None, Some(s)) => s.parse()?,
+            (None, None) => Algorithm::GaussSeidel,
+        };
+        if !(h.is_finite() && h > 0.0) || !(stop.is_finite() && stop > start) || !start.is_finite()
+        {
+            return Err(format!(
+                "invalid experiment: start {start}, stop {stop}, step {h}"
+            ));
+        }
+        let interval = o
+            .output_interval
+            .or(self.settings.output_interval)
+            .unwrap_or(h);
+        let every = (interval / h).round().max(1.0) as usize;
+        if ((every as f64) * h - interval).abs() > 1e-9 * interval {
+            return Err(format!(
+                "the output interval {interval} is not a multiple of the step {h}"
+            ));
+        }
+        let steps = ((stop - start) / h).round() as usize;
+        if ((steps as f64) * h - (stop - start)).abs() > 1e-9 * (stop - start) {
+            return Err(format!(
+                "stop - start = {} is not a multiple of the step {h}",
+                stop - start
+            ));
+        }
+        // Recorded variables.
+        let mut record: Vec<(usize, String, u32, VarType)> = Vec::new();
+        match &o.outputs {
+            Some(names) => {
+                for full in names {
+                    let (inst, var) = full
+                        .split_once('.')
+                        .ok_or(format!("'{full}' is not instance.variable"))?;
+                    let ci = self
+                        .components
+                        .iter()
+                        .position(|c| c.name == inst)
+                        .ok_or(format!("--output {full}: no component '{inst}'"))?;
+                    let v = self.components[ci]
+                        .fmu
+                        .info
+                        .variable(var)
+                        .ok_or(format!("--output {full}: {inst} has no variable '{var}'"))?;
+                    record.push((ci, full.clone(), v.vr, v.ty));
+                }
+            }
+            None => {
+                for (ci, c) in self.components.iter().enumerate() {
+                    for v in c.fmu.info.variables.iter().filter(|v| {
+                        v.causality == "output"
+                            && matches!(v.ty, VarType::Real | VarType::Integer | VarType::Boolean)
+                    }) {
+                        record.push((ci, format!("{}.{}", c.name, v.name), v.vr, v.ty));
+                    }
+                }
+            }
+        }
+        // Initialisation.
+        let params = self.parameters.clone();
+        for (c, name, v) in &params {
+            self.set_value(*c, name, v)
+                .map_err(|e| format!("parameter of {}: {e}", self.components[*c].name))?;
+        }
+        for (full, v) in &o.overrides {
+            let (inst, var) = full
+                .split_once('.')
+                .ok_or(format!("override '{full}' is not instance.variable"))?;
+            let ci = self
+                .components
+                .iter()
+                .position(|c| c.name == inst)
+                .ok_or(format!("override {full}: no component '{inst}'"))?;
+            self.set_value(ci, var, v)?;
+        }
+        for c in &mut self.components {
+            c.instance.setup(start, Some(stop))?;
+            c.instance.enter_initialization()?;
+        }
+        self.propagate()?;
+        for c in &mut self.components {
+            c.instance.exit_initialization()?;
+        }
+        self.propagate()?;
+        let mut rows = Vec::with_capacity(steps / every + 2);
+        let sample = |sys: &mut System, t: f64, rows: &mut Vec<Vec<f64>>| -> Result<(), String> {
+            let mut row = Vec::with_capacity(record.len() + 1);
+            row.push(t);
+            for (ci, _, vr, ty) in &record {
+                let inst = &mut sys.components[*ci].instance;
+                let x = match ty {
+                    VarType::Real => {
+                        let mut v = [0.0];
+                        inst.get_real(&[*vr], &mut v)?;
+                        v[0]
+                    }
+                    VarType::Integer => {
+                        let mut v = [0];
+                        inst.get_integer(&[*vr], &mut v)?;
+                        f64::from(v[0])
+                    }
+                    _ => {
+                        let mut v = [0];
+                        inst.get_boolean(&[*vr], &mut v)?;
+                        f64::from(v[0])
+                    }
+                };
+                row.push(x);
+            }
+            rows.push(row);
+            Ok(())
+        };
+        sample(self, start, &mut rows)?;
+        let wall = Instant::now();
+        let mut last_report = 0.0;
+        for k in 0..steps {
+            let t = start + k as f64 * h;
+            match algorithm {
+                Algorithm::Jacobi => {
+                    self.propagate()?;
+                    for i in 0..self.components.len() {
+                        self.write_inputs(i)?;
+                    }
+                    for c in &mut self.components {
+                        c.instance
+                            .do_step(t, h)
+                            .map_err(|e| format!("at t = {t}: {e}"))?;
+                    }
+                }
+                Algorithm::GaussSeidel => {
+                    for n in 0..self.order.len() {
+                        let c = self.order[n];
+                        self.write_inputs(c)?;
+                        self.components[c]
+                            .instance
+                            .do_step(t, h)
+                            .map_err(|e| format!("at t = {t}: {e}"))?;
+                        self.read_outputs(c)?;
+                    }
+                }
+            }
+            if (k + 1) % every == 0 {
+                // Feedthrough outputs reflect the inputs at the new time.
+                self.propagate()?;
+                sample(self, start + (k + 1) as f64 * h, &mut rows)?;
+            }
+            if !o.quiet {
+                let elapsed = wall.elapsed().as_secs_f64();
+                if elapsed > 1.0 && elapsed - last_report > 0.5 {
+                    last_report = elapsed;
+                    eprint!(
+                        "\r{}: t = {:.3} / {stop} s ({:.0}%)",
+                        self.name,
+                        t + h,
+                        100.0 * (k + 1) as f64 / steps as f64
+                    );
+                }
+            }
+        }
+        if !o.quiet && last_report > 0.0 {
+            eprintln!(
+                "\r{}: done in {:.1} s{:20}",
+                self.name,
+                wall.elapsed().as_secs_f64(),
+                ""
+            );
+        }
+        for c in &mut self.components {
+            c.instance.terminate()?;
+        }
+        Ok(Results {
+            names: record.into_iter().map(|r| r.1).collect(),
+            rows,
+        })
+    }
+}
+
+/// Topological order of `edges` (a -> b: a before b), stable for unconstrained nodes; a
+/// cycle is returned as the error.
+fn topological(edges: &[Vec<usize>]) -> Result<Vec<usize>, Vec<usize>> {
+    let n = edges.len();
+    let mut indeg = vec![0; n];
+    for e in edges {
+        for &b in e {
+            indeg[b] += 1;
+        }
+    }
+    let mut order = Vec::with_capacity(n);
+    let mut done = vec![false; n];
+    while order.len() < n {
+        let Some(next) = (0..n).find(|&i| !done[i] && indeg[i] == 0) else {
+            // Every remaining node is on or behind a cycle: walk one.
+            let mut cycle = Vec::new();
+            let mut at = (0..n).find(|&i| !done[i]).expect("nodes remain");
+            while !cycle.contains(&at) {
+                cycle.push(at);
+                at = *edges[at]
+                    .iter()
+                    .find(|&&b| !done[b])
+                    .expect("a remaining node has a remaining successor");
+            }
+            let from = cycle.iter().position(|&c| c == at).expect("on the cycle");
+            let mut c = cycle[from..].to_vec();
+            c.push(at);
+            return Err(c);
+        };
+        done[next] = true;
+        order.push(next);
+        for &b in &edges[next] {
+            indeg[b] -= 1;
+        }
+    }
+    Ok(order)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::topological;
+
+    #[test]
+    fn order_and_loops() {
+        assert_eq!(
+            topological(&[vec![], vec![0], vec![]]).unwrap(),
+            vec![1, 0, 2]
+        );
+        let cycle = topological(&[vec![1], vec![2], vec![0]]).unwrap_err();
+        assert_eq!(cycle.first(), cycle.last());
+        assert_eq!(cycle.len(), 4);
+    }
+}

@@ -1,0 +1,350 @@
+//! The paper scenarios: one SSP system per simulation figure, written to `scenarios/` by
+//! `flexarm scenarios` (and checked for staleness by the tests). The master runs the files,
+//! so they are also what OMSimulator, libcosim or FMPy would run.
+
+use crate::catalogue::catalogue;
+use flexarm_tools::master::ssd::{Component, Connection, Connector, Settings};
+use flexarm_tools::master::{ParamValue, SystemDescription};
+use fmu_controller::lq::{design, linearise, Problem};
+use fmu_plant::config::ArmConfig;
+use model_description::{BaseType, Causality, ModelDescription};
+use nalgebra::{DMatrix, DVector};
+
+/// Where the scenarios find the packaged FMUs, relative to `scenarios/`.
+const FMU_DIR: &str = "../target/fmus";
+
+pub struct Scenario {
+    pub name: &'static str,
+    pub paper: Paper,
+    pub title: &'static str,
+    pub system: SystemDescription,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Paper {
+    DeLuca,
+    Khorrami,
+}
+
+struct Builder {
+    mds: Vec<ModelDescription>,
+    components: Vec<(String, String, Vec<(String, ParamValue)>)>,
+    connections: Vec<Connection>,
+}
+
+fn deg(x: f64) -> f64 {
+    x.to_radians()
+}
+
+impl Builder {
+    fn new() -> Self {
+        Builder {
+            mds: catalogue().into_iter().map(|s| s.description).collect(),
+            components: Vec::new(),
+            connections: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, name: &str, fmu: &str, params: Vec<(&str, ParamValue)>) -> &mut Self {
+        self.components.push((
+            name.into(),
+            fmu.into(),
+            params
+                .into_iter()
+                .map(|(k, v)| (k.to_string(), v))
+                .collect(),
+        ));
+        self
+    }
+
+    fn connect(&mut self, from: &str, out: &str, to: &str, input: &str) -> &mut Self {
+        self.connections.push(Connection {
+            start_element: from.into(),
+            start_connector: out.into(),
+            end_element: to.into(),
+            end_connector: input.into(),
+        });
+        self
+    }
+
+    fn md(&self, component: &str) -> &ModelDescription {
+        let fmu = &self
+            .components
+            .iter()
+            .find(|c| c.0 == component)
+            .expect("component declared")
+            .1;
+        self.mds
+            .iter()
+            .find(|m| &m.model_identifier == fmu)
+            .expect("shipped FMU")
+    }
+
+    /// Connects every output of `from` to the input of the same name of `to`, with `map`
+    /// renaming the input side.
+    fn connect_matching(
+        &mut self,
+        from: &str,
+        to: &str,
+        map: impl Fn(&str) -> String,
+    ) -> &mut Self {
+        let outs: Vec<String> = self
+            .md(from)
+            .variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .map(|v| v.name.clone())
+            .collect();
+        let ins: Vec<String> = self
+            .md(to)
+            .variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .map(|v| v.name.clone())
+            .collect();
+        for o in outs {
+            let i = map(&o);
+            if ins.contains(&i) {
+                self.connect(from, &o, to, &i);
+            }
+        }
+        self
+    }
+
+    fn build(&self, name: &str, description: &str, settings: Settings) -> SystemDescription {
+        let components = self
+            .components
+            .iter()
+            .map(|(n, fmu, params)| {
+                let md = self.md(n);
+                let mut used: Vec<&str> = params.iter().map(|p| p.0.as_str()).collect();
+                for c in &self.connections {
+                    if &c.start_element == n {
+                        used.push(&c.start_connector);
+                    }
+                    if &c.end_element == n {
+                        used.push(&c.end_connector);
+                    }
+                }
+                let connectors = md
+                    .variables()
+                    .iter()
+                    .filter(|v| used.contains(&v.name.as_str()))
+                    .map(|v| Connector {
+                        name: v.name.clone(),
+                        kind: match v.causality {
+                            Causality::Input => "input",
+                            Causality::Output => "output",
+                            Causality::CalculatedParameter => "calculatedParameter",
+                            _ => "parameter",
+                        }
+                        .into(),
+                        ty: match v.base_type {
+                            BaseType::Real => "Real",
+                            BaseType::Integer => "Integer",
+                            BaseType::Boolean => "Boolean",
+                            BaseType::String => "String",
+                        }
+                        .into(),
+                    })
+                    .collect();
+                Component {
+                    name: n.clone(),
+                    source: format!("{FMU_DIR}/{fmu}.fmu"),
+                    connectors,
+                    parameters: params.clone(),
+                }
+            })
+            .collect();
+        SystemDescription {
+            name: name.into(),
+            description: description.into(),
+            components,
+            connections: self.connections.clone(),
+            settings,
+        }
+    }
+}
+
+fn reference_map(o: &str) -> String {
+    // JointTrajectory outputs joint[i].angle/rate/acceleration -> controller ...Ref inputs.
+    format!("{o}Ref")
+}
+
+/// De Luca & Siciliano: arm + Eq. 38 trajectory + one controller.
+fn deluca(
+    name: &'static str,
+    title: &'static str,
+    end2: f64,
+    controller: &str,
+    params: Vec<(&str, ParamValue)>,
+) -> Scenario {
+    let mut b = Builder::new();
+    b.add("arm", "DeLucaSicilianoArm", vec![])
+        .add(
+            "reference",
+            "JointTrajectory",
+            vec![
+                ("joint[1].end", ParamValue::Real(deg(45.0))),
+                ("joint[2].end", ParamValue::Real(deg(end2))),
+                ("travelTime", ParamValue::Real(8.0)),
+            ],
+        )
+        .add("controller", controller, params);
+    b.connect_matching("arm", "controller", |o| o.to_string())
+        .connect_matching("reference", "controller", reference_map)
+        .connect_matching("controller", "arm", |o| o.to_string());
+    let settings = Settings {
+        start_time: Some(0.0),
+        stop_time: Some(12.0),
+        step_size: Some(1e-3),
+        output_interval: Some(1e-2),
+        algorithm: Some("jacobi".into()),
+    };
+    Scenario {
+        name,
+        paper: Paper::DeLuca,
+        title,
+        system: b.build(name, title, settings),
+    }
+}
+
+/// The outer-loop gain for the Khorrami arm, from our design (manoeuvre X0), rounded to six
+/// significant digits so that the committed scenario does not depend on the last bits.
+pub fn outer_loop_gain() -> Vec<f64> {
+    let plant = ArmConfig::presets()
+        .into_iter()
+        .find(|c| c.model_identifier == "KhorramiZhengArm")
+        .expect("shipped")
+        .params();
+    let mut nominal = plant.clone();
+    for l in &mut nominal.links {
+        l.modes = 0;
+    }
+    let th = [deg(30.0); 2];
+    let sys = linearise(&plant, &nominal, &[100.0; 2], &[20.0; 2], &th, 0.0)
+        .expect("the shipped arm linearises");
+    let mut z0 = DVector::zeros(8);
+    z0[0] = -th[0];
+    z0[1] = -th[1];
+    let problem = Problem {
+        sys: &sys,
+        q: DMatrix::from_diagonal(&DVector::from_vec(vec![
+            0.1, 0.1, 1.0, 1.0, 0.1, 0.1, 1.0, 1.0,
+        ])),
+        r: DMatrix::from_diagonal(&DVector::from_vec(vec![0.01, 0.0001])),
+        x0: &z0 * z0.transpose(),
+    };
+    let d = design(&problem, DMatrix::zeros(2, 1), 1e-6, 2000)
+        .expect("the design converges from K = 0");
+    d.k.iter()
+        .map(|k| format!("{k:.5e}").parse().expect("a number"))
+        .collect()
+}
+
+/// Khorrami & Zheng: arm + quintic trajectory (30 deg per joint in 1 s) + controller(s).
+fn khorrami(
+    name: &'static str,
+    title: &'static str,
+    kind: &str,
+    payload: bool,
+    step: f64,
+) -> Scenario {
+    let mut b = Builder::new();
+    let arm_params = if payload {
+        // 10 % of the forearm mass; clamped-mass modes suit a tip load.
+        vec![
+            ("payload.mass", ParamValue::Real(0.015)),
+            ("link[2].modeShapes", ParamValue::Integer(2)),
+        ]
+    } else {
+        vec![]
+    };
+    b.add("arm", "KhorramiZhengArm", arm_params).add(
+        "reference",
+        "JointTrajectory",
+        vec![
+            ("profile", ParamValue::Integer(2)),
+            ("joint[1].end", ParamValue::Real(deg(30.0))),
+            ("joint[2].end", ParamValue::Real(deg(30.0))),
+            ("travelTime", ParamValue::Real(1.0)),
+        ],
+    );
+    match kind {
+        "pd" => {
+            b.add(
+                "controller",
+                "JointPD",
+                vec![
+                    ("joint[1].kp", ParamValue::Real(100.0)),
+                    ("joint[2].kp", ParamValue::Real(100.0)),
+                    ("joint[1].kd", ParamValue::Real(20.0)),
+                    ("joint[2].kd", ParamValue::Real(20.0)),
+                ],
+            );
+        }
+        _ => {
+            b.add("controller", "InnerLoop", vec![]);
+        }
+    }
+    b.connect_matching("arm", "controller", |o| o.to_string())
+        .connect_matching("reference", "controller", reference_map)
+        .connect_matching("controller", "arm", |o| o.to_string());
+    if kind == "outer" {
+        let k = outer_loop_gain();
+        b.add(
+            "outer",
+            "TipVelocityFeedback",
+            vec![
+                ("joint[1].gain", ParamValue::Real(k[0])),
+                ("joint[2].gain", ParamValue::Real(k[1])),
+            ],
+        );
+        b.connect("arm", "link[2].tip.deflectionRate", "outer", "tipVelocity")
+            .connect("arm", "joint[2].rate", "outer", "jointRate")
+            .connect_matching("outer", "controller", |o| o.to_string());
+    }
+    let settings = Settings {
+        start_time: Some(0.0),
+        stop_time: Some(3.0),
+        step_size: Some(step),
+        output_interval: Some(1e-3),
+        algorithm: Some("jacobi".into()),
+    };
+    Scenario {
+        name,
+        paper: Paper::Khorrami,
+        title,
+        system: b.build(name, title, settings),
+    }
+}
+
+/// Communication steps of the Khorrami scenarios. With its modes free, joint 2 has an
+/// effective inertia near 1e-4 kg m2: the PD (20 N.m.s/rad) puts a pole near -1e5 1/s and the
+/// inner loop one near -4e3 1/s (see `flexarm design-outer-loop`), and a loop sampled with a
+/// step h is unstable once |pole| h exceeds about 2.
+pub const KHORRAMI_PD_STEP: f64 = 5e-6;
+pub const KHORRAMI_INNER_STEP: f64 = 1e-4;
+
+pub fn all() -> Vec<Scenario> {
+    // De Luca & Siciliano Eq. 42.
+    let eq42 = || {
+        vec![
+            ("joint[1].kp", ParamValue::Real(1.0)),
+            ("joint[2].kp", ParamValue::Real(0.04)),
+            ("joint[1].kd", ParamValue::Real(2.0)),
+            ("joint[2].kd", ParamValue::Real(0.4)),
+        ]
+    };
+    vec![
+        deluca("deluca-fig3", "De Luca & Siciliano Fig. 3: inversion feedback, trajectory Eq. 39, gains Eq. 40", 0.0, "InversionFeedback", vec![]),
+        deluca("deluca-fig4", "De Luca & Siciliano Fig. 4: inversion feedback, trajectory Eq. 41, gains Eq. 40", 45.0, "InversionFeedback", vec![]),
+        deluca("deluca-fig5", "De Luca & Siciliano Fig. 5: joint PD, trajectory Eq. 41, gains Eq. 42", 45.0, "JointPD", eq42()),
+        deluca("deluca-fig6", "De Luca & Siciliano Fig. 6: inversion feedback, trajectory Eq. 41, gains Eq. 42", 45.0, "InversionFeedback", eq42()),
+        deluca("deluca-fig7", "De Luca & Siciliano Fig. 7: inversion feedforward (Eq. 37, Eq. 43), trajectory Eq. 41, gains Eq. 42", 45.0, "InversionFeedforward", eq42()),
+        khorrami("khorrami-fig3-pd", "Khorrami & Zheng Fig. 3: joint PD (100, 20), 30 deg per joint in 1 s", "pd", false, KHORRAMI_PD_STEP),
+        khorrami("khorrami-fig3-inner", "Khorrami & Zheng Fig. 3: inner loop, 30 deg per joint in 1 s", "inner", false, KHORRAMI_INNER_STEP),
+        khorrami("khorrami-fig4-outer", "Khorrami & Zheng Fig. 4: inner + outer loop (our LQ gain), 30 deg per joint in 1 s", "outer", false, KHORRAMI_INNER_STEP),
+        khorrami("khorrami-fig4-payload", "Khorrami & Zheng Fig. 4: inner + outer loop, unchanged, with a payload of 10 % of the forearm mass", "outer", true, KHORRAMI_INNER_STEP),
+    ]
+}

@@ -3,6 +3,8 @@
 mod catalogue;
 mod design;
 mod package;
+mod plot;
+mod reproduce;
 mod scenarios;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +50,14 @@ enum Cmd {
         /// ... or an arm configuration file (the format of resources/arm.json).
         #[arg(long)]
         config: Option<PathBuf>,
+    },
+    /// Package the FMUs, run every paper scenario through the master, write CSVs, figures
+    /// and report.md.
+    Reproduce {
+        #[arg(long, default_value = "out/reproduce")]
+        out: PathBuf,
+        #[arg(long, short)]
+        quiet: bool,
     },
     /// Write scenarios/<name>.ssd for every paper figure (or, with --check, fail if stale).
     Scenarios {
@@ -158,6 +168,14 @@ fn run(cli: Cli) -> Result<(), String> {
                     stale.join(", ")
                 ))
             }
+        }
+        Cmd::Reproduce { out, quiet } => {
+            let out = if out.is_relative() {
+                package::workspace_root().join(out)
+            } else {
+                out
+            };
+            reproduce::run(&out, quiet)
         }
         Cmd::Scenarios { check } => {
             let dir = package::workspace_root().join("scenarios");

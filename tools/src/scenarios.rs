@@ -26,9 +26,12 @@ pub enum Paper {
     Khorrami,
 }
 
+/// A component being declared: instance name, FMU, parameter values.
+type Declared = (String, String, Vec<(String, ParamValue)>);
+
 struct Builder {
     mds: Vec<ModelDescription>,
-    components: Vec<(String, String, Vec<(String, ParamValue)>)>,
+    components: Vec<Declared>,
     connections: Vec<Connection>,
 }
 

@@ -94,8 +94,13 @@ impl Results {
         f.flush().map_err(io)
     }
 
+    /// A recorded column by name (`time` is the first).
     pub fn column(&self, name: &str) -> Option<Vec<f64>> {
-        let i = self.names.iter().position(|n| n == name)? + 1;
+        let i = if name == "time" {
+            0
+        } else {
+            self.names.iter().position(|n| n == name)? + 1
+        };
         Some(self.rows.iter().map(|r| r[i]).collect())
     }
 }
@@ -356,8 +361,9 @@ impl System {
             (None, Some(s)) => s.parse()?,
             (None, None) => Algorithm::GaussSeidel,
         };
-        if !(h.is_finite() && h > 0.0) || !(stop.is_finite() && stop > start) || !start.is_finite()
-        {
+        let valid =
+            start.is_finite() && h.is_finite() && h > 0.0 && stop.is_finite() && stop > start;
+        if !valid {
             return Err(format!(
                 "invalid experiment: start {start}, stop {stop}, step {h}"
             ));

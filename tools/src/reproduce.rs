@@ -1,0 +1,475 @@
+//! `flexarm reproduce`: package the FMUs, run every paper scenario through the master, and
+//! write CSVs, PNG figures and `report.md` (ours beside the papers' numbers) to
+//! `out/reproduce/`.
+
+use crate::catalogue::catalogue;
+use crate::package::{build_libraries, workspace_root, write_fmu};
+use crate::plot::{panels, Panel, Series, BLUE, GREEN, GREY, ORANGE};
+use crate::scenarios::{self, Paper, Scenario, KHORRAMI_INNER_STEP, KHORRAMI_PD_STEP};
+use flexarm_tools::master::{Results, RunOptions, System};
+use std::fmt::Write;
+use std::path::Path;
+
+fn col(r: &Results, name: &str) -> Result<Vec<f64>, String> {
+    r.column(name)
+        .ok_or_else(|| format!("the results have no column '{name}'"))
+}
+
+fn max_abs(v: impl IntoIterator<Item = f64>) -> f64 {
+    v.into_iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// De Luca & Siciliano's quantities: joint errors [deg], tip error against the rigid tip of
+/// the reference [cm] (their definition), torques [N.m].
+#[derive(Clone, Copy, Debug)]
+struct DeLuca {
+    e1: f64,
+    e2: f64,
+    tip_x: f64,
+    tip_y: f64,
+    u1: f64,
+    u2: f64,
+}
+
+fn deluca_metrics(r: &Results) -> Result<DeLuca, String> {
+    let (l1, l2) = (0.5, 0.5);
+    let th1 = col(r, "arm.joint[1].angle")?;
+    let th2 = col(r, "arm.joint[2].angle")?;
+    let d1 = col(r, "reference.joint[1].angle")?;
+    let d2 = col(r, "reference.joint[2].angle")?;
+    let x = col(r, "arm.link[2].tip.x")?;
+    let y = col(r, "arm.link[2].tip.y")?;
+    let n = th1.len();
+    let rx = (0..n).map(|k| l1 * d1[k].cos() + l2 * (d1[k] + d2[k]).cos());
+    let ry = (0..n).map(|k| l1 * d1[k].sin() + l2 * (d1[k] + d2[k]).sin());
+    Ok(DeLuca {
+        e1: max_abs((0..n).map(|k| th1[k] - d1[k])).to_degrees(),
+        e2: max_abs((0..n).map(|k| th2[k] - d2[k])).to_degrees(),
+        tip_x: 100.0 * max_abs(rx.zip(&x).map(|(a, b)| b - a)),
+        tip_y: 100.0 * max_abs(ry.zip(&y).map(|(a, b)| b - a)),
+        u1: max_abs(col(r, "controller.joint[1].torque")?),
+        u2: max_abs(col(r, "controller.joint[2].torque")?),
+    })
+}
+
+/// Khorrami & Zheng's quantities: tip deflection [cm] overall and after the motion, joint
+/// errors [deg].
+#[derive(Clone, Copy, Debug)]
+struct Khorrami {
+    deflection: f64,
+    residual: f64,
+    rms_after: f64,
+    e1: f64,
+    e2: f64,
+}
+
+fn khorrami_metrics(r: &Results) -> Result<Khorrami, String> {
+    let t = col(r, "time")?;
+    let d = col(r, "arm.link[2].tip.deflection")?;
+    let after: Vec<f64> = t
+        .iter()
+        .zip(&d)
+        .filter(|(t, _)| **t >= 1.5)
+        .map(|(_, d)| *d)
+        .collect();
+    let rms = (after.iter().map(|x| x * x).sum::<f64>() / after.len().max(1) as f64).sqrt();
+    let e = |j: usize| -> Result<f64, String> {
+        let a = col(r, &format!("arm.joint[{j}].angle"))?;
+        let b = col(r, &format!("reference.joint[{j}].angle"))?;
+        Ok(max_abs(a.iter().zip(&b).map(|(a, b)| a - b)).to_degrees())
+    };
+    Ok(Khorrami {
+        deflection: 100.0 * max_abs(d.iter().copied()),
+        residual: 100.0 * max_abs(after.iter().copied()),
+        rms_after: 100.0 * rms,
+        e1: e(1)?,
+        e2: e(2)?,
+    })
+}
+
+fn series(
+    r: &Results,
+    name: &str,
+    label: &str,
+    scale: f64,
+    color: plotters::style::RGBColor,
+    dashed: bool,
+) -> Result<Series, String> {
+    let t = col(r, "time")?;
+    let v = col(r, name)?;
+    Ok(Series {
+        label: label.into(),
+        points: t.into_iter().zip(v).map(|(t, v)| (t, v * scale)).collect(),
+        dashed,
+        color,
+    })
+}
+
+fn figure(s: &Scenario, r: &Results, path: &Path) -> Result<(), String> {
+    let deg = 180.0 / std::f64::consts::PI;
+    let angles = Panel {
+        y_label: "joint angles [deg]".into(),
+        series: vec![
+            series(r, "arm.joint[1].angle", "joint 1", deg, BLUE, false)?,
+            series(r, "arm.joint[2].angle", "joint 2", deg, ORANGE, false)?,
+            series(
+                r,
+                "reference.joint[1].angle",
+                "joint 1 reference",
+                deg,
+                GREY,
+                true,
+            )?,
+            series(
+                r,
+                "reference.joint[2].angle",
+                "joint 2 reference",
+                deg,
+                GREEN,
+                true,
+            )?,
+        ],
+    };
+    let middle = match s.paper {
+        Paper::DeLuca => {
+            let t = col(r, "time")?;
+            let x = col(r, "arm.link[2].tip.x")?;
+            let y = col(r, "arm.link[2].tip.y")?;
+            let d1 = col(r, "reference.joint[1].angle")?;
+            let d2 = col(r, "reference.joint[2].angle")?;
+            let ex = (0..t.len())
+                .map(|k| {
+                    (
+                        t[k],
+                        100.0 * (x[k] - 0.5 * d1[k].cos() - 0.5 * (d1[k] + d2[k]).cos()),
+                    )
+                })
+                .collect();
+            let ey = (0..t.len())
+                .map(|k| {
+                    (
+                        t[k],
+                        100.0 * (y[k] - 0.5 * d1[k].sin() - 0.5 * (d1[k] + d2[k]).sin()),
+                    )
+                })
+                .collect();
+            Panel {
+                y_label: "tip error [cm]".into(),
+                series: vec![
+                    Series {
+                        label: "x".into(),
+                        points: ex,
+                        dashed: false,
+                        color: BLUE,
+                    },
+                    Series {
+                        label: "y".into(),
+                        points: ey,
+                        dashed: true,
+                        color: ORANGE,
+                    },
+                ],
+            }
+        }
+        Paper::Khorrami => Panel {
+            y_label: "tip deflection [cm]".into(),
+            series: vec![series(
+                r,
+                "arm.link[2].tip.deflection",
+                "alpha_2(L_2, t)",
+                100.0,
+                BLUE,
+                false,
+            )?],
+        },
+    };
+    let torques = Panel {
+        y_label: "torques [N.m]".into(),
+        series: vec![
+            series(r, "controller.joint[1].torque", "joint 1", 1.0, BLUE, false)?,
+            series(
+                r,
+                "controller.joint[2].torque",
+                "joint 2",
+                1.0,
+                ORANGE,
+                true,
+            )?,
+        ],
+    };
+    panels(path, s.title, &[angles, middle, torques])
+}
+
+fn run_one(path: &Path, opts: &RunOptions) -> Result<Results, String> {
+    let mut sys = System::from_file(path)?;
+    sys.run(opts)
+}
+
+fn pct(ours: f64, paper: f64) -> String {
+    format!("{:+.0} %", 100.0 * (ours / paper - 1.0))
+}
+
+pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
+    let specs = catalogue();
+    build_libraries(&specs)?;
+    let fmus = workspace_root().join("target").join("fmus");
+    for s in &specs {
+        write_fmu(s, &fmus)?;
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let scen_dir = workspace_root().join("scenarios");
+    let opts = RunOptions {
+        quiet,
+        ..Default::default()
+    };
+    let mut deluca = std::collections::HashMap::new();
+    let mut khorrami = std::collections::HashMap::new();
+    for s in scenarios::all() {
+        let path = scen_dir.join(format!("{}.ssd", s.name));
+        if !quiet {
+            eprintln!("running {}", s.name);
+        }
+        let started = std::time::Instant::now();
+        let r = run_one(&path, &opts).map_err(|e| format!("{}: {e}", s.name))?;
+        let wall = started.elapsed().as_secs_f64();
+        r.write_csv(&out.join(format!("{}.csv", s.name)))?;
+        figure(&s, &r, &out.join(format!("{}.png", s.name)))?;
+        match s.paper {
+            Paper::DeLuca => {
+                deluca.insert(s.name, (deluca_metrics(&r)?, wall));
+            }
+            Paper::Khorrami => {
+                khorrami.insert(s.name, (khorrami_metrics(&r)?, wall));
+            }
+        }
+    }
+    // Sensitivity to the communication step.
+    let fine = RunOptions {
+        step: Some(2.5e-4),
+        ..opts.clone()
+    };
+    let mut deluca_fine = std::collections::HashMap::new();
+    for name in [
+        "deluca-fig3",
+        "deluca-fig4",
+        "deluca-fig5",
+        "deluca-fig6",
+        "deluca-fig7",
+    ] {
+        let r = run_one(&scen_dir.join(format!("{name}.ssd")), &fine)
+            .map_err(|e| format!("{name} at 0.25 ms: {e}"))?;
+        deluca_fine.insert(name, deluca_metrics(&r)?);
+    }
+    let coarse = RunOptions {
+        step: Some(1e-3),
+        ..opts.clone()
+    };
+    let mut at_1ms = Vec::new();
+    for name in ["khorrami-fig3-pd", "khorrami-fig3-inner"] {
+        let outcome = match run_one(&scen_dir.join(format!("{name}.ssd")), &coarse) {
+            Ok(r) => {
+                let m = khorrami_metrics(&r)?;
+                // A metre of deflection on a 1 m forearm, or joints far off a 30 deg move, is
+                // not a result but a loop that has lost stability.
+                let verdict = if m.deflection > 100.0 || m.e1.max(m.e2) > 30.0 {
+                    "completes, but the sampled loop is unstable"
+                } else {
+                    "completes"
+                };
+                format!(
+                    "{verdict}: max tip deflection {:.2} cm, max joint errors {:.2} / {:.2} deg",
+                    m.deflection, m.e1, m.e2
+                )
+            }
+            Err(e) => format!(
+                "the run stops with an error: {}",
+                e.lines().map(str::trim).collect::<Vec<_>>().join(" ")
+            ),
+        };
+        at_1ms.push((name, outcome));
+    }
+    // The paper's Eq. 48 gain in our loop, as a reference point for our own design.
+    let eq48 = RunOptions {
+        overrides: vec![
+            (
+                "outer.joint[1].gain".into(),
+                flexarm_tools::master::ParamValue::Real(-0.0652),
+            ),
+            (
+                "outer.joint[2].gain".into(),
+                flexarm_tools::master::ParamValue::Real(-9.4429),
+            ),
+        ],
+        ..opts.clone()
+    };
+    let paper_gain = run_one(&scen_dir.join("khorrami-fig4-outer.ssd"), &eq48)
+        .and_then(|r| khorrami_metrics(&r));
+    let report = write_report(&deluca, &deluca_fine, &khorrami, &at_1ms, &paper_gain);
+    let path = out.join("report.md");
+    std::fs::write(&path, report).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    println!(
+        "wrote {} and the scenarios' CSV and PNG files",
+        path.display()
+    );
+    Ok(())
+}
+
+fn write_report(
+    deluca: &std::collections::HashMap<&str, (DeLuca, f64)>,
+    fine: &std::collections::HashMap<&str, DeLuca>,
+    khorrami: &std::collections::HashMap<&str, (Khorrami, f64)>,
+    at_1ms: &[(&str, String)],
+    paper_gain: &Result<Khorrami, String>,
+) -> String {
+    let mut s = String::new();
+    let d = |n: &str| deluca[n].0;
+    let _ = writeln!(s, "# Reproduction report\n");
+    let _ = writeln!(s, "Written by `flexarm reproduce`: every scenario in `scenarios/` run through the flexarm master with the packaged FMUs. Per scenario: `<name>.csv` (all outputs) and `<name>.png` (joint angles, tip error or deflection, torques). The papers' numbers are quoted from their text; the figures themselves are not in our copies of the papers.\n");
+    let _ = writeln!(s, "## De Luca & Siciliano (1993), Section IV\n");
+    let _ = writeln!(s, "Two flexible links, 1 ms communication step (the paper's RK4 step), Jacobi. Tip error: deviation of the tip from the tip of the rigid arm following the reference (the paper's definition).\n");
+    let _ = writeln!(
+        s,
+        "| figure | quantity | paper | flexarm, 1 ms | difference | flexarm, 0.25 ms |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let rows: Vec<(&str, &str, f64, f64, f64)> = vec![
+        (
+            "Fig. 3 (inversion, Eq. 39, Eq. 40)",
+            "max joint 2 error [deg]",
+            0.23,
+            d("deluca-fig3").e2,
+            fine["deluca-fig3"].e2,
+        ),
+        (
+            "Fig. 3",
+            "max tip error, y [cm]",
+            1.6,
+            d("deluca-fig3").tip_y,
+            fine["deluca-fig3"].tip_y,
+        ),
+        (
+            "Fig. 4 (inversion, Eq. 41, Eq. 40)",
+            "max joint 2 error [deg]",
+            0.33,
+            d("deluca-fig4").e2,
+            fine["deluca-fig4"].e2,
+        ),
+        (
+            "Fig. 4",
+            "max tip error, x [cm]",
+            2.0,
+            d("deluca-fig4").tip_x,
+            fine["deluca-fig4"].tip_x,
+        ),
+        (
+            "Fig. 4",
+            "max tip error, y [cm]",
+            2.0,
+            d("deluca-fig4").tip_y,
+            fine["deluca-fig4"].tip_y,
+        ),
+        (
+            "Fig. 5 (PD, Eq. 41, Eq. 42)",
+            "max joint 2 error [deg]",
+            7.8,
+            d("deluca-fig5").e2,
+            fine["deluca-fig5"].e2,
+        ),
+        (
+            "Fig. 5",
+            "max tip error [cm]",
+            11.0,
+            d("deluca-fig5").tip_x.max(d("deluca-fig5").tip_y),
+            fine["deluca-fig5"].tip_x.max(fine["deluca-fig5"].tip_y),
+        ),
+        (
+            "Fig. 6 (inversion, Eq. 41, Eq. 42)",
+            "joint error reduction against Fig. 5 (joint 2)",
+            4.0,
+            d("deluca-fig5").e2 / d("deluca-fig6").e2,
+            fine["deluca-fig5"].e2 / fine["deluca-fig6"].e2,
+        ),
+    ];
+    for (fig, q, paper, ours, ours_fine) in rows {
+        let _ = writeln!(
+            s,
+            "| {fig} | {q} | {paper} | {ours:.3} | {} | {ours_fine:.3} |",
+            pct(ours, paper)
+        );
+    }
+    let (f5, f7) = (d("deluca-fig5"), d("deluca-fig7"));
+    let f7_tip = f7.tip_x.max(f7.tip_y);
+    let f5_tip = f5.tip_x.max(f5.tip_y);
+    let _ = writeln!(
+        s,
+        "| Fig. 7 (feedforward, Eq. 41, Eq. 42) | joint and tip improved over PD (Fig. 5) | improved, same effort | joint 2 {:.3} deg vs {:.3}, tip {:.2} cm vs {:.2} | {} | |",
+        f7.e2,
+        f5.e2,
+        f7_tip,
+        f5_tip,
+        if f7.e2 < f5.e2 && f7_tip < f5_tip { "holds" } else { "does not hold" }
+    );
+    let _ = writeln!(s, "\n| scenario, 1 ms | max joint 1 error [deg] | max joint 2 error [deg] | max |u_1| [N.m] | max |u_2| [N.m] | wall time [s] |\n|---|---|---|---|---|---|");
+    for n in [
+        "deluca-fig3",
+        "deluca-fig4",
+        "deluca-fig5",
+        "deluca-fig6",
+        "deluca-fig7",
+    ] {
+        let (m, w) = deluca[n];
+        let _ = writeln!(
+            s,
+            "| {n} | {:.4} | {:.3} | {:.4} | {:.4} | {w:.2} |",
+            m.e1, m.e2, m.u1, m.u2
+        );
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "What differs and why: under exact inversion the joint error obeys e'' + K_D e' + K_P e = 0, so in continuous time it would vanish. In co-simulation the torque is held over each communication step while the deflections move, and joint 2 (tiny effective inertia, stiffly coupled to the modes) drifts from the commanded acceleration within the step: the inversion errors scale with the step (the 0.25 ms column is about four times smaller). The paper's own errors lie between our 1 ms and 0.25 ms values. The PD case (Fig. 5), whose errors come from the uncompensated dynamics, agrees with the paper at 1 ms. See docs/controllers.md.\n");
+    let _ = writeln!(s, "## Khorrami & Zheng (1992), Section VI\n");
+    let _ = writeln!(s, "Rigid-flexible arm, 30 deg per joint in 1 s (quintic), no structural damping. The text gives no numbers for its figures, so its claims are checked. Communication steps: PD {} ms, inner (and outer) loop {} ms (see below).\n", KHORRAMI_PD_STEP * 1e3, KHORRAMI_INNER_STEP * 1e3);
+    let _ = writeln!(s, "| scenario | max tip deflection [cm] | max after 1.5 s [cm] | RMS after 1.5 s [cm] | max joint errors [deg] | wall time [s] |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for n in [
+        "khorrami-fig3-pd",
+        "khorrami-fig3-inner",
+        "khorrami-fig4-outer",
+        "khorrami-fig4-payload",
+    ] {
+        let (m, w) = khorrami[n];
+        let _ = writeln!(
+            s,
+            "| {n} | {:.2} | {:.2} | {:.2} | {:.2} / {:.2} | {w:.2} |",
+            m.deflection, m.residual, m.rms_after, m.e1, m.e2
+        );
+    }
+    let k = |n: &str| khorrami[n].0;
+    let claims = [
+        ("Fig. 3: with the inner loop the vibrations are smaller than with PD and die out more quickly", k("khorrami-fig3-inner").deflection < k("khorrami-fig3-pd").deflection && k("khorrami-fig3-inner").rms_after < k("khorrami-fig3-pd").rms_after),
+        ("Fig. 4: adding the outer loop makes the vibrations much smaller (here: RMS after 1.5 s at least halved), with our designed gain", k("khorrami-fig4-outer").rms_after < 0.5 * k("khorrami-fig3-inner").rms_after),
+        ("... the same, with the paper's Eq. 48 gain", paper_gain.as_ref().is_ok_and(|m| m.rms_after < 0.5 * k("khorrami-fig3-inner").rms_after)),
+        ("Fig. 4: with a 10 % payload and the unchanged controller the vibrations are damped as before (here: RMS after 1.5 s within a factor 2 of the no-payload case)", k("khorrami-fig4-payload").rms_after < 2.0 * k("khorrami-fig4-outer").rms_after),
+    ];
+    let _ = writeln!(s, "\n| claim | verdict |\n|---|---|");
+    for (c, ok) in claims {
+        let _ = writeln!(
+            s,
+            "| {c} | {} |",
+            if ok { "reproduced" } else { "NOT reproduced" }
+        );
+    }
+    match paper_gain {
+        Ok(m) => {
+            let _ = writeln!(s, "\nFor reference, the same inner + outer loop with the paper's Eq. 48 gain K = (-0.0652, -9.4429): max tip deflection {:.2} cm, RMS after 1.5 s {:.2} cm, max joint errors {:.2} / {:.2} deg.", m.deflection, m.rms_after, m.e1, m.e2);
+        }
+        Err(e) => {
+            let _ = writeln!(s, "\nFor reference, the same loop with the paper's Eq. 48 gain K = (-0.0652, -9.4429) fails: {}", e.lines().map(str::trim).collect::<Vec<_>>().join(" "));
+        }
+    }
+    let _ = writeln!(s, "\nThe outer-loop gain is our own design (`flexarm design-outer-loop --x0 maneuver`: K = {:?}); the paper's Eq. 48 gain is not reproduced by our design (docs/controllers.md).\n", scenarios::outer_loop_gain());
+    let _ = writeln!(s, "**Communication step.** With its modes free, joint 2 of this arm has an effective inertia near 1e-4 kg m2. The PD's rate gain of 20 N.m.s/rad then puts a closed-loop pole near -1e5 1/s, the inner loop one near -4e3 1/s, and a loop sampled at step h is unstable once |pole| h exceeds about 2. At 1 ms:\n");
+    for (n, outcome) in at_1ms {
+        let _ = writeln!(s, "- {n}: {outcome}");
+    }
+    s
+}

@@ -1,16 +1,9 @@
 #!/usr/bin/env bash
-# The main job: build and package every FMU into target/fmus/, then report the arms' modes
-# and run each packaged FMU once in fmpy.
+# The main job: build and package every FMU into target/fmus/, run every paper scenario
+# through the flexarm master, and write CSVs, figures and report.md to out/reproduce/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
-
-cargo run -q --release -p flexarm-tools -- package
-mkdir -p out
-for arm in DeLucaSicilianoArm KhorramiZhengArm; do
-    cargo run -q --release -p flexarm-tools -- modes --arm "$arm" | tee "out/$arm-modes.txt"
-    .venv/bin/python -m fmpy validate "target/fmus/$arm.fmu"
-    .venv/bin/python -m fmpy simulate "target/fmus/$arm.fmu" --output-file "out/$arm.csv"
-    echo "simulated $arm: out/$arm.csv"
-done
-cargo run -q --release -p flexarm-tools -- design-outer-loop | tee out/outer-loop-design.txt
+cargo run -q --release -p flexarm-tools -- reproduce
+cargo run -q --release -p flexarm-tools -- modes --arm DeLucaSicilianoArm | tee out/reproduce/modes.txt
+cargo run -q --release -p flexarm-tools -- design-outer-loop | tee out/reproduce/outer-loop-design.txt

@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
 # Installs what a fresh Debian machine lacks for building and testing flexarm:
-# libclang (bindgen inside fmi-sys) and a Python venv with the pinned test requirements.
+# Debian packages (libclang for fmi-sys, fonts, gcc) and a Python venv with the pinned test
+# requirements.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! dpkg -s libclang-dev >/dev/null 2>&1; then
-    echo "== installing libclang-dev (bindgen in fmi-sys needs it)"
+# libclang-dev: bindgen in fmi-sys; fonts-dejavu-core: text in the reproduce figures;
+# gcc: the tests compile a third-party FMU written in C.
+missing=""
+for p in libclang-dev fonts-dejavu-core gcc; do
+    dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
+done
+if [ -n "$missing" ]; then
+    echo "== installing$missing"
     SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     $SUDO apt-get update -qq
-    $SUDO apt-get install -y -qq libclang-dev >/dev/null
+    $SUDO apt-get install -y -qq $missing >/dev/null
 fi
 
 if [ ! -x .venv/bin/python ] || ! cmp -s tests/requirements.txt .venv/requirements.txt; then

@@ -11,8 +11,9 @@ echo "== cargo clippy"
 cargo clippy --workspace --all-targets --release -- -D warnings
 echo "== cargo test"
 cargo test --workspace --release
-echo "== model descriptions up to date"
+echo "== model descriptions and scenarios up to date"
 cargo run -q --release -p flexarm-tools -- xml --check
+cargo run -q --release -p flexarm-tools -- scenarios --check
 echo "== package the FMUs"
 cargo run -q --release -p flexarm-tools -- package
 echo "== pytest"

@@ -434,15 +434,16 @@ impl System {
                 .ok_or(format!("override {full}: no component '{inst}'"))?;
             self.set_value(ci, var, v)?;
         }
+        let init = |e: String| format!("during initialisation: {e}");
         for c in &mut self.components {
-            c.instance.setup(start, Some(stop))?;
-            c.instance.enter_initialization()?;
+            c.instance.setup(start, Some(stop)).map_err(init)?;
+            c.instance.enter_initialization().map_err(init)?;
         }
-        self.propagate()?;
+        self.propagate().map_err(init)?;
         for c in &mut self.components {
-            c.instance.exit_initialization()?;
+            c.instance.exit_initialization().map_err(init)?;
         }
-        self.propagate()?;
+        self.propagate().map_err(init)?;
         let mut rows = Vec::with_capacity(steps / every + 2);
         let sample = |sys: &mut System, t: f64, rows: &mut Vec<Vec<f64>>| -> Result<(), String> {
             let mut row = Vec::with_capacity(record.len() + 1);
@@ -478,7 +479,7 @@ impl System {
             let t = start + k as f64 * h;
             match algorithm {
                 Algorithm::Jacobi => {
-                    self.propagate()?;
+                    self.propagate().map_err(|e| format!("at t = {t}: {e}"))?;
                     for i in 0..self.components.len() {
                         self.write_inputs(i)?;
                     }

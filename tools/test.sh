@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs every test: formatting and lints, the Rust unit and integration tests, then packages
-# the FMUs and runs the Python suite (fmpy validate/simulate, C-ABI robustness) against them.
+# Runs every test: formatting and lints, the generated files up to date, packages the FMUs,
+# the Rust unit and integration tests, then the Python suite against the packaged FMUs
+# (fmpy validate/simulate, controllers, closed loops, the master, C-ABI robustness).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
@@ -9,12 +10,12 @@ echo "== cargo fmt --check"
 cargo fmt --all --check
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets --release -- -D warnings
-echo "== cargo test"
-cargo test --workspace --release
 echo "== model descriptions and scenarios up to date"
 cargo run -q --release -p flexarm-tools -- xml --check
 cargo run -q --release -p flexarm-tools -- scenarios --check
 echo "== package the FMUs"
 cargo run -q --release -p flexarm-tools -- package
+echo "== cargo test (the master's long run uses the packaged FMUs)"
+cargo test --workspace --release
 echo "== pytest"
 .venv/bin/python -m pytest tests/python -q

@@ -11,7 +11,7 @@ use crate::snapshot::Snapshot;
 use crate::{FmuModel, InstantiateContext};
 use fmi_sys::fmi2 as sys;
 use model_description::{BaseType, Value};
-use std::collections::BTreeSet;
+use std::collections::HashSet;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
@@ -24,12 +24,19 @@ pub use sys::{
 const OK: fmi2Status = sys::fmi2Status_fmi2OK;
 const ERROR: fmi2Status = sys::fmi2Status_fmi2Error;
 
-/// Addresses of the instances alive in this process (this shared library).
-static LIVE: Mutex<BTreeSet<usize>> = Mutex::new(BTreeSet::new());
+/// Addresses of the instances alive in this process (this shared library). `None` when there
+/// are none, so that no allocation outlives the last instance: an importer may unload the
+/// library afterwards (found by valgrind: a set left allocated is lost at dlclose).
+static LIVE: Mutex<Option<HashSet<usize>>> = Mutex::new(None);
+
+fn live() -> std::sync::MutexGuard<'static, Option<HashSet<usize>>> {
+    LIVE.lock().unwrap_or_else(|p| p.into_inner())
+}
 
 fn is_live(c: fmi2Component) -> bool {
-    let live = LIVE.lock().unwrap_or_else(|p| p.into_inner());
-    live.contains(&(c as usize))
+    live()
+        .as_ref()
+        .is_some_and(|set| set.contains(&(c as usize)))
 }
 
 fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
@@ -188,9 +195,7 @@ pub unsafe fn instantiate<M: FmuModel>(
         match Instance::<M>::new(ctx, logger) {
             Ok(inst) => {
                 let ptr = Box::into_raw(Box::new(inst));
-                LIVE.lock()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .insert(ptr as usize);
+                live().get_or_insert_with(HashSet::new).insert(ptr as usize);
                 ptr as fmi2Component
             }
             Err((logger, msg)) => fail(logger, msg),
@@ -205,10 +210,14 @@ pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
     if c.is_null() {
         return;
     }
-    let removed = LIVE
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .remove(&(c as usize));
+    let removed = {
+        let mut guard = live();
+        let removed = guard.as_mut().is_some_and(|set| set.remove(&(c as usize)));
+        if guard.as_ref().is_some_and(HashSet::is_empty) {
+            *guard = None;
+        }
+        removed
+    };
     if !removed {
         return;
     }

@@ -183,15 +183,25 @@ impl Arm {
         }
         check_non_negative("payload.mass", p.payload.mass)?;
         check_non_negative("payload.inertia", p.payload.inertia)?;
-        let mut links = Vec::with_capacity(n);
-        let mut offset = n;
+        // Every parameter is checked before any is used: a link's modes depend on the links
+        // distal to it.
         for (i, lp) in p.links.iter().enumerate() {
             let name = |f: &str| format!("link[{}].{f}", i + 1);
             check_positive(&name("length"), lp.length)?;
             check_positive(&name("massPerLength"), lp.mass_per_length)?;
-            let modes = if lp.modes > 0 {
+            check_positive(
+                &name("mass (massPerLength * length)"),
+                lp.mass_per_length * lp.length,
+            )?;
+            if lp.modes > 0 {
                 check_positive(&name("EI"), lp.ei)?;
                 check_non_negative(&name("dampingFactor"), lp.damping_factor)?;
+            }
+        }
+        let mut links = Vec::with_capacity(n);
+        let mut offset = n;
+        for (i, lp) in p.links.iter().enumerate() {
+            let modes = if lp.modes > 0 {
                 let tip = match lp.shapes {
                     ModeShapes::ClampedFree => TipLoad {
                         mass: 0.0,

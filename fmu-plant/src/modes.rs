@@ -89,6 +89,11 @@ pub fn frequency_roots(count: usize, m_hat: f64, j_hat: f64) -> Result<Vec<f64>,
             ));
         }
         let fb = frequency_function(b, m_hat, j_hat);
+        if !fb.is_finite() {
+            return Err(format!(
+                "the frequency equation is not finite at beta*L = {b}"
+            ));
+        }
         if fa == 0.0 || fa.signum() != fb.signum() {
             let (mut lo, mut hi, mut flo) = (a, b, fa);
             for _ in 0..200 {
@@ -179,11 +184,24 @@ pub fn link_modes(
 ) -> Result<LinkModes, String> {
     let m_hat = tip.mass / (rho * l);
     let j_hat = tip.inertia / (rho * l.powi(3));
+    let omega_scale = (ei / rho).sqrt() / (l * l);
+    if ![m_hat, j_hat, omega_scale]
+        .iter()
+        .all(|x| x.is_finite() && *x >= 0.0)
+    {
+        return Err(format!(
+            "the link's parameters give no finite frequency equation (tip mass ratio {m_hat}, \
+             tip inertia ratio {j_hat}, frequency scale {omega_scale} 1/s)"
+        ));
+    }
     let roots = frequency_roots(count, m_hat, j_hat)?;
     let quad = quadrature(l, 16 + 8 * count);
     let mut shapes = Vec::with_capacity(count);
     for lambda in roots {
-        let svd = bc_matrix(lambda, m_hat, j_hat).svd(false, true);
+        // try_svd with an iteration bound: nalgebra's plain svd never returns on NaN input.
+        let svd = bc_matrix(lambda, m_hat, j_hat)
+            .try_svd(false, true, f64::EPSILON, 1000)
+            .ok_or_else(|| format!("the mode shape at beta*L = {lambda} could not be computed"))?;
         let v_t = svd.v_t.ok_or("SVD failed")?;
         let k = svd.singular_values.imin();
         let coef: Vector4<f64> = v_t.row(k).transpose();

@@ -212,8 +212,9 @@ fn deluca(
     }
 }
 
-/// The outer-loop gain for the Khorrami arm, from our design (manoeuvre X0), rounded to six
-/// significant digits so that the committed scenario does not depend on the last bits.
+/// The outer-loop gain for the Khorrami arm, from our design (manoeuvre X0), rounded to four
+/// significant digits so that the committed scenario does not depend on the last bits of the
+/// optimiser (it stops at a gradient of 1e-6 of its start).
 pub fn outer_loop_gain() -> Vec<f64> {
     let plant = ArmConfig::presets()
         .into_iter()
@@ -241,7 +242,7 @@ pub fn outer_loop_gain() -> Vec<f64> {
     let d = design(&problem, DMatrix::zeros(2, 1), 1e-6, 2000)
         .expect("the design converges from K = 0");
     d.k.iter()
-        .map(|k| format!("{k:.5e}").parse().expect("a number"))
+        .map(|k| format!("{k:.3e}").parse().expect("a number"))
         .collect()
 }
 

@@ -87,8 +87,9 @@ pub struct Instance<M: FmuModel> {
     pub(crate) logger: Logger,
     /// Parameters or start values changed since the calculated values were last computed.
     dirty: bool,
-    /// Inputs changed while stepping since the direct-feedthrough outputs were computed.
-    inputs_dirty: bool,
+    /// Inputs or tunable parameters changed, or a step was taken, since the model last
+    /// brought every output up to date (models may compute outputs lazily, on the next get).
+    outputs_stale: bool,
     /// FMU states created by this instance (addresses of boxed snapshots).
     states: HashSet<usize>,
 }
@@ -129,7 +130,7 @@ impl<M: FmuModel> Instance<M> {
             guid,
             logger,
             dirty: true,
-            inputs_dirty: false,
+            outputs_stale: false,
             states: HashSet::new(),
         })
     }
@@ -223,7 +224,7 @@ impl<M: FmuModel> Instance<M> {
         self.time = 0.0;
         self.start_time = 0.0;
         self.dirty = true;
-        self.inputs_dirty = false;
+        self.outputs_stale = false;
         self.mode = Instantiated;
         Ok(())
     }
@@ -255,12 +256,13 @@ impl<M: FmuModel> Instance<M> {
         if self.mode == InitializationMode && self.dirty {
             self.recompute()?;
         }
-        if self.mode == StepComplete && self.inputs_dirty {
-            self.model
-                .update_outputs(&mut self.values, self.time)
+        if matches!(self.mode, StepComplete | Terminated) && self.outputs_stale {
+            let fresh = self
+                .model
+                .update_outputs(&mut self.values, self.time, vrs)
                 .map_err(Fail::error)?;
             self.check_outputs_finite()?;
-            self.inputs_dirty = false;
+            self.outputs_stale = !fresh;
         }
         Ok(vrs
             .iter()
@@ -325,7 +327,7 @@ impl<M: FmuModel> Instance<M> {
         // While stepping only inputs and tunable parameters can change: the outputs that
         // depend on them directly are recomputed before the next get.
         if self.mode == StepComplete {
-            self.inputs_dirty = true;
+            self.outputs_stale = true;
         } else {
             self.dirty = true;
         }
@@ -377,7 +379,7 @@ impl<M: FmuModel> Instance<M> {
             return Err(Fail::error(e));
         }
         self.time = t + h;
-        self.inputs_dirty = false;
+        self.outputs_stale = true;
         if let Err(e) = self.check_outputs_finite() {
             self.mode = Error;
             return Err(e);
@@ -451,7 +453,7 @@ impl<M: FmuModel> Instance<M> {
         self.values = values;
         self.time = s.time;
         self.dirty = self.mode == InitializationMode;
-        self.inputs_dirty = self.mode == StepComplete;
+        self.outputs_stale = self.mode == StepComplete;
         Ok(())
     }
 

@@ -50,15 +50,22 @@ pub trait FmuModel: Send + Sized + 'static {
     /// before values are read, and at `fmi2ExitInitializationMode`; `time` is the start time.
     fn initialize(&mut self, values: &mut Values, time: f64) -> Result<(), String>;
 
-    /// Recomputes the outputs that depend directly on inputs (declared in ModelStructure),
-    /// after the importer changed inputs and before it reads outputs. The default serves
-    /// models without direct feedthrough.
-    fn update_outputs(&mut self, _values: &mut Values, _time: f64) -> Result<(), String> {
-        Ok(())
+    /// Brings outputs up to date before the importer reads `requested`, after inputs or
+    /// tunable parameters changed or a step was taken (`do_step` may leave outputs to this, so
+    /// that nothing is computed that nobody reads). Returns whether every output is now up to
+    /// date; if not, it is called again before the next read. The default serves models whose
+    /// `do_step` writes every output and which have no direct feedthrough.
+    fn update_outputs(
+        &mut self,
+        _values: &mut Values,
+        _time: f64,
+        _requested: &[u32],
+    ) -> Result<bool, String> {
+        Ok(true)
     }
 
-    /// Advances from `time` to `time + h` with the inputs in `values` held constant, then
-    /// writes the outputs at `time + h` into `values`.
+    /// Advances from `time` to `time + h` with the inputs in `values` held constant, and writes
+    /// the outputs at `time + h` into `values` (or leaves them to [`FmuModel::update_outputs`]).
     fn do_step(&mut self, values: &mut Values, time: f64, h: f64) -> Result<(), String>;
 
     /// Internal state beyond the variable values (for FMU state get/set/serialize).

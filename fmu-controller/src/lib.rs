@@ -111,13 +111,20 @@ impl FmuModel for ControllerFmu {
         self.law.initialize(v, time)
     }
 
-    fn update_outputs(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        self.law.outputs(v, time)
+    fn update_outputs(
+        &mut self,
+        v: &mut Values,
+        time: f64,
+        _requested: &[u32],
+    ) -> Result<bool, String> {
+        self.law.outputs(v, time)?;
+        Ok(true)
     }
 
+    /// Advances the law's state only: its outputs at `time + h` depend on the inputs the
+    /// importer sets next, so they are computed when read.
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
-        self.law.advance(v, time, h)?;
-        self.law.outputs(v, time + h)
+        self.law.advance(v, time, h)
     }
 
     fn internal_state(&self) -> Vec<f64> {

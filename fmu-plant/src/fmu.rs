@@ -239,6 +239,12 @@ pub struct PlantFmu {
     vrs: Vrs,
     /// Built from the parameter values at initialisation (and after a state restore).
     arm: Option<(Arm, Workspace)>,
+    /// The torque held over the last step (what the derived outputs are computed with).
+    last_u: Vec<f64>,
+    /// The derived outputs are computed lazily, when one of them is read.
+    derived_stale: bool,
+    /// `derived[vr]`: whether `vr` is a derived output.
+    derived: Vec<bool>,
 }
 
 struct ArmRhs<'a> {
@@ -267,7 +273,32 @@ impl PlantFmu {
     /// An instance for a configuration, without the FMI machinery (tests, tools).
     pub fn from_config(config: ArmConfig) -> Self {
         let (md, vrs) = table(&config);
-        PlantFmu { md, vrs, arm: None }
+        let mut derived = vec![false; md.variables().len()];
+        for l in &vrs.links {
+            derived[l.tip_x as usize] = true;
+            derived[l.tip_y as usize] = true;
+            if let Some((d, dr)) = l.deflection {
+                derived[d as usize] = true;
+                derived[dr as usize] = true;
+            }
+        }
+        for r in [
+            vrs.acc_tangential,
+            vrs.acc_normal,
+            vrs.kinetic,
+            vrs.potential,
+        ] {
+            derived[r as usize] = true;
+        }
+        let last_u = vec![0.0; vrs.torque.len()];
+        PlantFmu {
+            md,
+            vrs,
+            arm: None,
+            last_u,
+            derived_stale: false,
+            derived,
+        }
     }
 
     fn solver(&self, v: &Values) -> Result<Solver, String> {
@@ -317,16 +348,8 @@ impl PlantFmu {
     }
 
     /// Writes the state and every output derived from it.
-    fn write_outputs(&mut self, v: &mut Values, y: &DVector<f64>) -> Result<(), String> {
-        let u = self.torques(v);
-        let (arm, ws) = self.arm.as_mut().expect("arm built before outputs");
-        let n = arm.ndof();
-        let q = y.rows(0, n).into_owned();
-        let qd = y.rows(n, n).into_owned();
-        let qdd = arm.accelerations(&q, &qd, &u, ws)?;
-        let (at, an) = arm.tip_acceleration(&qdd, ws);
-        let (ek, ep) = arm.energies(&q, &qd, ws);
-        let kin = arm.kinematics(&q, &qd);
+    /// Writes the state `[q; q']` into the state outputs.
+    fn write_state(&self, v: &mut Values, y: &DVector<f64>) {
         let vr = &self.vrs;
         let qvrs = vr
             .angle
@@ -339,6 +362,21 @@ impl PlantFmu {
         for (r, x) in qvrs.chain(qdvrs).zip(y.iter()) {
             v.set_real(*r, *x);
         }
+    }
+
+    /// Writes the outputs derived from the state (tips, deflections, accelerometer, energies),
+    /// with the torque `u` held over the last step.
+    fn write_derived(&mut self, v: &mut Values, u: &[f64]) -> Result<(), String> {
+        let y = self.state(v);
+        let (arm, ws) = self.arm.as_mut().expect("arm built before outputs");
+        let n = arm.ndof();
+        let q = y.rows(0, n).into_owned();
+        let qd = y.rows(n, n).into_owned();
+        let qdd = arm.accelerations(&q, &qd, u, ws)?;
+        let (at, an) = arm.tip_acceleration(&qdd, ws);
+        let (ek, ep) = arm.energies(&q, &qd, ws);
+        let kin = arm.kinematics(&q, &qd);
+        let vr = &self.vrs;
         for (k, l) in vr.links.iter().enumerate() {
             v.set_real(l.tip_x, kin.tips[k].0);
             v.set_real(l.tip_y, kin.tips[k].1);
@@ -351,6 +389,7 @@ impl PlantFmu {
         v.set_real(vr.acc_normal, an);
         v.set_real(vr.kinetic, ek);
         v.set_real(vr.potential, ep);
+        self.derived_stale = false;
         Ok(())
     }
 }
@@ -393,7 +432,30 @@ impl FmuModel for PlantFmu {
         }
         self.solver(v)?;
         let y = self.state(v);
-        self.write_outputs(v, &y)
+        self.write_state(v, &y);
+        self.last_u = self.torques(v);
+        let u = self.last_u.clone();
+        self.write_derived(v, &u)
+    }
+
+    fn update_outputs(
+        &mut self,
+        v: &mut Values,
+        _time: f64,
+        requested: &[u32],
+    ) -> Result<bool, String> {
+        if self.derived_stale
+            && requested
+                .iter()
+                .any(|r| self.derived.get(*r as usize) == Some(&true))
+        {
+            if self.arm.is_none() {
+                self.build_arm(v)?;
+            }
+            let u = self.last_u.clone();
+            self.write_derived(v, &u)?;
+        }
+        Ok(!self.derived_stale)
     }
 
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
@@ -406,13 +468,29 @@ impl FmuModel for PlantFmu {
         let (arm, ws) = self.arm.as_mut().expect("arm built");
         let mut rhs = ArmRhs { arm, ws, u: &u };
         integrate(&mut rhs, &mut y, time, h, &solver)?;
-        self.write_outputs(v, &y)
+        self.write_state(v, &y);
+        self.last_u = u;
+        self.derived_stale = true;
+        Ok(())
     }
 
-    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> Result<(), String> {
-        // The state lives in the state outputs; the arm is rebuilt from the restored
-        // parameters on the next step.
+    fn internal_state(&self) -> Vec<f64> {
+        self.last_u.clone()
+    }
+
+    fn restore(&mut self, _values: &Values, internal: &[f64]) -> Result<(), String> {
+        // The state lives in the state outputs and the torque of the last step in `internal`;
+        // the arm is rebuilt from the restored parameters when next needed.
+        if internal.len() != self.last_u.len() {
+            return Err(format!(
+                "the state holds {} torques, this arm has {} joints",
+                internal.len(),
+                self.last_u.len()
+            ));
+        }
+        self.last_u = internal.to_vec();
         self.arm = None;
+        self.derived_stale = true;
         Ok(())
     }
 }

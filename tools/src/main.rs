@@ -1,5 +1,6 @@
 //! `flexarm`: the command line of the flexarm FMUs.
 
+mod bench;
 mod catalogue;
 mod design;
 mod package;
@@ -58,6 +59,12 @@ enum Cmd {
         out: PathBuf,
         #[arg(long, short)]
         quiet: bool,
+    },
+    /// Measure the FMUs and the master against their baselines (docs/performance.md).
+    Bench {
+        /// Everything once and briefly (for CI): checks the harness, not the speed.
+        #[arg(long)]
+        short: bool,
     },
     /// Write scenarios/<name>.ssd for every paper figure (or, with --check, fail if stale).
     Scenarios {
@@ -177,6 +184,7 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             reproduce::run(&out, quiet)
         }
+        Cmd::Bench { short } => bench::run(short),
         Cmd::Scenarios { check } => {
             let dir = package::workspace_root().join("scenarios");
             std::fs::create_dir_all(&dir)

@@ -1,0 +1,379 @@
+//! `flexarm bench`: how fast the FMUs and the master are, every number measured in this run
+//! beside its baseline (docs/performance.md). `--short` runs everything once, briefly, so that
+//! CI keeps the harness working; it asserts nothing about time.
+
+use crate::package::workspace_root;
+use flexarm_tools::master::fmu::Fmu;
+use flexarm_tools::master::{RunOptions, System};
+use fmu_controller::config::Profile;
+use fmu_controller::trajectory::shape;
+use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
+use fmu_plant::config::ArmConfig;
+use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
+use nalgebra::DVector;
+use std::time::Instant;
+
+/// Median and spread (min, max) of repeated measurements, in seconds.
+#[derive(Clone, Copy, Debug)]
+pub struct Timing {
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+}
+
+fn measure(repeats: usize, mut f: impl FnMut()) -> Timing {
+    timings(
+        (0..repeats)
+            .map(|_| {
+                let s = Instant::now();
+                f();
+                s.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
+}
+
+fn timings(mut t: Vec<f64>) -> Timing {
+    t.sort_by(f64::total_cmp);
+    Timing {
+        median: t[t.len() / 2],
+        min: t[0],
+        max: t[t.len() - 1],
+    }
+}
+
+fn fmt(t: Timing, per: f64, unit: &str, scale: f64) -> String {
+    format!(
+        "{:.3} {unit} (min {:.3}, max {:.3})",
+        t.median / per * scale,
+        t.min / per * scale,
+        t.max / per * scale
+    )
+}
+
+fn preset(name: &str) -> ArmParams {
+    ArmConfig::presets()
+        .into_iter()
+        .find(|c| c.model_identifier == name)
+        .expect("shipped")
+        .params()
+}
+
+struct Plant<'a> {
+    arm: &'a Arm,
+    ws: Workspace,
+    u: Vec<f64>,
+}
+
+impl Rhs for Plant<'_> {
+    fn eval(&mut self, _t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
+        let n = self.arm.ndof();
+        let q = y.rows(0, n).into_owned();
+        let qd = y.rows(n, n).into_owned();
+        let qdd = self.arm.accelerations(&q, &qd, &self.u, &mut self.ws)?;
+        let mut dy = DVector::zeros(2 * n);
+        dy.rows_mut(0, n).copy_from(&qd);
+        dy.rows_mut(n, n).copy_from(&qdd);
+        Ok(dy)
+    }
+}
+
+/// The De Luca loop of Eq. 41 with inversion feedback (Eq. 40 gains), written as one Rust
+/// program without FMI: the same algorithm as the co-simulation (torque computed from the
+/// state at each 1 ms point and held, plant integrated by RK4 over the step). Returns the
+/// joint angles at the end.
+pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
+    let arm = Arm::new(&preset("DeLucaSicilianoArm")).expect("shipped arm");
+    let nominal = Arm::new(&preset("DeLucaSicilianoArm")).expect("shipped arm");
+    let mut nws = Workspace::new(&nominal);
+    let n = arm.ndof();
+    let (kp, kd) = ([1.0, 4.0], [2.0, 4.0]);
+    let end = std::f64::consts::FRAC_PI_4;
+    let mut y = DVector::zeros(2 * n);
+    let mut plant = Plant {
+        ws: Workspace::new(&arm),
+        arm: &arm,
+        u: vec![0.0; 2],
+    };
+    let solver = Solver {
+        method: Method::Rk4,
+        max_step: 1e-3,
+        tolerance: 1e-6,
+    };
+    let steps = (stop / h).round() as usize;
+    for k in 0..steps {
+        let t = k as f64 * h;
+        let (s, ds, dds) = shape(Profile::Cycloidal, t / 8.0);
+        let (r, rd, rdd) = (end * s, end * ds / 8.0, end * dds / 64.0);
+        let q = y.rows(0, n).into_owned();
+        let qd = y.rows(n, n).into_owned();
+        let a: Vec<f64> = (0..2)
+            .map(|j| rdd + kd[j] * (rd - qd[j]) + kp[j] * (r - q[j]))
+            .collect();
+        let (u, _) = nominal.inversion(&q, &qd, &a, &mut nws).expect("inversion");
+        plant.u = u.iter().copied().collect();
+        integrate(&mut plant, &mut y, t, h, &solver).expect("integration");
+    }
+    vec![y[0], y[1]]
+}
+
+/// Least-squares slope of log(y) against log(x).
+fn slope(points: &[(f64, f64)]) -> f64 {
+    let m = points.len() as f64;
+    let (sx, sy) = points
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x.ln(), b + y.ln()));
+    let (sxx, sxy) = points.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
+        (a + x.ln() * x.ln(), b + x.ln() * y.ln())
+    });
+    (m * sxy - sx * sy) / (m * sxx - sx * sx)
+}
+
+fn growth_arm(links: usize, modes: usize) -> ArmParams {
+    let link = LinkParams {
+        length: 0.5,
+        mass_per_length: 0.2,
+        ei: 1.0,
+        modes,
+        shapes: ModeShapes::ClampedMass,
+        damping_factor: 0.1,
+    };
+    ArmParams {
+        links: vec![link; links],
+        hubs: (0..links)
+            .map(|i| Body {
+                mass: if i == 0 { 0.0 } else { 1.0 },
+                inertia: 0.1,
+            })
+            .collect(),
+        payload: Body {
+            mass: 0.1,
+            inertia: 0.0005,
+        },
+    }
+}
+
+pub fn run(short: bool) -> Result<(), String> {
+    let reps = if short { 1 } else { 15 };
+    let root = workspace_root();
+    println!(
+        "flexarm bench ({}), {} cores",
+        if short { "short" } else { "full" },
+        std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(1)
+    );
+
+    // 1. Plant right-hand side and one RK4 step.
+    println!("\n1. plant right-hand side and one RK4 step (1 ms)");
+    for name in ["DeLucaSicilianoArm", "KhorramiZhengArm"] {
+        let arm = Arm::new(&preset(name))?;
+        let n = arm.ndof();
+        let mut plant = Plant {
+            ws: Workspace::new(&arm),
+            arm: &arm,
+            u: vec![0.01, 0.002],
+        };
+        let mut y = DVector::from_fn(2 * n, |i, _| 0.01 * (i as f64 + 1.0));
+        let calls = if short { 1000 } else { 20000 };
+        let rhs = measure(reps, || {
+            for _ in 0..calls {
+                std::hint::black_box(plant.eval(0.0, &y).expect("rhs"));
+            }
+        });
+        let solver = Solver {
+            method: Method::Rk4,
+            max_step: 1e-3,
+            tolerance: 1e-6,
+        };
+        let step = measure(reps, || {
+            for k in 0..calls {
+                integrate(&mut plant, &mut y, k as f64 * 1e-3, 1e-3, &solver).expect("step");
+            }
+        });
+        println!(
+            "  {name:<22} rhs {}   rk4 step {}",
+            fmt(rhs, calls as f64, "us", 1e6),
+            fmt(step, calls as f64, "us", 1e6)
+        );
+    }
+
+    // 2. One fmi2DoStep of each FMU through the C ABI.
+    println!("\n2. one fmi2DoStep (1 ms) through the C ABI of the packaged FMU");
+    let fmus = root.join("target").join("fmus");
+    for name in [
+        "DeLucaSicilianoArm",
+        "KhorramiZhengArm",
+        "JointTrajectory",
+        "JointPD",
+        "InnerLoop",
+        "TipVelocityFeedback",
+        "InversionFeedback",
+        "InversionFeedforward",
+    ] {
+        let fmu = Fmu::load(&fmus.join(format!("{name}.fmu")))?;
+        let mut inst = fmu.instantiate("bench", false)?;
+        inst.setup(0.0, None)?;
+        inst.enter_initialization()?;
+        inst.exit_initialization()?;
+        let calls = if short { 200 } else { 5000 };
+        let mut t = 0.0;
+        let timing = measure(reps, || {
+            for _ in 0..calls {
+                inst.do_step(t, 1e-3).expect("step");
+                t += 1e-3;
+            }
+        });
+        println!("  {name:<22} {}", fmt(timing, calls as f64, "us", 1e6));
+    }
+
+    // 3. The closed loop of Eq. 41: master, fmpy, monolithic.
+    let stop = if short { 0.5 } else { 8.0 };
+    println!("\n3. De Luca Eq. 41 closed loop with inversion feedback, {stop} s at 1 ms");
+    let scenario = root.join("scenarios").join("deluca-fig4.ssd");
+    let opts = RunOptions {
+        stop: Some(stop),
+        step: Some(1e-3),
+        output_interval: Some(stop),
+        outputs: Some(vec![
+            "arm.joint[1].angle".into(),
+            "arm.joint[2].angle".into(),
+        ]),
+        quiet: true,
+        ..Default::default()
+    };
+    // Loading the FMUs (unzip, dlopen, instantiate) is timed apart from the run.
+    let mut master_result = Vec::new();
+    let mut load = Vec::new();
+    let mut runs = Vec::new();
+    for _ in 0..reps {
+        let s = Instant::now();
+        let mut sys = System::from_file(&scenario)?;
+        load.push(s.elapsed().as_secs_f64());
+        let s = Instant::now();
+        let r = sys.run(&opts)?;
+        runs.push(s.elapsed().as_secs_f64());
+        master_result = r.rows.last().ok_or("no rows")?[1..].to_vec();
+    }
+    let (load, master) = (timings(load), timings(runs));
+    let mut mono_result = Vec::new();
+    let mono = measure(reps, || mono_result = monolithic_deluca(stop, 1e-3));
+    let python = root.join(".venv").join("bin").join("python");
+    let fmpy = if python.exists() {
+        let out = std::process::Command::new(&python)
+            .current_dir(root.join("tests").join("python"))
+            .args([
+                "bench_fmpy.py",
+                &format!("{stop}"),
+                &format!("{}", if short { 1 } else { 5 }),
+            ])
+            .output()
+            .map_err(|e| format!("cannot run the fmpy baseline: {e}"))?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        let v: Vec<f64> = text
+            .split_whitespace()
+            .filter_map(|x| x.parse().ok())
+            .collect();
+        (v.len() == 3).then(|| Timing {
+            median: v[0],
+            min: v[1],
+            max: v[2],
+        })
+    } else {
+        None
+    };
+    let same = master_result
+        .iter()
+        .zip(&mono_result)
+        .all(|(a, b)| (a - b).abs() < 1e-12);
+    println!("  monolithic Rust (floor) {}", fmt(mono, 1.0, "ms", 1e3));
+    println!(
+        "  flexarm master, run     {}   overhead over the floor {:+.1} %",
+        fmt(master, 1.0, "ms", 1e3),
+        100.0 * (master.median / mono.median - 1.0)
+    );
+    println!(
+        "  flexarm master, loading the 3 FMUs {}",
+        fmt(load, 1.0, "ms", 1e3)
+    );
+    match fmpy {
+        Some(f) => println!(
+            "  fmpy scripted loop      {}   master is {:.1}x faster",
+            fmt(f, 1.0, "ms", 1e3),
+            f.median / master.median
+        ),
+        None => println!("  fmpy scripted loop      not run (no .venv; run tools/setup.sh)"),
+    }
+    println!(
+        "  real-time factor of the master: {:.0}x; master and floor agree: {same}",
+        stop / master.median
+    );
+    if !same {
+        return Err(format!(
+            "the master ({master_result:?}) and the monolithic loop ({mono_result:?}) disagree"
+        ));
+    }
+
+    // 4. Cost growth with modes and links.
+    println!(
+        "\n4. cost growth (plant only, 0.01 N.m on joint 1; adaptive Dormand-Prince, tol 1e-6)"
+    );
+    println!(
+        "  {:>6} {:>6} {:>5} {:>22} {:>16} {:>14} {:>15}",
+        "links",
+        "modes",
+        "dof",
+        "time per sim. second",
+        "solver steps/s",
+        "top mode [Hz]",
+        "time per step"
+    );
+    let sim = if short { 0.05 } else { 1.0 };
+    let mut points = Vec::new();
+    for (links, modes) in [(2, 1), (2, 2), (2, 4), (2, 8), (4, 2), (8, 2)] {
+        let arm = Arm::new(&growth_arm(links, modes))?;
+        let n = arm.ndof();
+        let top = arm.frequencies().concat().into_iter().fold(0.0, f64::max);
+        let mut u = vec![0.0; links];
+        u[0] = 0.01;
+        let mut steps = 0;
+        let timing = measure(if short { 1 } else { 3 }, || {
+            let mut plant = Plant {
+                ws: Workspace::new(&arm),
+                arm: &arm,
+                u: u.clone(),
+            };
+            let mut y = DVector::zeros(2 * n);
+            let solver = Solver {
+                method: Method::Dopri5,
+                max_step: 0.1,
+                tolerance: 1e-6,
+            };
+            steps = 0;
+            let mut t = 0.0;
+            while t < sim - 1e-12 {
+                steps += integrate(&mut plant, &mut y, t, 1e-2_f64.min(sim), &solver)
+                    .expect("integration");
+                t += 1e-2_f64.min(sim);
+            }
+        });
+        let per_second = timing.median / sim;
+        let per_step = timing.median / steps as f64;
+        println!(
+            "  {links:>6} {modes:>6} {n:>5} {:>19.2} ms {:>16} {:>14.1} {:>12.2} us",
+            per_second * 1e3,
+            (steps as f64 / sim).round(),
+            top,
+            per_step * 1e6
+        );
+        points.push((n as f64, per_second, per_step));
+    }
+    let per_second: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1)).collect();
+    let per_step: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.2)).collect();
+    println!(
+        "  measured exponents: time per simulated second ~ dof^{:.2} (the step count grows with the top frequency); time per solver step ~ dof^{:.2}",
+        slope(&per_second),
+        slope(&per_step)
+    );
+    Ok(())
+}

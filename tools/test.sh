@@ -19,3 +19,5 @@ echo "== cargo test (the master's long run uses the packaged FMUs)"
 cargo test --workspace --release
 echo "== pytest"
 .venv/bin/python -m pytest tests/python -q
+echo "== benchmark harness, short mode (keeps it working; asserts no timing)"
+cargo run -q --release -p flexarm-tools -- bench --short

@@ -279,10 +279,13 @@ impl<M: FmuModel> Instance<M> {
             InitializationMode => SetPhase::Initialization,
             _ => SetPhase::Stepping,
         };
-        let mut seen = HashSet::with_capacity(vrs.len());
+        // Duplicates: a sorted copy, not a hash set (this runs on every set of every step).
+        let mut sorted = vrs.to_vec();
+        sorted.sort_unstable();
+        let duplicate = sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
         for (vr, value) in vrs.iter().zip(&new) {
             let var = self.check_vr(*vr, value.base_type())?;
-            if !seen.insert(*vr) {
+            if duplicate == Some(*vr) {
                 return Err(Fail::error(format!(
                     "value reference {vr} ('{}') appears twice in one call",
                     var.name

@@ -192,7 +192,7 @@ struct Deflections<'a> {
 }
 
 impl Rhs for Deflections<'_> {
-    fn eval(&mut self, _t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
+    fn eval(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
         let nj = self.nominal.arm.joints();
         let m = y.len() / 2;
         let (k, d) = (&self.nominal.k, &self.nominal.d);
@@ -201,11 +201,10 @@ impl Rhs for Deflections<'_> {
         let kd = k.view((nj, nj), (m, m));
         let dd = d.view((nj, nj), (m, m));
         let force = kd * delta + dd * rate + self.nominal.b_td.transpose() * &self.accel_ref;
-        let mut dy = DVector::zeros(2 * m);
         dy.rows_mut(0, m).copy_from(&rate);
         dy.rows_mut(m, m)
             .copy_from(&(-force.component_div(&self.nominal.b_dd)));
-        Ok(dy)
+        Ok(())
     }
 }
 

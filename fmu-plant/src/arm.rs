@@ -66,6 +66,12 @@ pub struct Link {
     pub modes: Option<LinkModes>,
     /// `diag(factor sqrt(K_jj))`
     damping: DVector<f64>,
+    /// The modal vectors `int rho phi`, `int rho x phi`, `phi(L)`, `phi'(L)` embedded in q's
+    /// space (zero outside this link's modes), precomputed for the rank-one updates.
+    chat: DVector<f64>,
+    vhat: DVector<f64>,
+    tiphat: DVector<f64>,
+    slopehat: DVector<f64>,
 }
 
 impl Link {
@@ -100,21 +106,49 @@ pub struct Workspace {
     pub b: DMatrix<f64>,
     pub h: DVector<f64>,
     tip: TipJacobian,
+    // Scratch for mass_and_bias and accelerations, so that an evaluation allocates nothing.
+    a: DVector<f64>,
+    a_tip: DVector<f64>,
+    jo0: DVector<f64>,
+    jo1: DVector<f64>,
+    jt0: DVector<f64>,
+    jt1: DVector<f64>,
+    u: DVector<f64>,
+    mdel: DVector<f64>,
+    /// Cholesky factor storage (taken and given back on each solve).
+    l: DMatrix<f64>,
+    q: DVector<f64>,
+    qd: DVector<f64>,
+    qdd: DVector<f64>,
 }
 
 impl Workspace {
     pub fn new(arm: &Arm) -> Self {
         let n = arm.ndof();
+        let mu = arm.links.iter().map(Link::mode_count).max().unwrap_or(0);
+        let z = || DVector::zeros(n);
         Workspace {
             b: DMatrix::zeros(n, n),
-            h: DVector::zeros(n),
+            h: z(),
             tip: TipJacobian {
-                j0: DVector::zeros(n),
-                j1: DVector::zeros(n),
+                j0: z(),
+                j1: z(),
                 a0: 0.0,
                 a1: 0.0,
                 slope: 0.0,
             },
+            a: z(),
+            a_tip: z(),
+            jo0: z(),
+            jo1: z(),
+            jt0: z(),
+            jt1: z(),
+            u: z(),
+            mdel: DVector::zeros(mu),
+            l: DMatrix::zeros(n, n),
+            q: z(),
+            qd: z(),
+            qdd: z(),
         }
     }
 }
@@ -198,6 +232,7 @@ impl Arm {
                 check_non_negative(&name("dampingFactor"), lp.damping_factor)?;
             }
         }
+        let total = n + p.links.iter().map(|l| l.modes).sum::<usize>();
         let mut links = Vec::with_capacity(n);
         let mut offset = n;
         for (i, lp) in p.links.iter().enumerate() {
@@ -223,6 +258,19 @@ impl Arm {
                 None => DVector::zeros(0),
             };
             let rho = lp.mass_per_length;
+            let embed = |f: fn(&LinkModes) -> &DVector<f64>| {
+                let mut v = DVector::zeros(total);
+                if let Some(m) = &modes {
+                    v.rows_mut(offset, lp.modes).copy_from(f(m));
+                }
+                v
+            };
+            let (chat, vhat, tiphat, slopehat) = (
+                embed(|m| &m.c),
+                embed(|m| &m.v),
+                embed(|m| &m.tip),
+                embed(|m| &m.tip_slope),
+            );
             links.push(Link {
                 params: lp.clone(),
                 mass: rho * lp.length,
@@ -231,6 +279,10 @@ impl Arm {
                 offset,
                 modes,
                 damping,
+                chat,
+                vhat,
+                tiphat,
+                slopehat,
             });
             offset += lp.modes;
         }
@@ -266,19 +318,31 @@ impl Arm {
 
     /// `B(q)` and `h(q, q')` into `ws.b`, `ws.h`, and the last tip's Jacobian.
     pub fn mass_and_bias(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &mut Workspace) {
-        let n = self.ndof;
-        let (b, h) = (&mut ws.b, &mut ws.h);
+        let Workspace {
+            b,
+            h,
+            tip,
+            a,
+            a_tip,
+            jo0,
+            jo1,
+            jt0,
+            jt1,
+            u,
+            mdel,
+            ..
+        } = ws;
         b.fill(0.0);
         h.fill(0.0);
         // a: gradient of the current frame's absolute angle with respect to q (constant).
-        let mut a = DVector::zeros(n);
+        a.fill(0.0);
         a[0] = 1.0;
         // Jacobian rows of the frame origin, and its velocity-product acceleration, both
         // expressed in the current frame.
-        let mut jo0 = DVector::zeros(n);
-        let mut jo1 = DVector::zeros(n);
+        jo0.fill(0.0);
+        jo1.fill(0.0);
         let (mut al0, mut al1) = (0.0, 0.0);
-        b.ger(self.hubs[0].inertia, &a, &a, 1.0);
+        b.ger(self.hubs[0].inertia, a, a, 1.0);
         let last = self.links.len() - 1;
         for (i, link) in self.links.iter().enumerate() {
             let om = a.dot(qd);
@@ -289,14 +353,11 @@ impl Arm {
             // Modal quantities of this link (all zero for a rigid link).
             let (mut cd, mut vd, mut dmd, mut cdd, mut dmdd, mut wl, mut wld, mut sl) =
                 (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-            let mut chat = DVector::zeros(n);
-            let mut vhat = DVector::zeros(n);
-            let mut tiphat = DVector::zeros(n);
-            let mut slopehat = DVector::zeros(n);
             if let Some(md) = &link.modes {
                 let d = q.rows(off, mu);
                 let dd = qd.rows(off, mu);
-                let mdel = &md.mass * d;
+                let mut mdel = mdel.rows_mut(0, mu);
+                mdel.gemv(1.0, &md.mass, &d, 0.0);
                 cd = md.c.dot(&d);
                 vd = md.v.dot(&d);
                 dmd = d.dot(&mdel);
@@ -305,10 +366,6 @@ impl Arm {
                 wl = md.tip.dot(&d);
                 wld = md.tip.dot(&dd);
                 sl = md.tip_slope.dot(&d);
-                chat.rows_mut(off, mu).copy_from(&md.c);
-                vhat.rows_mut(off, mu).copy_from(&md.v);
-                tiphat.rows_mut(off, mu).copy_from(&md.tip);
-                slopehat.rows_mut(off, mu).copy_from(&md.tip_slope);
                 // B: E' M E
                 let mut blk = b.view_mut((off, off), (mu, mu));
                 blk += &md.mass;
@@ -319,27 +376,32 @@ impl Arm {
             }
             // Distributed link mass. Local Jacobian rows of the point at abscissa x:
             //   tangential: jo0 - w(x) a,   normal: jo1 + x a + E' phi(x).
-            b.ger(m, &jo0, &jo0, 1.0);
-            b.ger(m, &jo1, &jo1, 1.0);
-            b.ger(s2 + dmd, &a, &a, 1.0);
-            let u = &jo0 * (-cd) + &jo1 * s1 + &vhat;
-            b.ger(1.0, &u, &a, 1.0);
-            b.ger(1.0, &a, &u, 1.0);
-            b.ger(1.0, &jo1, &chat, 1.0);
-            b.ger(1.0, &chat, &jo1, 1.0);
+            b.ger(m, jo0, jo0, 1.0);
+            b.ger(m, jo1, jo1, 1.0);
+            b.ger(s2 + dmd, a, a, 1.0);
+            u.copy_from(&link.vhat);
+            u.axpy(-cd, jo0, 1.0);
+            u.axpy(s1, jo1, 1.0);
+            b.ger(1.0, u, a, 1.0);
+            b.ger(1.0, a, u, 1.0);
+            b.ger(1.0, jo1, &link.chat, 1.0);
+            b.ger(1.0, &link.chat, jo1, 1.0);
             // Velocity-product acceleration of that point, in frame i:
             //   (al0 - x om^2 - 2 om w'(x), al1 - w(x) om^2)   (w' here the time rate)
             let f0 = m * al0 - s1 * om2 - 2.0 * om * cdd;
             let g0 = cd * al0 - om2 * vd - 2.0 * om * dmdd;
             let f1 = m * al1 - om2 * cd;
             let g1 = s1 * al1 - om2 * vd;
-            h.axpy(f0, &jo0, 1.0);
-            h.axpy(f1, &jo1, 1.0);
-            h.axpy(g1 - g0, &a, 1.0);
+            h.axpy(f0, jo0, 1.0);
+            h.axpy(f1, jo1, 1.0);
+            h.axpy(g1 - g0, a, 1.0);
 
-            // The tip of link i.
-            let jt0 = &jo0 - &a * wl;
-            let jt1 = &jo1 + &a * l + &tiphat;
+            // The tip of link i: jt0 = jo0 - w(L) a, jt1 = jo1 + L a + E' phi(L).
+            jt0.copy_from(jo0);
+            jt0.axpy(-wl, a, 1.0);
+            jt1.copy_from(jo1);
+            jt1.axpy(l, a, 1.0);
+            *jt1 += &link.tiphat;
             let at0 = al0 - l * om2 - 2.0 * om * wld;
             let at1 = al1 - wl * om2;
             let tip_mass = if i == last {
@@ -347,31 +409,36 @@ impl Arm {
             } else {
                 self.hubs[i + 1].mass
             };
-            b.ger(tip_mass, &jt0, &jt0, 1.0);
-            b.ger(tip_mass, &jt1, &jt1, 1.0);
-            h.axpy(tip_mass * at0, &jt0, 1.0);
-            h.axpy(tip_mass * at1, &jt1, 1.0);
-            let a_tip = &a + &slopehat;
+            b.ger(tip_mass, jt0, jt0, 1.0);
+            b.ger(tip_mass, jt1, jt1, 1.0);
+            h.axpy(tip_mass * at0, jt0, 1.0);
+            h.axpy(tip_mass * at1, jt1, 1.0);
+            a_tip.copy_from(a);
+            *a_tip += &link.slopehat;
             if i == last {
-                b.ger(self.payload.inertia, &a_tip, &a_tip, 1.0);
-                ws.tip.j0.copy_from(&jt0);
-                ws.tip.j1.copy_from(&jt1);
-                ws.tip.a0 = at0;
-                ws.tip.a1 = at1;
-                ws.tip.slope = sl;
+                b.ger(self.payload.inertia, a_tip, a_tip, 1.0);
+                tip.j0.copy_from(jt0);
+                tip.j1.copy_from(jt1);
+                tip.a0 = at0;
+                tip.a1 = at1;
+                tip.slope = sl;
                 break;
             }
             // Into frame i+1, rotated by theta_{i+1} + w_i'(L_i) from frame i.
-            let mut a_next = a_tip;
-            a_next[i + 1] += 1.0;
-            b.ger(self.hubs[i + 1].inertia, &a_next, &a_next, 1.0);
+            a.copy_from(a_tip);
+            a[i + 1] += 1.0;
+            b.ger(self.hubs[i + 1].inertia, a, a, 1.0);
             let delta = q[i + 1] + sl;
             let (c, s) = (delta.cos(), delta.sin());
-            jo0 = &jt0 * c + &jt1 * s;
-            jo1 = &jt1 * c - &jt0 * s;
-            al0 = c * at0 + s * at1;
-            al1 = c * at1 - s * at0;
-            a = a_next;
+            jo0.copy_from(jt0);
+            *jo0 *= c;
+            jo0.axpy(s, jt1, 1.0);
+            jo1.copy_from(jt1);
+            *jo1 *= c;
+            jo1.axpy(-s, jt0, 1.0);
+            let (n0, n1) = (c * at0 + s * at1, c * at1 - s * at0);
+            al0 = n0;
+            al1 = n1;
         }
     }
 
@@ -399,22 +466,39 @@ impl Arm {
         u: &[f64],
         ws: &mut Workspace,
     ) -> Result<DVector<f64>, String> {
+        let mut out = DVector::zeros(self.ndof);
+        self.accelerations_into(q, qd, u, ws, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Arm::accelerations`] into `out`, allocating nothing.
+    pub fn accelerations_into(
+        &self,
+        q: &DVector<f64>,
+        qd: &DVector<f64>,
+        u: &[f64],
+        ws: &mut Workspace,
+        out: &mut DVector<f64>,
+    ) -> Result<(), String> {
         self.mass_and_bias(q, qd, ws);
-        let mut rhs = DVector::zeros(self.ndof);
-        self.elastic_forces(q, qd, &mut rhs);
-        rhs += &ws.h;
-        rhs.neg_mut();
+        self.elastic_forces(q, qd, out);
+        *out += &ws.h;
+        out.neg_mut();
         for (k, tau) in u.iter().enumerate() {
-            rhs[k] += tau;
+            out[k] += tau;
         }
-        let chol = ws.b.clone().cholesky().ok_or_else(|| {
-            format!(
+        ws.l.copy_from(&ws.b);
+        let l = std::mem::replace(&mut ws.l, DMatrix::zeros(0, 0));
+        let Some(chol) = l.cholesky() else {
+            ws.l = DMatrix::zeros(self.ndof, self.ndof);
+            return Err(format!(
                 "the inertia matrix B(q) is not positive definite at q = {:?}",
                 q.as_slice()
-            )
-        })?;
-        chol.solve_mut(&mut rhs);
-        Ok(rhs)
+            ));
+        };
+        chol.solve_mut(out);
+        ws.l = chol.unpack_dirty();
+        Ok(())
     }
 
     /// Tip positions and deflections.
@@ -513,5 +597,31 @@ impl Arm {
         let schur = btt - &btd * x;
         let u = &schur * a + h_t - btd * y;
         Ok((u, schur))
+    }
+}
+
+/// The arm's equations of motion as a first-order system in `y = (q, q')` with the joint
+/// torques held: what every integration of the arm uses (plant FMU, tests, benchmarks).
+pub struct ArmRhs<'a> {
+    pub arm: &'a Arm,
+    pub ws: &'a mut Workspace,
+    pub u: &'a [f64],
+}
+
+impl crate::integrate::Rhs for ArmRhs<'_> {
+    fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
+        let n = self.arm.ndof();
+        let mut q = std::mem::replace(&mut self.ws.q, DVector::zeros(0));
+        let mut qd = std::mem::replace(&mut self.ws.qd, DVector::zeros(0));
+        let mut qdd = std::mem::replace(&mut self.ws.qdd, DVector::zeros(0));
+        q.copy_from(&y.rows(0, n));
+        qd.copy_from(&y.rows(n, n));
+        let result = self
+            .arm
+            .accelerations_into(&q, &qd, self.u, self.ws, &mut qdd);
+        dy.rows_mut(0, n).copy_from(&qd);
+        dy.rows_mut(n, n).copy_from(&qdd);
+        (self.ws.q, self.ws.qd, self.ws.qdd) = (q, qd, qdd);
+        result.map_err(|e| format!("at t = {t}: {e}"))
     }
 }

@@ -2,9 +2,9 @@
 //! it. The same table function generates `modelDescription.xml` (via `flexarm package`) and
 //! drives the binary's get/set, so the two cannot drift apart.
 
-use crate::arm::{Arm, Workspace};
+use crate::arm::{Arm, ArmRhs, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
-use crate::integrate::{integrate, Method, Rhs, Solver};
+use crate::integrate::{integrate, Method, Solver};
 use crate::parameters::ArmParameters;
 use fmi2_slave::{FmuModel, InstantiateContext, Values};
 use model_description::{DefaultExperiment, ModelDescription, ScalarVariable as Var, Value};
@@ -245,28 +245,6 @@ pub struct PlantFmu {
     derived_stale: bool,
     /// `derived[vr]`: whether `vr` is a derived output.
     derived: Vec<bool>,
-}
-
-struct ArmRhs<'a> {
-    arm: &'a Arm,
-    ws: &'a mut Workspace,
-    u: &'a [f64],
-}
-
-impl Rhs for ArmRhs<'_> {
-    fn eval(&mut self, t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
-        let n = self.arm.ndof();
-        let q = y.rows(0, n).into_owned();
-        let qd = y.rows(n, n).into_owned();
-        let qdd = self
-            .arm
-            .accelerations(&q, &qd, self.u, self.ws)
-            .map_err(|e| format!("at t = {t}: {e}"))?;
-        let mut dy = DVector::zeros(2 * n);
-        dy.rows_mut(0, n).copy_from(&qd);
-        dy.rows_mut(n, n).copy_from(&qdd);
-        Ok(dy)
-    }
 }
 
 impl PlantFmu {

@@ -23,9 +23,10 @@ pub struct Solver {
 /// is refused instead of hanging the importer.
 pub const MAX_STEPS_PER_CALL: usize = 10_000_000;
 
-/// `dy/dt = f(t, y)`; an error aborts the integration.
+/// `dy/dt = f(t, y)`, written into `dy` (no allocation per evaluation); an error aborts the
+/// integration.
 pub trait Rhs {
-    fn eval(&mut self, t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String>;
+    fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String>;
 }
 
 fn check_finite(t: f64, y: &DVector<f64>) -> Result<(), String> {
@@ -67,13 +68,30 @@ pub fn integrate(
 fn rk4(f: &mut impl Rhs, y: &mut DVector<f64>, t0: f64, h: f64, n: usize) -> Result<usize, String> {
     let n = n.max(1);
     let dt = h / n as f64;
+    let m = y.len();
+    let (mut k1, mut k2, mut k3, mut k4, mut ys) = (
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+    );
     for k in 0..n {
         let t = t0 + k as f64 * dt;
-        let k1 = f.eval(t, y)?;
-        let k2 = f.eval(t + dt / 2.0, &(&*y + &k1 * (dt / 2.0)))?;
-        let k3 = f.eval(t + dt / 2.0, &(&*y + &k2 * (dt / 2.0)))?;
-        let k4 = f.eval(t + dt, &(&*y + &k3 * dt))?;
-        *y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+        f.eval(t, y, &mut k1)?;
+        ys.copy_from(y);
+        ys.axpy(dt / 2.0, &k1, 1.0);
+        f.eval(t + dt / 2.0, &ys, &mut k2)?;
+        ys.copy_from(y);
+        ys.axpy(dt / 2.0, &k2, 1.0);
+        f.eval(t + dt / 2.0, &ys, &mut k3)?;
+        ys.copy_from(y);
+        ys.axpy(dt, &k3, 1.0);
+        f.eval(t + dt, &ys, &mut k4)?;
+        y.axpy(dt / 6.0, &k1, 1.0);
+        y.axpy(dt / 3.0, &k2, 1.0);
+        y.axpy(dt / 3.0, &k3, 1.0);
+        y.axpy(dt / 6.0, &k4, 1.0);
         check_finite(t + dt, y)?;
     }
     Ok(n)
@@ -137,7 +155,10 @@ fn dopri5(
     let mut t = t0;
     let mut dt = h.min(s.max_step);
     let mut steps = 0;
-    let mut k: Vec<DVector<f64>> = vec![f.eval(t, y)?];
+    let m = y.len();
+    let mut k: Vec<DVector<f64>> = (0..7).map(|_| DVector::zeros(m)).collect();
+    let (mut ys, mut y_new) = (DVector::zeros(m), DVector::zeros(m));
+    f.eval(t, y, &mut k[0])?;
     while t < t_end {
         if steps >= MAX_STEPS_PER_CALL {
             return Err(format!("the adaptive solver needed more than {MAX_STEPS_PER_CALL} steps in one fmi2DoStep (t = {t})"));
@@ -146,27 +167,24 @@ fn dopri5(
         if last {
             dt = t_end - t;
         }
-        k.truncate(1);
         for stage in 1..7 {
-            let mut ys = y.clone();
-            for (j, kj) in k.iter().enumerate() {
+            ys.copy_from(y);
+            for (j, kj) in k.iter().enumerate().take(stage) {
                 if A[stage][j] != 0.0 {
                     ys.axpy(dt * A[stage][j], kj, 1.0);
                 }
             }
-            k.push(f.eval(t + C[stage] * dt, &ys)?);
+            f.eval(t + C[stage] * dt, &ys, &mut k[stage])?;
         }
-        let mut y_new = y.clone();
-        for (j, kj) in k.iter().enumerate().take(6) {
-            y_new.axpy(dt * A[6][j], kj, 1.0);
-        }
+        // The seventh stage is evaluated at the 5th-order solution itself.
+        y_new.copy_from(&ys);
         let mut err = 0.0;
-        for i in 0..y.len() {
+        for i in 0..m {
             let e: f64 = (0..7).map(|j| E[j] * k[j][i]).sum::<f64>() * dt;
             let sc = tol + tol * y[i].abs().max(y_new[i].abs());
             err += (e / sc).powi(2);
         }
-        let err = (err / y.len() as f64).sqrt();
+        let err = (err / m as f64).sqrt();
         if !err.is_finite() {
             return Err(format!(
                 "the state became non-finite at t = {t}: {:?}",
@@ -175,10 +193,8 @@ fn dopri5(
         }
         if err <= 1.0 {
             t = if last { t_end } else { t + dt };
-            *y = y_new;
-            let k7 = k.pop().expect("7 stages");
-            k.clear();
-            k.push(k7); // first-same-as-last
+            y.copy_from(&y_new);
+            k.swap(0, 6); // first-same-as-last
             steps += 1;
         }
         let factor = if err == 0.0 {
@@ -201,9 +217,11 @@ mod tests {
     /// Harmonic oscillator, exact solution cos t.
     struct Osc(usize);
     impl Rhs for Osc {
-        fn eval(&mut self, _t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
+        fn eval(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
             self.0 += 1;
-            Ok(DVector::from_vec(vec![y[1], -y[0]]))
+            dy[0] = y[1];
+            dy[1] = -y[0];
+            Ok(())
         }
     }
 

@@ -1,9 +1,9 @@
 //! Physics checks of the arm model: properties any correct Lagrangian model has, and
 //! comparisons with formulas derived independently of `arm.rs`.
 
-use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
+use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
 use fmu_plant::config::ArmConfig;
-use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
+use fmu_plant::integrate::{integrate, Method, Solver};
 use nalgebra::{DMatrix, DVector};
 
 fn preset(name: &str) -> ArmParams {
@@ -82,25 +82,6 @@ fn state(arm: &Arm, seed: u64) -> (DVector<f64>, DVector<f64>) {
         qd[k] *= 0.1;
     }
     (q, qd)
-}
-
-struct Free<'a> {
-    arm: &'a Arm,
-    ws: Workspace,
-    u: Vec<f64>,
-}
-
-impl Rhs for Free<'_> {
-    fn eval(&mut self, _t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
-        let n = self.arm.ndof();
-        let q = y.rows(0, n).into_owned();
-        let qd = y.rows(n, n).into_owned();
-        let qdd = self.arm.accelerations(&q, &qd, &self.u, &mut self.ws)?;
-        let mut dy = DVector::zeros(2 * n);
-        dy.rows_mut(0, n).copy_from(&qd);
-        dy.rows_mut(n, n).copy_from(&qdd);
-        Ok(dy)
-    }
 }
 
 fn energy_and_momentum(arm: &Arm, y: &DVector<f64>) -> (f64, f64) {
@@ -196,10 +177,12 @@ fn energy_and_angular_momentum_are_conserved_without_input_and_damping() {
         y.rows_mut(0, n).copy_from(&q);
         y.rows_mut(n, n).copy_from(&(qd * 0.5));
         let (e0, p0) = energy_and_momentum(&arm, &y);
-        let mut f = Free {
+        let mut ws = Workspace::new(&arm);
+        let u = vec![0.0; arm.joints()];
+        let mut f = ArmRhs {
             arm: &arm,
-            ws: Workspace::new(&arm),
-            u: vec![0.0; arm.joints()],
+            ws: &mut ws,
+            u: &u,
         };
         // Adaptive and tight, so that what is left is the model's own (in)consistency, not the
         // integrator's error on the stiffest mode (158 Hz in the mixed arm).

@@ -7,7 +7,7 @@ use flexarm_tools::master::fmu::Fmu;
 use flexarm_tools::master::{RunOptions, System};
 use fmu_controller::config::Profile;
 use fmu_controller::trajectory::shape;
-use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
+use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
 use fmu_plant::config::ArmConfig;
 use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
 use nalgebra::DVector;
@@ -59,25 +59,6 @@ fn preset(name: &str) -> ArmParams {
         .params()
 }
 
-struct Plant<'a> {
-    arm: &'a Arm,
-    ws: Workspace,
-    u: Vec<f64>,
-}
-
-impl Rhs for Plant<'_> {
-    fn eval(&mut self, _t: f64, y: &DVector<f64>) -> Result<DVector<f64>, String> {
-        let n = self.arm.ndof();
-        let q = y.rows(0, n).into_owned();
-        let qd = y.rows(n, n).into_owned();
-        let qdd = self.arm.accelerations(&q, &qd, &self.u, &mut self.ws)?;
-        let mut dy = DVector::zeros(2 * n);
-        dy.rows_mut(0, n).copy_from(&qd);
-        dy.rows_mut(n, n).copy_from(&qdd);
-        Ok(dy)
-    }
-}
-
 /// The De Luca loop of Eq. 41 with inversion feedback (Eq. 40 gains), written as one Rust
 /// program without FMI: the same algorithm as the co-simulation (torque computed from the
 /// state at each 1 ms point and held, plant integrated by RK4 over the step). Returns the
@@ -90,11 +71,7 @@ pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
     let (kp, kd) = ([1.0, 4.0], [2.0, 4.0]);
     let end = std::f64::consts::FRAC_PI_4;
     let mut y = DVector::zeros(2 * n);
-    let mut plant = Plant {
-        ws: Workspace::new(&arm),
-        arm: &arm,
-        u: vec![0.0; 2],
-    };
+    let mut ws = Workspace::new(&arm);
     let solver = Solver {
         method: Method::Rk4,
         max_step: 1e-3,
@@ -111,7 +88,11 @@ pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
             .map(|j| rdd + kd[j] * (rd - qd[j]) + kp[j] * (r - q[j]))
             .collect();
         let (u, _) = nominal.inversion(&q, &qd, &a, &mut nws).expect("inversion");
-        plant.u = u.iter().copied().collect();
+        let mut plant = ArmRhs {
+            arm: &arm,
+            ws: &mut ws,
+            u: u.as_slice(),
+        };
         integrate(&mut plant, &mut y, t, h, &solver).expect("integration");
     }
     vec![y[0], y[1]]
@@ -169,16 +150,20 @@ pub fn run(short: bool) -> Result<(), String> {
     for name in ["DeLucaSicilianoArm", "KhorramiZhengArm"] {
         let arm = Arm::new(&preset(name))?;
         let n = arm.ndof();
-        let mut plant = Plant {
-            ws: Workspace::new(&arm),
+        let mut ws = Workspace::new(&arm);
+        let torque = [0.01, 0.002];
+        let mut plant = ArmRhs {
             arm: &arm,
-            u: vec![0.01, 0.002],
+            ws: &mut ws,
+            u: &torque,
         };
         let mut y = DVector::from_fn(2 * n, |i, _| 0.01 * (i as f64 + 1.0));
+        let mut dy = DVector::zeros(2 * n);
         let calls = if short { 1000 } else { 20000 };
         let rhs = measure(reps, || {
             for _ in 0..calls {
-                std::hint::black_box(plant.eval(0.0, &y).expect("rhs"));
+                plant.eval(0.0, &y, &mut dy).expect("rhs");
+                std::hint::black_box(&dy);
             }
         });
         let solver = Solver {
@@ -338,10 +323,11 @@ pub fn run(short: bool) -> Result<(), String> {
         u[0] = 0.01;
         let mut steps = 0;
         let timing = measure(if short { 1 } else { 3 }, || {
-            let mut plant = Plant {
-                ws: Workspace::new(&arm),
+            let mut ws = Workspace::new(&arm);
+            let mut plant = ArmRhs {
                 arm: &arm,
-                u: u.clone(),
+                ws: &mut ws,
+                u: &u,
             };
             let mut y = DVector::zeros(2 * n);
             let solver = Solver {

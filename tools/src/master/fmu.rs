@@ -336,7 +336,9 @@ impl Instance {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         // SAFETY: as above.
         let s = unsafe { self.binding.fmi2DoStep(self.c, t, h, 1) };
-        self.check(&format!("fmi2DoStep(t = {t}, h = {h})"), s)
+        // The context is formatted only on failure: this runs every step.
+        self.check("fmi2DoStep", s)
+            .map_err(|e| e.replacen("fmi2DoStep", &format!("fmi2DoStep(t = {t}, h = {h})"), 1))
     }
 
     pub fn terminate(&mut self) -> Result<(), String> {

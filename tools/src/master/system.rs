@@ -109,8 +109,9 @@ pub struct System {
     name: String,
     components: Vec<Component>,
     links: Vec<Link>,
-    /// Evaluation order (indices into `components`).
+    /// Evaluation order (indices into `components`), and each component's place in it.
     order: Vec<usize>,
+    rank: Vec<usize>,
     /// Links into each component.
     incoming: Vec<Vec<usize>>,
     /// Links out of each component.
@@ -241,11 +242,16 @@ impl System {
             outgoing[l.src].push(i);
         }
         let cache = links.iter().map(|l| vec![0.0; l.src_vrs.len()]).collect();
+        let mut rank = vec![0; components.len()];
+        for (k, c) in order.iter().enumerate() {
+            rank[*c] = k;
+        }
         Ok(System {
             name: desc.name.clone(),
             components,
             links,
             order,
+            rank,
             incoming,
             outgoing,
             cache,
@@ -307,26 +313,31 @@ impl System {
 
     /// Sets every input of `comp` from the cache.
     fn write_inputs(&mut self, comp: usize) -> Result<(), String> {
-        for &li in &self.incoming[comp] {
-            let l = &self.links[li];
-            let inst = &mut self.components[comp].instance;
-            let vals = &self.cache[li];
-            match l.ty {
-                VarType::Real => inst.set_real(&l.dst_vrs, vals)?,
-                VarType::Integer => inst.set_integer(
-                    &l.dst_vrs,
-                    &vals.iter().map(|x| *x as i32).collect::<Vec<_>>(),
-                )?,
-                _ => inst.set_boolean(
-                    &l.dst_vrs,
-                    &vals
-                        .iter()
-                        .map(|x| i32::from(*x != 0.0))
-                        .collect::<Vec<_>>(),
-                )?,
-            }
+        for k in 0..self.incoming[comp].len() {
+            self.write_link(self.incoming[comp][k])?;
         }
         Ok(())
+    }
+
+    /// Sets the inputs one link drives from the cache.
+    fn write_link(&mut self, li: usize) -> Result<(), String> {
+        let l = &self.links[li];
+        let inst = &mut self.components[l.dst].instance;
+        let vals = &self.cache[li];
+        match l.ty {
+            VarType::Real => inst.set_real(&l.dst_vrs, vals),
+            VarType::Integer => inst.set_integer(
+                &l.dst_vrs,
+                &vals.iter().map(|x| *x as i32).collect::<Vec<_>>(),
+            ),
+            _ => inst.set_boolean(
+                &l.dst_vrs,
+                &vals
+                    .iter()
+                    .map(|x| i32::from(*x != 0.0))
+                    .collect::<Vec<_>>(),
+            ),
+        }
     }
 
     fn propagate(&mut self) -> Result<(), String> {
@@ -480,8 +491,12 @@ impl System {
             match algorithm {
                 Algorithm::Jacobi => {
                     self.propagate().map_err(|e| format!("at t = {t}: {e}"))?;
-                    for i in 0..self.components.len() {
-                        self.write_inputs(i)?;
+                    // Inputs whose source comes later in the order were set from the previous
+                    // values during the propagation: set them again from those of t_k.
+                    for li in 0..self.links.len() {
+                        if self.rank[self.links[li].src] > self.rank[self.links[li].dst] {
+                            self.write_link(li)?;
+                        }
                     }
                     for c in &mut self.components {
                         c.instance

@@ -227,11 +227,15 @@ pub fn run(short: bool) -> Result<(), String> {
         quiet: true,
         ..Default::default()
     };
-    // Loading the FMUs (unzip, dlopen, instantiate) is timed apart from the run.
-    let mut master_result = Vec::new();
-    let mut load = Vec::new();
-    let mut runs = Vec::new();
+    // Loading the FMUs (unzip, dlopen, instantiate) is timed apart from the run. The floor and
+    // the master alternate, so that both see the same machine state (this 2-core machine's
+    // speed drifts by tens of percent between runs).
+    let (mut master_result, mut mono_result) = (Vec::new(), Vec::new());
+    let (mut load, mut runs, mut floor) = (Vec::new(), Vec::new(), Vec::new());
     for _ in 0..reps {
+        let s = Instant::now();
+        mono_result = monolithic_deluca(stop, 1e-3);
+        floor.push(s.elapsed().as_secs_f64());
         let s = Instant::now();
         let mut sys = System::from_file(&scenario)?;
         load.push(s.elapsed().as_secs_f64());
@@ -240,9 +244,7 @@ pub fn run(short: bool) -> Result<(), String> {
         runs.push(s.elapsed().as_secs_f64());
         master_result = r.rows.last().ok_or("no rows")?[1..].to_vec();
     }
-    let (load, master) = (timings(load), timings(runs));
-    let mut mono_result = Vec::new();
-    let mono = measure(reps, || mono_result = monolithic_deluca(stop, 1e-3));
+    let (load, master, mono) = (timings(load), timings(runs), timings(floor));
     let python = root.join(".venv").join("bin").join("python");
     let fmpy = if python.exists() {
         let out = std::process::Command::new(&python)

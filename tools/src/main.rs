@@ -153,28 +153,13 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Cmd::Xml { check } => {
-            let mut stale = Vec::new();
-            for spec in catalogue::catalogue() {
-                let path = package::committed_xml_path(&spec);
-                let xml = spec.description.to_xml();
-                if check {
-                    if std::fs::read_to_string(&path).ok().as_deref() != Some(xml.as_str()) {
-                        stale.push(path.display().to_string());
-                    }
-                } else {
-                    std::fs::write(&path, xml)
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-                    println!("wrote {}", path.display());
-                }
-            }
-            if stale.is_empty() {
-                Ok(())
-            } else {
-                Err(format!(
-                    "stale model descriptions (run `flexarm xml`): {}",
-                    stale.join(", ")
-                ))
-            }
+            let files = catalogue::catalogue().into_iter().map(|spec| {
+                (
+                    package::committed_xml_path(&spec),
+                    spec.description.to_xml(),
+                )
+            });
+            generated(files.collect(), check, "model descriptions", "flexarm xml")
         }
         Cmd::Reproduce { out, quiet } => {
             let out = if out.is_relative() {
@@ -189,28 +174,10 @@ fn run(cli: Cli) -> Result<(), String> {
             let dir = package::workspace_root().join("scenarios");
             std::fs::create_dir_all(&dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-            let mut stale = Vec::new();
-            for s in scenarios::all() {
-                let path = dir.join(format!("{}.ssd", s.name));
-                let xml = s.system.to_xml();
-                if check {
-                    if std::fs::read_to_string(&path).ok().as_deref() != Some(xml.as_str()) {
-                        stale.push(path.display().to_string());
-                    }
-                } else {
-                    std::fs::write(&path, xml)
-                        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-                    println!("wrote {}", path.display());
-                }
-            }
-            if stale.is_empty() {
-                Ok(())
-            } else {
-                Err(format!(
-                    "stale scenarios (run `flexarm scenarios`): {}",
-                    stale.join(", ")
-                ))
-            }
+            let files = scenarios::all()
+                .into_iter()
+                .map(|s| (dir.join(format!("{}.ssd", s.name)), s.system.to_xml()));
+            generated(files.collect(), check, "scenarios", "flexarm scenarios")
         }
         Cmd::Run {
             system,
@@ -319,6 +286,35 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             Ok(())
         }
+    }
+}
+
+/// Writes generated files, or with `check` fails naming those whose committed copy differs.
+fn generated(
+    files: Vec<(PathBuf, String)>,
+    check: bool,
+    what: &str,
+    command: &str,
+) -> Result<(), String> {
+    let mut stale = Vec::new();
+    for (path, text) in files {
+        if check {
+            if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+                stale.push(path.display().to_string());
+            }
+        } else {
+            std::fs::write(&path, text)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            println!("wrote {}", path.display());
+        }
+    }
+    if stale.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "stale {what} (run `{command}`): {}",
+            stale.join(", ")
+        ))
     }
 }
 

@@ -93,21 +93,17 @@ impl Law for InnerLoop {
     }
 
     fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        let params = self.arm_params.read(v)?;
-        if v.integer(self.scaling) == SCALING_PRINTED && params.links.len() != 2 {
+        let (arm, ws) = self.arm_params.build(v)?;
+        if v.integer(self.scaling) == SCALING_PRINTED && arm.joints() != 2 {
             return Err("the printed scaling of Eq. 22 is defined for two links only".into());
         }
-        let arm = Arm::new(&params)?;
-        let ws = Workspace::new(&arm);
         self.nominal = Some((arm, ws));
         self.outputs(v, time)
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
         if self.nominal.is_none() {
-            let arm = Arm::new(&self.arm_params.read(v)?)?;
-            let ws = Workspace::new(&arm);
-            self.nominal = Some((arm, ws));
+            self.nominal = Some(self.arm_params.build(v)?);
         }
         let (arm, ws) = self.nominal.as_mut().expect("built");
         let th = read(v, &self.measured.angle);

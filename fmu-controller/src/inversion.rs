@@ -49,12 +49,6 @@ fn modal(
     out
 }
 
-fn build_arm(params: &ArmParameters, v: &Values) -> Result<(Arm, Workspace), String> {
-    let arm = Arm::new(&params.read(v)?)?;
-    let ws = Workspace::new(&arm);
-    Ok((arm, ws))
-}
-
 pub struct InversionFeedback {
     md: ModelDescription,
     measured: Measured,
@@ -130,13 +124,13 @@ impl Law for InversionFeedback {
     }
 
     fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        self.nominal = Some(build_arm(&self.arm_params, v)?);
+        self.nominal = Some(self.arm_params.build(v)?);
         self.outputs(v, time)
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
         if self.nominal.is_none() {
-            self.nominal = Some(build_arm(&self.arm_params, v)?);
+            self.nominal = Some(self.arm_params.build(v)?);
         }
         let (arm, ws) = self.nominal.as_mut().expect("built");
         let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
@@ -311,7 +305,7 @@ impl InversionFeedforward {
     }
 
     fn build(&mut self, v: &Values) -> Result<(), String> {
-        let (arm, mut ws) = build_arm(&self.arm_params, v)?;
+        let (arm, mut ws) = self.arm_params.build(v)?;
         let nj = arm.joints();
         let m = arm.ndof() - nj;
         if self.theta0.len() != nj {

@@ -297,9 +297,7 @@ impl PlantFmu {
     }
 
     fn build_arm(&mut self, v: &Values) -> Result<(), String> {
-        let arm = Arm::new(&self.vrs.arm.read(v)?)?;
-        let ws = Workspace::new(&arm);
-        self.arm = Some((arm, ws));
+        self.arm = Some(self.vrs.arm.build(v)?);
         Ok(())
     }
 

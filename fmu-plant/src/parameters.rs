@@ -2,7 +2,7 @@
 //! declared once here and used by the plant FMU and by the model-based controllers, whose
 //! nominal arm is a parameter set of its own.
 
-use crate::arm::{ArmParams, Body, ModeShapes};
+use crate::arm::{Arm, ArmParams, Body, ModeShapes, Workspace};
 use crate::config::{ArmConfig, ShapesConfig};
 use fmi2_slave::Values;
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
@@ -207,5 +207,12 @@ impl ArmParameters {
             inertia: v.real(self.payload_inertia),
         };
         Ok(p)
+    }
+
+    /// The arm of the current parameter values, built, with its workspace.
+    pub fn build(&self, v: &Values) -> Result<(Arm, Workspace), String> {
+        let arm = Arm::new(&self.read(v)?)?;
+        let ws = Workspace::new(&arm);
+        Ok((arm, ws))
     }
 }

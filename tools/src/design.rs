@@ -23,6 +23,7 @@ pub struct Options {
     pub r: Option<Vec<f64>>,
     pub x0: X0,
     pub joint_rate_weight: f64,
+    pub k0: Option<Vec<f64>>,
     pub json: bool,
 }
 
@@ -83,7 +84,17 @@ pub fn run(o: Options) -> Result<(), String> {
         r: DMatrix::from_diagonal(&DVector::from_vec(r)),
         x0,
     };
-    let d = design(&problem, DMatrix::zeros(nj, 1), 1e-6, 2000)?;
+    let k0 = match &o.k0 {
+        None => DMatrix::zeros(nj, 1),
+        Some(k) if k.len() == nj => DMatrix::from_column_slice(nj, 1, k),
+        Some(k) => return Err(format!("--k0 needs {nj} entries, got {}", k.len())),
+    };
+    if !o.json {
+        if let Some(e) = problem.evaluate(&k0) {
+            println!("starting gain {:?}: J = {:.6}", k0.as_slice(), e.cost);
+        }
+    }
+    let d = design(&problem, k0, 1e-6, 2000)?;
     let mut eig = d.eigenvalues.clone();
     eig.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     if o.json {

@@ -128,6 +128,9 @@ enum Cmd {
         /// y = relative tip velocity + weight * last joint rate (0: the paper's y_1).
         #[arg(long, default_value_t = 0.0)]
         joint_rate_weight: f64,
+        /// Starting gain of the descent (default 0, the inner loop alone; must stabilise).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        k0: Option<Vec<f64>>,
         /// Print the result as one JSON object.
         #[arg(long)]
         json: bool,
@@ -228,6 +231,7 @@ fn run(cli: Cli) -> Result<(), String> {
             r,
             x0,
             joint_rate_weight,
+            k0,
             json,
         } => design::run(design::Options {
             arm,
@@ -239,6 +243,7 @@ fn run(cli: Cli) -> Result<(), String> {
             r,
             x0,
             joint_rate_weight,
+            k0,
             json,
         }),
         Cmd::Modes { arm, config } => {

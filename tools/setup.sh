@@ -6,9 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # libclang-dev: bindgen in fmi-sys; fonts-dejavu-core: text in the reproduce figures;
-# gcc: the tests compile a third-party FMU written in C.
+# gcc: the tests compile a third-party FMU written in C; valgrind: the memory-check test.
 missing=""
-for p in libclang-dev fonts-dejavu-core gcc; do
+for p in libclang-dev fonts-dejavu-core gcc valgrind; do
     dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
 done
 if [ -n "$missing" ]; then

@@ -9,9 +9,8 @@ use crate::config::{per_joint, InnerLoopConfig, Scaling};
 use crate::signals::{gains, read, torques, Measured, Reference};
 use crate::Law;
 use fmi2_slave::Values;
-use fmu_plant::arm::{Arm, Workspace};
 use fmu_plant::config::ArmConfig;
-use fmu_plant::parameters::ArmParameters;
+use fmu_plant::parameters::{ArmParameters, LazyArm};
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 use nalgebra::DVector;
 
@@ -26,9 +25,8 @@ pub struct InnerLoop {
     k1: Vec<u32>,
     k2: Vec<u32>,
     scaling: u32,
-    arm_params: ArmParameters,
     torque: Vec<u32>,
-    nominal: Option<(Arm, Workspace)>,
+    nominal: LazyArm,
 }
 
 impl InnerLoop {
@@ -70,8 +68,12 @@ impl InnerLoop {
                 .min(1.0)
                 .max(2.0),
         );
-        let arm_params =
-            ArmParameters::declare(&mut md, arm, false, " (the controller's nominal model)");
+        let nominal = LazyArm::new(ArmParameters::declare(
+            &mut md,
+            arm,
+            false,
+            " (the controller's nominal model)",
+        ));
         Ok(InnerLoop {
             md,
             measured,
@@ -80,9 +82,8 @@ impl InnerLoop {
             k1,
             k2,
             scaling,
-            arm_params,
             torque,
-            nominal: None,
+            nominal,
         })
     }
 }
@@ -93,19 +94,15 @@ impl Law for InnerLoop {
     }
 
     fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        let (arm, ws) = self.arm_params.build(v)?;
+        let (arm, _) = self.nominal.rebuild(v)?;
         if v.integer(self.scaling) == SCALING_PRINTED && arm.joints() != 2 {
             return Err("the printed scaling of Eq. 22 is defined for two links only".into());
         }
-        self.nominal = Some((arm, ws));
         self.outputs(v, time)
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        if self.nominal.is_none() {
-            self.nominal = Some(self.arm_params.build(v)?);
-        }
-        let (arm, ws) = self.nominal.as_mut().expect("built");
+        let (arm, ws) = self.nominal.get(v)?;
         let th = read(v, &self.measured.angle);
         let w = read(v, &self.measured.rate);
         let (th_r, w_r, a_r) = (
@@ -134,7 +131,7 @@ impl Law for InnerLoop {
     }
 
     fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
-        self.nominal = None;
+        self.nominal.invalidate();
         Ok(())
     }
 }

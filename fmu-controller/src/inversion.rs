@@ -16,7 +16,7 @@ use fmi2_slave::Values;
 use fmu_plant::arm::{Arm, Workspace};
 use fmu_plant::config::ArmConfig;
 use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
-use fmu_plant::parameters::ArmParameters;
+use fmu_plant::parameters::{ArmParameters, LazyArm};
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 use nalgebra::{DMatrix, DVector};
 
@@ -57,9 +57,8 @@ pub struct InversionFeedback {
     reference: Reference,
     kp: Vec<u32>,
     kd: Vec<u32>,
-    arm_params: ArmParameters,
     torque: Vec<u32>,
-    nominal: Option<(Arm, Workspace)>,
+    nominal: LazyArm,
 }
 
 impl InversionFeedback {
@@ -102,7 +101,7 @@ impl InversionFeedback {
             "Proportional gain K_P (Eq. 22)",
         );
         let kd = gains(&mut md, "kd", "1/s", &c.kd, "Derivative gain K_D (Eq. 22)");
-        let arm_params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
+        let nominal = LazyArm::new(ArmParameters::declare(&mut md, arm, true, NOMINAL));
         Ok(InversionFeedback {
             md,
             measured,
@@ -111,9 +110,8 @@ impl InversionFeedback {
             reference,
             kp,
             kd,
-            arm_params,
             torque,
-            nominal: None,
+            nominal,
         })
     }
 }
@@ -124,15 +122,12 @@ impl Law for InversionFeedback {
     }
 
     fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        self.nominal = Some(self.arm_params.build(v)?);
+        self.nominal.rebuild(v)?;
         self.outputs(v, time)
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        if self.nominal.is_none() {
-            self.nominal = Some(self.arm_params.build(v)?);
-        }
-        let (arm, ws) = self.nominal.as_mut().expect("built");
+        let (arm, ws) = self.nominal.get(v)?;
         let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
         let (th_r, w_r, a_r) = (
             read(v, &self.reference.angle),
@@ -160,7 +155,7 @@ impl Law for InversionFeedback {
     }
 
     fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
-        self.nominal = None;
+        self.nominal.invalidate();
         Ok(())
     }
 }

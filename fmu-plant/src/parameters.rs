@@ -216,3 +216,37 @@ impl ArmParameters {
         Ok((arm, ws))
     }
 }
+
+/// An arm built from an FMU's parameter values when first needed (a nominal model of a
+/// controller), and built again after [`LazyArm::invalidate`] (e.g. an FMU state restore).
+#[derive(Clone, Debug)]
+pub struct LazyArm {
+    pub params: ArmParameters,
+    built: Option<(Arm, Workspace)>,
+}
+
+impl LazyArm {
+    pub fn new(params: ArmParameters) -> Self {
+        LazyArm {
+            params,
+            built: None,
+        }
+    }
+
+    /// Builds the arm from the current values (validating them), replacing any built one.
+    pub fn rebuild(&mut self, v: &Values) -> Result<&mut (Arm, Workspace), String> {
+        Ok(self.built.insert(self.params.build(v)?))
+    }
+
+    /// The arm, built from the current values if it is not yet.
+    pub fn get(&mut self, v: &Values) -> Result<&mut (Arm, Workspace), String> {
+        match self.built {
+            Some(ref mut b) => Ok(b),
+            None => self.rebuild(v),
+        }
+    }
+
+    pub fn invalidate(&mut self) {
+        self.built = None;
+    }
+}

@@ -58,6 +58,15 @@ fn mixed() -> ArmParams {
     }
 }
 
+/// The arms every property is checked on: both papers' and the mixed one.
+fn arms() -> [ArmParams; 3] {
+    [
+        preset("DeLucaSicilianoArm"),
+        preset("KhorramiZhengArm"),
+        mixed(),
+    ]
+}
+
 /// Deterministic pseudo-random numbers in [-1, 1] (no dependency needed for a test).
 fn noise(seed: u64, n: usize) -> DVector<f64> {
     let mut s = seed
@@ -97,11 +106,7 @@ fn energy_and_momentum(arm: &Arm, y: &DVector<f64>) -> (f64, f64) {
 
 #[test]
 fn inertia_matrix_is_symmetric_positive_definite() {
-    for p in [
-        preset("DeLucaSicilianoArm"),
-        preset("KhorramiZhengArm"),
-        mixed(),
-    ] {
+    for p in arms() {
         let arm = Arm::new(&p).unwrap();
         let mut ws = Workspace::new(&arm);
         for seed in 0..20 {
@@ -119,11 +124,7 @@ fn inertia_matrix_is_symmetric_positive_definite() {
 /// from the one `mass_and_bias` takes.
 #[test]
 fn velocity_terms_are_the_christoffel_terms_of_b() {
-    for p in [
-        preset("DeLucaSicilianoArm"),
-        preset("KhorramiZhengArm"),
-        mixed(),
-    ] {
+    for p in arms() {
         let arm = Arm::new(&p).unwrap();
         let n = arm.ndof();
         let mut ws = Workspace::new(&arm);
@@ -340,11 +341,7 @@ fn invalid_parameters_are_refused_with_the_parameter_named() {
 /// requested joint accelerations (Eq. 20), whatever the deflection state.
 #[test]
 fn inversion_torque_produces_the_requested_joint_accelerations() {
-    for p in [
-        preset("DeLucaSicilianoArm"),
-        preset("KhorramiZhengArm"),
-        mixed(),
-    ] {
+    for p in arms() {
         let arm = Arm::new(&p).unwrap();
         let mut ws = Workspace::new(&arm);
         for seed in 0..10 {

@@ -309,8 +309,9 @@ pub unsafe fn get_real<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2GetReal", |i| {
             let (vrs, out) = (slice(vr, n, "vr[]")?, slice_mut(out, n, "value[]")?);
-            for (o, v) in out.iter_mut().zip(i.get(vrs, BaseType::Real)?) {
-                if let Value::Real(x) = v {
+            let values = i.get(vrs, BaseType::Real)?;
+            for (o, vr) in out.iter_mut().zip(vrs) {
+                if let Some(Value::Real(x)) = values.slot(*vr) {
                     *o = *x;
                 }
             }
@@ -331,8 +332,9 @@ pub unsafe fn get_integer<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2GetInteger", |i| {
             let (vrs, out) = (slice(vr, n, "vr[]")?, slice_mut(out, n, "value[]")?);
-            for (o, v) in out.iter_mut().zip(i.get(vrs, BaseType::Integer)?) {
-                if let Value::Integer(x) = v {
+            let values = i.get(vrs, BaseType::Integer)?;
+            for (o, vr) in out.iter_mut().zip(vrs) {
+                if let Some(Value::Integer(x)) = values.slot(*vr) {
                     *o = *x;
                 }
             }
@@ -353,8 +355,9 @@ pub unsafe fn get_boolean<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2GetBoolean", |i| {
             let (vrs, out) = (slice(vr, n, "vr[]")?, slice_mut(out, n, "value[]")?);
-            for (o, v) in out.iter_mut().zip(i.get(vrs, BaseType::Boolean)?) {
-                if let Value::Boolean(x) = v {
+            let values = i.get(vrs, BaseType::Boolean)?;
+            for (o, vr) in out.iter_mut().zip(vrs) {
+                if let Some(Value::Boolean(x)) = values.slot(*vr) {
                     *o = fmi2Boolean::from(*x);
                 }
             }
@@ -376,9 +379,8 @@ pub unsafe fn get_string<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2GetString", |i| {
             let (vrs, out) = (slice(vr, n, "vr[]")?, slice_mut(out, n, "value[]")?);
-            if !i.get(vrs, BaseType::String)?.is_empty() {
-                return Err(Fail::error("this FMU has no String variables"));
-            }
+            // No flexarm FMU has String variables: any reference fails the type check.
+            i.get(vrs, BaseType::String)?;
             let _ = out;
             Ok(())
         })
@@ -397,7 +399,7 @@ pub unsafe fn set_real<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2SetReal", |i| {
             let (vrs, vals) = (slice(vr, n, "vr[]")?, slice(value, n, "value[]")?);
-            i.set(vrs, vals.iter().map(|x| Value::Real(*x)).collect())
+            i.set(vrs, |k| Value::Real(vals[k]))
         })
     }
 }
@@ -414,7 +416,7 @@ pub unsafe fn set_integer<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2SetInteger", |i| {
             let (vrs, vals) = (slice(vr, n, "vr[]")?, slice(value, n, "value[]")?);
-            i.set(vrs, vals.iter().map(|x| Value::Integer(*x)).collect())
+            i.set(vrs, |k| Value::Integer(vals[k]))
         })
     }
 }
@@ -431,7 +433,7 @@ pub unsafe fn set_boolean<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2SetBoolean", |i| {
             let (vrs, vals) = (slice(vr, n, "vr[]")?, slice(value, n, "value[]")?);
-            i.set(vrs, vals.iter().map(|x| Value::Boolean(*x != 0)).collect())
+            i.set(vrs, |k| Value::Boolean(vals[k] != 0))
         })
     }
 }
@@ -453,7 +455,7 @@ pub unsafe fn set_string<M: FmuModel>(
                 let s = cstr(*p).ok_or_else(|| Fail::error("a string value is NULL"))?;
                 vals.push(Value::String(s.to_string_lossy().into_owned()));
             }
-            i.set(vrs, vals)
+            i.set(vrs, |k| vals[k].clone())
         })
     }
 }

@@ -248,7 +248,7 @@ impl<M: FmuModel> Instance<M> {
 
     /// `fmi2GetReal/Integer/Boolean/String`: all references are checked before any value is
     /// written.
-    pub(crate) fn get(&mut self, vrs: &[u32], want: BaseType) -> Outcome<Vec<&Value>> {
+    pub(crate) fn get(&mut self, vrs: &[u32], want: BaseType) -> Outcome<&Values> {
         self.require(allowed::GET)?;
         for vr in vrs {
             self.check_vr(*vr, want)?;
@@ -264,26 +264,32 @@ impl<M: FmuModel> Instance<M> {
             self.check_outputs_finite()?;
             self.outputs_stale = !fresh;
         }
-        Ok(vrs
-            .iter()
-            .map(|vr| self.values.slot(*vr).expect("checked"))
-            .collect())
+        Ok(&self.values)
     }
 
     /// `fmi2SetXXX`: checks every reference, the causality/variability rules of the current
     /// phase, finiteness and [min, max] before changing anything.
-    pub(crate) fn set(&mut self, vrs: &[u32], new: Vec<Value>) -> Outcome {
+    /// `value(k)` is the value for `vrs[k]` (produced on demand: this runs on every set of
+    /// every step, so nothing is collected).
+    pub(crate) fn set(&mut self, vrs: &[u32], value: impl Fn(usize) -> Value) -> Outcome {
         self.require(allowed::SET)?;
         let phase = match self.mode {
             Instantiated => SetPhase::Instantiated,
             InitializationMode => SetPhase::Initialization,
             _ => SetPhase::Stepping,
         };
-        // Duplicates: a sorted copy, not a hash set (this runs on every set of every step).
-        let mut sorted = vrs.to_vec();
-        sorted.sort_unstable();
-        let duplicate = sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0]);
-        for (vr, value) in vrs.iter().zip(&new) {
+        // Duplicates: a scan for the short arrays of every step, a sorted copy for long ones.
+        let duplicate = if vrs.len() <= 64 {
+            (1..vrs.len())
+                .find(|&k| vrs[..k].contains(&vrs[k]))
+                .map(|k| vrs[k])
+        } else {
+            let mut sorted = vrs.to_vec();
+            sorted.sort_unstable();
+            sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0])
+        };
+        for (k, vr) in vrs.iter().enumerate() {
+            let value = &value(k);
             let var = self.check_vr(*vr, value.base_type())?;
             if duplicate == Some(*vr) {
                 return Err(Fail::error(format!(
@@ -324,8 +330,8 @@ impl<M: FmuModel> Instance<M> {
                 }
             }
         }
-        for (vr, value) in vrs.iter().zip(new) {
-            *self.values.slot_mut(*vr).expect("checked") = value;
+        for (k, vr) in vrs.iter().enumerate() {
+            *self.values.slot_mut(*vr).expect("checked") = value(k);
         }
         // While stepping only inputs and tunable parameters can change: the outputs that
         // depend on them directly are recomputed before the next get.

@@ -323,7 +323,6 @@ impl PlantFmu {
         self.vrs.torque.iter().map(|r| v.real(*r)).collect()
     }
 
-    /// Writes the state and every output derived from it.
     /// Writes the state `[q; q']` into the state outputs.
     fn write_state(&self, v: &mut Values, y: &DVector<f64>) {
         let vr = &self.vrs;

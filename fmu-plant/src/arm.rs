@@ -66,10 +66,8 @@ pub struct Link {
     pub modes: Option<LinkModes>,
     /// `diag(factor sqrt(K_jj))`
     damping: DVector<f64>,
-    /// The modal vectors `int rho phi`, `int rho x phi`, `phi(L)`, `phi'(L)` embedded in q's
-    /// space (zero outside this link's modes), precomputed for the rank-one updates.
-    chat: DVector<f64>,
-    vhat: DVector<f64>,
+    /// The modal vectors `phi(L)`, `phi'(L)` embedded in q's space (zero outside this link's
+    /// modes), precomputed for the tip's Jacobian.
     tiphat: DVector<f64>,
     slopehat: DVector<f64>,
 }
@@ -265,12 +263,7 @@ impl Arm {
                 }
                 v
             };
-            let (chat, vhat, tiphat, slopehat) = (
-                embed(|m| &m.c),
-                embed(|m| &m.v),
-                embed(|m| &m.tip),
-                embed(|m| &m.tip_slope),
-            );
+            let (tiphat, slopehat) = (embed(|m| &m.tip), embed(|m| &m.tip_slope));
             links.push(Link {
                 params: lp.clone(),
                 mass: rho * lp.length,
@@ -279,8 +272,6 @@ impl Arm {
                 offset,
                 modes,
                 damping,
-                chat,
-                vhat,
                 tiphat,
                 slopehat,
             });
@@ -376,16 +367,28 @@ impl Arm {
             }
             // Distributed link mass. Local Jacobian rows of the point at abscissa x:
             //   tangential: jo0 - w(x) a,   normal: jo1 + x a + E' phi(x).
-            b.ger(m, jo0, jo0, 1.0);
-            b.ger(m, jo1, jo1, 1.0);
+            // The first link's origin is the fixed base (jo0 = jo1 = 0), and the modal vectors
+            // are nonzero on this link's own rows only: those terms touch a block of B.
+            let moving = i > 0;
             b.ger(s2 + dmd, a, a, 1.0);
-            u.copy_from(&link.vhat);
-            u.axpy(-cd, jo0, 1.0);
-            u.axpy(s1, jo1, 1.0);
-            b.ger(1.0, u, a, 1.0);
-            b.ger(1.0, a, u, 1.0);
-            b.ger(1.0, jo1, &link.chat, 1.0);
-            b.ger(1.0, &link.chat, jo1, 1.0);
+            if moving {
+                b.ger(m, jo0, jo0, 1.0);
+                b.ger(m, jo1, jo1, 1.0);
+                u.copy_from(jo1);
+                *u *= s1;
+                u.axpy(-cd, jo0, 1.0);
+                b.ger(1.0, u, a, 1.0);
+                b.ger(1.0, a, u, 1.0);
+            }
+            if let Some(md) = &link.modes {
+                // v a' + a v' and (moving links) jo1 c' + c jo1', on this link's rows/columns
+                b.rows_mut(off, mu).ger(1.0, &md.v, a, 1.0);
+                b.columns_mut(off, mu).ger(1.0, a, &md.v, 1.0);
+                if moving {
+                    b.rows_mut(off, mu).ger(1.0, &md.c, jo1, 1.0);
+                    b.columns_mut(off, mu).ger(1.0, jo1, &md.c, 1.0);
+                }
+            }
             // Velocity-product acceleration of that point, in frame i:
             //   (al0 - x om^2 - 2 om w'(x), al1 - w(x) om^2)   (w' here the time rate)
             let f0 = m * al0 - s1 * om2 - 2.0 * om * cdd;

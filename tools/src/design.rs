@@ -13,17 +13,39 @@ pub enum X0 {
     Maneuver,
 }
 
+/// The command-line options of `flexarm design-outer-loop`.
+#[derive(clap::Args)]
 pub struct Options {
+    #[arg(long, default_value = "KhorramiZhengArm")]
     pub arm: String,
+    /// Inner-loop position gains K_i1 [1/s2].
+    #[arg(long, value_delimiter = ',', default_value = "100,100")]
     pub k1: Vec<f64>,
+    /// Inner-loop rate gains K_i2 [1/s].
+    #[arg(long, value_delimiter = ',', default_value = "20,20")]
     pub k2: Vec<f64>,
+    /// Final joint angles the loop is linearised about [deg].
+    #[arg(long, value_delimiter = ',', default_value = "30,30")]
     pub theta_final_deg: Vec<f64>,
+    /// Initial joint angles for --x0 maneuver [deg].
+    #[arg(long, value_delimiter = ',', default_value = "0,0")]
     pub theta_start_deg: Vec<f64>,
+    /// Diagonal of Q over z = (joint errors, modes, their rates); default the paper's.
+    #[arg(long, value_delimiter = ',')]
     pub q: Option<Vec<f64>>,
+    /// Diagonal of R; default the paper's diag(0.01, 0.0001).
+    #[arg(long, value_delimiter = ',')]
     pub r: Option<Vec<f64>>,
+    #[arg(long, value_enum, default_value = "identity")]
     pub x0: X0,
+    /// y = relative tip velocity + weight * last joint rate (0: the paper's y_1).
+    #[arg(long, default_value_t = 0.0)]
     pub joint_rate_weight: f64,
+    /// Starting gain of the descent (default 0, the inner loop alone; must stabilise).
+    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
     pub k0: Option<Vec<f64>>,
+    /// Print the result as one JSON object.
+    #[arg(long)]
     pub json: bool,
 }
 

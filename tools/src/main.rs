@@ -102,39 +102,7 @@ enum Cmd {
         quiet: bool,
     },
     /// Design the outer-loop gain K of Khorrami & Zheng (output-feedback LQ, Eqs. 39-47).
-    DesignOuterLoop {
-        #[arg(long, default_value = "KhorramiZhengArm")]
-        arm: String,
-        /// Inner-loop position gains K_i1 [1/s2].
-        #[arg(long, value_delimiter = ',', default_value = "100,100")]
-        k1: Vec<f64>,
-        /// Inner-loop rate gains K_i2 [1/s].
-        #[arg(long, value_delimiter = ',', default_value = "20,20")]
-        k2: Vec<f64>,
-        /// Final joint angles the loop is linearised about [deg].
-        #[arg(long, value_delimiter = ',', default_value = "30,30")]
-        theta_final_deg: Vec<f64>,
-        /// Initial joint angles for --x0 maneuver [deg].
-        #[arg(long, value_delimiter = ',', default_value = "0,0")]
-        theta_start_deg: Vec<f64>,
-        /// Diagonal of Q over z = (joint errors, modes, their rates); default the paper's.
-        #[arg(long, value_delimiter = ',')]
-        q: Option<Vec<f64>>,
-        /// Diagonal of R; default the paper's diag(0.01, 0.0001).
-        #[arg(long, value_delimiter = ',')]
-        r: Option<Vec<f64>>,
-        #[arg(long, value_enum, default_value = "identity")]
-        x0: design::X0,
-        /// y = relative tip velocity + weight * last joint rate (0: the paper's y_1).
-        #[arg(long, default_value_t = 0.0)]
-        joint_rate_weight: f64,
-        /// Starting gain of the descent (default 0, the inner loop alone; must stabilise).
-        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-        k0: Option<Vec<f64>>,
-        /// Print the result as one JSON object.
-        #[arg(long)]
-        json: bool,
-    },
+    DesignOuterLoop(design::Options),
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -221,31 +189,7 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             Ok(())
         }
-        Cmd::DesignOuterLoop {
-            arm,
-            k1,
-            k2,
-            theta_final_deg,
-            theta_start_deg,
-            q,
-            r,
-            x0,
-            joint_rate_weight,
-            k0,
-            json,
-        } => design::run(design::Options {
-            arm,
-            k1,
-            k2,
-            theta_final_deg,
-            theta_start_deg,
-            q,
-            r,
-            x0,
-            joint_rate_weight,
-            k0,
-            json,
-        }),
+        Cmd::DesignOuterLoop(options) => design::run(options),
         Cmd::Modes { arm, config } => {
             let config = match config {
                 Some(path) => {

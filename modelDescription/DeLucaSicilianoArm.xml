@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{061b21ee-b74f-554c-a50c-28f294f91430}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{9a19d515-5475-5595-92bb-3f7a53253db8}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
@@ -130,13 +130,13 @@
       <Real unit="J"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].length" valueReference="26" description="Length of link 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="m" min="0.0"/>
+      <Real start="0.5" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].massPerLength" valueReference="27" description="Mass per unit length of link 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.2" unit="kg/m" min="0.0"/>
+      <Real start="0.2" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].EI" valueReference="28" description="Flexural rigidity of link 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="N.m2" min="0.0"/>
+      <Real start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].dampingFactor" valueReference="29" description="Modal damping of link 1: D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0.0"/>
@@ -145,13 +145,13 @@
       <Integer start="2" min="1" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].length" valueReference="31" description="Length of link 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="m" min="0.0"/>
+      <Real start="0.5" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].massPerLength" valueReference="32" description="Mass per unit length of link 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.2" unit="kg/m" min="0.0"/>
+      <Real start="0.2" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].EI" valueReference="33" description="Flexural rigidity of link 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="N.m2" min="0.0"/>
+      <Real start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].dampingFactor" valueReference="34" description="Modal damping of link 2: D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0.0"/>
@@ -178,10 +178,10 @@
       <Real start="0.0005" unit="kg.m2" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="solver.maxStep" valueReference="42" description="Largest integrator step inside fmi2DoStep" causality="parameter" variability="tunable" initial="exact">
-      <Real start="0.001" unit="s" min="0.0"/>
+      <Real start="0.001" unit="s" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="solver.tolerance" valueReference="43" description="Relative and absolute error tolerance of the adaptive integrator" causality="parameter" variability="tunable" initial="exact">
-      <Real start="1e-6" min="0.0"/>
+      <Real start="1e-6" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="solver.method" valueReference="44" description="Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4)" causality="parameter" variability="tunable" initial="exact">
       <Integer start="1" min="1" max="2"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="InnerLoop" guid="{c4cf0b77-3c44-559c-a5c6-cce3da810097}" description="Khorrami &amp; Zheng inner loop (Eqs. 34-37): feedback linearisation of the O(1) rigid dynamics of the nominal arm, u = D(theta) v + h(theta, theta&apos;), v = theta_ref&apos;&apos; - K1 (theta - theta_ref) - K2 (theta&apos; - theta_ref&apos;) + w" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="InnerLoop" guid="{30aa8d7c-8648-580d-b0f8-9811b78383d9}" description="Khorrami &amp; Zheng inner loop (Eqs. 34-37): feedback linearisation of the O(1) rigid dynamics of the nominal arm, u = D(theta) v + h(theta, theta&apos;), v = theta_ref&apos;&apos; - K1 (theta - theta_ref) - K2 (theta&apos; - theta_ref&apos;) + w" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="InnerLoop" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -99,16 +99,16 @@
       <Integer start="1" min="1" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].length" valueReference="19" description="Length of link 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.6" unit="m" min="0.0"/>
+      <Real start="0.6" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].massPerLength" valueReference="20" description="Mass per unit length of link 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.8333333333333333" unit="kg/m" min="0.0"/>
+      <Real start="1.8333333333333333" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].length" valueReference="21" description="Length of link 2 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="m" min="0.0"/>
+      <Real start="1.0" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].massPerLength" valueReference="22" description="Mass per unit length of link 2 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.15" unit="kg/m" min="0.0"/>
+      <Real start="0.15" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="hub[1].mass" valueReference="23" description="Mass of the hub at joint 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="kg" min="0.0"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedback" guid="{6508445c-e853-588d-86f9-3ea30ced8c69}" description="De Luca &amp; Siciliano joint-based inversion feedback (Eqs. 19 and 22, clamped case) on the full measured state, with its own nominal arm" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedback" guid="{130603c7-7206-57e4-8f5c-f22082ccb99b}" description="De Luca &amp; Siciliano joint-based inversion feedback (Eqs. 19 and 22, clamped case) on the full measured state, with its own nominal arm" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="InversionFeedback" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
@@ -120,13 +120,13 @@
       <Real start="4.0" unit="1/s"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].length" valueReference="24" description="Length of link 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="m" min="0.0"/>
+      <Real start="0.5" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].massPerLength" valueReference="25" description="Mass per unit length of link 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.2" unit="kg/m" min="0.0"/>
+      <Real start="0.2" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].EI" valueReference="26" description="Flexural rigidity of link 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="N.m2" min="0.0"/>
+      <Real start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].dampingFactor" valueReference="27" description="Modal damping of link 1 (the controller&apos;s nominal model): D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0.0"/>
@@ -135,13 +135,13 @@
       <Integer start="2" min="1" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].length" valueReference="29" description="Length of link 2 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="m" min="0.0"/>
+      <Real start="0.5" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].massPerLength" valueReference="30" description="Mass per unit length of link 2 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.2" unit="kg/m" min="0.0"/>
+      <Real start="0.2" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].EI" valueReference="31" description="Flexural rigidity of link 2 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="N.m2" min="0.0"/>
+      <Real start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].dampingFactor" valueReference="32" description="Modal damping of link 2 (the controller&apos;s nominal model): D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0.0"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedforward" guid="{abffa59a-bcce-5181-948a-299002e1bb84}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedforward" guid="{dfba7239-7018-52d1-b950-c4ff59d1a28d}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="InversionFeedforward" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -120,16 +120,16 @@
       <Integer start="1" min="1" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="solver.maxStep" valueReference="25" description="Largest RK4 step integrating the nominal deflections (Eq. 43)" causality="parameter" variability="tunable" initial="exact">
-      <Real start="0.001" unit="s" min="0.0"/>
+      <Real start="0.001" unit="s" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].length" valueReference="26" description="Length of link 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="m" min="0.0"/>
+      <Real start="0.5" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].massPerLength" valueReference="27" description="Mass per unit length of link 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.2" unit="kg/m" min="0.0"/>
+      <Real start="0.2" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].EI" valueReference="28" description="Flexural rigidity of link 1 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="N.m2" min="0.0"/>
+      <Real start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].dampingFactor" valueReference="29" description="Modal damping of link 1 (the controller&apos;s nominal model): D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0.0"/>
@@ -138,13 +138,13 @@
       <Integer start="2" min="1" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].length" valueReference="31" description="Length of link 2 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.5" unit="m" min="0.0"/>
+      <Real start="0.5" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].massPerLength" valueReference="32" description="Mass per unit length of link 2 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.2" unit="kg/m" min="0.0"/>
+      <Real start="0.2" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].EI" valueReference="33" description="Flexural rigidity of link 2 (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="N.m2" min="0.0"/>
+      <Real start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].dampingFactor" valueReference="34" description="Modal damping of link 2 (the controller&apos;s nominal model): D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.1" min="0.0"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="JointTrajectory" guid="{7333d0ca-643f-56b9-9062-f20a39f2eb95}" description="Rest-to-rest joint reference: De Luca &amp; Siciliano Eq. 38 (profile 1) or the quintic polynomial of Khorrami &amp; Zheng (profile 2); desired angle, rate and acceleration per joint" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="JointTrajectory" guid="{6f0de0cb-a3cf-5a75-bbdb-3f322759c047}" description="Rest-to-rest joint reference: De Luca &amp; Siciliano Eq. 38 (profile 1) or the quintic polynomial of Khorrami &amp; Zheng (profile 2); desired angle, rate and acceleration per joint" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="JointTrajectory" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -60,7 +60,7 @@
       <Real start="0.0" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="travelTime" valueReference="12" description="Travel time T" causality="parameter" variability="fixed" initial="exact">
-      <Real start="8.0" unit="s" min="0.0"/>
+      <Real start="8.0" unit="s" min="2.2250738585072014e-308"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{5b72c4f5-9c5b-5679-91c9-1d31940c2bf4}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{67b0c54e-9894-5f6f-a3fe-843afc4c60aa}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
@@ -112,19 +112,19 @@
       <Real unit="J"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].length" valueReference="20" description="Length of link 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.6" unit="m" min="0.0"/>
+      <Real start="0.6" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].massPerLength" valueReference="21" description="Mass per unit length of link 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.8333333333333333" unit="kg/m" min="0.0"/>
+      <Real start="1.8333333333333333" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].length" valueReference="22" description="Length of link 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="m" min="0.0"/>
+      <Real start="1.0" unit="m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].massPerLength" valueReference="23" description="Mass per unit length of link 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.15" unit="kg/m" min="0.0"/>
+      <Real start="0.15" unit="kg/m" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].EI" valueReference="24" description="Flexural rigidity of link 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.0" unit="N.m2" min="0.0"/>
+      <Real start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].dampingFactor" valueReference="25" description="Modal damping of link 2: D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" min="0.0"/>
@@ -151,10 +151,10 @@
       <Real start="0.0" unit="kg.m2" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="solver.maxStep" valueReference="33" description="Largest integrator step inside fmi2DoStep" causality="parameter" variability="tunable" initial="exact">
-      <Real start="0.001" unit="s" min="0.0"/>
+      <Real start="0.001" unit="s" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="solver.tolerance" valueReference="34" description="Relative and absolute error tolerance of the adaptive integrator" causality="parameter" variability="tunable" initial="exact">
-      <Real start="1e-6" min="0.0"/>
+      <Real start="1e-6" min="2.2250738585072014e-308"/>
     </ScalarVariable>
     <ScalarVariable name="solver.method" valueReference="35" description="Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4)" causality="parameter" variability="tunable" initial="exact">
       <Integer start="1" min="1" max="2"/>

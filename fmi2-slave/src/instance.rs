@@ -75,6 +75,28 @@ impl Fail {
 
 pub type Outcome<T = ()> = Result<T, Fail>;
 
+/// A Real or Integer value is finite and inside the variable's declared [min, max]; the error
+/// reads "<value>: <why>".
+fn check_number(var: &model_description::ScalarVariable, value: &Value) -> Result<(), String> {
+    let x = match value {
+        Value::Real(x) => *x,
+        Value::Integer(i) => f64::from(*i),
+        _ => return Ok(()),
+    };
+    if !x.is_finite() {
+        return Err(format!("{x}: not finite"));
+    }
+    // `{:?}`: exponent notation for tiny bounds, where `{}` prints hundreds of digits.
+    if var.min.is_some_and(|m| x < m) || var.max.is_some_and(|m| x > m) {
+        return Err(format!(
+            "{x:?}: outside [{:?}, {:?}]",
+            var.min.unwrap_or(f64::NEG_INFINITY),
+            var.max.unwrap_or(f64::INFINITY)
+        ));
+    }
+    Ok(())
+}
+
 /// One instance of an FMU of model type `M`.
 pub struct Instance<M: FmuModel> {
     ctx: InstantiateContext,
@@ -83,6 +105,8 @@ pub struct Instance<M: FmuModel> {
     mode: Mode,
     time: f64,
     start_time: f64,
+    /// `stopTime` of `fmi2SetupExperiment` when `stopTimeDefined`: no step may pass it.
+    stop_time: Option<f64>,
     guid: String,
     pub(crate) logger: Logger,
     /// Parameters or start values changed since the calculated values were last computed.
@@ -127,6 +151,7 @@ impl<M: FmuModel> Instance<M> {
             mode: Instantiated,
             time: 0.0,
             start_time: 0.0,
+            stop_time: None,
             guid,
             logger,
             dirty: true,
@@ -179,6 +204,7 @@ impl<M: FmuModel> Instance<M> {
         }
         self.start_time = start;
         self.time = start;
+        self.stop_time = stop;
         Ok(())
     }
 
@@ -223,6 +249,7 @@ impl<M: FmuModel> Instance<M> {
         self.values = Values::from_start(self.model.description());
         self.time = 0.0;
         self.start_time = 0.0;
+        self.stop_time = None;
         self.dirty = true;
         self.outputs_stale = false;
         self.mode = Instantiated;
@@ -264,6 +291,20 @@ impl<M: FmuModel> Instance<M> {
             self.check_outputs_finite()?;
             self.outputs_stale = !fresh;
         }
+        // After a failed step the values may be what the model left behind: never report OK
+        // for a value that is not a number (the step's error said why).
+        if want == BaseType::Real {
+            for vr in vrs {
+                let x = self.values.real(*vr);
+                if !x.is_finite() {
+                    let name = &self.model.description().variables()[*vr as usize].name;
+                    return Err(Fail::error(format!(
+                        "'{name}' is {x} (state {:?} at t = {}): no valid value to return",
+                        self.mode, self.time
+                    )));
+                }
+            }
+        }
         Ok(&self.values)
     }
 
@@ -303,32 +344,8 @@ impl<M: FmuModel> Instance<M> {
                     var.name, self.mode
                 ))
             })?;
-            if let Value::Real(x) = value {
-                if !x.is_finite() {
-                    return Err(Fail::error(format!(
-                        "cannot set '{}' to {x}: not finite",
-                        var.name
-                    )));
-                }
-                let below = var.min.is_some_and(|m| *x < m);
-                let above = var.max.is_some_and(|m| *x > m);
-                if below || above {
-                    return Err(Fail::error(format!(
-                        "cannot set '{}' to {x}: outside [{}, {}]",
-                        var.name,
-                        var.min.unwrap_or(f64::NEG_INFINITY),
-                        var.max.unwrap_or(f64::INFINITY)
-                    )));
-                }
-            }
-            if let (Value::Integer(i), Some(lo), Some(hi)) = (value, var.min, var.max) {
-                if f64::from(*i) < lo || f64::from(*i) > hi {
-                    return Err(Fail::error(format!(
-                        "cannot set '{}' to {i}: outside [{lo}, {hi}]",
-                        var.name
-                    )));
-                }
-            }
+            check_number(var, value)
+                .map_err(|why| Fail::error(format!("cannot set '{}' to {why}", var.name)))?;
         }
         for (k, vr) in vrs.iter().enumerate() {
             *self.values.slot_mut(*vr).expect("checked") = value(k);
@@ -382,6 +399,17 @@ impl<M: FmuModel> Instance<M> {
                 "currentCommunicationPoint {t} does not match the FMU's time {}",
                 self.time
             )));
+        }
+        if let Some(stop) = self.stop_time {
+            // Rounding of t + h (an importer's accumulated clock) is not a step past the end.
+            let slack = 1e-9 * h + 4.0 * f64::EPSILON * stop.abs().max(1.0);
+            if t + h > stop + slack {
+                return Err(Fail::error(format!(
+                    "a step from {t} by {h} s ends at {} s, past the stop time {stop} s given \
+                     in fmi2SetupExperiment",
+                    t + h
+                )));
+            }
         }
         if let Err(e) = self.model.do_step(&mut self.values, t, h) {
             self.mode = Error;
@@ -455,6 +483,11 @@ impl<M: FmuModel> Instance<M> {
         if s.guid != self.guid || s.values.len() != self.values.slots().len() {
             return Err(Fail::error("FMU state belongs to another FMU"));
         }
+        self.check_state(s).map_err(|e| {
+            Fail::error(format!(
+                "refusing the FMU state: {e}; the instance is unchanged"
+            ))
+        })?;
         let values = Values::from_slots(s.values.clone());
         self.model
             .restore(&values, &s.internal)
@@ -466,6 +499,31 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
+    /// A state from outside (deserialized bytes, or a snapshot the importer kept) is checked
+    /// like values an importer sets: finite, within the declared ranges, of the right size.
+    fn check_state(&self, s: &Snapshot) -> Result<(), String> {
+        if !s.time.is_finite() {
+            return Err(format!("its time {}: not finite", s.time));
+        }
+        for (var, value) in self.model.description().variables().iter().zip(&s.values) {
+            if value.base_type() != var.base_type {
+                return Err(format!("'{}' has the wrong type", var.name));
+            }
+            check_number(var, value).map_err(|why| format!("'{}' = {why}", var.name))?;
+        }
+        let expected = self.model.internal_state().len();
+        if s.internal.len() != expected {
+            return Err(format!(
+                "it has {} internal values, this FMU has {expected}",
+                s.internal.len()
+            ));
+        }
+        if let Some(x) = s.internal.iter().find(|x| !x.is_finite()) {
+            return Err(format!("an internal value is {x}: not finite"));
+        }
+        Ok(())
+    }
+
     pub(crate) fn serialize(&self, s: &Snapshot) -> Outcome<Vec<u8>> {
         self.require(allowed::ANY)?;
         Ok(s.to_bytes())
@@ -473,7 +531,11 @@ impl<M: FmuModel> Instance<M> {
 
     pub(crate) fn deserialize(&self, bytes: &[u8]) -> Outcome<Snapshot> {
         self.require(allowed::ANY)?;
-        Snapshot::from_bytes(bytes, &self.guid, self.model.description()).map_err(Fail::error)
+        let s = Snapshot::from_bytes(bytes, &self.guid, self.model.description())
+            .map_err(Fail::error)?;
+        self.check_state(&s)
+            .map_err(|e| Fail::error(format!("refusing the serialised FMU state: {e}")))?;
+        Ok(s)
     }
 
     /// Addresses of the states still registered (freed with the instance).

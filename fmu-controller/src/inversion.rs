@@ -279,7 +279,7 @@ impl InversionFeedforward {
             )
             .tunable(Value::Real(1e-3))
             .unit("s")
-            .min(0.0),
+            .positive(),
         );
         let arm_params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
         Ok(InversionFeedforward {

@@ -103,7 +103,7 @@ impl Trajectory {
             Var::real("travelTime", "Travel time T")
                 .fixed(Value::Real(c.travel_time))
                 .unit("s")
-                .min(0.0),
+                .positive(),
         );
         Ok(Trajectory {
             md,

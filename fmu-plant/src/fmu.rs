@@ -185,7 +185,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
         )
         .tunable(real(1e-3))
         .unit("s")
-        .min(0.0),
+        .positive(),
     );
     let tolerance = md.add(
         Var::real(
@@ -193,7 +193,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             "Relative and absolute error tolerance of the adaptive integrator",
         )
         .tunable(real(1e-6))
-        .min(0.0),
+        .positive(),
     );
     let method = md.add(Var::integer("solver.method", "Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4)").tunable(Value::Integer(METHOD_RK4)).min(1.0).max(2.0));
     for (k, l) in c.links.iter().enumerate() {

@@ -23,6 +23,23 @@ pub struct Solver {
 /// is refused instead of hanging the importer.
 pub const MAX_STEPS_PER_CALL: usize = 10_000_000;
 
+/// Relative slack when counting sub-steps: a step that exceeds a whole number of `max_step`
+/// by rounding only (importers that keep time in integer nanoseconds pass 1 ms as
+/// 0.0010000000000000009) takes that whole number of sub-steps, not one more.
+pub const SUBSTEP_SLACK: f64 = 1e-9;
+
+/// The number of sub-steps of at most `max_step` (up to [`SUBSTEP_SLACK`]) that cover `h`:
+/// at least 1, and independent of the last few bits of `h` and `max_step`.
+pub fn substeps(h: f64, max_step: f64) -> f64 {
+    let ratio = h / max_step;
+    let whole = ratio.round();
+    if (ratio - whole).abs() <= SUBSTEP_SLACK * whole.max(1.0) {
+        whole.max(1.0)
+    } else {
+        ratio.ceil().max(1.0)
+    }
+}
+
 /// `dy/dt = f(t, y)`, written into `dy` (no allocation per evaluation); an error aborts the
 /// integration.
 pub trait Rhs {
@@ -51,7 +68,7 @@ pub fn integrate(
     if !(s.max_step.is_finite() && s.max_step > 0.0) {
         return Err(format!("solver.maxStep must be > 0, got {}", s.max_step));
     }
-    let needed = (h / s.max_step).ceil();
+    let needed = substeps(h, s.max_step);
     if needed > MAX_STEPS_PER_CALL as f64 {
         return Err(format!(
             "a step of {h} s needs {needed:.0} integrator steps of at most solver.maxStep = {} s, \
@@ -163,7 +180,8 @@ fn dopri5(
         if steps >= MAX_STEPS_PER_CALL {
             return Err(format!("the adaptive solver needed more than {MAX_STEPS_PER_CALL} steps in one fmi2DoStep (t = {t})"));
         }
-        let last = t + dt >= t_end - 1e-12 * h;
+        // The same slack as the sub-step count: a remainder of rounding size is not a step.
+        let last = t + dt >= t_end - SUBSTEP_SLACK * dt;
         if last {
             dt = t_end - t;
         }
@@ -258,6 +276,33 @@ mod tests {
             );
             assert!(steps < 400, "{steps} steps");
         }
+    }
+
+    #[test]
+    fn substep_count_ignores_rounding_of_the_step() {
+        let ulps = |mut x: f64, n: i32| {
+            for _ in 0..n.abs() {
+                x = if n > 0 { x.next_up() } else { x.next_down() };
+            }
+            x
+        };
+        // libcosim's 1 ms: integer nanoseconds converted per point.
+        let ns = (2_000_000.0 * 1e-9) - (1_000_000.0 * 1e-9);
+        for h in [
+            1e-3,
+            ulps(1e-3, 4),
+            ulps(1e-3, -4),
+            ns,
+            0.0010000000000000009,
+        ] {
+            assert_eq!(substeps(h, 1e-3), 1.0, "h = {h:e}");
+            assert_eq!(substeps(4.0 * h, 1e-3), 4.0, "h = {h:e}");
+        }
+        assert_eq!(substeps(1e-3, ulps(1e-3, 3)), 1.0);
+        // A real excess is a sub-step more; small steps take one.
+        assert_eq!(substeps(1.001e-3, 1e-3), 2.0);
+        assert_eq!(substeps(2.5e-3, 1e-3), 3.0);
+        assert_eq!(substeps(1e-9, 1e-3), 1.0);
     }
 
     #[test]

@@ -57,7 +57,7 @@ impl ArmParameters {
                 )
                 .fixed(real(l.length))
                 .unit("m")
-                .min(0.0),
+                .positive(),
             );
             let mass_per_length = md.add(
                 Var::real(
@@ -66,7 +66,7 @@ impl ArmParameters {
                 )
                 .fixed(real(l.mass_per_length))
                 .unit("kg/m")
-                .min(0.0),
+                .positive(),
             );
             let has_modes = flexible && l.modes > 0;
             let ei = has_modes.then(|| {
@@ -77,7 +77,7 @@ impl ArmParameters {
                     )
                     .fixed(real(l.ei.unwrap_or(0.0)))
                     .unit("N.m2")
-                    .min(0.0),
+                    .positive(),
                 )
             });
             let damping_factor = has_modes.then(|| {

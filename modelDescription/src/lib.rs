@@ -179,6 +179,11 @@ impl ScalarVariable {
         self.min = Some(min);
         self
     }
+    /// A value that must be > 0. FMI's `min` is inclusive, so the declared bound is the
+    /// smallest positive normal double: what the XML says is exactly what a set accepts.
+    pub fn positive(self) -> Self {
+        self.min(f64::MIN_POSITIVE)
+    }
     pub fn max(mut self, max: f64) -> Self {
         self.max = Some(max);
         self

@@ -21,6 +21,7 @@ import shutil
 import signal
 import sys
 import tempfile
+import struct
 import xml.etree.ElementTree as ET
 
 from fmpy import extract
@@ -56,7 +57,8 @@ class Fmu:
         for sv in root.iter("ScalarVariable"):
             self.vars.append({"name": sv.get("name"), "vr": int(sv.get("valueReference")), "type": sv[0].tag,
                               "causality": sv.get("causality"), "variability": sv.get("variability"),
-                              "initial": sv.get("initial"), "start": sv[0].get("start")})
+                              "initial": sv.get("initial"), "start": sv[0].get("start"),
+                              "min": sv[0].get("min"), "max": sv[0].get("max")})
         self.lib = C.CDLL(f"{self.dir}/binaries/linux64/{self.ident}.so")
         self.resources = "file://" + self.dir + "/resources"
         L = self.lib
@@ -132,6 +134,11 @@ class Fmu:
         assert self.call("fmi2ExitInitializationMode", c) == OK
         return c
 
+    def get_time(self, c):
+        t = C.c_double()
+        self.call("fmi2GetRealStatus", c, 2, C.byref(t))
+        return t.value
+
     def step(self, c, t, h=1e-3):
         return self.call("fmi2DoStep", c, t, h, 1)
 
@@ -139,14 +146,45 @@ class Fmu:
         return [v["vr"] for v in self.vars if v["causality"] == "output" and v["type"] == "Real"]
 
 
-# Parameter values that pass fmi2SetXXX but make initialisation fail (a model failure that
-# puts the instance in the error state), per FMU; FMUs without such a parameter have no model
-# failure mode to reach the error state with.
-FAILING = {
-    "DeLucaSicilianoArm": ("link[1].length", 0.0), "KhorramiZhengArm": ("link[1].length", 0.0),
-    "InnerLoop": ("link[1].length", 0.0), "InversionFeedback": ("link[1].length", 0.0),
-    "InversionFeedforward": ("link[1].length", 0.0), "JointTrajectory": ("travelTime", 0.0),
-}
+# Parameter values that pass fmi2SetXXX (each inside its declared range) but make
+# initialisation fail together (a model failure that puts the instance in the error state):
+# the link's mass, length x massPerLength, overflows. FMUs without such parameters have no
+# model failure mode to reach the error state with.
+HUGE = 1.7976931348623157e308
+ARM_OVERFLOW = [("link[1].length", HUGE), ("link[1].massPerLength", HUGE)]
+FAILING = {name: ARM_OVERFLOW for name in
+           ("DeLucaSicilianoArm", "KhorramiZhengArm", "InnerLoop", "InversionFeedback", "InversionFeedforward")}
+
+
+def state_layout(raw):
+    """Byte offsets in a serialised state (fmi2-slave/src/snapshot.rs): the time, each value
+    as (tag, offset of its payload), each internal f64."""
+    at = 12
+    (glen,) = struct.unpack_from("<I", raw, at)
+    at += 4 + glen
+    time = at
+    at += 8
+    (n,) = struct.unpack_from("<I", raw, at)
+    at += 4
+    values = []
+    for _ in range(n):
+        tag = raw[at]
+        values.append((tag, at + 1))
+        at += 1 + {0: 8, 1: 4, 2: 1}.get(tag, 0)
+        if tag == 3:
+            (slen,) = struct.unpack_from("<I", raw, at)
+            at += 4 + slen
+    (m,) = struct.unpack_from("<I", raw, at)
+    at += 4
+    return {"time": time, "values": values, "internal": [at + 8 * k for k in range(m)]}
+
+
+def reseal(raw):
+    """Recomputes the FNV-1a checksum in the last 8 bytes, as a forger would."""
+    h = 0xcbf29ce484222325
+    for b in raw[:-8]:
+        h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
+    raw[-8:] = struct.pack("<Q", h)
 
 
 def expect(status, want, what):
@@ -167,9 +205,8 @@ def in_state(f, state):
         return c
     f.call("fmi2SetupExperiment", c, 0, 0.0, 0.0, 0, 0.0)
     if state == "error":
-        name, bad = FAILING[f.ident]
-        v = f.pick(name=name)
-        f.set_real(c, [v["vr"]], [bad])
+        for name, bad in FAILING[f.ident]:
+            expect(f.set_real(c, [f.pick(name=name)["vr"]], [bad]), OK, f"{name} = {bad} is in its range")
         f.call("fmi2EnterInitializationMode", c)
         expect(f.call("fmi2ExitInitializationMode", c), ERROR, "exit with an invalid parameter")
         logged("must be")
@@ -343,7 +380,7 @@ def cases(f):
         c0 = f.instantiate()
         for v in [x for x in fixed if x["name"].endswith(("length", "mass", "EI", "inertia"))][:1]:
             expect(f.set_real(c0, [v["vr"]], [-1.0]), ERROR, "a physical parameter below its minimum")
-            logged("outside [0, inf]")
+            logged("outside [")
         c = f.ready()
         for v in fixed[:1]:
             expect(f.set_real(c, [v["vr"]], [float(v["start"])]), ERROR, "fixed parameter while stepping")
@@ -382,6 +419,102 @@ def cases(f):
         logged("does not match")
         expect(f.step(c, math.nan, 1e-3), ERROR, "t = NaN")
         expect(f.step(c, 0.0, 1e-3), OK, "the instance is still usable")
+
+    @add("stop_time_is_enforced")
+    def _():
+        c = f.instantiate()
+        f.call("fmi2SetupExperiment", c, 0, 0.0, 0.0, 1, 0.01)
+        f.call("fmi2EnterInitializationMode", c)
+        f.call("fmi2ExitInitializationMode", c)
+        t = 0.0
+        for k in range(10):
+            # t accumulated as importers do: the last step ends at 0.01 up to rounding.
+            expect(f.step(c, t, 1e-3), OK, f"step {k + 1} of 10 up to the stop time")
+            t += 1e-3
+        expect(f.step(c, t, 1e-3), ERROR, "a step past the stop time")
+        logged("past the stop time")
+        c2 = f.instantiate()
+        f.call("fmi2SetupExperiment", c2, 0, 0.0, 0.0, 0, 0.01)
+        f.call("fmi2EnterInitializationMode", c2)
+        f.call("fmi2ExitInitializationMode", c2)
+        expect(f.step(c2, 0.0, 0.02), OK, "no stop time defined: any step")
+
+    @add("declared_ranges_are_what_set_accepts")
+    def _():
+        tested = 0
+        for v in f.vars:
+            if v["causality"] != "parameter" or v["type"] not in ("Real", "Integer"):
+                continue
+            for bound, outside in (("min", -math.inf), ("max", math.inf)):
+                if v[bound] is None:
+                    continue
+                c = f.instantiate()
+                if v["type"] == "Real":
+                    at, beyond = float(v[bound]), math.nextafter(float(v[bound]), outside)
+                    setter = f.set_real
+                else:
+                    at = int(v[bound])
+                    beyond = at - 1 if bound == "min" else at + 1
+                    setter = f.set_integer
+                expect(setter(c, [v["vr"]], [at]), OK, f"{v['name']} = its {bound} {at}")
+                expect(setter(c, [v["vr"]], [beyond]), ERROR, f"{v['name']} = {beyond}, beyond its {bound}")
+                f.lib.fmi2FreeInstance(c)
+                tested += 1
+        if tested:
+            logged("outside [")
+
+    @add("restored_states_are_validated")
+    def _():
+        c = f.ready()
+        for k in range(3):
+            f.step(c, k * 1e-3)
+        st = C.c_void_p()
+        f.call("fmi2GetFMUstate", c, C.byref(st))
+        size = C.c_size_t()
+        f.call("fmi2SerializedFMUstateSize", c, st, C.byref(size))
+        buf = C.create_string_buffer(size.value)
+        f.call("fmi2SerializeFMUstate", c, st, buf, size.value)
+        good = bytearray(buf.raw)
+        layout = state_layout(good)
+        edits = {"time": [("time", math.nan)], "time_inf": [("time", math.inf)]}
+        first_real = next(i for i, (tag, _) in enumerate(layout["values"]) if tag == 0)
+        edits["a_value"] = [("value", first_real, math.nan)]
+        if layout["internal"]:
+            edits["internal"] = [("internal", k, math.nan) for k in range(len(layout["internal"]))]
+        for what, changes in edits.items():
+            bad = bytearray(good)
+            for change in changes:
+                if change[0] == "time":
+                    off = layout["time"]
+                elif change[0] == "value":
+                    off = layout["values"][change[1]][1]
+                else:
+                    off = layout["internal"][change[1]]
+                bad[off:off + 8] = struct.pack("<d", change[-1])
+            reseal(bad)
+            st2 = C.c_void_p()
+            d = f.call("fmi2DeSerializeFMUstate", c, bytes(bad), len(bad), C.byref(st2))
+            s = f.call("fmi2SetFMUstate", c, st2) if d == OK else d
+            expect(s, ERROR, f"a state with a non-finite {what} (checksum recomputed)")
+            logged("not finite")
+        # The instance is unchanged: its time check still holds and it steps on.
+        expect(f.step(c, 1.0, 1e-3), ERROR, "a wrong communication point after the refused states")
+        expect(f.step(c, 3e-3, 1e-3), OK, "the instance steps on")
+
+    @add("non_finite_outputs_are_never_ok")
+    def _():
+        for v in inputs:
+            c = f.ready()
+            f.set_real(c, [v["vr"]], [1e308])
+            s1 = f.step(c, 0.0)
+            for _ in range(20):
+                if s1 != OK:
+                    break
+                s1 = f.step(c, f.get_time(c))
+            s, values = f.get_real(c, f.outputs())
+            assert s == ERROR or all(math.isfinite(x) for x in values), \
+                f"{v['name']} = 1e308: fmi2GetReal returned {s} with {values[:4]}..."
+            f.lib.fmi2FreeInstance(c)
 
     @add("huge_step")
     def _():

@@ -188,9 +188,15 @@ def test_clear_errors_for_bad_systems(tmp_path, integrator):
 
 
 def test_an_fmu_error_is_reported_with_the_fmu_log(tmp_path):
-    err = failing(tmp_path, SCENARIOS / "deluca-fig4.ssd", "--set", "arm.link[2].EI=0", "--stop", "1")
+    # Each value is inside its declared range; together the link's mass overflows.
+    huge = "1.7976931348623157e308"
+    err = failing(tmp_path, SCENARIOS / "deluca-fig4.ssd", "--set", f"arm.link[2].length={huge}",
+                  "--set", f"arm.link[2].massPerLength={huge}", "--stop", "1")
     assert "during initialisation" in err and "of arm returned fmi2Error" in err, err
-    assert "link[2].EI must be finite and > 0" in err, err
+    assert "link[2].mass (massPerLength * length) must be finite and > 0" in err, err
+    # A value outside the declared range is refused by the set itself, with the range.
+    err = failing(tmp_path, SCENARIOS / "deluca-fig4.ssd", "--set", "arm.link[2].EI=0", "--stop", "1")
+    assert "fmi2SetReal of arm returned fmi2Error" in err and "outside [" in err, err
 
 
 def test_clear_errors_for_bad_options_and_files(tmp_path):

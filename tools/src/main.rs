@@ -9,7 +9,8 @@ mod reproduce;
 mod scenarios;
 
 use clap::{Parser, Subcommand};
-use flexarm_tools::master::{ParamValue, RunOptions, System};
+use flexarm_tools::master::system::CsvWriter;
+use flexarm_tools::master::{temp, ParamValue, RunOptions, System};
 use fmu_plant::arm::Arm;
 use fmu_plant::config::ArmConfig;
 use std::path::PathBuf;
@@ -28,7 +29,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Build the FMU shared libraries (release) and write every .fmu archive.
+    /// Build the FMU shared libraries (release), write every .fmu archive, and every paper
+    /// scenario as a self-contained .ssp in the sibling folder ssp/ (target/ssp).
     Package {
         /// Output folder.
         #[arg(long, default_value = "target/fmus")]
@@ -75,16 +77,21 @@ enum Cmd {
     Run {
         /// The system structure description.
         system: PathBuf,
-        #[arg(long)]
+        // allow_negative_numbers: `--step -0.001` reaches our own check ("must be > 0")
+        // instead of clap's "unexpected argument '-0'".
+        #[arg(long, allow_negative_numbers = true)]
         start: Option<f64>,
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         stop: Option<f64>,
         /// Communication step [s].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         step: Option<f64>,
         /// Interval between recorded rows [s] (a multiple of the step).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         output_interval: Option<f64>,
+        /// Refuse a run that would record more rows than this.
+        #[arg(long, default_value_t = flexarm_tools::master::system::DEFAULT_MAX_ROWS)]
+        max_rows: usize,
         /// gauss-seidel or jacobi.
         #[arg(long)]
         algorithm: Option<flexarm_tools::master::Algorithm>,
@@ -121,6 +128,12 @@ fn run(cli: Cli) -> Result<(), String> {
                 let path = package::write_fmu(spec, &out)?;
                 println!("wrote {}", path.display());
             }
+            // Every scenario as a self-contained .ssp beside the FMUs' folder.
+            let ssp_dir = out.with_file_name("ssp");
+            for s in scenarios::all() {
+                let path = package::write_ssp(s.name, &s.system, &out, &ssp_dir)?;
+                println!("wrote {}", path.display());
+            }
             Ok(())
         }
         Cmd::Xml { check } => {
@@ -138,6 +151,7 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 out
             };
+            temp::remove_on_signal()?;
             reproduce::run(&out, quiet)
         }
         Cmd::Bench { short } => bench::run(short),
@@ -161,6 +175,7 @@ fn run(cli: Cli) -> Result<(), String> {
             outputs,
             out,
             quiet,
+            max_rows,
         } => {
             let overrides = set
                 .iter()
@@ -175,16 +190,19 @@ fn run(cli: Cli) -> Result<(), String> {
                 overrides,
                 outputs: (!outputs.is_empty()).then_some(outputs),
                 quiet,
+                max_rows: Some(max_rows),
             };
+            temp::remove_on_signal()?;
             let mut sys = System::from_file(&system)?;
-            let results = sys.run(&opts)?;
-            results.write_csv(&out)?;
+            // Rows go to the file as they are taken: memory does not grow with the run.
+            let mut csv = CsvWriter::create(&out)?;
+            sys.run_into(&opts, &mut csv)?;
             if !quiet {
                 eprintln!(
                     "wrote {} ({} rows, {} columns)",
                     out.display(),
-                    results.rows.len(),
-                    results.names.len() + 1
+                    csv.rows,
+                    csv.columns
                 );
             }
             Ok(())

@@ -1,6 +1,7 @@
 //! `flexarm package`: build the shared libraries and write finished `.fmu` archives.
 
 use crate::catalogue::FmuSpec;
+use flexarm_tools::master::SystemDescription;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -73,6 +74,86 @@ pub fn write_fmu(spec: &FmuSpec, out: &Path) -> Result<PathBuf, String> {
     )?;
     zip.finish()
         .map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
+}
+
+/// An identifier (letters, digits, `_`, not starting with a digit): OMSimulator refuses other
+/// system names, e.g. `deluca-fig5`.
+pub fn identifier(name: &str) -> String {
+    let mut id: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    if !id.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+        id.insert(0, '_');
+    }
+    id
+}
+
+/// Writes `<out>/<name>.ssp`: a self-contained SSP archive of `system` with
+/// `SystemStructure.ssd` at its root and every FMU it uses, copied from `fmus`, under
+/// `resources/`; system and component names made identifiers. Other tools (libcosim,
+/// OMSimulator) run it as it is.
+pub fn write_ssp(
+    name: &str,
+    system: &SystemDescription,
+    fmus: &Path,
+    out: &Path,
+) -> Result<PathBuf, String> {
+    let mut ssd = system.clone();
+    ssd.name = identifier(&system.name);
+    let mut files: Vec<String> = Vec::new();
+    let renamed: Vec<(String, String)> = ssd
+        .components
+        .iter()
+        .map(|c| (c.name.clone(), identifier(&c.name)))
+        .collect();
+    for c in &mut ssd.components {
+        let file = Path::new(&c.source)
+            .file_name()
+            .ok_or(format!("component '{}' has no FMU file name", c.name))?
+            .to_string_lossy()
+            .into_owned();
+        c.source = format!("resources/{file}");
+        c.name = identifier(&c.name);
+        if !files.contains(&file) {
+            files.push(file);
+        }
+    }
+    let rename = |n: &mut String| {
+        if let Some((_, new)) = renamed.iter().find(|(old, _)| old == n) {
+            *n = new.clone();
+        }
+    };
+    for c in &mut ssd.connections {
+        rename(&mut c.start_element);
+        rename(&mut c.end_element);
+    }
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let path = out.join(format!("{name}.ssp"));
+    let file = File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+    let mut zip = ZipWriter::new(file);
+    // FMUs are zip archives already: stored, not compressed again.
+    let stored = SimpleFileOptions::default().compression_method(CompressionMethod::Stored);
+    let deflated = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated);
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    zip.start_file("SystemStructure.ssd", deflated)
+        .map_err(|e| err(&e))?;
+    zip.write_all(ssd.to_xml().as_bytes())
+        .map_err(|e| err(&e))?;
+    for f in &files {
+        let src = fmus.join(f);
+        let bytes = std::fs::read(&src).map_err(|e| {
+            format!(
+                "cannot read {} (package the FMUs first): {e}",
+                src.display()
+            )
+        })?;
+        zip.start_file(format!("resources/{f}"), stored)
+            .map_err(|e| err(&e))?;
+        zip.write_all(&bytes).map_err(|e| err(&e))?;
+    }
+    zip.finish().map_err(|e| err(&e))?;
     Ok(path)
 }
 

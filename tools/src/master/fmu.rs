@@ -5,6 +5,7 @@
 
 use super::log::{drain, Message};
 use super::model::ModelInfo;
+use super::temp::TempDir;
 use fmi_sys::fmi2 as sys;
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
@@ -19,27 +20,15 @@ pub struct Fmu {
     binding: Arc<sys::Fmi2Binding>,
 }
 
-/// A folder removed when dropped (the unpacked archive).
-struct TempDir(PathBuf);
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn unpack(archive: &Path) -> Result<TempDir, String> {
-    static COUNTER: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
-    let n = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!("flexarm-master-{}-{n}", std::process::id()));
+/// Unpacks a zip archive (an `.fmu` or `.ssp`) into a new temporary folder.
+pub(crate) fn unpack(archive: &Path, prefix: &str, what: &str) -> Result<TempDir, String> {
     let file = std::fs::File::open(archive)
         .map_err(|e| format!("cannot open {}: {e}", archive.display()))?;
     let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| format!("{} is not a zip archive (an .fmu): {e}", archive.display()))?;
-    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let temp = TempDir(dir.clone());
+        .map_err(|e| format!("{} is not a zip archive ({what}): {e}", archive.display()))?;
+    let temp = TempDir::new(prefix)?;
     // zip's extract refuses entries that would escape the folder.
-    zip.extract(&dir)
+    zip.extract(temp.path())
         .map_err(|e| format!("cannot unpack {}: {e}", archive.display()))?;
     Ok(temp)
 }
@@ -92,8 +81,8 @@ impl Fmu {
         let (dir, temp) = if path.is_dir() {
             (path.to_path_buf(), None)
         } else {
-            let t = unpack(path)?;
-            (t.0.clone(), Some(t))
+            let t = unpack(path, "flexarm-fmu-", "an .fmu")?;
+            (t.path().to_path_buf(), Some(t))
         };
         let xml_path = dir.join("modelDescription.xml");
         let xml = std::fs::read_to_string(&xml_path)

@@ -6,6 +6,7 @@ pub mod log;
 pub mod model;
 pub mod ssd;
 pub mod system;
+pub mod temp;
 
 pub use ssd::{ParamValue, SystemDescription};
 pub use system::{Algorithm, Results, RunOptions, System};

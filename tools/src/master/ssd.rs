@@ -2,6 +2,8 @@
 //! their parameter values, connections, the default experiment, and the master settings in a
 //! flexarm annotation that other tools ignore.
 
+use super::fmu::unpack;
+use super::temp::TempDir;
 use std::path::{Path, PathBuf};
 
 pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
@@ -9,6 +11,8 @@ pub const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 pub const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 pub const NS_FLEXARM: &str = "urn:flexarm:master";
 pub const ANNOTATION: &str = "org.flexarm.master";
+pub const NS_OMS: &str =
+    "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParamValue {
@@ -253,39 +257,63 @@ impl SystemDescription {
         })
     }
 
-    /// Reads an `.ssd` file, or the `SystemStructure.ssd` of an `.ssp` archive (unpacked next
-    /// to a temporary folder returned alongside, which holds the archive's resources).
-    pub fn read(path: &Path) -> Result<(Self, PathBuf), String> {
+    /// Reads an `.ssd` file, or the `SystemStructure.ssd` of an `.ssp` archive. Returns the
+    /// folder component sources are relative to; for an `.ssp`, the temporary folder it was
+    /// unpacked into, which must outlive the system built from it. Inside an archive every
+    /// source must stay inside the archive.
+    pub fn read(path: &Path) -> Result<(Self, PathBuf, Option<TempDir>), String> {
         let is_ssp = path.extension().is_some_and(|e| e == "ssp");
         if is_ssp {
-            let dir = std::env::temp_dir().join(format!(
-                "flexarm-ssp-{}-{}",
-                std::process::id(),
-                path.file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default()
-            ));
-            let file = std::fs::File::open(path)
-                .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
-            let mut zip = zip::ZipArchive::new(file)
-                .map_err(|e| format!("{} is not an .ssp archive: {e}", path.display()))?;
-            zip.extract(&dir)
-                .map_err(|e| format!("cannot unpack {}: {e}", path.display()))?;
-            let ssd = dir.join("SystemStructure.ssd");
+            let dir = unpack(path, "flexarm-ssp-", "an .ssp")?;
+            let ssd = dir.path().join("SystemStructure.ssd");
             let text = std::fs::read_to_string(&ssd).map_err(|e| {
                 format!(
                     "{}: no SystemStructure.ssd at its root: {e}",
                     path.display()
                 )
             })?;
-            let sys = Self::parse(&text, &dir).map_err(|e| format!("{}: {e}", path.display()))?;
-            return Ok((sys, dir));
+            let sys = Self::parse(&text, dir.path())
+                .and_then(|sys| {
+                    sys.check_sources_inside(dir.path())?;
+                    Ok(sys)
+                })
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            return Ok((sys, dir.path().to_path_buf(), Some(dir)));
         }
         let text = std::fs::read_to_string(path)
             .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let sys = Self::parse(&text, &base).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok((sys, base))
+        Ok((sys, base, None))
+    }
+
+    /// An archive is self-contained: a component source that is absolute, climbs out with
+    /// `..` or resolves (through links) outside `root` is refused.
+    fn check_sources_inside(&self, root: &Path) -> Result<(), String> {
+        let root = root
+            .canonicalize()
+            .map_err(|e| format!("{}: {e}", root.display()))?;
+        for c in &self.components {
+            let relative = Path::new(&c.source).components().all(|p| {
+                matches!(
+                    p,
+                    std::path::Component::Normal(_) | std::path::Component::CurDir
+                )
+            });
+            let inside = relative
+                && root
+                    .join(&c.source)
+                    .canonicalize()
+                    .map_or(true, |p| p.starts_with(&root));
+            if !inside {
+                return Err(format!(
+                    "component '{}': source '{}' is outside the archive; an .ssp must contain \
+                     its FMUs (e.g. resources/{}.fmu)",
+                    c.name, c.source, c.name
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The description as SSP 1.0 XML.
@@ -297,6 +325,7 @@ impl SystemDescription {
                 .replace('>', "&gt;")
                 .replace('"', "&quot;")
         };
+        let s = &self.settings;
         let mut x = String::new();
         let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
         let _ = writeln!(
@@ -366,8 +395,14 @@ impl SystemDescription {
             );
         }
         let _ = writeln!(x, "    </ssd:Connections>");
+        if let Some(h) = s.step_size {
+            // OMSimulator's fixed-step master reads its step here; other tools ignore it.
+            let _ = writeln!(
+                x,
+                r#"    <ssd:Annotations><ssc:Annotation type="org.openmodelica"><oms:Annotations xmlns:oms="{NS_OMS}"><oms:SimulationInformation><oms:FixedStepMaster description="oms-ma" stepSize="{h:?}"/></oms:SimulationInformation></oms:Annotations></ssc:Annotation></ssd:Annotations>"#
+            );
+        }
         let _ = writeln!(x, "  </ssd:System>");
-        let s = &self.settings;
         let mut attrs = String::new();
         if let Some(t) = s.start_time {
             let _ = write!(attrs, r#" startTime="{t:?}""#);

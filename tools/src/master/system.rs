@@ -51,6 +51,8 @@ pub struct RunOptions {
     /// Record only these `instance.variable` (default: every output of every component).
     pub outputs: Option<Vec<String>>,
     pub quiet: bool,
+    /// Refuse a run that would record more rows (default [`DEFAULT_MAX_ROWS`]).
+    pub max_rows: Option<usize>,
 }
 
 /// Values of one base type moved along connections from one component to another.
@@ -69,29 +71,108 @@ struct Component {
     instance: Instance,
 }
 
+/// Where a run's recorded rows go: kept in memory ([`Results`]) or streamed to a file
+/// ([`CsvWriter`]). Each row is the time followed by the recorded variables.
+pub trait Recorder {
+    fn begin(&mut self, names: &[String]) -> Result<(), String>;
+    fn row(&mut self, row: &[f64]) -> Result<(), String>;
+    fn finish(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// At most this many rows by default (`RunOptions::max_rows`): a run that would record more
+/// is refused before it starts, instead of filling memory or the disk.
+pub const DEFAULT_MAX_ROWS: usize = 10_000_000;
+
 /// The results of a run: one column per recorded variable.
+#[derive(Default)]
 pub struct Results {
     pub names: Vec<String>,
     pub rows: Vec<Vec<f64>>,
 }
 
-impl Results {
-    pub fn write_csv(&self, path: &Path) -> Result<(), String> {
-        let mut f = std::io::BufWriter::new(
-            std::fs::File::create(path)
-                .map_err(|e| format!("cannot create {}: {e}", path.display()))?,
-        );
-        let header: Vec<String> = std::iter::once("time".to_string())
-            .chain(self.names.iter().cloned())
+impl Recorder for Results {
+    fn begin(&mut self, names: &[String]) -> Result<(), String> {
+        self.names = names.to_vec();
+        self.rows.clear();
+        Ok(())
+    }
+    fn row(&mut self, row: &[f64]) -> Result<(), String> {
+        self.rows.push(row.to_vec());
+        Ok(())
+    }
+}
+
+/// Rows written to a CSV file as they come (FMPy's and pandas' format: quoted header, `time`
+/// first, shortest round-trip numbers).
+pub struct CsvWriter {
+    path: std::path::PathBuf,
+    out: std::io::BufWriter<std::fs::File>,
+    line: String,
+    pub rows: usize,
+    pub columns: usize,
+}
+
+impl CsvWriter {
+    pub fn create(path: &Path) -> Result<CsvWriter, String> {
+        let file = std::fs::File::create(path)
+            .map_err(|e| format!("cannot create {}: {e}", path.display()))?;
+        Ok(CsvWriter {
+            path: path.to_path_buf(),
+            out: std::io::BufWriter::new(file),
+            line: String::new(),
+            rows: 0,
+            columns: 0,
+        })
+    }
+    fn io(&self, e: std::io::Error) -> String {
+        format!("cannot write {}: {e}", self.path.display())
+    }
+}
+
+impl Recorder for CsvWriter {
+    fn begin(&mut self, names: &[String]) -> Result<(), String> {
+        self.columns = names.len() + 1;
+        let header: Vec<String> = std::iter::once("time")
+            .chain(names.iter().map(String::as_str))
             .map(|n| format!("\"{n}\""))
             .collect();
-        let io = |e: std::io::Error| format!("{}: {e}", path.display());
-        writeln!(f, "{}", header.join(",")).map_err(io)?;
-        for row in &self.rows {
-            let line: Vec<String> = row.iter().map(|x| format!("{x}")).collect();
-            writeln!(f, "{}", line.join(",")).map_err(io)?;
+        writeln!(self.out, "{}", header.join(",")).map_err(|e| self.io(e))
+    }
+    fn row(&mut self, row: &[f64]) -> Result<(), String> {
+        self.line.clear();
+        let mut buf = ryu::Buffer::new();
+        for (k, x) in row.iter().enumerate() {
+            if k > 0 {
+                self.line.push(',');
+            }
+            // ryu prints the shortest text that reads back to the same double.
+            self.line.push_str(if x.is_finite() {
+                buf.format_finite(*x)
+            } else {
+                "nan"
+            });
         }
-        f.flush().map_err(io)
+        self.line.push('\n');
+        self.rows += 1;
+        self.out
+            .write_all(self.line.as_bytes())
+            .map_err(|e| self.io(e))
+    }
+    fn finish(&mut self) -> Result<(), String> {
+        self.out.flush().map_err(|e| self.io(e))
+    }
+}
+
+impl Results {
+    pub fn write_csv(&self, path: &Path) -> Result<(), String> {
+        let mut w = CsvWriter::create(path)?;
+        w.begin(&self.names)?;
+        for row in &self.rows {
+            w.row(row)?;
+        }
+        w.finish()
     }
 
     /// A recorded column by name (`time` is the first).
@@ -120,6 +201,8 @@ pub struct System {
     cache: Vec<Vec<f64>>,
     settings: super::ssd::Settings,
     parameters: Vec<(usize, String, ParamValue)>,
+    /// The unpacked `.ssp` the FMUs came from, removed with the system.
+    _unpacked: Option<super::temp::TempDir>,
 }
 
 fn kind_of(ty: VarType) -> Result<VarType, String> {
@@ -127,6 +210,43 @@ fn kind_of(ty: VarType) -> Result<VarType, String> {
         VarType::Real | VarType::Integer | VarType::Boolean => Ok(ty),
         other => Err(format!("{other:?} connections are not supported")),
     }
+}
+
+/// The connectors an SSD declares for a component must be what its FMU has: a variable of
+/// that name, with the causality the SSP kind stands for and the declared type.
+fn check_connectors(
+    c: &super::ssd::Component,
+    info: &super::model::ModelInfo,
+) -> Result<(), String> {
+    for k in &c.connectors {
+        let at = format!("component '{}', connector '{}'", c.name, k.name);
+        let causality = match k.kind.as_str() {
+            "input" | "output" | "parameter" | "calculatedParameter" => k.kind.as_str(),
+            other => {
+                return Err(format!(
+                    "{at}: kind '{other}' is not one of input, output, parameter, \
+                     calculatedParameter (SSP 1.0 kinds an FMI 2 variable can have)"
+                ))
+            }
+        };
+        let v = info.variable(&k.name).ok_or(format!(
+            "{at}: the FMU {} has no variable '{}'",
+            info.model_identifier, k.name
+        ))?;
+        if v.causality != causality {
+            return Err(format!(
+                "{at}: declared kind '{causality}', but the FMU's variable is a {}",
+                v.causality
+            ));
+        }
+        if !k.ty.is_empty() && k.ty != format!("{:?}", v.ty) {
+            return Err(format!(
+                "{at}: declared type ssc:{}, but the FMU's variable is {:?}",
+                k.ty, v.ty
+            ));
+        }
+    }
+    Ok(())
 }
 
 impl System {
@@ -151,6 +271,7 @@ impl System {
                     f
                 }
             };
+            check_connectors(c, &fmu.info)?;
             let instance = fmu.instantiate(&c.name, false)?;
             for (p, v) in &c.parameters {
                 parameters.push((k, p.clone(), v.clone()));
@@ -257,13 +378,16 @@ impl System {
             cache,
             settings: desc.settings.clone(),
             parameters,
+            _unpacked: None,
         })
     }
 
     /// Builds the system of an `.ssd` or `.ssp` file.
     pub fn from_file(path: &Path) -> Result<System, String> {
-        let (desc, base) = SystemDescription::read(path)?;
-        Self::build(&desc, &base)
+        let (desc, base, unpacked) = SystemDescription::read(path)?;
+        let mut sys = Self::build(&desc, &base).map_err(|e| format!("{}: {e}", path.display()))?;
+        sys._unpacked = unpacked;
+        Ok(sys)
     }
 
     fn set_value(&mut self, comp: usize, var: &str, v: &ParamValue) -> Result<(), String> {
@@ -351,6 +475,13 @@ impl System {
 
     /// Runs the co-simulation and returns the recorded results.
     pub fn run(&mut self, o: &RunOptions) -> Result<Results, String> {
+        let mut r = Results::default();
+        self.run_into(o, &mut r)?;
+        Ok(r)
+    }
+
+    /// Runs the co-simulation, handing every recorded row to `rec` as it is taken.
+    pub fn run_into(&mut self, o: &RunOptions, rec: &mut dyn Recorder) -> Result<(), String> {
         let first = self.components.first().map(|c| &c.fmu.info);
         let start = o
             .start
@@ -372,28 +503,48 @@ impl System {
             (None, Some(s)) => s.parse()?,
             (None, None) => Algorithm::GaussSeidel,
         };
+        // `{:?}`: exponent notation, where `{}` would print 1e-320 with 320 digits.
         let valid =
             start.is_finite() && h.is_finite() && h > 0.0 && stop.is_finite() && stop > start;
         if !valid {
             return Err(format!(
-                "invalid experiment: start {start}, stop {stop}, step {h}"
+                "invalid experiment: start {start:?}, stop {stop:?}, step {h:?} \
+                 (the step must be > 0 and the stop after the start)"
             ));
         }
         let interval = o
             .output_interval
             .or(self.settings.output_interval)
             .unwrap_or(h);
-        let every = (interval / h).round().max(1.0) as usize;
-        if ((every as f64) * h - interval).abs() > 1e-9 * interval {
-            return Err(format!(
-                "the output interval {interval} is not a multiple of the step {h}"
-            ));
+        if !(interval.is_finite() && interval > 0.0) {
+            return Err(format!("the output interval must be > 0, got {interval:?}"));
         }
-        let steps = ((stop - start) / h).round() as usize;
-        if ((steps as f64) * h - (stop - start)).abs() > 1e-9 * (stop - start) {
+        // Counts are whole numbers of steps up to rounding (the same 1e-9 rule as the
+        // FMUs' sub-steps); a count beyond 2^53 steps cannot be kept exactly at all.
+        let whole = |ratio: f64, what: &str| -> Result<usize, String> {
+            let n = ratio.round();
+            if !(n >= 1.0 && n <= 2f64.powi(53)) {
+                return Err(format!(
+                    "{what} / step {h:?} = {ratio:e} steps: the step is too small (or too large)"
+                ));
+            }
+            if (ratio - n).abs() > 1e-9 * n {
+                return Err(format!("{what} is not a multiple of the step {h:?}"));
+            }
+            Ok(n as usize)
+        };
+        let every = whole(interval / h, &format!("the output interval {interval:?}"))?;
+        let steps = whole(
+            (stop - start) / h,
+            &format!("stop - start = {:?}", stop - start),
+        )?;
+        let rows = steps / every + 1;
+        let max_rows = o.max_rows.unwrap_or(DEFAULT_MAX_ROWS);
+        if rows > max_rows {
             return Err(format!(
-                "stop - start = {} is not a multiple of the step {h}",
-                stop - start
+                "the run would record {rows} rows ((stop - start) / output interval + 1), more \
+                 than the limit of {max_rows}: choose a larger output interval or raise the \
+                 limit (--max-rows)"
             ));
         }
         // Recorded variables.
@@ -455,9 +606,11 @@ impl System {
             c.instance.exit_initialization().map_err(init)?;
         }
         self.propagate().map_err(init)?;
-        let mut rows = Vec::with_capacity(steps / every + 2);
-        let sample = |sys: &mut System, t: f64, rows: &mut Vec<Vec<f64>>| -> Result<(), String> {
-            let mut row = Vec::with_capacity(record.len() + 1);
+        let names: Vec<String> = record.iter().map(|r| r.1.clone()).collect();
+        rec.begin(&names)?;
+        let mut row = Vec::with_capacity(record.len() + 1);
+        let mut sample = |sys: &mut System, t: f64| -> Result<(), String> {
+            row.clear();
             row.push(t);
             for (ci, _, vr, ty) in &record {
                 let inst = &mut sys.components[*ci].instance;
@@ -480,10 +633,9 @@ impl System {
                 };
                 row.push(x);
             }
-            rows.push(row);
-            Ok(())
+            rec.row(&row)
         };
-        sample(self, start, &mut rows)?;
+        sample(self, start)?;
         let wall = Instant::now();
         let mut last_report = 0.0;
         for k in 0..steps {
@@ -519,7 +671,7 @@ impl System {
             if (k + 1) % every == 0 {
                 // Feedthrough outputs reflect the inputs at the new time.
                 self.propagate()?;
-                sample(self, start + (k + 1) as f64 * h, &mut rows)?;
+                sample(self, start + (k + 1) as f64 * h)?;
             }
             if !o.quiet {
                 let elapsed = wall.elapsed().as_secs_f64();
@@ -545,10 +697,7 @@ impl System {
         for c in &mut self.components {
             c.instance.terminate()?;
         }
-        Ok(Results {
-            names: record.into_iter().map(|r| r.1).collect(),
-            rows,
-        })
+        rec.finish()
     }
 }
 

@@ -1,0 +1,148 @@
+"""`flexarm run` on bad input and on the ways a run can end (issue 9): temporary folders
+unique and always removed, no abort on absurd options, SSD connectors checked against the
+FMUs, archive sources confined to the archive, and clear messages."""
+
+import os
+import signal
+import subprocess
+import time
+import zipfile
+
+import pytest
+
+from conftest import ROOT, run
+
+FLEXARM = ROOT / "target" / "release" / "flexarm"
+SCENARIOS = ROOT / "scenarios"
+SSP = ROOT / "target" / "ssp"
+FMUS = ROOT / "target" / "fmus"
+FIG4 = SCENARIOS / "deluca-fig4.ssd"
+
+
+def flexarm(tmp_path, *args, tmpdir=None):
+    env = dict(os.environ)
+    if tmpdir is not None:
+        env["TMPDIR"] = str(tmpdir)
+    return run([FLEXARM, "run", *args, "-q", "-o", tmp_path / "out.csv"], env=env)
+
+
+def refused(tmp_path, *args):
+    r = flexarm(tmp_path, *args)
+    assert r.returncode == 1, (r.returncode, r.stderr)
+    assert "panicked" not in r.stderr and "memory allocation" not in r.stderr, r.stderr
+    assert r.stderr.startswith("flexarm: error: ") and r.stderr.count("\n") <= 3, r.stderr
+    return r.stderr
+
+
+def ssp_with(tmp_path, name, ssd_text, fmus=("DeLucaSicilianoArm", "JointTrajectory", "InversionFeedback")):
+    path = tmp_path / name
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("SystemStructure.ssd", ssd_text)
+        for f in fmus:
+            z.write(FMUS / f"{f}.fmu", f"resources/{f}.fmu")
+    return path
+
+
+def fig4_text():
+    return FIG4.read_text().replace("../target/fmus/", "resources/")
+
+
+@pytest.mark.parametrize("outcome", ["success", "error"])
+def test_temporary_folders_are_removed_on_every_exit(tmp_path, outcome):
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    args = [SSP / "deluca-fig4.ssp", "--stop", "0.5"]
+    if outcome == "error":
+        args += ["--set", "arm.link[2].EI=-1"]
+    r = flexarm(tmp_path, *args, tmpdir=tmp)
+    assert (r.returncode == 0) == (outcome == "success"), r.stderr
+    assert list(tmp.iterdir()) == []
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_temporary_folders_are_removed_on_a_signal(tmp_path, sig):
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    env = dict(os.environ, TMPDIR=str(tmp))
+    # Khorrami's PD loop at 5 us: long enough to be interrupted while running.
+    p = subprocess.Popen([FLEXARM, "run", SSP / "khorrami-fig3-pd.ssp", "-q", "-o", tmp_path / "out.csv"],
+                         env=env, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 20
+    while time.time() < deadline and len(list(tmp.iterdir())) < 3:
+        time.sleep(0.02)
+    assert len(list(tmp.iterdir())) >= 3, "the archive and its FMUs were unpacked"
+    time.sleep(0.2)
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=20)
+    assert p.returncode == 130, (p.returncode, err)
+    assert list(tmp.iterdir()) == [], list(tmp.iterdir())
+
+
+def test_two_archives_of_the_same_name_never_mix(tmp_path):
+    """A stale unpack folder was reused when a process id repeated (containers). Unique
+    folders make that impossible; this guards the other way to get it wrong, an unpack or a
+    cache keyed by the archive's name rather than its content."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    a.mkdir()
+    b.mkdir()
+    fast = ssp_with(a, "fig.ssp", fig4_text())
+    slow = ssp_with(b, "fig.ssp", fig4_text().replace('<ssv:Real value="8.0"/>', '<ssv:Real value="4.0"/>'))
+    outs = []
+    for archive in (fast, slow):
+        r = run([FLEXARM, "run", archive, "-q", "--stop", "1", "-o", archive.with_suffix(".csv")])
+        assert r.returncode == 0, r.stderr
+        outs.append(archive.with_suffix(".csv").read_text())
+    assert outs[0] != outs[1], "the second archive ran the first's system"
+
+
+def test_absurd_output_is_refused_not_aborted(tmp_path):
+    err = refused(tmp_path, FIG4, "--step", "1e-12", "--output-interval", "1e-12")
+    assert "rows" in err and "--max-rows" in err, err
+    # With a large enough limit the same request is checked, not allocated up front.
+    err = refused(tmp_path, FIG4, "--step", "1e-320")
+    assert "too small" in err and len(err) < 300, err
+
+
+def test_results_stream_to_the_file(tmp_path):
+    r = flexarm(tmp_path, FIG4, "--stop", "2", "--output-interval", "0.001")
+    assert r.returncode == 0, r.stderr
+    lines = (tmp_path / "out.csv").read_text().splitlines()
+    assert len(lines) == 2002 and lines[0].startswith('"time"')
+
+
+def test_clear_messages_for_bad_numbers(tmp_path):
+    assert "output interval must be > 0, got -1.0" in refused(tmp_path, FIG4, "--output-interval=-1")
+    err = refused(tmp_path, FIG4, "--step", "-0.001")
+    assert "step -0.001" in err and "must be > 0" in err, err
+    err = refused(tmp_path, FIG4, "--stop", "-5")
+    assert "stop after the start" in err, err
+
+
+@pytest.mark.parametrize("edit,message", [
+    (('name="joint[1].torque" kind="input"', 'name="joint[1].force" kind="input"'),
+     "connector 'joint[1].force': the FMU DeLucaSicilianoArm has no variable 'joint[1].force'"),
+    (('name="joint[1].angle" kind="output"><ssc:Real/>', 'name="joint[1].angle" kind="output"><ssc:Integer/>'),
+     "connector 'joint[1].angle': declared type ssc:Integer, but the FMU's variable is Real"),
+    (('name="joint[1].angle" kind="output"', 'name="joint[1].angle" kind="sideways"'),
+     "connector 'joint[1].angle': kind 'sideways' is not one of"),
+    (('name="joint[1].angle" kind="output"', 'name="joint[1].angle" kind="input"'),
+     "declared kind 'input', but the FMU's variable is a output"),
+])
+def test_connectors_are_checked_against_the_fmu(tmp_path, edit, message):
+    text = FIG4.read_text()
+    assert text.count(edit[0]) >= 1, edit[0]
+    bad = tmp_path / "bad.ssd"
+    bad.write_text(text.replace(edit[0], edit[1], 1).replace("../target/fmus/", str(FMUS) + "/"))
+    err = refused(tmp_path, bad)
+    assert message in err, err
+    assert str(bad) in err and "component '" in err, err
+
+
+def test_archive_sources_stay_inside_the_archive(tmp_path):
+    outside = tmp_path / "x.fmu"
+    outside.write_bytes((FMUS / "DeLucaSicilianoArm.fmu").read_bytes())
+    for source in ["../../../x.fmu", str(outside), "resources/../../x.fmu"]:
+        text = fig4_text().replace('source="resources/DeLucaSicilianoArm.fmu"', f'source="{source}"')
+        archive = ssp_with(tmp_path, "escape.ssp", text)
+        err = refused(tmp_path, archive)
+        assert f"source '{source}' is outside the archive" in err, err

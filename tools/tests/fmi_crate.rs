@@ -1,0 +1,144 @@
+//! Every packaged FMU imported by the `fmi` crate (fmi-rs, the design card's FMI library), a
+//! second importer independent of our master: its schema parser reads our model descriptions,
+//! its bindings instantiate, initialise and step every FMU; the arms driven by a torque agree
+//! bit for bit with the same calls made through our master's importer. Needs the packaged FMUs
+//! (`flexarm package`).
+
+use flexarm_tools::master::fmu::Fmu;
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common};
+use fmi::schema::fmi2::{
+    Causality, Fmi2ModelDescription as FmiModelDescription, ScalarVariableElement,
+};
+use fmi::traits::FmiImport;
+use std::path::{Path, PathBuf};
+
+const FMUS: [&str; 8] = [
+    "DeLucaSicilianoArm",
+    "KhorramiZhengArm",
+    "JointTrajectory",
+    "JointPD",
+    "InnerLoop",
+    "TipVelocityFeedback",
+    "InversionFeedback",
+    "InversionFeedforward",
+];
+const STEPS: usize = 200;
+const H: f64 = 1e-3;
+
+fn fmu(name: &str) -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmus/{name}.fmu"));
+    assert!(
+        p.exists(),
+        "{} is missing: run `flexarm package`",
+        p.display()
+    );
+    p
+}
+
+/// Parameters set before initialisation: TipVelocityFeedback's default gain is 0, which
+/// would leave its outputs at 0 and test nothing.
+fn parameters(name: &str) -> Vec<(&'static str, f64)> {
+    match name {
+        "TipVelocityFeedback" => vec![("joint[1].gain", -0.5), ("joint[2].gain", -1.0)],
+        _ => vec![],
+    }
+}
+
+/// A small, time-varying value for input k at time t: every input moves.
+fn input(k: usize, t: f64) -> f64 {
+    0.01 * (1.0 + k as f64) * (2.0 * t + k as f64).sin()
+}
+
+/// Value references of the Real variables of one causality, as the `fmi` crate parsed them.
+fn reals(md: &FmiModelDescription, c: Causality) -> Vec<u32> {
+    md.get_model_variables()
+        .filter(|v| v.causality == c && matches!(v.elem, ScalarVariableElement::Real(_)))
+        .map(|v| v.value_reference)
+        .collect()
+}
+
+/// Runs an FMU through the `fmi` crate: every Real input driven by [`input`]; returns the
+/// inputs, the outputs and every Real output after every step.
+fn run_fmi_crate(name: &str) -> (Vec<u32>, Vec<u32>, Vec<Vec<f64>>) {
+    let import: Fmi2Import = fmi::import::from_path(fmu(name))
+        .unwrap_or_else(|e| panic!("{name}: the fmi crate cannot import it: {e}"));
+    let md = import.model_description();
+    assert_eq!(md.fmi_version, "2.0");
+    let (inputs, outputs) = (reals(md, Causality::Input), reals(md, Causality::Output));
+    assert!(!outputs.is_empty(), "{name} has outputs");
+    let mut inst = import
+        .instantiate_cs("fmi-rs", false, true)
+        .unwrap_or_else(|e| panic!("{name}: instantiate: {e}"));
+    inst.setup_experiment(None, 0.0, None).expect("setup");
+    for (p, v) in parameters(name) {
+        let vr = md
+            .model_variable_by_name(p)
+            .expect("parameter")
+            .value_reference;
+        inst.set_real(&[vr], &[v]).expect("set parameter");
+    }
+    inst.enter_initialization_mode().expect("enter init");
+    inst.exit_initialization_mode().expect("exit init");
+    let mut rows = Vec::new();
+    let mut u = vec![0.0; inputs.len()];
+    let mut y = vec![0.0; outputs.len()];
+    for k in 0..STEPS {
+        let t = k as f64 * H;
+        for (j, v) in u.iter_mut().enumerate() {
+            *v = input(j, t);
+        }
+        inst.set_real(&inputs, &u).expect("set inputs");
+        inst.do_step(t, H, true)
+            .unwrap_or_else(|e| panic!("{name}: step at {t}: {e}"));
+        inst.get_real(&outputs, &mut y).expect("get outputs");
+        rows.push(y.clone());
+    }
+    inst.terminate().expect("terminate");
+    (inputs, outputs, rows)
+}
+
+/// The same calls through our master's importer (fmi-sys bindings).
+fn run_master(name: &str, inputs: &[u32], outputs: &[u32]) -> Vec<Vec<f64>> {
+    let f = Fmu::load(&fmu(name)).expect("our importer loads it");
+    let mut inst = f.instantiate("master", false).expect("instantiate");
+    inst.setup(0.0, None).expect("setup");
+    for (p, v) in parameters(name) {
+        let vr = f.info.variable(p).expect("parameter").vr;
+        inst.set_real(&[vr], &[v]).expect("set parameter");
+    }
+    inst.enter_initialization().expect("enter");
+    inst.exit_initialization().expect("exit");
+    let mut rows = Vec::new();
+    let mut u = vec![0.0; inputs.len()];
+    let mut y = vec![0.0; outputs.len()];
+    for k in 0..STEPS {
+        let t = k as f64 * H;
+        for (j, v) in u.iter_mut().enumerate() {
+            *v = input(j, t);
+        }
+        inst.set_real(inputs, &u).expect("set");
+        inst.do_step(t, H).expect("step");
+        inst.get_real(outputs, &mut y).expect("get");
+        rows.push(y.clone());
+    }
+    rows
+}
+
+#[test]
+fn every_packaged_fmu_runs_in_the_fmi_crate_as_in_our_master() {
+    for name in FMUS {
+        let (inputs, outputs, rows) = run_fmi_crate(name);
+        assert!(
+            rows.iter().flatten().all(|x| x.is_finite()),
+            "{name}: non-finite outputs"
+        );
+        let first = &rows[0];
+        assert!(
+            rows.iter().any(|r| r != first),
+            "{name}: the outputs never changed: nothing was tested"
+        );
+        let ours = run_master(name, &inputs, &outputs);
+        assert_eq!(rows, ours, "{name}: the two importers disagree");
+    }
+}

@@ -6,21 +6,27 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # libclang-dev: bindgen in fmi-sys; fonts-dejavu-core: text in the reproduce figures;
-# gcc: the tests compile a third-party FMU written in C; valgrind: the memory-check test.
+# gcc: the tests compile a third-party FMU written in C; valgrind: the memory-check test;
+# rustc-web, cargo-web, rust-web-src, gcc-mingw-w64-x86-64: the win64 FMU binaries (Debian's
+# Rust compiles std for x86_64-pc-windows-gnu, mingw-w64 links); wine64: the Windows tests.
 missing=""
-for p in libclang-dev fonts-dejavu-core gcc valgrind; do
+for p in libclang-dev fonts-dejavu-core gcc valgrind rustc-web cargo-web rust-web-src \
+    gcc-mingw-w64-x86-64 wine64; do
     dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
 done
 if [ -n "$missing" ]; then
     echo "== installing$missing"
     SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
     $SUDO apt-get update -qq
-    $SUDO apt-get install -y -qq $missing >/dev/null
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq $missing >/dev/null
 fi
 
-if [ ! -x .venv/bin/python ] || ! cmp -s tests/requirements.txt .venv/requirements.txt; then
-    echo "== creating .venv with tests/requirements.txt"
+# The venv holds the test packages and the build tools (cargo-zigbuild, zig), both pinned.
+if [ ! -x .venv/bin/python ] || ! cat tests/requirements.txt tools/build-requirements.txt \
+        | cmp -s - .venv/requirements.txt; then
+    echo "== creating .venv with tests/requirements.txt and tools/build-requirements.txt"
     python3 -m venv .venv
-    .venv/bin/pip install -q --disable-pip-version-check -r tests/requirements.txt
-    cp tests/requirements.txt .venv/requirements.txt
+    .venv/bin/pip install -q --disable-pip-version-check -r tests/requirements.txt \
+        -r tools/build-requirements.txt
+    cat tests/requirements.txt tools/build-requirements.txt > .venv/requirements.txt
 fi

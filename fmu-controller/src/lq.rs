@@ -181,7 +181,12 @@ pub fn design(
         while alpha > 1e-12 {
             let trial = &k + &dk * alpha;
             if let Some(e) = problem.evaluate(&trial) {
-                if e.cost <= ev.cost + 1e-4 * alpha * slope {
+                // Armijo on J; near the optimum J's decrease falls below its own rounding
+                // (1e-12 relative), where a smaller gradient is the only measurable progress.
+                let sufficient = e.cost <= ev.cost + 1e-4 * alpha * slope;
+                let at_rounding = (ev.cost - e.cost).abs() <= 1e-12 * ev.cost.abs()
+                    && e.gradient.norm() < ev.gradient.norm();
+                if sufficient || at_rounding {
                     k = trial;
                     ev = e;
                     accepted = true;
@@ -252,7 +257,9 @@ mod tests {
             r,
             x0: DMatrix::identity(8, 8),
         };
-        let d = design(&problem, DMatrix::zeros(2, 1), 1e-6, 500).unwrap();
+        // The same iteration cap as the shipped design (scenarios.rs): the descent is slow on
+        // this flat cost surface and its iteration count moves with the last bits of the model.
+        let d = design(&problem, DMatrix::zeros(2, 1), 1e-6, 2000).unwrap();
         assert!(d.converged, "gradient {}", d.gradient_norm);
         assert!(d.eigenvalues.iter().all(|(re, _)| *re < 0.0));
         // An independent check: J by finite differences is stationary and minimal at K.
@@ -275,7 +282,9 @@ mod tests {
         let k = DMatrix::from_column_slice(2, 1, &[-0.01, -1.0]);
         let g = problem.evaluate(&k).unwrap().gradient;
         for i in 0..2 {
-            let e = 1e-6;
+            // Central differences: the step balances truncation (~e^2) against the rounding
+            // of J, which the stiff closed loop (eigenvalues from -4e3 to -2) amplifies (~1/e).
+            let e = 1e-4;
             let mut kp = k.clone();
             kp[(i, 0)] += e;
             let mut km = k.clone();

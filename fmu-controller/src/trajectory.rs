@@ -4,6 +4,7 @@
 use crate::config::{per_joint, Profile, TrajectoryConfig};
 use crate::Law;
 use fmi2_slave::Values;
+use fmu_plant::math::{cos, sin};
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 use std::f64::consts::PI;
 
@@ -18,9 +19,9 @@ pub fn shape(profile: Profile, tau: f64) -> (f64, f64, f64) {
         // De Luca & Siciliano Eq. 38 with the OCR slip mended: the sine's argument is
         // 2 pi t / T and its factor T / (2 pi).
         Profile::Cycloidal => (
-            t - (2.0 * PI * t).sin() / (2.0 * PI),
-            1.0 - (2.0 * PI * t).cos(),
-            2.0 * PI * (2.0 * PI * t).sin(),
+            t - sin(2.0 * PI * t) / (2.0 * PI),
+            1.0 - cos(2.0 * PI * t),
+            2.0 * PI * sin(2.0 * PI * t),
         ),
         Profile::Quintic => (
             t * t * t * (10.0 - 15.0 * t + 6.0 * t * t),

@@ -10,6 +10,7 @@
 //! `B = sum int J' J dm` and `h = sum int J' (J' q')_dot dm` over all mass, with the integrals
 //! over each link reduced to its precomputed modal integrals.
 
+use crate::math::{cos, sin};
 use crate::modes::{link_modes, LinkModes, TipLoad};
 use nalgebra::{DMatrix, DVector};
 
@@ -432,7 +433,7 @@ impl Arm {
             a[i + 1] += 1.0;
             b.ger(self.hubs[i + 1].inertia, a, a, 1.0);
             let delta = q[i + 1] + sl;
-            let (c, s) = (delta.cos(), delta.sin());
+            let (c, s) = (cos(delta), sin(delta));
             jo0.copy_from(jt0);
             *jo0 *= c;
             jo0.axpy(s, jt1, 1.0);
@@ -520,8 +521,8 @@ impl Arm {
                 sl = md.tip_slope.dot(&q.rows(link.offset, mu));
             }
             let l = link.params.length;
-            x += phi.cos() * l - phi.sin() * wl;
-            y += phi.sin() * l + phi.cos() * wl;
+            x += cos(phi) * l - sin(phi) * wl;
+            y += sin(phi) * l + cos(phi) * wl;
             tips.push((x, y));
             deflection.push((wl, wld));
             phi += sl;
@@ -536,7 +537,7 @@ impl Arm {
         let t = &ws.tip;
         let a0 = t.j0.dot(qdd) + t.a0;
         let a1 = t.j1.dot(qdd) + t.a1;
-        let (c, s) = (t.slope.cos(), t.slope.sin());
+        let (c, s) = (cos(t.slope), sin(t.slope));
         (c * a0 + s * a1, c * a1 - s * a0)
     }
 

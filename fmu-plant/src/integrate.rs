@@ -218,7 +218,7 @@ fn dopri5(
         let factor = if err == 0.0 {
             5.0
         } else {
-            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            (0.9 * crate::math::pow(err, -0.2)).clamp(0.2, 5.0)
         };
         dt = (dt * factor).min(s.max_step);
         if dt < 1e-14 * t.abs().max(1.0) {

@@ -3,6 +3,7 @@
 //! - [`modes`]: assumed modes of one clamped link (frequency equation, shapes, integrals);
 //! - [`arm`]: the N-link arm's Lagrangian dynamics, kinematics and energies;
 //! - [`integrate`]: RK4 and Dormand-Prince inside `fmi2DoStep`;
+//! - [`math`]: platform-independent transcendental functions (the same bits on every OS);
 //! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
 //! - [`parameters`]: an arm's physical parameters as FMU variables (plant and controllers);
 //! - [`fmu`]: the variable table and the [`fmi2_slave::FmuModel`] implementation.
@@ -11,6 +12,7 @@ pub mod arm;
 pub mod config;
 pub mod fmu;
 pub mod integrate;
+pub mod math;
 pub mod modes;
 pub mod parameters;
 

@@ -7,6 +7,7 @@
 //! neither the frequency equation nor the shapes suffer the cancellation of the textbook
 //! `cosh - cos - xi (sinh - sin)` form at high mode numbers.
 
+use crate::math::{cos, exp, sin};
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 
 /// What the tip of the link carries while its modes are computed.
@@ -33,8 +34,8 @@ impl ModeShape {
     /// `(phi, phi', phi'')` at abscissa `x`.
     pub fn eval(&self, x: f64) -> (f64, f64, f64) {
         let z = self.beta * x;
-        let (e1, e2) = ((z - self.lambda).exp(), (-z).exp());
-        let (c, s) = (z.cos(), z.sin());
+        let (e1, e2) = (exp(z - self.lambda), exp(-z));
+        let (c, s) = (cos(z), sin(z));
         let [a, b, cc, d] = [self.coef[0], self.coef[1], self.coef[2], self.coef[3]];
         let p = a * e1 + b * e2 + cc * c + d * s;
         let p1 = self.beta * (a * e1 - b * e2 - cc * s + d * c);
@@ -46,8 +47,8 @@ impl ModeShape {
 /// The boundary-condition matrix at `lambda`, rows scaled to be O(1); its determinant is the
 /// frequency equation. `m_hat = M / (rho L)`, `j_hat = J / (rho L^3)`.
 fn bc_matrix(lambda: f64, m_hat: f64, j_hat: f64) -> Matrix4<f64> {
-    let e = (-lambda).exp();
-    let (cl, sl) = (lambda.cos(), lambda.sin());
+    let e = exp(-lambda);
+    let (cl, sl) = (cos(lambda), sin(lambda));
     let phi = [1.0, e, cl, sl];
     let d1 = [1.0, -e, -sl, cl];
     let d2 = [1.0, e, -cl, -sl];
@@ -121,7 +122,7 @@ pub fn frequency_roots(count: usize, m_hat: f64, j_hat: f64) -> Result<Vec<f64>,
 fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
     (0..n)
         .map(|i| {
-            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut x = cos(std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5));
             let mut dp = 0.0;
             for _ in 0..100 {
                 let (mut p0, mut p1) = (1.0, x);
@@ -254,6 +255,7 @@ pub fn link_modes(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::{cosh, sinh};
 
     const FREE: TipLoad = TipLoad {
         mass: 0.0,
@@ -265,7 +267,7 @@ mod tests {
         // cos(l) cosh(l) = -1 (Khorrami & Zheng Eq. 19c), solved independently here by
         // bisection on that textbook form.
         let textbook = |lo: f64, hi: f64| {
-            let f = |l: f64| l.cos() * l.cosh() + 1.0;
+            let f = |l: f64| cos(l) * cosh(l) + 1.0;
             let (mut a, mut b) = (lo, hi);
             for _ in 0..200 {
                 let m = 0.5 * (a + b);
@@ -290,9 +292,9 @@ mod tests {
         let modes = link_modes(3, 1.0, 0.15, 1.0, FREE).unwrap();
         for s in &modes.shapes {
             let g = s.beta;
-            let xi = (g.cosh() + g.cos()) / (g.sinh() + g.sin());
+            let xi = (cosh(g) + cos(g)) / (sinh(g) + sin(g));
             for x in [0.1, 0.5, 0.9, 1.0] {
-                let eq19 = (g * x).cosh() - (g * x).cos() - xi * ((g * x).sinh() - (g * x).sin());
+                let eq19 = cosh(g * x) - cos(g * x) - xi * (sinh(g * x) - sin(g * x));
                 assert!(
                     (s.eval(x).0 - eq19).abs() < 1e-9,
                     "x={x}: {} vs {eq19}",

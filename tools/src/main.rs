@@ -38,6 +38,12 @@ enum Cmd {
         /// Use the libraries already built instead of running cargo build.
         #[arg(long)]
         no_build: bool,
+        /// Platforms to build and package (linux64, win64), comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "linux64,win64")]
+        platforms: Vec<package::Platform>,
+        /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).
+        #[arg(long)]
+        native_linux: bool,
     },
     /// Regenerate modelDescription/<id>.xml from the variable tables (or, with --check,
     /// fail if a committed file is stale).
@@ -114,24 +120,22 @@ enum Cmd {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Cmd::Package { out, no_build } => {
-            let specs = catalogue::catalogue();
-            if !no_build {
-                package::build_libraries(&specs)?;
-            }
+        Cmd::Package {
+            out,
+            no_build,
+            platforms,
+            native_linux,
+        } => {
             let out = if out.is_relative() {
                 package::workspace_root().join(out)
             } else {
                 out
             };
-            for spec in &specs {
-                let path = package::write_fmu(spec, &out)?;
-                println!("wrote {}", path.display());
-            }
-            // Every scenario as a self-contained .ssp beside the FMUs' folder.
-            let ssp_dir = out.with_file_name("ssp");
-            for s in scenarios::all() {
-                let path = package::write_ssp(s.name, &s.system, &out, &ssp_dir)?;
+            let build = package::Build {
+                platforms,
+                native_linux,
+            };
+            for path in package::package_all(&out, &build, no_build)? {
                 println!("wrote {}", path.display());
             }
             Ok(())

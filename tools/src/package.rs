@@ -23,11 +23,145 @@ pub fn target_dir() -> PathBuf {
         .unwrap_or_else(|| workspace_root().join("target"))
 }
 
-/// Builds the release shared libraries the FMUs need.
-pub fn build_libraries(specs: &[FmuSpec]) -> Result<(), String> {
+/// A platform an FMU carries a binary for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Platform {
+    /// x86-64 Linux, glibc 2.17 or newer (the manylinux2014 baseline).
+    Linux64,
+    /// x86-64 Windows.
+    Win64,
+    /// macOS (the FMI 2.0 folder name for 64-bit Darwin): built natively, on a Mac only.
+    Darwin64,
+}
+
+impl std::str::FromStr for Platform {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "linux64" => Ok(Platform::Linux64),
+            "win64" => Ok(Platform::Win64),
+            "darwin64" => Ok(Platform::Darwin64),
+            other => Err(format!(
+                "unknown platform '{other}' (linux64, win64, or darwin64 on a Mac)"
+            )),
+        }
+    }
+}
+
+const LINUX_TARGET: &str = "x86_64-unknown-linux-gnu";
+/// zig links against this glibc version's symbols, whatever the build machine has.
+const LINUX_GLIBC: &str = "2.17";
+const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
+const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
+
+impl Platform {
+    /// The folder under `binaries/` (FMI 2.0).
+    pub fn folder(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
+            Platform::Darwin64 => "darwin64",
+        }
+    }
+
+    /// The shared library cargo writes for `stem`, and the file name it takes in an FMU.
+    fn library(self, stem: &str, native_linux: bool) -> PathBuf {
+        match self {
+            Platform::Linux64 if native_linux => {
+                target_dir().join("release").join(format!("lib{stem}.so"))
+            }
+            Platform::Linux64 => target_dir()
+                .join(LINUX_TARGET)
+                .join("release")
+                .join(format!("lib{stem}.so")),
+            Platform::Win64 => cross_dir()
+                .join(WINDOWS_TARGET)
+                .join("release")
+                .join(format!("{stem}.dll")),
+            Platform::Darwin64 => target_dir()
+                .join("release")
+                .join(format!("lib{stem}.dylib")),
+        }
+    }
+
+    fn extension(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "so",
+            Platform::Win64 => "dll",
+            Platform::Darwin64 => "dylib",
+        }
+    }
+}
+
+/// What `flexarm package` builds.
+#[derive(Clone, Debug)]
+pub struct Build {
+    pub platforms: Vec<Platform>,
+    /// linux64 linked against the build machine's own glibc instead of the 2.17 baseline (for
+    /// machines without zig; the binaries then need that glibc or newer).
+    pub native_linux: bool,
+}
+
+impl Default for Build {
+    fn default() -> Self {
+        Build {
+            platforms: vec![Platform::Linux64, Platform::Win64],
+            native_linux: false,
+        }
+    }
+}
+
+/// The separate target folder of the Windows build-std route: its compiler is not the one
+/// that builds the rest of the workspace.
+fn cross_dir() -> PathBuf {
+    target_dir().join("cross")
+}
+
+fn packages(specs: &[FmuSpec]) -> Vec<&'static str> {
     let mut packages: Vec<&str> = specs.iter().map(|s| s.package).collect();
     packages.sort_unstable();
     packages.dedup();
+    packages
+}
+
+/// A program on PATH (or at an absolute path), if it exists.
+fn find_program(name: &str) -> Option<PathBuf> {
+    let p = Path::new(name);
+    if p.is_absolute() {
+        return p.exists().then(|| p.to_path_buf());
+    }
+    std::env::split_paths(&std::env::var_os("PATH")?)
+        .map(|d| d.join(name))
+        .find(|c| c.is_file())
+}
+
+/// The newest folder matching `<root>/<version>/<rest>` (headers of an installed compiler).
+fn newest_include(root: &str, rest: &str) -> Option<PathBuf> {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(root)
+        .ok()?
+        .filter_map(|e| e.ok())
+        .map(|e| e.path().join(rest))
+        .filter(|p| p.is_dir())
+        .collect();
+    found.sort();
+    found.pop()
+}
+
+fn run_cargo(mut cmd: Command, what: &str) -> Result<(), String> {
+    let status = cmd
+        .status()
+        .map_err(|e| format!("cannot run the {what} build: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "the {what} build of the FMU libraries failed ({status})"
+        ))
+    }
+}
+
+/// The host's own cargo, building for the host.
+fn build_native(packages: &[&str], what: &str) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
     cmd.current_dir(workspace_root())
@@ -35,23 +169,152 @@ pub fn build_libraries(specs: &[FmuSpec]) -> Result<(), String> {
     for p in packages {
         cmd.args(["-p", p]);
     }
-    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err(format!(
-            "cargo build of the FMU libraries failed ({status})"
-        ));
+    run_cargo(cmd, what)
+}
+
+/// linux64: cargo-zigbuild with the glibc 2.17 baseline (zig from the `ziglang` wheel; both
+/// installed into `.venv` by tools/setup.sh), or the host's cargo with `native_linux`.
+fn build_linux64(packages: &[&str], native: bool) -> Result<(), String> {
+    let root = workspace_root();
+    if native {
+        return build_native(packages, "linux64 (native glibc)");
+    }
+    let venv = root.join(".venv").join("bin");
+    let zigbuild = find_program("cargo-zigbuild")
+        .or_else(|| find_program(&venv.join("cargo-zigbuild").to_string_lossy()))
+        .ok_or(
+            "cannot build linux64 for glibc 2.17: cargo-zigbuild is not installed (tools/setup.sh \
+             installs it and zig into .venv); or build against this machine's glibc with \
+             --native-linux",
+        )?;
+    // cargo-zigbuild finds zig as `python -m ziglang`: the venv's python first.
+    let path = std::env::join_paths(std::iter::once(venv).chain(std::env::split_paths(
+        &std::env::var_os("PATH").unwrap_or_default(),
+    )))
+    .map_err(|e| format!("PATH: {e}"))?;
+    let mut cmd = Command::new(zigbuild);
+    cmd.current_dir(&root)
+        .env("PATH", path)
+        .args(["zigbuild", "--release", "--lib", "--target"])
+        .arg(format!("{LINUX_TARGET}.{LINUX_GLIBC}"));
+    for p in packages {
+        cmd.args(["-p", p]);
+    }
+    // bindgen (in fmi-sys) parses the FMI headers with libclang; under zigbuild it needs
+    // clang's own headers and the system's C headers spelled out.
+    let clang = std::fs::read_dir("/usr/lib")
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
+        .filter_map(|e| newest_include(&e.path().join("lib/clang").to_string_lossy(), "include"))
+        .max();
+    let mut args: Vec<String> = clang
+        .map(|i| format!("-I{}", i.display()))
+        .into_iter()
+        .collect();
+    args.push("-I/usr/include/x86_64-linux-gnu".into());
+    args.push("-I/usr/include".into());
+    cmd.env(
+        format!("BINDGEN_EXTRA_CLANG_ARGS_{LINUX_TARGET}"),
+        args.join(" "),
+    );
+    run_cargo(cmd, "linux64 (glibc 2.17, cargo-zigbuild)")
+}
+
+/// win64: a rustup-installed `x86_64-pc-windows-gnu` target if there is one; else Debian's
+/// Rust (`rustc-web`, `cargo-web`, `rust-web-src`) compiling std for the target
+/// (`-Z build-std`); both link with mingw-w64.
+fn build_win64(packages: &[&str]) -> Result<(), String> {
+    let root = workspace_root();
+    let gcc = find_program(MINGW_GCC).ok_or(
+        "cannot build win64: the mingw-w64 linker x86_64-w64-mingw32-gcc is missing \
+         (Debian: gcc-mingw-w64-x86-64; tools/setup.sh installs it); or package linux64 only \
+         with --platforms linux64",
+    )?;
+    let rustup_target = Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .is_ok_and(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .any(|l| l.trim() == WINDOWS_TARGET)
+        });
+    let debian_std = Path::new("/usr/lib/rustlib/src/rust/library").is_dir()
+        && Path::new("/usr/bin/rustc").exists()
+        && Path::new("/usr/bin/cargo").exists();
+    let mut cmd = if rustup_target {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let mut c = Command::new(cargo);
+        c.args(["build", "--release", "--lib", "--target", WINDOWS_TARGET]);
+        c
+    } else if debian_std {
+        let mut c = Command::new("/usr/bin/cargo");
+        // RUSTC_BOOTSTRAP: -Z build-std on a stable compiler, for this build only.
+        c.env("RUSTC", "/usr/bin/rustc")
+            .env("RUSTC_BOOTSTRAP", "1")
+            .env_remove("RUSTUP_TOOLCHAIN")
+            .args(["build", "--release", "--lib", "--target", WINDOWS_TARGET])
+            .args(["-Z", "build-std=std,panic_unwind"]);
+        c
+    } else {
+        return Err(
+            "cannot build win64: neither a rustup target x86_64-pc-windows-gnu nor \
+                    Debian's rustc-web + cargo-web + rust-web-src is installed (tools/setup.sh \
+                    installs the latter); or package linux64 only with --platforms linux64"
+                .into(),
+        );
+    };
+    cmd.current_dir(&root)
+        .arg("--target-dir")
+        .arg(cross_dir())
+        .env("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", &gcc);
+    for p in packages {
+        cmd.args(["-p", p]);
+    }
+    // bindgen needs the mingw headers (mm_malloc.h) for the Windows target.
+    if let Some(inc) = newest_include("/usr/lib/gcc/x86_64-w64-mingw32", "include") {
+        cmd.env(
+            format!("BINDGEN_EXTRA_CLANG_ARGS_{WINDOWS_TARGET}"),
+            format!("-I{}", inc.display()),
+        );
+    }
+    run_cargo(cmd, "win64")
+}
+
+/// Builds the release shared libraries the FMUs need, for every platform of `build`.
+pub fn build_libraries(specs: &[FmuSpec], build: &Build) -> Result<(), String> {
+    let packages = packages(specs);
+    for p in &build.platforms {
+        match p {
+            Platform::Linux64 => build_linux64(&packages, build.native_linux)?,
+            Platform::Win64 => build_win64(&packages)?,
+            Platform::Darwin64 if cfg!(target_os = "macos") => build_native(&packages, "darwin64")?,
+            Platform::Darwin64 => {
+                return Err(
+                    "darwin64 can only be built on a Mac (no macOS SDK here): run \
+                            `flexarm package --platforms darwin64` there"
+                        .into(),
+                )
+            }
+        }
     }
     Ok(())
 }
 
-/// Writes `<out>/<modelIdentifier>.fmu` for one FMU.
-pub fn write_fmu(spec: &FmuSpec, out: &Path) -> Result<PathBuf, String> {
+/// Writes `<out>/<modelIdentifier>.fmu` for one FMU, with a binary for every platform.
+pub fn write_fmu(spec: &FmuSpec, out: &Path, build: &Build) -> Result<PathBuf, String> {
     let id = spec.model_identifier();
-    let lib = target_dir()
-        .join("release")
-        .join(format!("lib{}.so", spec.library));
-    let binary = std::fs::read(&lib)
-        .map_err(|e| format!("cannot read {} (build it first): {e}", lib.display()))?;
+    let mut binaries = Vec::new();
+    for p in &build.platforms {
+        let lib = p.library(spec.library, build.native_linux);
+        let bytes = std::fs::read(&lib)
+            .map_err(|e| format!("cannot read {} (build it first): {e}", lib.display()))?;
+        binaries.push((
+            format!("binaries/{}/{id}.{}", p.folder(), p.extension()),
+            bytes,
+        ));
+    }
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let path = out.join(format!("{id}.fmu"));
     let file = File::create(&path).map_err(|e| format!("cannot create {}: {e}", path.display()))?;
@@ -64,7 +327,9 @@ pub fn write_fmu(spec: &FmuSpec, out: &Path) -> Result<PathBuf, String> {
             .map_err(|e| format!("{}: {e}", path.display()))
     };
     add("modelDescription.xml", spec.description.to_xml().as_bytes())?;
-    add(&format!("binaries/linux64/{id}.so"), &binary)?;
+    for (name, bytes) in &binaries {
+        add(name, bytes)?;
+    }
     for (name, bytes) in &spec.resources {
         add(&format!("resources/{name}"), bytes)?;
     }
@@ -75,6 +340,24 @@ pub fn write_fmu(spec: &FmuSpec, out: &Path) -> Result<PathBuf, String> {
     zip.finish()
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)
+}
+
+/// Builds (unless `no_build`) and writes every FMU into `out`, and every paper scenario as a
+/// self-contained `.ssp` into the sibling folder `ssp/`; returns the files written.
+pub fn package_all(out: &Path, build: &Build, no_build: bool) -> Result<Vec<PathBuf>, String> {
+    let specs = crate::catalogue::catalogue();
+    if !no_build {
+        build_libraries(&specs, build)?;
+    }
+    let mut written = Vec::new();
+    for spec in &specs {
+        written.push(write_fmu(spec, out, build)?);
+    }
+    let ssp_dir = out.with_file_name("ssp");
+    for s in crate::scenarios::all() {
+        written.push(write_ssp(s.name, &s.system, out, &ssp_dir)?);
+    }
+    Ok(written)
 }
 
 /// An identifier (letters, digits, `_`, not starting with a digit): OMSimulator refuses other

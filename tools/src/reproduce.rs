@@ -2,8 +2,7 @@
 //! write CSVs, PNG figures and `report.md` (ours beside the papers' numbers) to
 //! `out/reproduce/`.
 
-use crate::catalogue::catalogue;
-use crate::package::{build_libraries, workspace_root, write_fmu};
+use crate::package::{package_all, workspace_root, Build};
 use crate::plot::{panels, Panel, Series, BLUE, GREEN, GREY, ORANGE};
 use crate::scenarios::{self, Paper, Scenario, KHORRAMI_INNER_STEP, KHORRAMI_PD_STEP};
 use flexarm_tools::master::{Results, RunOptions, System};
@@ -210,12 +209,8 @@ fn pct(ours: f64, paper: f64) -> String {
 }
 
 pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
-    let specs = catalogue();
-    build_libraries(&specs)?;
     let fmus = workspace_root().join("target").join("fmus");
-    for s in &specs {
-        write_fmu(s, &fmus)?;
-    }
+    package_all(&fmus, &Build::default(), false)?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let scen_dir = workspace_root().join("scenarios");
     let opts = RunOptions {

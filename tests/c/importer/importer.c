@@ -1,0 +1,277 @@
+/* A minimal FMI 2.0 Co-Simulation importer, the same source built for Linux (gcc, dlopen) and
+ * for Windows (mingw-w64, LoadLibrary; run under wine64 in CI). It runs a plan written by
+ * tests/python/test_windows.py and prints every recorded value with 17 significant digits, so
+ * that the two builds' outputs can be compared bit for bit.
+ *
+ * Plan lines (whitespace separated):
+ *   fmu NAME LIBRARY GUID RESOURCE_URI   load the library, instantiate NAME (CS)
+ *   set NAME VR VALUE                    fmi2SetReal before initialisation
+ *   init                                 setup (start 0, no stop), enter, exit: every FMU
+ *   link SRC VR DST VR                   copy SRC's output to DST's input before each step
+ *   input NAME VR A W                    set NAME's input VR to A x / (1 + x^2), x = W t, before
+ *                                        each step (rational: the same bits on every libm)
+ *   record NAME VR                       a column of the output
+ *   run H STEPS                          each step: links in order, inputs, every FMU steps;
+ *                                        then one row: time and the recorded values
+ *   robust NAME LIBRARY GUID URI         the C-ABI robustness subset on one FMU
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef _WIN32
+#include <windows.h>
+typedef HMODULE lib_t;
+static lib_t lib_open(const char *p) { return LoadLibraryA(p); }
+static void *lib_sym(lib_t l, const char *s) { return (void *)GetProcAddress(l, s); }
+#else
+#include <dlfcn.h>
+typedef void *lib_t;
+static lib_t lib_open(const char *p) { return dlopen(p, RTLD_NOW | RTLD_LOCAL); }
+static void *lib_sym(lib_t l, const char *s) { return dlsym(l, s); }
+#endif
+
+/* The FMI 2.0 types this importer needs (fmi2TypesPlatform.h, fmi2FunctionTypes.h). */
+typedef void *fmi2Component;
+typedef void *fmi2ComponentEnvironment;
+typedef unsigned int fmi2ValueReference;
+typedef double fmi2Real;
+typedef int fmi2Boolean;
+typedef const char *fmi2String;
+typedef int fmi2Status; /* 0 OK, 1 Warning, 2 Discard, 3 Error, 4 Fatal, 5 Pending */
+typedef void (*fmi2CallbackLogger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
+typedef struct {
+    fmi2CallbackLogger logger;
+    void *(*allocateMemory)(size_t, size_t);
+    void (*freeMemory)(void *);
+    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
+    fmi2ComponentEnvironment componentEnvironment;
+} fmi2CallbackFunctions;
+
+typedef fmi2Component (*Instantiate)(fmi2String, int, fmi2String, fmi2String, const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);
+typedef void (*FreeInstance)(fmi2Component);
+typedef fmi2Status (*SetupExperiment)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real);
+typedef fmi2Status (*Call)(fmi2Component);
+typedef fmi2Status (*RealIO)(fmi2Component, const fmi2ValueReference *, size_t, fmi2Real *);
+typedef fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
+
+typedef struct {
+    char name[64];
+    lib_t lib;
+    Instantiate instantiate;
+    FreeInstance free_instance;
+    SetupExperiment setup;
+    Call enter, exit_init, terminate;
+    RealIO get, set;
+    DoStep step;
+    fmi2Component c;
+} Fmu;
+
+static int errors_logged = 0, bad_format = 0;
+
+static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category, fmi2String format, ...) {
+    (void)env;
+    (void)name;
+    (void)category;
+    if (status >= 2) errors_logged++;
+    if (!format || strcmp(format, "%s") != 0) bad_format++;
+    va_list ap;
+    va_start(ap, format);
+    if (getenv("IMPORTER_VERBOSE")) {
+        vfprintf(stderr, format ? format : "(null)", ap);
+        fputc('\n', stderr);
+    }
+    va_end(ap);
+}
+
+static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
+
+static void die(const char *what, const char *detail) {
+    fprintf(stderr, "importer: %s %s\n", what, detail ? detail : "");
+    exit(2);
+}
+
+static void load(Fmu *f, const char *name, const char *path) {
+    memset(f, 0, sizeof *f);
+    snprintf(f->name, sizeof f->name, "%s", name);
+    f->lib = lib_open(path);
+    if (!f->lib) die("cannot load", path);
+#define SYM(field, type, sym) \
+    if (!(f->field = (type)lib_sym(f->lib, sym))) die("missing symbol", sym);
+    SYM(instantiate, Instantiate, "fmi2Instantiate")
+    SYM(free_instance, FreeInstance, "fmi2FreeInstance")
+    SYM(setup, SetupExperiment, "fmi2SetupExperiment")
+    SYM(enter, Call, "fmi2EnterInitializationMode")
+    SYM(exit_init, Call, "fmi2ExitInitializationMode")
+    SYM(terminate, Call, "fmi2Terminate")
+    SYM(get, RealIO, "fmi2GetReal")
+    SYM(set, RealIO, "fmi2SetReal")
+    SYM(step, DoStep, "fmi2DoStep")
+#undef SYM
+}
+
+#define MAX 16
+static Fmu fmus[MAX];
+static int nfmus = 0;
+static struct { int src, dst; fmi2ValueReference svr, dvr; } links[64];
+static int nlinks = 0;
+static struct { int fmu; fmi2ValueReference vr; double a, w; } inputs[16];
+static int ninputs = 0;
+static struct { int fmu; fmi2ValueReference vr; } records[64];
+static int nrecords = 0;
+
+static int find(const char *name) {
+    for (int i = 0; i < nfmus; i++)
+        if (strcmp(fmus[i].name, name) == 0) return i;
+    die("no FMU named", name);
+    return -1;
+}
+
+static void check(fmi2Status s, const char *what, const Fmu *f) {
+    if (s != 0) {
+        fprintf(stderr, "importer: %s of %s returned %d\n", what, f->name, s);
+        exit(3);
+    }
+}
+
+/* --- the robustness subset ------------------------------------------------------------- */
+
+static int failures = 0, cases = 0;
+
+static void expect(int ok, const char *what) {
+    cases++;
+    if (!ok) {
+        failures++;
+        printf("FAIL %s\n", what);
+    }
+}
+
+static void robust(const char *name, const char *path, const char *guid, const char *uri) {
+    Fmu f;
+    load(&f, name, path);
+    expect(f.instantiate(NULL, 1, guid, uri, &callbacks, 0, 0) == NULL, "NULL instance name refused");
+    expect(f.instantiate("x", 1, guid, uri, NULL, 0, 0) == NULL, "NULL callbacks refused");
+    expect(f.instantiate("x", 1, "{not-the-guid}", uri, &callbacks, 0, 0) == NULL, "wrong GUID refused");
+    /* Model Exchange: whatever the answer, the process lives (a crash fails the test). */
+    fmi2Component me = f.instantiate("x", 0, guid, uri, &callbacks, 0, 0);
+    if (me) f.free_instance(me);
+    fmi2Component c = f.instantiate("robust", 1, guid, uri, &callbacks, 0, 0);
+    expect(c != NULL, "instantiate with the drive-letter resource URI");
+    if (!c) return;
+    fmi2ValueReference vr = 0;
+    fmi2Real x = 0;
+    expect(f.step(c, 0.0, 1e-3, 1) == 3, "doStep before initialisation: fmi2Error (wrong state)");
+    expect(f.exit_init(c) == 3, "exitInitializationMode before enter: fmi2Error");
+    expect(f.step(NULL, 0.0, 1e-3, 1) == 3, "doStep on NULL: fmi2Error");
+    expect(f.get(NULL, &vr, 1, &x) == 3, "getReal on NULL: fmi2Error");
+    expect(f.set(c, NULL, 1, &x) == 3, "setReal with a NULL reference array: fmi2Error");
+    expect(f.set(c, &vr, 1, NULL) == 3, "setReal with a NULL value array: fmi2Error");
+    check(f.setup(c, 0, 0.0, 0.0, 0, 0.0), "setup", &f);
+    check(f.enter(c), "enter", &f);
+    check(f.exit_init(c), "exit", &f);
+    fmi2ValueReference unknown = 1000000;
+    expect(f.get(c, &unknown, 1, &x) == 3, "getReal of an unknown reference: fmi2Error");
+    expect(f.step(c, 0.0, 0.0, 1) == 3, "doStep with h = 0: fmi2Error");
+    expect(f.step(c, 0.0, -1e-3, 1) == 3, "doStep with h < 0: fmi2Error");
+    expect(f.step(c, 0.0, NAN, 1) == 3, "doStep with h = NaN: fmi2Error");
+    expect(f.step(c, 5.0, 1e-3, 1) == 3, "doStep at a wrong communication point: fmi2Error");
+    expect(f.step(c, 0.0, 1e-3, 1) == 0, "a good step after the refused ones");
+    expect(f.enter(c) == 3, "enterInitializationMode while stepping: fmi2Error");
+    expect(f.terminate(c) == 0, "terminate");
+    expect(f.step(c, 1e-3, 1e-3, 1) == 3, "doStep after terminate: fmi2Error");
+    f.free_instance(c);
+    f.free_instance(NULL);
+    expect(errors_logged > 0, "errors were logged through the callback");
+    expect(bad_format == 0, "every message was passed with \"%s\" as format");
+    printf("robust %s: %d cases, %d failed, %d errors logged\n", name, cases, failures, errors_logged);
+}
+
+int main(int argc, char **argv) {
+    if (argc != 2) die("usage: importer PLAN", NULL);
+    FILE *plan = fopen(argv[1], "r");
+    if (!plan) die("cannot open", argv[1]);
+    char line[4096], a[1024], b[1024], c[1024], d[1024];
+    while (fgets(line, sizeof line, plan)) {
+        char cmd[32];
+        if (sscanf(line, "%31s", cmd) != 1) continue;
+        if (strcmp(cmd, "fmu") == 0 && sscanf(line, "%*s %1023s %1023s %1023s %1023s", a, b, c, d) == 4) {
+            if (nfmus == MAX) die("too many FMUs", NULL);
+            Fmu *f = &fmus[nfmus++];
+            load(f, a, b);
+            f->c = f->instantiate(a, 1, c, d, &callbacks, 0, 0);
+            if (!f->c) die("fmi2Instantiate failed for", a);
+        } else if (strcmp(cmd, "set") == 0) {
+            unsigned vr;
+            double v;
+            if (sscanf(line, "%*s %1023s %u %lf", a, &vr, &v) != 3) die("bad line", line);
+            Fmu *f = &fmus[find(a)];
+            fmi2ValueReference r = vr;
+            check(f->set(f->c, &r, 1, &v), "set", f);
+        } else if (strcmp(cmd, "init") == 0) {
+            for (int i = 0; i < nfmus; i++) {
+                check(fmus[i].setup(fmus[i].c, 0, 0.0, 0.0, 0, 0.0), "setup", &fmus[i]);
+                check(fmus[i].enter(fmus[i].c), "enter", &fmus[i]);
+                check(fmus[i].exit_init(fmus[i].c), "exit", &fmus[i]);
+            }
+        } else if (strcmp(cmd, "link") == 0) {
+            unsigned s, t;
+            if (sscanf(line, "%*s %1023s %u %1023s %u", a, &s, b, &t) != 4) die("bad line", line);
+            links[nlinks].src = find(a);
+            links[nlinks].svr = s;
+            links[nlinks].dst = find(b);
+            links[nlinks].dvr = t;
+            nlinks++;
+        } else if (strcmp(cmd, "input") == 0) {
+            unsigned vr;
+            if (sscanf(line, "%*s %1023s %u %lf %lf", a, &vr, &inputs[ninputs].a, &inputs[ninputs].w) != 4) die("bad line", line);
+            inputs[ninputs].fmu = find(a);
+            inputs[ninputs].vr = vr;
+            ninputs++;
+        } else if (strcmp(cmd, "record") == 0) {
+            unsigned vr;
+            if (sscanf(line, "%*s %1023s %u", a, &vr) != 2) die("bad line", line);
+            records[nrecords].fmu = find(a);
+            records[nrecords].vr = vr;
+            nrecords++;
+        } else if (strcmp(cmd, "run") == 0) {
+            double h;
+            long steps;
+            if (sscanf(line, "%*s %lf %ld", &h, &steps) != 2) die("bad line", line);
+            for (long k = 0; k < steps; k++) {
+                double t = k * h;
+                for (int i = 0; i < nlinks; i++) {
+                    double v;
+                    Fmu *s = &fmus[links[i].src], *dst = &fmus[links[i].dst];
+                    check(s->get(s->c, &links[i].svr, 1, &v), "get", s);
+                    check(dst->set(dst->c, &links[i].dvr, 1, &v), "set", dst);
+                }
+                for (int i = 0; i < ninputs; i++) {
+                    double x = inputs[i].w * t;
+                    double v = inputs[i].a * x / (1.0 + x * x);
+                    Fmu *f = &fmus[inputs[i].fmu];
+                    check(f->set(f->c, &inputs[i].vr, 1, &v), "set", f);
+                }
+                for (int i = 0; i < nfmus; i++) check(fmus[i].step(fmus[i].c, t, h, 1), "doStep", &fmus[i]);
+                printf("%.17g", (k + 1) * h);
+                for (int i = 0; i < nrecords; i++) {
+                    double v;
+                    Fmu *f = &fmus[records[i].fmu];
+                    check(f->get(f->c, &records[i].vr, 1, &v), "get", f);
+                    printf(",%.17g", v);
+                }
+                printf("\n");
+            }
+        } else if (strcmp(cmd, "robust") == 0 && sscanf(line, "%*s %1023s %1023s %1023s %1023s", a, b, c, d) == 4) {
+            robust(a, b, c, d);
+        } else {
+            die("bad plan line:", line);
+        }
+    }
+    for (int i = 0; i < nfmus; i++) {
+        fmus[i].terminate(fmus[i].c);
+        fmus[i].free_instance(fmus[i].c);
+    }
+    return failures ? 1 : 0;
+}

@@ -1,0 +1,181 @@
+"""What each packaged FMU carries, and where its binaries load: linux64 built for the glibc
+2.17 baseline (manylinux2014), win64 cross-built with mingw-w64 and run under wine64 by a
+small C importer (tests/c/importer), whose results must equal those of the same importer
+built for Linux, bit for bit."""
+
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+
+from conftest import ALL, ROOT, fmu_path
+
+IMPORTER = ROOT / "tests" / "c" / "importer" / "importer.c"
+PRNG = ROOT / "tests" / "c" / "wine-prng" / "prng.c"
+WINE = shutil.which("wine64") or "/usr/lib/wine/wine64"
+# What a Rust cdylib built with mingw-w64 may import: Windows itself, nothing else.
+SYSTEM_DLLS = {"kernel32.dll", "ntdll.dll", "msvcrt.dll", "bcryptprimitives.dll", "advapi32.dll",
+               "userenv.dll", "ws2_32.dll", "bcrypt.dll", "api-ms-win-core-synch-l1-2-0.dll"}
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_every_fmu_carries_linux64_and_win64(name):
+    with zipfile.ZipFile(fmu_path(name)) as z:
+        files = set(z.namelist())
+    md = read_model_description(fmu_path(name))
+    ident = md.coSimulation.modelIdentifier
+    assert f"binaries/linux64/{ident}.so" in files
+    assert f"binaries/win64/{ident}.dll" in files
+
+
+def unpack(name, into):
+    d = pathlib.Path(into) / name
+    with zipfile.ZipFile(fmu_path(name)) as z:
+        z.extractall(d)
+    return d
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_linux64_needs_at_most_glibc_2_17(name, tmp_path):
+    lib = next((unpack(name, tmp_path) / "binaries" / "linux64").glob("*.so"))
+    symbols = subprocess.run(["objdump", "-T", lib], capture_output=True, text=True, check=True).stdout
+    versions = {tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_(\d+(?:\.\d+)+)", symbols)}
+    assert versions, "no versioned glibc symbols: not a dynamically linked glibc binary?"
+    newest = max(versions)
+    assert newest <= (2, 17), f"{name} needs GLIBC_{'.'.join(map(str, newest))}"
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_win64_imports_only_windows_itself(name, tmp_path):
+    dll = next((unpack(name, tmp_path) / "binaries" / "win64").glob("*.dll"))
+    dump = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", dll], capture_output=True, text=True,
+                          check=True).stdout
+    imports = {m.lower() for m in re.findall(r"DLL Name: (\S+)", dump)}
+    assert "kernel32.dll" in imports
+    assert imports <= SYSTEM_DLLS, imports - SYSTEM_DLLS
+
+
+@pytest.fixture(scope="module")
+def importers(tmp_path_factory):
+    """The C importer built for Linux and for Windows, the test-only ProcessPrng stand-in
+    beside the .exe, and a Wine prefix of the test's own."""
+    d = tmp_path_factory.mktemp("importer")
+    subprocess.run(["gcc", "-O2", "-Wall", "-Werror", "-o", d / "importer", IMPORTER, "-ldl", "-lm"], check=True)
+    subprocess.run(["x86_64-w64-mingw32-gcc", "-O2", "-Wall", "-Werror", "-o", d / "importer.exe", IMPORTER],
+                   check=True)
+    subprocess.run(["x86_64-w64-mingw32-gcc", "-O2", "-Wall", "-shared", "-o", d / "bcryptprimitives.dll", PRNG,
+                    "-ladvapi32"], check=True)
+    env = dict(os.environ, WINEPREFIX=str(d / "wineprefix"), WINEDEBUG="-all",
+               WINEDLLOVERRIDES="bcryptprimitives=n,b;mscoree=;mshtml=")
+    return d, env
+
+
+def windows_path(p):
+    """Wine maps the Unix root to drive Z:."""
+    return "Z:" + str(p).replace("/", "\\")
+
+
+def plan_for(lines, path):
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def run_both(importers, tmp_path, make_plan):
+    """Runs the plan built by make_plan(platform) natively and under wine64; returns both
+    outputs."""
+    d, env = importers
+    out = {}
+    for platform in ("linux64", "win64"):
+        plan = plan_for(make_plan(platform), tmp_path / f"plan-{platform}.txt")
+        cmd = [d / "importer", plan] if platform == "linux64" else [WINE, d / "importer.exe", windows_path(plan)]
+        r = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600)
+        assert r.returncode == 0, f"{platform}: {r.stdout[-2000:]}{r.stderr[-2000:]}"
+        out[platform] = r.stdout
+    return out
+
+
+class Unpacked:
+    """An unpacked FMU: its variables and, per platform, library path and resource URI."""
+
+    def __init__(self, name, tmp_path):
+        self.dir = unpack(name, tmp_path)
+        self.md = read_model_description(str(self.dir))
+        self.ident = self.md.coSimulation.modelIdentifier
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+
+    def inputs(self):
+        return {v.name for v in self.md.modelVariables if v.causality == "input"}
+
+    def fmu_line(self, instance, platform, command="fmu"):
+        if platform == "linux64":
+            lib = self.dir / "binaries" / "linux64" / f"{self.ident}.so"
+            uri = "file://" + str(self.dir / "resources")
+        else:
+            lib = windows_path(self.dir / "binaries" / "win64" / f"{self.ident}.dll")
+            # A drive-letter URI, as Windows importers pass it.
+            uri = "file:///Z:" + str(self.dir / "resources")
+        return f"{command} {instance} {lib} {self.md.guid} {uri}"
+
+
+def test_robustness_subset_on_every_dll(importers, tmp_path):
+    fmus = [Unpacked(n, tmp_path) for n in ALL]
+
+    def plan(platform):
+        return [f.fmu_line(f.ident, platform, command="robust") for f in fmus]
+
+    out = run_both(importers, tmp_path, plan)
+    for platform, text in out.items():
+        assert "FAIL" not in text, f"{platform}:\n{text}"
+        assert text.count("robust ") == len(ALL), text
+    print(out["win64"])
+
+
+@pytest.mark.parametrize("name", ["DeLucaSicilianoArm", "KhorramiZhengArm"])
+def test_open_loop_is_bit_identical_on_windows(importers, tmp_path, name):
+    arm = Unpacked(name, tmp_path)
+    states = [n for n in arm.vr if n.endswith((".angle", ".rate", ".q"))]
+
+    def plan(platform):
+        return [arm.fmu_line("arm", platform), "init",
+                f"input arm {arm.vr['joint[1].torque']} 0.02 2.0",
+                f"input arm {arm.vr['joint[2].torque']} 0.004 3.0"] + \
+               [f"record arm {arm.vr[s]}" for s in states] + ["run 0.001 2000"]
+
+    out = run_both(importers, tmp_path, plan)
+    rows = out["linux64"].splitlines()
+    assert len(rows) == 2000 and float(rows[-1].split(",")[1]) != 0.0
+    assert out["win64"] == out["linux64"]
+
+
+def test_de_luca_pd_loop_is_bit_identical_on_windows(importers, tmp_path):
+    """Three FMUs in one Windows process: the De Luca arm, the Eq. 38 reference and the joint
+    PD of Fig. 5, 12 s at 1 ms."""
+    arm = Unpacked("DeLucaSicilianoArm", tmp_path)
+    ref = Unpacked("JointTrajectory", tmp_path)
+    pd = Unpacked("JointPD", tmp_path)
+    gains = {"joint[1].kp": 1.0, "joint[2].kp": 0.04, "joint[1].kd": 2.0, "joint[2].kd": 0.4}
+    targets = {"joint[1].end": 0.7853981633974483, "joint[2].end": 0.7853981633974483, "travelTime": 8.0}
+
+    def plan(platform):
+        lines = [arm.fmu_line("arm", platform), ref.fmu_line("reference", platform), pd.fmu_line("pd", platform)]
+        lines += [f"set reference {ref.vr[k]} {v!r}" for k, v in targets.items()]
+        lines += [f"set pd {pd.vr[k]} {v!r}" for k, v in gains.items()]
+        lines.append("init")
+        lines += [f"link arm {arm.vr[n]} pd {pd.vr[n]}" for n in arm.vr if n in pd.inputs()]
+        for n in ref.vr:
+            if n + "Ref" in pd.vr:
+                lines.append(f"link reference {ref.vr[n]} pd {pd.vr[n + 'Ref']}")
+        lines += [f"link pd {pd.vr[f'joint[{i}].torque']} arm {arm.vr[f'joint[{i}].torque']}" for i in (1, 2)]
+        lines += [f"record arm {arm.vr[s]}" for s in ("joint[1].angle", "joint[2].angle", "link[2].tip.x")]
+        lines.append("run 0.001 12000")
+        return lines
+
+    out = run_both(importers, tmp_path, plan)
+    last = [float(x) for x in out["linux64"].splitlines()[-1].split(",")]
+    assert abs(last[1] - 0.785) < 0.05, last  # joint 1 reached the 45 deg target
+    assert out["win64"] == out["linux64"]

@@ -26,7 +26,7 @@ def flexarm_run(system, tmp_path, *args):
 
 
 def twin(algorithm, controller_name, controller_params, stop, h=1e-3, every=10):
-    """The master's loop (tools/src/master/system.rs) written again with FMPy."""
+    """The master's loop (master/src/system.rs) written again with FMPy."""
     arm = Slave("DeLucaSicilianoArm", instance="arm")
     ref = Slave("JointTrajectory", instance="reference",
                 start={"joint[1].end": math.radians(45), "joint[2].end": math.radians(45), "travelTime": 8.0})

@@ -3,8 +3,8 @@
 //! CI keeps the harness working; it asserts nothing about time.
 
 use crate::package::workspace_root;
-use flexarm_tools::master::fmu::Fmu;
-use flexarm_tools::master::{RunOptions, System};
+use flexarm_master::fmu::Fmu;
+use flexarm_master::{RunOptions, System};
 use fmu_controller::config::Profile;
 use fmu_controller::trajectory::shape;
 use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};

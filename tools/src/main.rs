@@ -9,8 +9,8 @@ mod reproduce;
 mod scenarios;
 
 use clap::{Parser, Subcommand};
-use flexarm_tools::master::system::CsvWriter;
-use flexarm_tools::master::{temp, ParamValue, RunOptions, System};
+use flexarm_master::system::CsvWriter;
+use flexarm_master::{temp, ParamValue, RunOptions, System};
 use fmu_plant::arm::Arm;
 use fmu_plant::config::ArmConfig;
 use std::path::PathBuf;
@@ -96,11 +96,11 @@ enum Cmd {
         #[arg(long, allow_negative_numbers = true)]
         output_interval: Option<f64>,
         /// Refuse a run that would record more rows than this.
-        #[arg(long, default_value_t = flexarm_tools::master::system::DEFAULT_MAX_ROWS)]
+        #[arg(long, default_value_t = flexarm_master::system::DEFAULT_MAX_ROWS)]
         max_rows: usize,
         /// gauss-seidel or jacobi.
         #[arg(long)]
-        algorithm: Option<flexarm_tools::master::Algorithm>,
+        algorithm: Option<flexarm_master::Algorithm>,
         /// Set a variable before initialisation: instance.variable=value (repeatable).
         #[arg(long = "set", value_name = "INSTANCE.VAR=VALUE")]
         set: Vec<String>,

@@ -1,7 +1,7 @@
 //! `flexarm package`: build the shared libraries and write finished `.fmu` archives.
 
 use crate::catalogue::FmuSpec;
-use flexarm_tools::master::SystemDescription;
+use flexarm_master::SystemDescription;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};

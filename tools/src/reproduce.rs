@@ -5,7 +5,7 @@
 use crate::package::{package_all, workspace_root, Build};
 use crate::plot::{panels, Panel, Series, BLUE, GREEN, GREY, ORANGE};
 use crate::scenarios::{self, Paper, Scenario, KHORRAMI_INNER_STEP, KHORRAMI_PD_STEP};
-use flexarm_tools::master::{Results, RunOptions, System};
+use flexarm_master::{Results, RunOptions, System};
 use std::fmt::Write;
 use std::path::Path;
 
@@ -288,11 +288,11 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
         overrides: vec![
             (
                 "outer.joint[1].gain".into(),
-                flexarm_tools::master::ParamValue::Real(-0.0652),
+                flexarm_master::ParamValue::Real(-0.0652),
             ),
             (
                 "outer.joint[2].gain".into(),
-                flexarm_tools::master::ParamValue::Real(-9.4429),
+                flexarm_master::ParamValue::Real(-9.4429),
             ),
         ],
         ..opts.clone()

@@ -3,8 +3,8 @@
 //! so they are also what OMSimulator, libcosim or FMPy would run.
 
 use crate::catalogue::catalogue;
-use flexarm_tools::master::ssd::{Component, Connection, Connector, Settings};
-use flexarm_tools::master::{ParamValue, SystemDescription};
+use flexarm_master::ssd::{Component, Connection, Connector, Settings};
+use flexarm_master::{ParamValue, SystemDescription};
 use fmu_controller::lq::{design, linearise, Problem};
 use fmu_plant::config::ArmConfig;
 use model_description::{BaseType, Causality, ModelDescription};

@@ -2,8 +2,8 @@
 //! their parameter values, connections, the default experiment, and the master settings in a
 //! flexarm annotation that other tools ignore.
 
-use super::fmu::unpack;
-use super::temp::TempDir;
+use crate::fmu::unpack;
+use crate::temp::TempDir;
 use std::path::{Path, PathBuf};
 
 pub const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";

@@ -4,7 +4,7 @@
 //! bit for bit with the same calls made through our master's importer. Needs the packaged FMUs
 //! (`flexarm package`).
 
-use flexarm_tools::master::fmu::Fmu;
+use flexarm_master::fmu::Fmu;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::schema::fmi2::{

@@ -2,7 +2,7 @@
 //! with the resident memory measured after a short run and after the long one. Leaking even a
 //! few bytes per step would show as megabytes. Needs the packaged FMUs (`flexarm package`).
 
-use flexarm_tools::master::{RunOptions, System};
+use flexarm_master::{RunOptions, System};
 use std::path::Path;
 
 fn resident_kib() -> u64 {

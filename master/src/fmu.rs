@@ -3,9 +3,9 @@
 //! project); the `fmi` crate's importer is not used because its schema parser rejects
 //! schema-valid per-variable `<Annotations>` (docs/master.md).
 
-use super::log::{drain, Message};
-use super::model::ModelInfo;
-use super::temp::TempDir;
+use crate::log::{drain, Message};
+use crate::model::ModelInfo;
+use crate::temp::TempDir;
 use fmi_sys::fmi2 as sys;
 use std::ffi::CString;
 use std::path::{Path, PathBuf};

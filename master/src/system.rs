@@ -11,9 +11,9 @@
 //! - **Gauss-Seidel**: components set their inputs and step one after the other in that order,
 //!   each seeing the values its predecessors reached at `t_{k+1}`.
 
-use super::fmu::{Fmu, Instance};
-use super::model::VarType;
-use super::ssd::{ParamValue, SystemDescription};
+use crate::fmu::{Fmu, Instance};
+use crate::model::VarType;
+use crate::ssd::{ParamValue, SystemDescription};
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
@@ -199,10 +199,10 @@ pub struct System {
     outgoing: Vec<Vec<usize>>,
     /// Last values read for each link's sources.
     cache: Vec<Vec<f64>>,
-    settings: super::ssd::Settings,
+    settings: crate::ssd::Settings,
     parameters: Vec<(usize, String, ParamValue)>,
     /// The unpacked `.ssp` the FMUs came from, removed with the system.
-    _unpacked: Option<super::temp::TempDir>,
+    _unpacked: Option<crate::temp::TempDir>,
 }
 
 fn kind_of(ty: VarType) -> Result<VarType, String> {
@@ -215,8 +215,8 @@ fn kind_of(ty: VarType) -> Result<VarType, String> {
 /// The connectors an SSD declares for a component must be what its FMU has: a variable of
 /// that name, with the causality the SSP kind stands for and the declared type.
 fn check_connectors(
-    c: &super::ssd::Component,
-    info: &super::model::ModelInfo,
+    c: &crate::ssd::Component,
+    info: &crate::model::ModelInfo,
 ) -> Result<(), String> {
     for k in &c.connectors {
         let at = format!("component '{}', connector '{}'", c.name, k.name);
@@ -252,7 +252,7 @@ fn check_connectors(
 impl System {
     /// Loads every FMU the description names (paths relative to `base`) and checks the wiring.
     pub fn build(desc: &SystemDescription, base: &Path) -> Result<System, String> {
-        super::log::install();
+        crate::log::install();
         let mut fmus: HashMap<String, Arc<Fmu>> = HashMap::new();
         let mut components = Vec::new();
         let mut parameters = Vec::new();

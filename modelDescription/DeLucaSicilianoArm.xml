@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{9a19d515-5475-5595-92bb-3f7a53253db8}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{ddfbf919-f417-5762-ab74-25c00e881329}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
@@ -37,6 +38,9 @@
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -117,10 +121,10 @@
     <ScalarVariable name="link[2].tip.deflectionRate" valueReference="21" description="Rate of the tip deflection of link 2: the tip velocity relative to the link&apos;s base frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tip.acceleration.tangential" valueReference="22" description="Acceleration of the last tip along the tip tangent, as an accelerometer there reads (end of the last step)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tip.acceleration.tangential" valueReference="22" description="Acceleration of the last tip along the tip tangent, as an accelerometer there reads" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="tip.acceleration.normal" valueReference="23" description="Acceleration of the last tip normal to the tip tangent (end of the last step)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tip.acceleration.normal" valueReference="23" description="Acceleration of the last tip normal to the tip tangent" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="energy.kinetic" valueReference="24" description="Kinetic energy of the arm" causality="output" variability="continuous" initial="calculated">
@@ -198,6 +202,42 @@
     <ScalarVariable name="link[2].mode[2].frequency" valueReference="48" description="Natural frequency of mode 2 of link 2 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
+    <ScalarVariable name="der(joint[1].angle)" valueReference="49" description="Time derivative of joint[1].angle" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(joint[2].angle)" valueReference="50" description="Time derivative of joint[2].angle" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[1].mode[1].q)" valueReference="51" description="Time derivative of link[1].mode[1].q" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="7"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[1].mode[2].q)" valueReference="52" description="Time derivative of link[1].mode[2].q" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[1].q)" valueReference="53" description="Time derivative of link[2].mode[1].q" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="11"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[2].q)" valueReference="54" description="Time derivative of link[2].mode[2].q" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="12"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(joint[1].rate)" valueReference="55" description="Time derivative of joint[1].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(joint[2].rate)" valueReference="56" description="Time derivative of joint[2].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="6"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[1].mode[1].rate)" valueReference="57" description="Time derivative of link[1].mode[1].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="9"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[1].mode[2].rate)" valueReference="58" description="Time derivative of link[1].mode[2].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[1].rate)" valueReference="59" description="Time derivative of link[2].mode[1].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="13"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[2].rate)" valueReference="60" description="Time derivative of link[2].mode[2].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="14"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -221,11 +261,25 @@
       <Unknown index="20" dependencies=""/>
       <Unknown index="21" dependencies=""/>
       <Unknown index="22" dependencies=""/>
-      <Unknown index="23" dependencies=""/>
-      <Unknown index="24" dependencies=""/>
+      <Unknown index="23" dependencies="1 2"/>
+      <Unknown index="24" dependencies="1 2"/>
       <Unknown index="25" dependencies=""/>
       <Unknown index="26" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="50" dependencies="5"/>
+      <Unknown index="51" dependencies="6"/>
+      <Unknown index="52" dependencies="9"/>
+      <Unknown index="53" dependencies="10"/>
+      <Unknown index="54" dependencies="13"/>
+      <Unknown index="55" dependencies="14"/>
+      <Unknown index="56" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
+      <Unknown index="57" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
+      <Unknown index="58" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
+      <Unknown index="59" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
+      <Unknown index="60" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
+      <Unknown index="61" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="15"/>
       <Unknown index="16"/>
@@ -243,6 +297,18 @@
       <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

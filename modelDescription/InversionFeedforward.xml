@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedforward" guid="{dfba7239-7018-52d1-b950-c4ff59d1a28d}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedforward" guid="{5c1bc04c-c001-5535-ab80-e66f1765db83}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="InversionFeedforward" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="InversionFeedforward" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
@@ -22,6 +23,9 @@
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
@@ -170,6 +174,30 @@
     <ScalarVariable name="payload.inertia" valueReference="41" description="Payload inertia about its centre, at the last tip (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0005" unit="kg.m2" min="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="der(link[1].mode[1].qDesired)" valueReference="42" description="Time derivative of link[1].mode[1].qDesired" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="13"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[1].mode[2].qDesired)" valueReference="43" description="Time derivative of link[1].mode[2].qDesired" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="14"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[1].qDesired)" valueReference="44" description="Time derivative of link[2].mode[1].qDesired" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="15"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[2].qDesired)" valueReference="45" description="Time derivative of link[2].mode[2].qDesired" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="16"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[1].mode[1].rateDesired)" valueReference="46" description="Time derivative of link[1].mode[1].rateDesired" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="17"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[1].mode[2].rateDesired)" valueReference="47" description="Time derivative of link[1].mode[2].rateDesired" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="18"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[1].rateDesired)" valueReference="48" description="Time derivative of link[2].mode[1].rateDesired" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="19"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[2].rateDesired)" valueReference="49" description="Time derivative of link[2].mode[2].rateDesired" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="20"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -184,9 +212,27 @@
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="43" dependencies="17"/>
+      <Unknown index="44" dependencies="18"/>
+      <Unknown index="45" dependencies="19"/>
+      <Unknown index="46" dependencies="20"/>
+      <Unknown index="47" dependencies="13 14 15 16 17 18 19 20 9 10"/>
+      <Unknown index="48" dependencies="13 14 15 16 17 18 19 20 9 10"/>
+      <Unknown index="49" dependencies="13 14 15 16 17 18 19 20 9 10"/>
+      <Unknown index="50" dependencies="13 14 15 16 17 18 19 20 9 10"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="11"/>
       <Unknown index="12"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

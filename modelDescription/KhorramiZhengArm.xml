@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{67b0c54e-9894-5f6f-a3fe-843afc4c60aa}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{a9f26336-f8a3-54a8-a73b-4ec0bc94b3e9}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
@@ -37,6 +38,9 @@
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -99,10 +103,10 @@
     <ScalarVariable name="link[2].tip.deflectionRate" valueReference="15" description="Rate of the tip deflection of link 2: the tip velocity relative to the link&apos;s base frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tip.acceleration.tangential" valueReference="16" description="Acceleration of the last tip along the tip tangent, as an accelerometer there reads (end of the last step)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tip.acceleration.tangential" valueReference="16" description="Acceleration of the last tip along the tip tangent, as an accelerometer there reads" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="tip.acceleration.normal" valueReference="17" description="Acceleration of the last tip normal to the tip tangent (end of the last step)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tip.acceleration.normal" valueReference="17" description="Acceleration of the last tip normal to the tip tangent" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="energy.kinetic" valueReference="18" description="Kinetic energy of the arm" causality="output" variability="continuous" initial="calculated">
@@ -165,6 +169,30 @@
     <ScalarVariable name="link[2].mode[2].frequency" valueReference="37" description="Natural frequency of mode 2 of link 2 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>
     </ScalarVariable>
+    <ScalarVariable name="der(joint[1].angle)" valueReference="38" description="Time derivative of joint[1].angle" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="3"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(joint[2].angle)" valueReference="39" description="Time derivative of joint[2].angle" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s" derivative="4"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[1].q)" valueReference="40" description="Time derivative of link[2].mode[1].q" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="7"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[2].q)" valueReference="41" description="Time derivative of link[2].mode[2].q" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="8"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(joint[1].rate)" valueReference="42" description="Time derivative of joint[1].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="5"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(joint[2].rate)" valueReference="43" description="Time derivative of joint[2].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="rad/s2" derivative="6"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[1].rate)" valueReference="44" description="Time derivative of link[2].mode[1].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="9"/>
+    </ScalarVariable>
+    <ScalarVariable name="der(link[2].mode[2].rate)" valueReference="45" description="Time derivative of link[2].mode[2].rate" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="10"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -182,11 +210,21 @@
       <Unknown index="14" dependencies=""/>
       <Unknown index="15" dependencies=""/>
       <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies=""/>
-      <Unknown index="18" dependencies=""/>
+      <Unknown index="17" dependencies="1 2"/>
+      <Unknown index="18" dependencies="1 2"/>
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="39" dependencies="5"/>
+      <Unknown index="40" dependencies="6"/>
+      <Unknown index="41" dependencies="9"/>
+      <Unknown index="42" dependencies="10"/>
+      <Unknown index="43" dependencies="3 4 7 8 5 6 9 10 1 2"/>
+      <Unknown index="44" dependencies="3 4 7 8 5 6 9 10 1 2"/>
+      <Unknown index="45" dependencies="3 4 7 8 5 6 9 10 1 2"/>
+      <Unknown index="46" dependencies="3 4 7 8 5 6 9 10 1 2"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="11"/>
       <Unknown index="12"/>
@@ -200,6 +238,14 @@
       <Unknown index="20"/>
       <Unknown index="37"/>
       <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

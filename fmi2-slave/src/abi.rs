@@ -8,6 +8,7 @@
 use crate::instance::{Fail, Instance, Outcome};
 use crate::log::Logger;
 use crate::snapshot::Snapshot;
+use crate::state_machine::Interface;
 use crate::{FmuModel, InstantiateContext};
 use fmi_sys::fmi2 as sys;
 use model_description::{BaseType, Value};
@@ -168,12 +169,17 @@ pub unsafe fn instantiate<M: FmuModel>(
             Some(n) if !n.is_empty() => n,
             _ => return fail(logger, "instanceName is NULL or empty".into()),
         };
-        if fmu_type != sys::fmi2Type_fmi2CoSimulation {
-            return fail(
-                logger,
-                format!("fmuType {fmu_type}: this FMU implements Co-Simulation (1) only"),
-            );
-        }
+        #[allow(non_upper_case_globals)]
+        let interface = match fmu_type {
+            sys::fmi2Type_fmi2ModelExchange => Interface::ModelExchange,
+            sys::fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
+            other => {
+                return fail(
+                    logger,
+                    format!("fmuType {other} is neither Model Exchange (0) nor Co-Simulation (1)"),
+                )
+            }
+        };
         // SAFETY: C string from the importer.
         let guid = match unsafe { cstr(guid) } {
             Some(g) => g.to_string_lossy().into_owned(),
@@ -192,7 +198,7 @@ pub unsafe fn instantiate<M: FmuModel>(
             guid,
             resource_dir,
         };
-        match Instance::<M>::new(ctx, logger) {
+        match Instance::<M>::new(ctx, interface, logger) {
             Ok(inst) => {
                 let ptr = Box::into_raw(Box::new(inst));
                 live().get_or_insert_with(HashSet::new).insert(ptr as usize);
@@ -684,8 +690,137 @@ pub unsafe fn unsupported<M: FmuModel>(c: fmi2Component, func: &str, why: &str) 
     unsafe { with::<M>(c, func, |_| Err(Fail::error(why.to_string()))) }
 }
 
-/// The reason Model Exchange functions give.
-pub const CO_SIMULATION_ONLY: &str = "this FMU implements Co-Simulation only, not Model Exchange";
+// --- Model Exchange ---------------------------------------------------------------------
+
+/// # Safety
+/// C caller contract of `fmi2SetTime`.
+pub unsafe fn set_time<M: FmuModel>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+    // SAFETY: the contract of this function.
+    unsafe { with::<M>(c, "fmi2SetTime", |i| i.set_time(t)) }
+}
+
+/// # Safety
+/// C caller contract of `fmi2SetContinuousStates`.
+pub unsafe fn set_continuous_states<M: FmuModel>(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    // SAFETY: the contract of this function.
+    unsafe {
+        with::<M>(c, "fmi2SetContinuousStates", |i| {
+            i.set_continuous_states(slice(x, n, "x[]")?)
+        })
+    }
+}
+
+/// The ME functions that fill an array of `n` reals.
+#[derive(Clone, Copy)]
+pub enum RealArray {
+    ContinuousStates,
+    Derivatives,
+    Nominals,
+}
+
+/// # Safety
+/// C caller contract of `fmi2GetContinuousStates`, `fmi2GetDerivatives` and
+/// `fmi2GetNominalsOfContinuousStates`.
+pub unsafe fn get_real_array<M: FmuModel>(
+    c: fmi2Component,
+    what: RealArray,
+    x: *mut fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    let name = match what {
+        RealArray::ContinuousStates => "fmi2GetContinuousStates",
+        RealArray::Derivatives => "fmi2GetDerivatives",
+        RealArray::Nominals => "fmi2GetNominalsOfContinuousStates",
+    };
+    // SAFETY: the contract of this function.
+    unsafe {
+        with::<M>(c, name, |i| {
+            let out = slice_mut(x, n, "x[]")?;
+            match what {
+                RealArray::ContinuousStates => i.get_continuous_states(out),
+                RealArray::Derivatives => i.get_derivatives(out),
+                RealArray::Nominals => i.get_nominals(out),
+            }
+        })
+    }
+}
+
+/// # Safety
+/// C caller contract of `fmi2GetEventIndicators`.
+pub unsafe fn get_event_indicators<M: FmuModel>(
+    c: fmi2Component,
+    z: *mut fmi2Real,
+    n: usize,
+) -> fmi2Status {
+    // SAFETY: the contract of this function.
+    unsafe {
+        with::<M>(c, "fmi2GetEventIndicators", |i| {
+            slice_mut(z, n, "eventIndicators[]")?;
+            i.get_event_indicators(n)
+        })
+    }
+}
+
+simple!(enter_event_mode, "fmi2EnterEventMode", enter_event_mode);
+simple!(
+    enter_continuous_time_mode,
+    "fmi2EnterContinuousTimeMode",
+    enter_continuous_time_mode
+);
+
+/// # Safety
+/// C caller contract of `fmi2NewDiscreteStates`.
+pub unsafe fn new_discrete_states<M: FmuModel>(
+    c: fmi2Component,
+    info: *mut sys::fmi2EventInfo,
+) -> fmi2Status {
+    // SAFETY: the contract of this function.
+    unsafe {
+        with::<M>(c, "fmi2NewDiscreteStates", |i| {
+            if info.is_null() {
+                return Err(Fail::error("fmi2EventInfo is NULL"));
+            }
+            i.new_discrete_states()?;
+            // No discrete states, no events: every flag false, so that the importer's event
+            // iteration ends at once.
+            *info = sys::fmi2EventInfo {
+                newDiscreteStatesNeeded: 0,
+                terminateSimulation: 0,
+                nominalsOfContinuousStatesChanged: 0,
+                valuesOfContinuousStatesChanged: 0,
+                nextEventTimeDefined: 0,
+                nextEventTime: 0.0,
+            };
+            Ok(())
+        })
+    }
+}
+
+/// # Safety
+/// C caller contract of `fmi2CompletedIntegratorStep`.
+pub unsafe fn completed_integrator_step<M: FmuModel>(
+    c: fmi2Component,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: the contract of this function.
+    unsafe {
+        with::<M>(c, "fmi2CompletedIntegratorStep", |i| {
+            if enter_event_mode.is_null() || terminate_simulation.is_null() {
+                return Err(Fail::error("enterEventMode or terminateSimulation is NULL"));
+            }
+            i.completed_integrator_step()?;
+            // false, false: an importer must not loop into event mode (OMSimulator #1319).
+            *enter_event_mode = 0;
+            *terminate_simulation = 0;
+            Ok(())
+        })
+    }
+}
 
 #[doc(hidden)]
 #[macro_export]
@@ -986,77 +1121,74 @@ macro_rules! __export_fmi2_functions {
             ) -> fmi2Status {
                 unsafe { get_status::<M>(c, "fmi2GetStringStatus") }
             }
-            // Model Exchange: declared absent in modelDescription.xml; present so that a
-            // confused importer gets an error, not a missing symbol.
+            // Model Exchange.
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2EnterEventMode", CO_SIMULATION_ONLY) }
+                unsafe { enter_event_mode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2NewDiscreteStates(
                 c: fmi2Component,
-                _e: *mut std::ffi::c_void,
+                info: *mut $crate::sys::fmi2EventInfo,
             ) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2NewDiscreteStates", CO_SIMULATION_ONLY) }
+                unsafe { new_discrete_states::<M>(c, info) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2EnterContinuousTimeMode", CO_SIMULATION_ONLY) }
+                unsafe { enter_continuous_time_mode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
                 c: fmi2Component,
-                _n: fmi2Boolean,
-                _e: *mut fmi2Boolean,
-                _t: *mut fmi2Boolean,
+                _no_set_prior: fmi2Boolean,
+                enter_event_mode: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean,
             ) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2CompletedIntegratorStep", CO_SIMULATION_ONLY) }
+                unsafe { completed_integrator_step::<M>(c, enter_event_mode, terminate) }
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _t: fmi2Real) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2SetTime", CO_SIMULATION_ONLY) }
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status {
+                unsafe { set_time::<M>(c, t) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetContinuousStates(
                 c: fmi2Component,
-                _x: *const fmi2Real,
-                _n: usize,
+                x: *const fmi2Real,
+                n: usize,
             ) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2SetContinuousStates", CO_SIMULATION_ONLY) }
+                unsafe { set_continuous_states::<M>(c, x, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDerivatives(
                 c: fmi2Component,
-                _x: *mut fmi2Real,
-                _n: usize,
+                x: *mut fmi2Real,
+                n: usize,
             ) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2GetDerivatives", CO_SIMULATION_ONLY) }
+                unsafe { get_real_array::<M>(c, RealArray::Derivatives, x, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetEventIndicators(
                 c: fmi2Component,
-                _x: *mut fmi2Real,
-                _n: usize,
+                z: *mut fmi2Real,
+                n: usize,
             ) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2GetEventIndicators", CO_SIMULATION_ONLY) }
+                unsafe { get_event_indicators::<M>(c, z, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetContinuousStates(
                 c: fmi2Component,
-                _x: *mut fmi2Real,
-                _n: usize,
+                x: *mut fmi2Real,
+                n: usize,
             ) -> fmi2Status {
-                unsafe { unsupported::<M>(c, "fmi2GetContinuousStates", CO_SIMULATION_ONLY) }
+                unsafe { get_real_array::<M>(c, RealArray::ContinuousStates, x, n) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
                 c: fmi2Component,
-                _x: *mut fmi2Real,
-                _n: usize,
+                x: *mut fmi2Real,
+                n: usize,
             ) -> fmi2Status {
-                unsafe {
-                    unsupported::<M>(c, "fmi2GetNominalsOfContinuousStates", CO_SIMULATION_ONLY)
-                }
+                unsafe { get_real_array::<M>(c, RealArray::Nominals, x, n) }
             }
         }
     };

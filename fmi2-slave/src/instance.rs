@@ -1,5 +1,6 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine and the safe logic behind every
-//! entry point. [`crate::abi`] turns C arguments into the Rust ones used here.
+//! One FMU instance: the FMI 2.0 state machine of its interface (Co-Simulation or Model
+//! Exchange) and the safe logic behind every entry point. [`crate::abi`] turns C arguments
+//! into the Rust ones used here.
 
 use crate::log::Logger;
 use crate::snapshot::Snapshot;
@@ -10,46 +11,9 @@ use model_description::{BaseType, SetPhase, Value};
 use std::collections::HashSet;
 use std::ffi::CStr;
 
-/// States of the FMI 2.0 Co-Simulation state machine (standard, section 4.2.4). `doStep` is
-/// synchronous, so `StepInProgress` and `StepCanceled` never occur; a panic or a model
-/// failure leads to `Error`, from which only get (for diagnostics), reset and free lead on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-}
-
+use crate::state_machine::{allowed, Call};
+pub use crate::state_machine::{Interface, Mode};
 use Mode::*;
-
-/// The states each entry point is allowed in (the standard's table, CS columns).
-pub(crate) mod allowed {
-    use super::Mode::{self, *};
-    pub const ANY: &[Mode] = &[
-        Instantiated,
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        Terminated,
-        Error,
-    ];
-    pub const SETUP: &[Mode] = &[Instantiated];
-    pub const EXIT_INIT: &[Mode] = &[InitializationMode];
-    pub const TERMINATE: &[Mode] = &[StepComplete, StepFailed];
-    pub const GET: &[Mode] = &[
-        InitializationMode,
-        StepComplete,
-        StepFailed,
-        Terminated,
-        Error,
-    ];
-    pub const SET: &[Mode] = &[Instantiated, InitializationMode, StepComplete];
-    pub const DO_STEP: &[Mode] = &[StepComplete];
-    pub const STATUS: &[Mode] = &[StepComplete, StepFailed, Terminated];
-}
 
 /// A failed call: the status to return and the message to log.
 #[derive(Debug)]
@@ -102,7 +66,10 @@ pub struct Instance<M: FmuModel> {
     ctx: InstantiateContext,
     model: M,
     values: Values,
+    interface: Interface,
     mode: Mode,
+    /// `(state, derivative)` value references of the continuous states (Model Exchange).
+    states: Vec<(u32, u32)>,
     time: f64,
     start_time: f64,
     /// `stopTime` of `fmi2SetupExperiment` when `stopTimeDefined`: no step may pass it.
@@ -115,12 +82,16 @@ pub struct Instance<M: FmuModel> {
     /// brought every output up to date (models may compute outputs lazily, on the next get).
     outputs_stale: bool,
     /// FMU states created by this instance (addresses of boxed snapshots).
-    states: HashSet<usize>,
+    snapshots: HashSet<usize>,
 }
 
 impl<M: FmuModel> Instance<M> {
     /// `fmi2Instantiate` after the C arguments have been checked.
-    pub(crate) fn new(ctx: InstantiateContext, logger: Logger) -> Result<Self, (Logger, String)> {
+    pub(crate) fn new(
+        ctx: InstantiateContext,
+        interface: Interface,
+        logger: Logger,
+    ) -> Result<Self, (Logger, String)> {
         let model = match M::instantiate(&ctx) {
             Ok(m) => m,
             Err(e) => return Err((logger, e)),
@@ -143,12 +114,24 @@ impl<M: FmuModel> Instance<M> {
                 ),
             ));
         }
+        if interface == Interface::ModelExchange && !md.capabilities.model_exchange {
+            return Err((
+                logger,
+                format!(
+                    "{} implements Co-Simulation only (fmuType 1)",
+                    md.model_identifier
+                ),
+            ));
+        }
         let values = Values::from_start(md);
+        let states = md.states();
         Ok(Instance {
             ctx,
             model,
             values,
+            interface,
             mode: Instantiated,
+            states,
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
@@ -156,7 +139,7 @@ impl<M: FmuModel> Instance<M> {
             logger,
             dirty: true,
             outputs_stale: false,
-            states: HashSet::new(),
+            snapshots: HashSet::new(),
         })
     }
 
@@ -172,26 +155,53 @@ impl<M: FmuModel> Instance<M> {
         self.mode = Error;
     }
 
-    pub(crate) fn require(&self, allowed: &[Mode]) -> Outcome {
-        if allowed.contains(&self.mode) {
+    pub(crate) fn require(&self, call: Call) -> Outcome {
+        let states = allowed(self.interface, call);
+        if states.contains(&self.mode) {
             Ok(())
+        } else if states.is_empty() {
+            Err(Fail::error(format!(
+                "not a function of {:?}: this instance was instantiated for {:?}",
+                match self.interface {
+                    Interface::CoSimulation => Interface::ModelExchange,
+                    Interface::ModelExchange => Interface::CoSimulation,
+                },
+                self.interface
+            )))
         } else {
             Err(Fail::error(format!(
-                "not allowed in state {:?} (allowed in: {allowed:?})",
+                "not allowed in state {:?} (allowed in: {states:?})",
                 self.mode
             )))
         }
     }
 
+    /// The mode values are set in, as the variable table's rules see it.
+    fn set_phase(&self) -> SetPhase {
+        match self.mode {
+            Instantiated => SetPhase::Instantiated,
+            InitializationMode => SetPhase::Initialization,
+            ContinuousTimeMode => SetPhase::ContinuousTime,
+            _ => SetPhase::Stepping,
+        }
+    }
+
+    /// Inputs, states or time changed after initialisation: outputs are recomputed before the
+    /// next get (the model drops what it cached).
+    fn invalidate(&mut self) {
+        self.outputs_stale = true;
+        self.model.invalidate();
+    }
+
     pub(crate) fn set_debug_logging(&mut self, on: bool, categories: &[&CStr]) -> Outcome {
-        self.require(allowed::ANY)?;
+        self.require(Call::Any)?;
         self.logger
             .set_debug_logging(on, categories)
             .map_err(Fail::error)
     }
 
     pub(crate) fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
-        self.require(allowed::SETUP)?;
+        self.require(Call::SetupExperiment)?;
         if !start.is_finite() {
             return Err(Fail::error(format!("startTime {start} is not finite")));
         }
@@ -209,7 +219,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn enter_initialization_mode(&mut self) -> Outcome {
-        self.require(allowed::SETUP)?;
+        self.require(Call::EnterInitializationMode)?;
         self.mode = InitializationMode;
         Ok(())
     }
@@ -225,23 +235,26 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn exit_initialization_mode(&mut self) -> Outcome {
-        self.require(allowed::EXIT_INIT)?;
+        self.require(Call::ExitInitializationMode)?;
         if let Err(e) = self.recompute() {
             self.mode = Error;
             return Err(e);
         }
-        self.mode = StepComplete;
+        self.mode = match self.interface {
+            Interface::CoSimulation => StepComplete,
+            Interface::ModelExchange => EventMode,
+        };
         Ok(())
     }
 
     pub(crate) fn terminate(&mut self) -> Outcome {
-        self.require(allowed::TERMINATE)?;
+        self.require(Call::Terminate)?;
         self.mode = Terminated;
         Ok(())
     }
 
     pub(crate) fn reset(&mut self) -> Outcome {
-        self.require(allowed::ANY)?;
+        self.require(Call::Any)?;
         self.model = M::instantiate(&self.ctx).map_err(|e| {
             self.mode = Error;
             Fail::error(format!("re-instantiating failed: {e}"))
@@ -276,14 +289,26 @@ impl<M: FmuModel> Instance<M> {
     /// `fmi2GetReal/Integer/Boolean/String`: all references are checked before any value is
     /// written.
     pub(crate) fn get(&mut self, vrs: &[u32], want: BaseType) -> Outcome<&Values> {
-        self.require(allowed::GET)?;
+        self.require(Call::Get)?;
         for vr in vrs {
             self.check_vr(*vr, want)?;
         }
+        self.bring_up_to_date(vrs)?;
+        Ok(&self.values)
+    }
+
+    /// Computes what a get in the current mode may read: the calculated values during
+    /// initialisation, the outputs (and derivatives) after a step or a change of inputs,
+    /// states or time.
+    fn bring_up_to_date(&mut self, vrs: &[u32]) -> Outcome {
         if self.mode == InitializationMode && self.dirty {
             self.recompute()?;
         }
-        if matches!(self.mode, StepComplete | Terminated) && self.outputs_stale {
+        let after_init = matches!(
+            self.mode,
+            StepComplete | Terminated | EventMode | ContinuousTimeMode
+        );
+        if after_init && self.outputs_stale {
             let fresh = self
                 .model
                 .update_outputs(&mut self.values, self.time, vrs)
@@ -291,11 +316,22 @@ impl<M: FmuModel> Instance<M> {
             self.check_outputs_finite()?;
             self.outputs_stale = !fresh;
         }
+        if vrs
+            .iter()
+            .any(|vr| self.states.iter().any(|(_, d)| d == vr))
+        {
+            // A get of der(x) in Model Exchange (or Co-Simulation: the same equations).
+            self.model
+                .derivatives(&mut self.values, self.time)
+                .map_err(Fail::error)?;
+        }
         // After a failed step the values may be what the model left behind: never report OK
         // for a value that is not a number (the step's error said why).
-        if want == BaseType::Real {
+        {
             for vr in vrs {
-                let x = self.values.real(*vr);
+                let Some(Value::Real(x)) = self.values.slot(*vr) else {
+                    continue;
+                };
                 if !x.is_finite() {
                     let name = &self.model.description().variables()[*vr as usize].name;
                     return Err(Fail::error(format!(
@@ -305,7 +341,7 @@ impl<M: FmuModel> Instance<M> {
                 }
             }
         }
-        Ok(&self.values)
+        Ok(())
     }
 
     /// `fmi2SetXXX`: checks every reference, the causality/variability rules of the current
@@ -313,12 +349,8 @@ impl<M: FmuModel> Instance<M> {
     /// `value(k)` is the value for `vrs[k]` (produced on demand: this runs on every set of
     /// every step, so nothing is collected).
     pub(crate) fn set(&mut self, vrs: &[u32], value: impl Fn(usize) -> Value) -> Outcome {
-        self.require(allowed::SET)?;
-        let phase = match self.mode {
-            Instantiated => SetPhase::Instantiated,
-            InitializationMode => SetPhase::Initialization,
-            _ => SetPhase::Stepping,
-        };
+        self.require(Call::Set)?;
+        let phase = self.set_phase();
         // Duplicates: a scan for the short arrays of every step, a sorted copy for long ones.
         let duplicate = if vrs.len() <= 64 {
             (1..vrs.len())
@@ -352,10 +384,10 @@ impl<M: FmuModel> Instance<M> {
         }
         // While stepping only inputs and tunable parameters can change: the outputs that
         // depend on them directly are recomputed before the next get.
-        if self.mode == StepComplete {
-            self.outputs_stale = true;
-        } else {
+        if matches!(self.mode, Instantiated | InitializationMode) {
             self.dirty = true;
+        } else {
+            self.invalidate();
         }
         Ok(())
     }
@@ -381,7 +413,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Outcome {
-        self.require(allowed::DO_STEP)?;
+        self.require(Call::DoStep)?;
         if !t.is_finite() {
             return Err(Fail::error(format!(
                 "currentCommunicationPoint {t} is not finite"
@@ -425,15 +457,122 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn last_successful_time(&self) -> Outcome<f64> {
-        self.require(allowed::STATUS)?;
+        self.require(Call::GetStatus)?;
         Ok(self.time)
     }
 
     pub(crate) fn status_query(&self) -> Outcome {
-        self.require(allowed::STATUS)?;
+        self.require(Call::GetStatus)?;
         Err(Fail::discard(
             "fmi2DoStep is synchronous in this FMU: there is never a pending step to ask about",
         ))
+    }
+
+    // --- Model Exchange --------------------------------------------------------------------
+
+    fn check_count(&self, n: usize, what: &str) -> Outcome {
+        if n == self.states.len() {
+            Ok(())
+        } else {
+            Err(Fail::error(format!(
+                "{n} {what} passed, this FMU has {} continuous states",
+                self.states.len()
+            )))
+        }
+    }
+
+    pub(crate) fn set_time(&mut self, t: f64) -> Outcome {
+        self.require(Call::SetTime)?;
+        if !t.is_finite() {
+            return Err(Fail::error(format!("time {t} is not finite")));
+        }
+        self.time = t;
+        self.invalidate();
+        Ok(())
+    }
+
+    pub(crate) fn set_continuous_states(&mut self, x: &[f64]) -> Outcome {
+        self.require(Call::SetContinuousStates)?;
+        self.check_count(x.len(), "states")?;
+        if let Some(k) = x.iter().position(|v| !v.is_finite()) {
+            return Err(Fail::error(format!(
+                "state {k} ('{}') is {}: not finite; the states are unchanged",
+                self.model.description().variables()[self.states[k].0 as usize].name,
+                x[k]
+            )));
+        }
+        for ((state, _), v) in self.states.iter().zip(x) {
+            self.values.set_real(*state, *v);
+        }
+        self.invalidate();
+        Ok(())
+    }
+
+    pub(crate) fn get_continuous_states(&mut self, out: &mut [f64]) -> Outcome {
+        self.require(Call::GetContinuous)?;
+        self.check_count(out.len(), "states")?;
+        if self.mode == InitializationMode && self.dirty {
+            self.recompute()?;
+        }
+        for ((state, _), o) in self.states.iter().zip(out) {
+            *o = self.values.real(*state);
+        }
+        Ok(())
+    }
+
+    /// `fmi2GetDerivatives`: the model's right-hand side at the current time, states and
+    /// inputs (the same one its Co-Simulation step integrates).
+    pub(crate) fn get_derivatives(&mut self, out: &mut [f64]) -> Outcome {
+        self.require(Call::GetContinuous)?;
+        self.check_count(out.len(), "derivatives")?;
+        let ders: Vec<u32> = self.states.iter().map(|(_, d)| *d).collect();
+        self.bring_up_to_date(&ders)?;
+        for (d, o) in ders.iter().zip(out) {
+            *o = self.values.real(*d);
+        }
+        Ok(())
+    }
+
+    pub(crate) fn get_nominals(&mut self, out: &mut [f64]) -> Outcome {
+        self.require(Call::GetContinuous)?;
+        self.check_count(out.len(), "nominals")?;
+        // No nominal attributes are declared: 1.0 each (never 0: CVode's absolute
+        // tolerance is nominal x reltol).
+        out.fill(1.0);
+        Ok(())
+    }
+
+    pub(crate) fn get_event_indicators(&mut self, n: usize) -> Outcome {
+        self.require(Call::GetContinuous)?;
+        if n != 0 {
+            return Err(Fail::error(format!(
+                "{n} event indicators asked for; this FMU has none (numberOfEventIndicators=0)"
+            )));
+        }
+        Ok(())
+    }
+
+    pub(crate) fn enter_event_mode(&mut self) -> Outcome {
+        self.require(Call::EnterEventMode)?;
+        self.mode = EventMode;
+        Ok(())
+    }
+
+    /// `fmi2NewDiscreteStates`: there are none; the ABI reports every flag false.
+    pub(crate) fn new_discrete_states(&mut self) -> Outcome {
+        self.require(Call::NewDiscreteStates)
+    }
+
+    pub(crate) fn enter_continuous_time_mode(&mut self) -> Outcome {
+        self.require(Call::EnterContinuousTimeMode)?;
+        self.mode = ContinuousTimeMode;
+        Ok(())
+    }
+
+    /// `fmi2CompletedIntegratorStep`: nothing happens at steps (no events, no discrete
+    /// states); the ABI reports no event and no termination.
+    pub(crate) fn completed_integrator_step(&mut self) -> Outcome {
+        self.require(Call::CompletedIntegratorStep)
     }
 
     // --- FMU state ---------------------------------------------------------------------
@@ -448,26 +587,26 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn owns_state(&self, addr: usize) -> bool {
-        self.states.contains(&addr)
+        self.snapshots.contains(&addr)
     }
 
     /// Registers a new boxed state and returns its address.
     pub(crate) fn adopt_state(&mut self, s: Box<Snapshot>) -> usize {
         let addr = Box::into_raw(s) as usize;
-        self.states.insert(addr);
+        self.snapshots.insert(addr);
         addr
     }
 
     /// Unregisters a state; the caller frees it.
     pub(crate) fn release_state(&mut self, addr: usize) -> bool {
-        self.states.remove(&addr)
+        self.snapshots.remove(&addr)
     }
 
     pub(crate) fn get_state(
         &self,
         existing: Option<&mut Snapshot>,
     ) -> Outcome<Option<Box<Snapshot>>> {
-        self.require(allowed::ANY)?;
+        self.require(Call::Any)?;
         let s = self.snapshot();
         Ok(match existing {
             Some(slot) => {
@@ -479,7 +618,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn set_state(&mut self, s: &Snapshot) -> Outcome {
-        self.require(allowed::ANY)?;
+        self.require(Call::Any)?;
         if s.guid != self.guid || s.values.len() != self.values.slots().len() {
             return Err(Fail::error("FMU state belongs to another FMU"));
         }
@@ -495,7 +634,7 @@ impl<M: FmuModel> Instance<M> {
         self.values = values;
         self.time = s.time;
         self.dirty = self.mode == InitializationMode;
-        self.outputs_stale = self.mode == StepComplete;
+        self.outputs_stale = !matches!(self.mode, Instantiated | InitializationMode);
         Ok(())
     }
 
@@ -525,12 +664,12 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn serialize(&self, s: &Snapshot) -> Outcome<Vec<u8>> {
-        self.require(allowed::ANY)?;
+        self.require(Call::Any)?;
         Ok(s.to_bytes())
     }
 
     pub(crate) fn deserialize(&self, bytes: &[u8]) -> Outcome<Snapshot> {
-        self.require(allowed::ANY)?;
+        self.require(Call::Any)?;
         let s = Snapshot::from_bytes(bytes, &self.guid, self.model.description())
             .map_err(Fail::error)?;
         self.check_state(&s)
@@ -540,6 +679,6 @@ impl<M: FmuModel> Instance<M> {
 
     /// Addresses of the states still registered (freed with the instance).
     pub(crate) fn take_states(&mut self) -> Vec<usize> {
-        self.states.drain().collect()
+        self.snapshots.drain().collect()
     }
 }

@@ -1,10 +1,12 @@
-//! The FMI 2.0 Co-Simulation slave ABI, written once for every flexarm FMU.
+//! The FMI 2.0 ABI, Co-Simulation and Model Exchange, written once for every flexarm FMU.
 //!
 //! A model is one Rust type implementing [`FmuModel`]; `export_fmi2!(Type)` in a `cdylib`
 //! crate emits all `fmi2*` entry points with their C names. This crate owns everything that is
-//! the same for all FMUs: the FMI 2.0 state machine, argument checks, GUID check, resource URI
-//! parsing, logging through the importer's callback, `catch_unwind` around every entry, get/set
-//! dispatch through the variable table, and FMU-state get/set/serialize.
+//! the same for all FMUs: the FMI 2.0 state machines (one table per interface, in
+//! [`state_machine`]), argument checks, GUID check, resource URI parsing, logging through the
+//! importer's callback, `catch_unwind` around every entry, get/set dispatch through the
+//! variable table, the continuous states of Model Exchange (the variables the table's
+//! derivatives name), and FMU-state get/set/serialize.
 //!
 //! `unsafe` lives in [`abi`] only; [`instance`] is the safe logic behind it.
 
@@ -12,14 +14,16 @@ pub mod abi;
 mod instance;
 mod log;
 mod snapshot;
+pub mod state_machine;
 mod uri;
 mod values;
 
 pub use fmi_sys::fmi2 as sys;
-pub use instance::{Instance, Mode};
+pub use instance::Instance;
 pub use log::{Category, Logger};
 pub use model_description::{ModelDescription, Value};
 pub use snapshot::Snapshot;
+pub use state_machine::{Interface, Mode};
 pub use uri::resource_dir_from_uri;
 pub use values::Values;
 
@@ -67,6 +71,18 @@ pub trait FmuModel: Send + Sized + 'static {
     /// Advances from `time` to `time + h` with the inputs in `values` held constant, and writes
     /// the outputs at `time + h` into `values` (or leaves them to [`FmuModel::update_outputs`]).
     fn do_step(&mut self, values: &mut Values, time: f64, h: f64) -> Result<(), String>;
+
+    /// Writes the time derivatives of the continuous states (the variables the table's
+    /// derivative variables name) into those derivative variables, from the current states,
+    /// inputs and parameters at `time`: the right-hand side of Model Exchange, which a
+    /// Co-Simulation `do_step` should integrate too. Models without states keep the default.
+    fn derivatives(&mut self, _values: &mut Values, _time: f64) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Inputs, continuous states or the time changed after initialisation: whatever the model
+    /// cached from them is stale ([`FmuModel::update_outputs`] follows before the next read).
+    fn invalidate(&mut self) {}
 
     /// Internal state beyond the variable values (for FMU state get/set/serialize).
     fn internal_state(&self) -> Vec<f64> {

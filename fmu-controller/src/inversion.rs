@@ -209,6 +209,8 @@ pub struct InversionFeedforward {
     torque: Vec<u32>,
     delta: Vec<u32>,
     delta_rate: Vec<u32>,
+    /// `der(x)` of `[delta; delta']`.
+    der: Vec<u32>,
     nominal: Option<Nominal>,
     /// The reference configuration at initialisation (where the estimates are taken).
     theta0: Vec<f64>,
@@ -282,7 +284,33 @@ impl InversionFeedforward {
             .positive(),
         );
         let arm_params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
+        // Model Exchange: Eq. 43's deflections are the continuous states, declared last so
+        // that the references above stay as they were.
+        let states: Vec<u32> = delta.iter().chain(&delta_rate).copied().collect();
+        let mut deps = states.clone();
+        deps.extend(&reference.acceleration);
+        let mut der = Vec::with_capacity(states.len());
+        for (k, &state) in states.iter().enumerate() {
+            let m = delta.len();
+            let (depends, unit) = if k < m {
+                (vec![delta_rate[k]], "m/s")
+            } else {
+                (deps.clone(), "m/s2")
+            };
+            let name = md.variable(state).expect("declared").name.clone();
+            der.push(
+                md.add(
+                    Var::real(
+                        &format!("der({name})"),
+                        &format!("Time derivative of {name}"),
+                    )
+                    .derivative_of(state, depends)
+                    .unit(unit),
+                ),
+            );
+        }
         Ok(InversionFeedforward {
+            der,
             md,
             measured,
             reference,
@@ -325,6 +353,27 @@ impl InversionFeedforward {
     }
 }
 
+impl InversionFeedforward {
+    /// Eq. 43 with the current reference acceleration, and its state `[delta; delta']`: what
+    /// Model Exchange evaluates and the Co-Simulation step integrates.
+    fn deflections(&mut self, v: &Values) -> Result<(Deflections<'_>, DVector<f64>), String> {
+        if self.nominal.is_none() {
+            self.build(v)?;
+        }
+        let y = DVector::from_iterator(
+            2 * self.delta.len(),
+            read(v, &self.delta)
+                .into_iter()
+                .chain(read(v, &self.delta_rate)),
+        );
+        let rhs = Deflections {
+            nominal: self.nominal.as_ref().expect("built"),
+            accel_ref: DVector::from_vec(read(v, &self.reference.acceleration)),
+        };
+        Ok((rhs, y))
+    }
+}
+
 impl Law for InversionFeedforward {
     fn description(&self) -> &ModelDescription {
         &self.md
@@ -339,31 +388,27 @@ impl Law for InversionFeedforward {
         self.outputs(v, time)
     }
 
-    fn advance(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
-        if self.nominal.is_none() {
-            self.build(v)?;
+    fn derivatives(&mut self, v: &mut Values, t: f64) -> Result<(), String> {
+        let (mut rhs, y) = self.deflections(v)?;
+        let mut dy = DVector::zeros(y.len());
+        rhs.eval(t, &y, &mut dy)?;
+        for (r, x) in self.der.iter().zip(dy.iter()) {
+            v.set_real(*r, *x);
         }
-        let nominal = self.nominal.as_ref().expect("built");
-        let mut y = DVector::from_iterator(
-            2 * self.delta.len(),
-            read(v, &self.delta)
-                .into_iter()
-                .chain(read(v, &self.delta_rate)),
-        );
-        let mut rhs = Deflections {
-            nominal,
-            accel_ref: DVector::from_vec(read(v, &self.reference.acceleration)),
-        };
+        Ok(())
+    }
+
+    fn advance(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
         let solver = Solver {
             method: Method::Rk4,
             max_step: v.real(self.max_step),
             tolerance: 1e-6,
         };
+        let (mut rhs, mut y) = self.deflections(v)?;
         integrate(&mut rhs, &mut y, t, h, &solver)?;
-        let m = self.delta.len();
-        for k in 0..m {
-            v.set_real(self.delta[k], y[k]);
-            v.set_real(self.delta_rate[k], y[m + k]);
+        drop(rhs);
+        for (r, x) in self.delta.iter().chain(&self.delta_rate).zip(y.iter()) {
+            v.set_real(*r, *x);
         }
         Ok(())
     }

@@ -37,6 +37,11 @@ pub trait Law: Send {
     fn advance(&mut self, _v: &mut Values, _t: f64, _h: f64) -> Result<(), String> {
         Ok(())
     }
+    /// The derivatives of the law's continuous states at `t` (Model Exchange), written into
+    /// its derivative variables; what [`Law::advance`] integrates.
+    fn derivatives(&mut self, _v: &mut Values, _t: f64) -> Result<(), String> {
+        Ok(())
+    }
     /// Internal state beyond the variable values, for FMU state get/set/serialize.
     fn internal_state(&self) -> Vec<f64> {
         Vec::new()
@@ -125,6 +130,10 @@ impl FmuModel for ControllerFmu {
     /// importer sets next, so they are computed when read.
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
         self.law.advance(v, time, h)
+    }
+
+    fn derivatives(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        self.law.derivatives(v, time)
     }
 
     fn internal_state(&self) -> Vec<f64> {

@@ -4,7 +4,7 @@
 
 use crate::arm::{Arm, ArmRhs, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
-use crate::integrate::{integrate, Method, Solver};
+use crate::integrate::{integrate, Method, Rhs, Solver};
 use crate::parameters::ArmParameters;
 use fmi2_slave::{FmuModel, InstantiateContext, Values};
 use model_description::{DefaultExperiment, ModelDescription, ScalarVariable as Var, Value};
@@ -24,6 +24,8 @@ struct LinkVrs {
 /// Value references of every variable of an arm FMU.
 #[derive(Clone, Debug)]
 struct Vrs {
+    /// `der(x)` of the state vector `[q; q']`, in its order.
+    der: Vec<u32>,
     torque: Vec<u32>,
     angle: Vec<u32>,
     rate: Vec<u32>,
@@ -68,7 +70,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             )
         })
         .collect();
-    let angle = (1..=n)
+    let angle: Vec<u32> = (1..=n)
         .map(|i| {
             md.add(
                 Var::real(
@@ -80,7 +82,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             )
         })
         .collect();
-    let rate = (1..=n)
+    let rate: Vec<u32> = (1..=n)
         .map(|i| {
             md.add(
                 Var::real(
@@ -143,15 +145,22 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
         });
         tips.push((x, y, defl));
     }
-    // The accelerometer reading at the end of the last step, with the torque held over that
-    // step: it does not change when a new torque is set, so it has no direct feedthrough.
-    let acc_tangential = md.add(Var::real("tip.acceleration.tangential", "Acceleration of the last tip along the tip tangent, as an accelerometer there reads (end of the last step)").output(vec![]).unit("m/s2"));
+    // The accelerometer reads the acceleration at the current state with the current torque:
+    // it depends directly on the torque inputs (in both interfaces).
+    let acc_tangential = md.add(
+        Var::real(
+            "tip.acceleration.tangential",
+            "Acceleration of the last tip along the tip tangent, as an accelerometer there reads",
+        )
+        .output(torque.clone())
+        .unit("m/s2"),
+    );
     let acc_normal = md.add(
         Var::real(
             "tip.acceleration.normal",
-            "Acceleration of the last tip normal to the tip tangent (end of the last step)",
+            "Acceleration of the last tip normal to the tip tangent",
         )
-        .output(vec![])
+        .output(torque.clone())
         .unit("m/s2"),
     );
     let kinetic = md.add(
@@ -211,7 +220,53 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             })
             .collect();
     }
+    // Model Exchange: the derivative of every state, in the order of the arm's state vector
+    // [q; q'] (joint angles, modal coordinates, then their rates). Declared last, so that
+    // the references of the variables above stay as they were.
+    let q: Vec<u32> = angle
+        .iter()
+        .chain(mode_q.iter().flatten())
+        .copied()
+        .collect();
+    let qd: Vec<u32> = rate
+        .iter()
+        .chain(mode_rate.iter().flatten())
+        .copied()
+        .collect();
+    let all_states: Vec<u32> = q.iter().chain(&qd).copied().collect();
+    let mut der = Vec::with_capacity(all_states.len());
+    for (k, &state) in q.iter().enumerate() {
+        let name = md.variable(state).expect("declared").name.clone();
+        let unit = if k < n { "rad/s" } else { "m/s" };
+        der.push(
+            md.add(
+                Var::real(
+                    &format!("der({name})"),
+                    &format!("Time derivative of {name}"),
+                )
+                .derivative_of(state, vec![qd[k]])
+                .unit(unit),
+            ),
+        );
+    }
+    let mut deps = all_states.clone();
+    deps.extend(&torque);
+    for (k, &state) in qd.iter().enumerate() {
+        let name = md.variable(state).expect("declared").name.clone();
+        let unit = if k < n { "rad/s2" } else { "m/s2" };
+        der.push(
+            md.add(
+                Var::real(
+                    &format!("der({name})"),
+                    &format!("Time derivative of {name}"),
+                )
+                .derivative_of(state, deps.clone())
+                .unit(unit),
+            ),
+        );
+    }
     let vrs = Vrs {
+        der,
         torque,
         angle,
         rate,
@@ -239,9 +294,8 @@ pub struct PlantFmu {
     vrs: Vrs,
     /// Built from the parameter values at initialisation (and after a state restore).
     arm: Option<(Arm, Workspace)>,
-    /// The torque held over the last step (what the derived outputs are computed with).
-    last_u: Vec<f64>,
-    /// The derived outputs are computed lazily, when one of them is read.
+    /// The derived outputs are computed lazily, when one of them is read, from the current
+    /// state and torque.
     derived_stale: bool,
     /// `derived[vr]`: whether `vr` is a derived output.
     derived: Vec<bool>,
@@ -268,12 +322,10 @@ impl PlantFmu {
         ] {
             derived[r as usize] = true;
         }
-        let last_u = vec![0.0; vrs.torque.len()];
         PlantFmu {
             md,
             vrs,
             arm: None,
-            last_u,
             derived_stale: false,
             derived,
         }
@@ -339,10 +391,12 @@ impl PlantFmu {
         }
     }
 
-    /// Writes the outputs derived from the state (tips, deflections, accelerometer, energies),
-    /// with the torque `u` held over the last step.
-    fn write_derived(&mut self, v: &mut Values, u: &[f64]) -> Result<(), String> {
+    /// Writes the outputs derived from the state and the torque (tips, deflections,
+    /// accelerometer, energies).
+    fn write_derived(&mut self, v: &mut Values) -> Result<(), String> {
         let y = self.state(v);
+        let u = self.torques(v);
+        let u = u.as_slice();
         let (arm, ws) = self.arm.as_mut().expect("arm built before outputs");
         let n = arm.ndof();
         let q = y.rows(0, n).into_owned();
@@ -408,9 +462,7 @@ impl FmuModel for PlantFmu {
         self.solver(v)?;
         let y = self.state(v);
         self.write_state(v, &y);
-        self.last_u = self.torques(v);
-        let u = self.last_u.clone();
-        self.write_derived(v, &u)
+        self.write_derived(v)
     }
 
     fn update_outputs(
@@ -427,10 +479,30 @@ impl FmuModel for PlantFmu {
             if self.arm.is_none() {
                 self.build_arm(v)?;
             }
-            let u = self.last_u.clone();
-            self.write_derived(v, &u)?;
+            self.write_derived(v)?;
         }
         Ok(!self.derived_stale)
+    }
+
+    fn invalidate(&mut self) {
+        self.derived_stale = true;
+    }
+
+    /// `[q'; q'']` from the state outputs and the torque: the right-hand side `do_step`
+    /// integrates, evaluated once.
+    fn derivatives(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        if self.arm.is_none() {
+            self.build_arm(v)?;
+        }
+        let u = self.torques(v);
+        let y = self.state(v);
+        let mut dy = DVector::zeros(y.len());
+        let (arm, ws) = self.arm.as_mut().expect("arm built");
+        ArmRhs { arm, ws, u: &u }.eval(time, &y, &mut dy)?;
+        for (r, x) in self.vrs.der.iter().zip(dy.iter()) {
+            v.set_real(*r, *x);
+        }
+        Ok(())
     }
 
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
@@ -444,26 +516,13 @@ impl FmuModel for PlantFmu {
         let mut rhs = ArmRhs { arm, ws, u: &u };
         integrate(&mut rhs, &mut y, time, h, &solver)?;
         self.write_state(v, &y);
-        self.last_u = u;
         self.derived_stale = true;
         Ok(())
     }
 
-    fn internal_state(&self) -> Vec<f64> {
-        self.last_u.clone()
-    }
-
-    fn restore(&mut self, _values: &Values, internal: &[f64]) -> Result<(), String> {
-        // The state lives in the state outputs and the torque of the last step in `internal`;
-        // the arm is rebuilt from the restored parameters when next needed.
-        if internal.len() != self.last_u.len() {
-            return Err(format!(
-                "the state holds {} torques, this arm has {} joints",
-                internal.len(),
-                self.last_u.len()
-            ));
-        }
-        self.last_u = internal.to_vec();
+    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> Result<(), String> {
+        // The whole state lives in the variables; the arm is rebuilt from the restored
+        // parameters when next needed.
         self.arm = None;
         self.derived_stale = true;
         Ok(())

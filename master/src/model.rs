@@ -172,16 +172,13 @@ impl ModelInfo {
         self.by_name.get(name).copied()
     }
 
-    /// Whether any output depends directly on the input at position `input`.
-    pub fn feeds_through(&self, input: usize) -> bool {
-        self.variables.iter().enumerate().any(|(i, v)| {
-            v.causality == "output"
-                && match self.output_dependencies.get(&i) {
-                    Some(Some(deps)) => deps.contains(&input),
-                    // Not listed, or listed without dependencies: assume it may depend on all.
-                    _ => true,
-                }
-        })
+    /// Whether the output at position `output` depends directly on the input at `input`.
+    pub fn depends(&self, output: usize, input: usize) -> bool {
+        match self.output_dependencies.get(&output) {
+            Some(Some(deps)) => deps.contains(&input),
+            // Not listed, or listed without dependencies: assume it may depend on all.
+            _ => true,
+        }
     }
 }
 
@@ -203,7 +200,7 @@ mod tests {
 </fmiModelDescription>"#;
         let m = ModelInfo::parse(xml).unwrap();
         assert_eq!(m.variable("u").unwrap().vr, 1);
-        assert!(m.feeds_through(0));
+        assert!(m.depends(1, 0));
         assert!(ModelInfo::parse(&xml.replace("index=\"2\"", "index=\"7\"")).is_err());
         assert!(
             ModelInfo::parse(&xml.replace("fmiVersion=\"2.0\"", "fmiVersion=\"3.0\"")).is_err()

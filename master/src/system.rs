@@ -331,10 +331,6 @@ impl System {
             if let Some(prev) = driven.insert((dst, dv.vr), what.clone()) {
                 return Err(format!("{what}: the input is already driven by {prev}"));
             }
-            let dpos = di.position(&dv.name).expect("exists");
-            if di.feeds_through(dpos) && !edges[src].contains(&dst) {
-                edges[src].push(dst);
-            }
             match links
                 .iter_mut()
                 .find(|l| l.src == src && l.dst == dst && l.ty == ty)
@@ -350,6 +346,25 @@ impl System {
                     src_vrs: vec![sv.vr],
                     dst_vrs: vec![dv.vr],
                 }),
+            }
+        }
+        // dst comes after src when one of dst's *connected* outputs depends directly on an
+        // input src drives: an output nobody reads cannot close a loop (the arm's
+        // accelerometer depends on the torque, but no controller reads it).
+        for conn in &desc.connections {
+            let (src, dst) = (
+                index(&conn.start_element).expect("checked"),
+                index(&conn.end_element).expect("checked"),
+            );
+            let di = &components[dst].fmu.info;
+            let input = di.position(&conn.end_connector).expect("checked");
+            let feeds = desc
+                .connections
+                .iter()
+                .filter(|c| c.start_element == conn.end_element)
+                .any(|c| di.depends(di.position(&c.start_connector).expect("checked"), input));
+            if feeds && !edges[src].contains(&dst) {
+                edges[src].push(dst);
             }
         }
         let order = topological(&edges).map_err(|cycle| {

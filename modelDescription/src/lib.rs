@@ -89,8 +89,11 @@ pub struct ScalarVariable {
     pub min: Option<f64>,
     pub max: Option<f64>,
     /// For outputs: value references of the inputs this output depends on directly
-    /// (direct feedthrough). `Some(vec![])` means no input dependency.
+    /// (direct feedthrough). For state derivatives: the states and inputs it depends on.
+    /// `Some(vec![])` means no dependency.
     pub depends_on: Option<Vec<u32>>,
+    /// For a state derivative: the value reference of its continuous state (Model Exchange).
+    pub derivative_of: Option<u32>,
 }
 
 impl ScalarVariable {
@@ -108,6 +111,7 @@ impl ScalarVariable {
             min: None,
             max: None,
             depends_on: None,
+            derivative_of: None,
         }
     }
     pub fn real(name: &str, description: &str) -> Self {
@@ -145,6 +149,17 @@ impl ScalarVariable {
     pub fn output(mut self, depends_on: Vec<u32>) -> Self {
         self.causality = Causality::Output;
         self.initial = Some(Initial::Calculated);
+        self.depends_on = Some(depends_on);
+        self
+    }
+    /// The time derivative of the continuous state `state` (Model Exchange), computed by the
+    /// model from the states and inputs in `depends_on`: a local, calculated variable whose
+    /// `derivative` attribute names the state.
+    pub fn derivative_of(mut self, state: u32, depends_on: Vec<u32>) -> Self {
+        self.causality = Causality::Local;
+        self.variability = Variability::Continuous;
+        self.initial = Some(Initial::Calculated);
+        self.derivative_of = Some(state);
         self.depends_on = Some(depends_on);
         self
     }
@@ -197,7 +212,15 @@ impl ScalarVariable {
         }
         let has_start = matches!(self.initial, Some(Initial::Exact | Initial::Approx));
         match (phase, self.causality) {
+            (SetPhase::ContinuousTime, Causality::Input)
+                if self.variability != Variability::Continuous =>
+            {
+                Err("it is a discrete input, settable in event mode only")
+            }
             (_, Causality::Input) => Ok(()),
+            (SetPhase::ContinuousTime, _) => {
+                Err("in continuous-time mode only continuous inputs can be set")
+            }
             (SetPhase::Instantiated | SetPhase::Initialization, _) if has_start => Ok(()),
             (SetPhase::Stepping, Causality::Parameter)
                 if self.variability == Variability::Tunable =>
@@ -220,7 +243,11 @@ impl ScalarVariable {
 pub enum SetPhase {
     Instantiated,
     Initialization,
+    /// Co-Simulation step complete, or Model Exchange event mode: inputs and tunable
+    /// parameters.
     Stepping,
+    /// Model Exchange continuous-time mode: continuous inputs only.
+    ContinuousTime,
 }
 
 /// The `DefaultExperiment` element.
@@ -232,18 +259,21 @@ pub struct DefaultExperiment {
     pub tolerance: Option<f64>,
 }
 
-/// Co-Simulation capability flags we declare (see DESIGN.md section 3). Only flags that the
-/// slave ABI implements truthfully are offered.
+/// Capability flags we declare (see DESIGN.md section 3). Only flags that the slave ABI
+/// implements truthfully are offered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct CoSimulationCapabilities {
+pub struct Capabilities {
+    /// Declare `<ModelExchange>` beside `<CoSimulation>` (one binary serves both).
+    pub model_exchange: bool,
     pub can_handle_variable_communication_step_size: bool,
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
 }
 
-impl Default for CoSimulationCapabilities {
+impl Default for Capabilities {
     fn default() -> Self {
-        CoSimulationCapabilities {
+        Capabilities {
+            model_exchange: true,
             can_handle_variable_communication_step_size: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
@@ -271,7 +301,7 @@ pub struct ModelDescription {
     pub description: String,
     pub version: String,
     pub generation_tool: String,
-    pub capabilities: CoSimulationCapabilities,
+    pub capabilities: Capabilities,
     pub default_experiment: Option<DefaultExperiment>,
     variables: Vec<ScalarVariable>,
 }
@@ -284,7 +314,7 @@ impl ModelDescription {
             description: description.to_string(),
             version: env!("CARGO_PKG_VERSION").to_string(),
             generation_tool: format!("flexarm {}", env!("CARGO_PKG_VERSION")),
-            capabilities: CoSimulationCapabilities::default(),
+            capabilities: Capabilities::default(),
             default_experiment: None,
             variables: Vec::new(),
         }
@@ -311,6 +341,15 @@ impl ModelDescription {
 
     pub fn by_name(&self, name: &str) -> Option<&ScalarVariable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The continuous states and their derivatives, `(state, derivative)` value references,
+    /// in the order of the state vector of Model Exchange (the order of the derivatives).
+    pub fn states(&self) -> Vec<(u32, u32)> {
+        self.variables
+            .iter()
+            .filter_map(|v| v.derivative_of.map(|s| (s, v.value_reference)))
+            .collect()
     }
 
     /// Checks the rules of FMI 2.0 section 2.2.7 that a table can break: unique names,
@@ -377,14 +416,46 @@ impl ModelDescription {
                     return Err(ctx(&format!("unit '{u}' has no definition")));
                 }
             }
+            let is_state = |vr: u32| self.variables.iter().any(|w| w.derivative_of == Some(vr));
+            if let Some(state) = v.derivative_of {
+                match self.variable(state) {
+                    Some(s)
+                        if s.base_type == BaseType::Real
+                            && s.variability == Variability::Continuous
+                            && matches!(s.initial, Some(Initial::Exact | Initial::Approx)) => {}
+                    _ => {
+                        return Err(ctx(
+                            "a derivative's state is a continuous Real with a start value",
+                        ))
+                    }
+                }
+                if self
+                    .variables
+                    .iter()
+                    .filter(|w| w.derivative_of == Some(state))
+                    .count()
+                    > 1
+                {
+                    return Err(ctx("a state has two derivatives"));
+                }
+                if v.base_type != BaseType::Real || v.initial != Some(Initial::Calculated) {
+                    return Err(ctx("a derivative is a calculated Real"));
+                }
+            }
             if let Some(deps) = &v.depends_on {
-                if v.causality != Causality::Output {
-                    return Err(ctx("only outputs declare dependencies"));
+                let derivative = v.derivative_of.is_some();
+                if v.causality != Causality::Output && !derivative {
+                    return Err(ctx("only outputs and derivatives declare dependencies"));
                 }
                 for d in deps {
                     match self.variable(*d) {
                         Some(i) if i.causality == Causality::Input => {}
-                        _ => return Err(ctx("depends on something that is not an input")),
+                        Some(_) if derivative && is_state(*d) => {}
+                        _ => {
+                            return Err(ctx(
+                                "depends on something that is not an input (or a state)",
+                            ))
+                        }
                     }
                 }
             }

@@ -86,24 +86,46 @@ impl Xml {
     }
 }
 
-/// 1-based indices of the variables listed in ModelStructure/Outputs and InitialUnknowns.
-fn structure(md: &ModelDescription) -> (Vec<&ScalarVariable>, Vec<&ScalarVariable>) {
-    let outputs: Vec<_> = md
-        .variables()
+/// The variables listed in ModelStructure: Outputs, Derivatives and InitialUnknowns.
+struct Structure<'a> {
+    outputs: Vec<&'a ScalarVariable>,
+    derivatives: Vec<&'a ScalarVariable>,
+    initial_unknowns: Vec<&'a ScalarVariable>,
+}
+
+fn structure(md: &ModelDescription) -> Structure<'_> {
+    let vars = md.variables();
+    let outputs = vars
         .iter()
         .filter(|v| v.causality == Causality::Output)
         .collect();
-    // FMI 2.0, 2.2.8: outputs with initial approx/calculated and all calculated parameters.
-    let initial_unknowns = md
-        .variables()
+    let derivatives: Vec<_> = vars.iter().filter(|v| v.derivative_of.is_some()).collect();
+    // FMI 2.0, 2.2.8: outputs with initial approx/calculated, all calculated parameters, and
+    // the state derivatives (all calculated here), in index order.
+    let initial_unknowns = vars
         .iter()
         .filter(|v| {
             v.causality == Causality::CalculatedParameter
+                || v.derivative_of.is_some()
                 || (v.causality == Causality::Output
                     && matches!(v.initial, Some(Initial::Approx | Initial::Calculated)))
         })
         .collect();
-    (outputs, initial_unknowns)
+    Structure {
+        outputs,
+        derivatives,
+        initial_unknowns,
+    }
+}
+
+/// `index` and `dependencies` of one ModelStructure `Unknown`.
+fn unknown(v: &ScalarVariable) -> Vec<(&'static str, String)> {
+    let mut attrs = vec![("index", index_of(v))];
+    if let Some(deps) = &v.depends_on {
+        let list: Vec<String> = deps.iter().map(|d| (d + 1).to_string()).collect();
+        attrs.push(("dependencies", list.join(" ")));
+    }
+    attrs
 }
 
 fn index_of(v: &ScalarVariable) -> String {
@@ -127,6 +149,29 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
         ],
     );
     let c = md.capabilities;
+    if c.model_exchange {
+        // XSD order: ModelExchange before CoSimulation. No event indicators or discrete
+        // states, so fmi2CompletedIntegratorStep has nothing to do.
+        x.empty(
+            "ModelExchange",
+            &[
+                ("modelIdentifier", md.model_identifier.clone()),
+                ("needsExecutionTool", "false".into()),
+                ("completedIntegratorStepNotNeeded", "true".into()),
+                ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
+                ("canNotUseMemoryManagementFunctions", "true".into()),
+                (
+                    "canGetAndSetFMUstate",
+                    boolean(c.can_get_and_set_fmu_state).into(),
+                ),
+                (
+                    "canSerializeFMUstate",
+                    boolean(c.can_serialize_fmu_state).into(),
+                ),
+                ("providesDirectionalDerivative", "false".into()),
+            ],
+        );
+    }
     x.empty(
         "CoSimulation",
         &[
@@ -230,6 +275,11 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
         if let Some(m) = v.max {
             tattrs.push(("max", bound(m)));
         }
+        if let Some(state) = v.derivative_of {
+            // FMI 2.0: the 1-based ModelVariables index of the state (value references are
+            // dense, so it is the reference + 1).
+            tattrs.push(("derivative", (state + 1).to_string()));
+        }
         let tag = match v.base_type {
             BaseType::Real => "Real",
             BaseType::Integer => "Integer",
@@ -241,23 +291,26 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
     }
     x.close("ModelVariables");
 
-    let (outputs, initial_unknowns) = structure(md);
+    let st = structure(md);
     x.open("ModelStructure", &[]);
-    if !outputs.is_empty() {
+    if !st.outputs.is_empty() {
         x.open("Outputs", &[]);
-        for v in outputs {
-            let mut attrs = vec![("index", index_of(v))];
-            if let Some(deps) = &v.depends_on {
-                let list: Vec<String> = deps.iter().map(|d| (d + 1).to_string()).collect();
-                attrs.push(("dependencies", list.join(" ")));
-            }
-            x.empty("Unknown", &attrs);
+        for v in st.outputs {
+            x.empty("Unknown", &unknown(v));
         }
         x.close("Outputs");
     }
-    if !initial_unknowns.is_empty() {
+    if !st.derivatives.is_empty() {
+        x.open("Derivatives", &[]);
+        for v in st.derivatives {
+            x.empty("Unknown", &unknown(v));
+        }
+        x.close("Derivatives");
+    }
+    if !st.initial_unknowns.is_empty() {
+        // Without `dependencies`: each may depend on every input and start value.
         x.open("InitialUnknowns", &[]);
-        for v in initial_unknowns {
+        for v in st.initial_unknowns {
             x.empty("Unknown", &[("index", index_of(v))]);
         }
         x.close("InitialUnknowns");

@@ -85,6 +85,15 @@ class Fmu:
         L.fmi2GetRealStatus.argtypes = [C.c_void_p, C.c_int, C.POINTER(C.c_double)]
         L.fmi2GetDirectionalDerivative.argtypes = [C.c_void_p, C.c_void_p, C.c_size_t, C.c_void_p, C.c_size_t, C.c_void_p, C.c_void_p]
         L.fmi2GetVersion.restype = C.c_char_p
+        L.fmi2SetTime.argtypes = [C.c_void_p, C.c_double]
+        for fn in ["fmi2SetContinuousStates"]:
+            getattr(L, fn).argtypes = [C.c_void_p, C.POINTER(C.c_double), C.c_size_t]
+        for fn in ["fmi2GetContinuousStates", "fmi2GetDerivatives", "fmi2GetNominalsOfContinuousStates",
+                   "fmi2GetEventIndicators"]:
+            getattr(L, fn).argtypes = [C.c_void_p, C.POINTER(C.c_double), C.c_size_t]
+        L.fmi2NewDiscreteStates.argtypes = [C.c_void_p, C.c_void_p]
+        L.fmi2CompletedIntegratorStep.argtypes = [C.c_void_p, C.c_int, C.POINTER(C.c_int), C.POINTER(C.c_int)]
+        self.nx = sum(1 for sv in root.iter("ScalarVariable") if sv[0].get("derivative") is not None)
         self.callbacks = fmi2CallbackFunctions()
         self.callbacks.logger = C.cast(logger, fmi2CallbackLoggerTYPE)
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(0)
@@ -185,6 +194,79 @@ def reseal(raw):
     for b in raw[:-8]:
         h = ((h ^ b) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
     raw[-8:] = struct.pack("<Q", h)
+
+
+class EventInfo(C.Structure):
+    _fields_ = [("newDiscreteStatesNeeded", C.c_int), ("terminateSimulation", C.c_int),
+                ("nominalsOfContinuousStatesChanged", C.c_int), ("valuesOfContinuousStatesChanged", C.c_int),
+                ("nextEventTimeDefined", C.c_int), ("nextEventTime", C.c_double)]
+
+
+def me_in_state(f, state):
+    """An instance in one of the FMI 2.0 Model Exchange states."""
+    c = f.instantiate(fmu_type=0)
+    assert c, "a Model Exchange instance"
+    if state == "instantiated":
+        return c
+    f.call("fmi2SetupExperiment", c, 0, 0.0, 0.0, 0, 0.0)
+    if state == "error":
+        for name, bad in FAILING[f.ident]:
+            f.set_real(c, [f.pick(name=name)["vr"]], [bad])
+        f.call("fmi2EnterInitializationMode", c)
+        expect(f.call("fmi2ExitInitializationMode", c), ERROR, "exit with an invalid parameter")
+        return c
+    expect(f.call("fmi2EnterInitializationMode", c), OK, "enter initialisation")
+    if state == "initializationMode":
+        return c
+    expect(f.call("fmi2ExitInitializationMode", c), OK, "exit initialisation")
+    if state == "eventMode":
+        return c
+    info = EventInfo()
+    expect(f.call("fmi2NewDiscreteStates", c, C.byref(info)), OK, "new discrete states")
+    expect(f.call("fmi2EnterContinuousTimeMode", c), OK, "enter continuous time")
+    if state == "continuousTimeMode":
+        return c
+    expect(f.call("fmi2Terminate", c), OK, "terminate")
+    return c
+
+
+# The FMI 2.0 Model Exchange state table (section 3.2.3), written out from the standard and
+# independently of the FMU's own tables: calls it does NOT allow in each state.
+ME_FORBIDDEN = {
+    "instantiated": ["exit", "setTime", "setStates", "enterEventMode", "newDiscreteStates", "enterCT",
+                     "completed", "terminate", "doStep", "getReal"],
+    "initializationMode": ["setup", "enter", "setTime", "setStates", "enterEventMode", "newDiscreteStates",
+                           "enterCT", "completed", "terminate", "doStep"],
+    "eventMode": ["setup", "enter", "exit", "enterEventMode", "completed", "doStep"],
+    "continuousTimeMode": ["setup", "enter", "exit", "newDiscreteStates", "enterCT", "doStep"],
+    "terminated": ["setup", "enter", "exit", "setTime", "setStates", "enterEventMode", "newDiscreteStates",
+                   "enterCT", "completed", "terminate", "doStep", "setReal"],
+    "error": ["setup", "enter", "exit", "setTime", "setStates", "enterEventMode", "newDiscreteStates",
+              "enterCT", "completed", "terminate", "doStep", "setReal"],
+}
+
+
+def me_forbidden_call(f, c, call):
+    x = (C.c_double * max(f.nx, 1))()
+    info = EventInfo()
+    a, b = C.c_int(), C.c_int()
+    ins = f.reals(causality="input")
+    set_vr = (ins[0] if ins else f.reals(causality="parameter")[0])["vr"]
+    return {
+        "setup": lambda: f.call("fmi2SetupExperiment", c, 0, 0.0, 0.0, 0, 0.0),
+        "enter": lambda: f.call("fmi2EnterInitializationMode", c),
+        "exit": lambda: f.call("fmi2ExitInitializationMode", c),
+        "setTime": lambda: f.call("fmi2SetTime", c, 0.0),
+        "setStates": lambda: f.call("fmi2SetContinuousStates", c, x, f.nx),
+        "enterEventMode": lambda: f.call("fmi2EnterEventMode", c),
+        "newDiscreteStates": lambda: f.call("fmi2NewDiscreteStates", c, C.byref(info)),
+        "enterCT": lambda: f.call("fmi2EnterContinuousTimeMode", c),
+        "completed": lambda: f.call("fmi2CompletedIntegratorStep", c, 1, C.byref(a), C.byref(b)),
+        "terminate": lambda: f.call("fmi2Terminate", c),
+        "doStep": lambda: f.step(c, 0.0),
+        "getReal": lambda: f.get_real(c, [f.vars[0]["vr"]])[0],
+        "setReal": lambda: f.set_real(c, [set_vr], [0.0]),
+    }[call]()
 
 
 def expect(status, want, what):
@@ -306,7 +388,7 @@ def cases(f):
     for which, kwargs, frag in [("null_callbacks", {"callbacks": False}, None), ("null_instance_name", {"name": None}, "instanceName"),
                                 ("empty_instance_name", {"name": b""}, "instanceName"), ("empty_guid", {"guid": b""}, "GUID mismatch"),
                                 ("wrong_guid", {"guid": b"{00000000-0000-0000-0000-000000000000}"}, "GUID mismatch"),
-                                ("model_exchange_type", {"fmu_type": 0}, "Co-Simulation"), ("bad_fmu_type", {"fmu_type": 7}, "Co-Simulation"),
+                                ("bad_fmu_type", {"fmu_type": 7}, "neither Model Exchange"),
                                 ("remote_resource_uri", {"resources": b"http://example.invalid/resources"}, "not a file: URI"),
                                 ("missing_resources", {"resources": b"file:///nonexistent/resources"}, "cannot read")]:
         def make(kwargs=kwargs, frag=frag):
@@ -358,6 +440,87 @@ def cases(f):
                     f.lib.fmi2FreeInstance(c)
                 return run
             out.append((f"forbidden_{call}_in_{state}", make()))
+
+    for state, calls in ME_FORBIDDEN.items():
+        if state == "error" and f.ident not in FAILING:
+            continue
+        for call in calls:
+            def make(state=state, call=call):
+                def run():
+                    c = me_in_state(f, state)
+                    expect(me_forbidden_call(f, c, call), ERROR, f"ME {call} in state {state}")
+                    logged("not allowed in state" if call != "doStep" else "not a function of")
+                    f.lib.fmi2FreeInstance(c)
+                return run
+            out.append((f"me_forbidden_{call}_in_{state}", make()))
+
+    @add("me_sequence_and_event_flags")
+    def _():
+        c = me_in_state(f, "eventMode")
+        info = EventInfo(1, 1, 1, 1, 1, 5.0)
+        expect(f.call("fmi2NewDiscreteStates", c, C.byref(info)), OK, "new discrete states")
+        assert (info.newDiscreteStatesNeeded, info.terminateSimulation, info.nextEventTimeDefined) == (0, 0, 0), \
+            "no events: every flag false"
+        expect(f.call("fmi2NewDiscreteStates", c, None), ERROR, "NULL event info")
+        expect(f.call("fmi2EnterContinuousTimeMode", c), OK, "enter continuous time")
+        a, b = C.c_int(1), C.c_int(1)
+        expect(f.call("fmi2CompletedIntegratorStep", c, 1, C.byref(a), C.byref(b)), OK, "completed step")
+        assert (a.value, b.value) == (0, 0), "completedIntegratorStep asks for no event and no stop"
+        expect(f.call("fmi2CompletedIntegratorStep", c, 1, None, None), ERROR, "NULL outputs")
+        x, dx, nom = (C.c_double * max(f.nx, 1))(), (C.c_double * max(f.nx, 1))(), (C.c_double * max(f.nx, 1))()
+        expect(f.call("fmi2GetContinuousStates", c, x, f.nx), OK, "states")
+        expect(f.call("fmi2GetNominalsOfContinuousStates", c, nom, f.nx), OK, "nominals")
+        assert all(nom[k] > 0 for k in range(f.nx)), "nominals are positive"
+        # A few forward-Euler steps of the FMU's own right-hand side, as an importer does.
+        for k in range(5):
+            expect(f.call("fmi2SetTime", c, k * 1e-3), OK, "set time")
+            expect(f.call("fmi2GetDerivatives", c, dx, f.nx), OK, "derivatives")
+            assert all(math.isfinite(dx[i]) for i in range(f.nx)), "finite derivatives"
+            for i in range(f.nx):
+                x[i] += 1e-3 * dx[i]
+            expect(f.call("fmi2SetContinuousStates", c, x, f.nx), OK, "set states")
+        s, values = f.get_real(c, f.outputs())
+        expect(s, OK, "outputs in continuous-time mode")
+        assert all(math.isfinite(v) for v in values)
+        expect(f.call("fmi2EnterEventMode", c), OK, "back to event mode")
+        expect(f.call("fmi2Terminate", c), OK, "terminate from event mode")
+
+    @add("me_wrong_counts_and_bad_values")
+    def _():
+        c = me_in_state(f, "continuousTimeMode")
+        n = f.nx
+        big = (C.c_double * (n + 2))()
+        expect(f.call("fmi2GetContinuousStates", c, big, n + 1), ERROR, "one state too many")
+        expect(f.call("fmi2GetDerivatives", c, big, n + 1), ERROR, "one derivative too many")
+        expect(f.call("fmi2GetNominalsOfContinuousStates", c, big, n + 1), ERROR, "one nominal too many")
+        expect(f.call("fmi2SetContinuousStates", c, big, n + 1), ERROR, "one state too many")
+        logged("continuous states")
+        expect(f.call("fmi2GetEventIndicators", c, big, 1), ERROR, "an event indicator of an FMU without")
+        expect(f.call("fmi2GetEventIndicators", c, None, 0), OK, "no event indicators")
+        expect(f.call("fmi2GetDerivatives", c, None, 1), ERROR, "NULL derivatives with n > 0")
+        expect(f.call("fmi2SetTime", c, math.nan), ERROR, "time NaN")
+        expect(f.call("fmi2SetTime", c, math.inf), ERROR, "time Inf")
+        if n:
+            before = (C.c_double * n)()
+            f.call("fmi2GetContinuousStates", c, before, n)
+            bad = (C.c_double * n)(*([0.0] * (n - 1) + [math.nan]))
+            expect(f.call("fmi2SetContinuousStates", c, bad, n), ERROR, "a NaN state")
+            logged("not finite")
+            after = (C.c_double * n)()
+            f.call("fmi2GetContinuousStates", c, after, n)
+            assert list(before) == list(after), "a refused state vector changes nothing"
+            if n > 1:
+                expect(f.call("fmi2SetContinuousStates", c, before, n - 1), ERROR, "one state too few")
+        fixed = f.reals(causality="parameter", variability="fixed")
+        for v in fixed[:1]:
+            expect(f.set_real(c, [v["vr"]], [float(v["start"])]), ERROR, "a fixed parameter in continuous time")
+        tunable = f.reals(causality="parameter", variability="tunable")
+        for v in tunable[:1]:
+            expect(f.set_real(c, [v["vr"]], [float(v["start"])]), ERROR, "a tunable parameter in continuous time")
+            f.call("fmi2EnterEventMode", c)
+            expect(f.set_real(c, [v["vr"]], [float(v["start"])]), OK, "a tunable parameter in event mode")
+        dx = (C.c_double * max(n, 1))()
+        expect(f.call("fmi2GetDerivatives", c, dx, n), OK, "the instance still answers")
 
     @add("unknown_and_duplicate_value_references")
     def _():

@@ -7,7 +7,13 @@ import zipfile
 
 from conftest import ALL, FMPY, PLANTS, ROOT, fmu_path, run
 
-STRUCTURED = re.compile(r"^[A-Za-z_]\w*(\[\d+(,\d+)*\])?(\.[A-Za-z_]\w*(\[\d+(,\d+)*\])?)*$")
+# FMI 2.0 section 2.2.9: name = identifier path, or der(name [, order]) for derivatives.
+_PATH = r"[A-Za-z_]\w*(\[\d+(,\d+)*\])?(\.[A-Za-z_]\w*(\[\d+(,\d+)*\])?)*"
+# Continuous states of each FMU under Model Exchange: the arms' [q; q'] (joints and modes),
+# Eq. 43's nominal deflections and their rates in InversionFeedforward, none in static laws.
+STATES = {"DeLucaSicilianoArm": 2 * (2 + 4), "KhorramiZhengArm": 2 * (2 + 2), "InversionFeedforward": 2 * 4,
+          "JointTrajectory": 0, "JointPD": 0, "InnerLoop": 0, "TipVelocityFeedback": 0, "InversionFeedback": 0}
+STRUCTURED = re.compile(rf"^({_PATH}|der\({_PATH}(,\d+)?\))$")
 
 
 def test_fmpy_validate_reports_no_problems(any_fmu):
@@ -78,9 +84,28 @@ def test_fmi2_rules_hold_in_every_description():
             assert deps is not None, "dependencies are declared exactly, never left open"
             assert {int(d) for d in deps.split()} <= inputs, "outputs depend on inputs only"
             if name in PLANTS:
-                assert deps == "", "plant outputs do not depend on inputs"
+                # Only the accelerometer reads the torque directly (docs/model-notes.md).
+                out = variables[int(u.get("index")) - 1].get("name")
+                torques = {i + 1 for i, v in enumerate(variables) if v.get("name").endswith(".torque")}
+                if out.startswith("tip.acceleration."):
+                    assert {int(d) for d in deps.split()} == torques, out
+                else:
+                    assert deps == "", f"{out} does not depend on the torque"
+        # Model Exchange: every derivative names a continuous state with a start value, is
+        # listed under Derivatives in order, and is an initial unknown.
+        me = root.find("ModelExchange")
+        assert me is not None and me.get("modelIdentifier") == cs.get("modelIdentifier")
+        assert me.get("completedIntegratorStepNotNeeded") == "true"
+        ders = [i + 1 for i, v in enumerate(variables) if v[0].get("derivative") is not None]
+        section = root.find("ModelStructure/Derivatives")
+        assert [int(u.get("index")) for u in (section if section is not None else [])] == ders
+        for i in ders:
+            state = variables[int(variables[i - 1][0].get("derivative")) - 1]
+            assert (state.get("variability"), state.get("initial")) == ("continuous", "exact"), state.get("name")
+            assert variables[i - 1].get("name") == f"der({state.get('name')})"
+        assert len(ders) == STATES[name], (name, len(ders))
         unknowns = [i + 1 for i, v in enumerate(variables)
-                    if v.get("causality") == "calculatedParameter"
+                    if v.get("causality") == "calculatedParameter" or i + 1 in ders
                     or (v.get("causality") == "output" and v.get("initial") in ("approx", "calculated"))]
         assert [int(u.get("index")) for u in root.find("ModelStructure/InitialUnknowns")] == unknowns
     assert len(guids) == len(ALL), "two FMUs never share a GUID"

@@ -1,0 +1,156 @@
+//! The FMI 2.0 state machines: which call is allowed in which state, one table per interface
+//! (Co-Simulation, standard section 4.2.4; Model Exchange, section 3.2.3). The logic that
+//! checks them is written once, in [`crate::instance`].
+
+/// The interface an instance was created for (`fmuType` of `fmi2Instantiate`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interface {
+    ModelExchange,
+    CoSimulation,
+}
+
+/// States of both state machines. `doStep` is synchronous, so the CS states `StepInProgress`
+/// and `StepCanceled` never occur; a panic or a model failure leads to `Error`, from which
+/// only get (for diagnostics), reset and free lead on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Instantiated,
+    InitializationMode,
+    /// Co-Simulation.
+    StepComplete,
+    /// Co-Simulation (never entered: a failed step is an error here).
+    StepFailed,
+    /// Model Exchange.
+    EventMode,
+    /// Model Exchange.
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+}
+
+/// The calls whose allowed states differ (the rest are allowed everywhere).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    /// fmi2SetDebugLogging, fmi2Reset, FMU state functions.
+    Any,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Get,
+    Set,
+    DoStep,
+    GetStatus,
+    SetTime,
+    SetContinuousStates,
+    /// fmi2GetContinuousStates, fmi2GetDerivatives, fmi2GetNominalsOfContinuousStates,
+    /// fmi2GetEventIndicators.
+    GetContinuous,
+    EnterEventMode,
+    NewDiscreteStates,
+    EnterContinuousTimeMode,
+    CompletedIntegratorStep,
+}
+
+use Mode::*;
+
+const ANY: &[Mode] = &[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    EventMode,
+    ContinuousTimeMode,
+    Terminated,
+    Error,
+];
+
+/// Co-Simulation: the states each call is allowed in.
+fn co_simulation(call: Call) -> &'static [Mode] {
+    match call {
+        Call::Any => ANY,
+        Call::SetupExperiment | Call::EnterInitializationMode => &[Instantiated],
+        Call::ExitInitializationMode => &[InitializationMode],
+        Call::Terminate => &[StepComplete, StepFailed],
+        Call::Get => &[
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Error,
+        ],
+        Call::Set => &[Instantiated, InitializationMode, StepComplete],
+        Call::DoStep => &[StepComplete],
+        Call::GetStatus => &[StepComplete, StepFailed, Terminated],
+        Call::SetTime
+        | Call::SetContinuousStates
+        | Call::GetContinuous
+        | Call::EnterEventMode
+        | Call::NewDiscreteStates
+        | Call::EnterContinuousTimeMode
+        | Call::CompletedIntegratorStep => &[],
+    }
+}
+
+/// Model Exchange: the states each call is allowed in. Lenient where importers are known to
+/// differ from the letter of the table (shared/EXPORT-NOTES.md): states, derivatives and
+/// nominals can be read in initialization mode, states set in event mode.
+fn model_exchange(call: Call) -> &'static [Mode] {
+    match call {
+        Call::Any => ANY,
+        Call::SetupExperiment | Call::EnterInitializationMode => &[Instantiated],
+        Call::ExitInitializationMode => &[InitializationMode],
+        Call::Terminate => &[EventMode, ContinuousTimeMode],
+        Call::Get => &[
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+            Terminated,
+            Error,
+        ],
+        Call::Set => &[
+            Instantiated,
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+        ],
+        Call::SetTime | Call::SetContinuousStates => &[EventMode, ContinuousTimeMode],
+        Call::GetContinuous => &[
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+            Terminated,
+            Error,
+        ],
+        Call::EnterEventMode | Call::CompletedIntegratorStep => &[ContinuousTimeMode],
+        Call::NewDiscreteStates | Call::EnterContinuousTimeMode => &[EventMode],
+        Call::DoStep | Call::GetStatus => &[],
+    }
+}
+
+/// The states `call` is allowed in for `interface`; empty when the call belongs to the
+/// other interface.
+pub fn allowed(interface: Interface, call: Call) -> &'static [Mode] {
+    match interface {
+        Interface::CoSimulation => co_simulation(call),
+        Interface::ModelExchange => model_exchange(call),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_interface_refuses_the_others_calls() {
+        for call in [Call::SetTime, Call::GetContinuous, Call::EnterEventMode] {
+            assert!(allowed(Interface::CoSimulation, call).is_empty());
+        }
+        assert!(allowed(Interface::ModelExchange, Call::DoStep).is_empty());
+        // ... and no state of one interface appears in the other's table.
+        for call in [Call::Get, Call::Set, Call::Terminate] {
+            assert!(!allowed(Interface::CoSimulation, call).contains(&EventMode));
+            assert!(!allowed(Interface::ModelExchange, call).contains(&StepComplete));
+        }
+    }
+}

@@ -129,7 +129,40 @@ impl Fmu {
         uri
     }
 
+    /// A Co-Simulation instance.
     pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance, String> {
+        self.instantiate_as(name, logging_on, false)
+    }
+
+    /// A Model Exchange instance (the FMU's ME binary must be its CS binary, as in every FMU
+    /// that serves both from one library).
+    pub fn instantiate_model_exchange(
+        &self,
+        name: &str,
+        logging_on: bool,
+    ) -> Result<Instance, String> {
+        let me = self.info.model_exchange.as_ref().ok_or(format!(
+            "{} does not implement Model Exchange (no <ModelExchange> in its model description)",
+            self.path.display()
+        ))?;
+        if me.model_identifier != self.info.model_identifier {
+            return Err(format!(
+                "{}: its Model Exchange binary ({}) is not its Co-Simulation binary ({}); \
+                 such FMUs run with Co-Simulation coupling only",
+                self.path.display(),
+                me.model_identifier,
+                self.info.model_identifier
+            ));
+        }
+        self.instantiate_as(name, logging_on, true)
+    }
+
+    fn instantiate_as(
+        &self,
+        name: &str,
+        logging_on: bool,
+        model_exchange: bool,
+    ) -> Result<Instance, String> {
         let callbacks = Box::new(sys::fmi2CallbackFunctions {
             logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
             allocateMemory: Some(alloc),
@@ -148,7 +181,11 @@ impl Fmu {
         let c = unsafe {
             self.binding.fmi2Instantiate(
                 cname.as_ptr(),
-                sys::fmi2Type_fmi2CoSimulation,
+                if model_exchange {
+                    sys::fmi2Type_fmi2ModelExchange
+                } else {
+                    sys::fmi2Type_fmi2CoSimulation
+                },
                 guid.as_ptr(),
                 res.as_ptr(),
                 &*callbacks,
@@ -328,6 +365,90 @@ impl Instance {
         // The context is formatted only on failure: this runs every step.
         self.check("fmi2DoStep", s)
             .map_err(|e| e.replacen("fmi2DoStep", &format!("fmi2DoStep(t = {t}, h = {h})"), 1))
+    }
+
+    // --- Model Exchange ---
+
+    pub fn set_time(&mut self, t: f64) -> Result<(), String> {
+        // SAFETY: as above.
+        let s = unsafe { self.binding.fmi2SetTime(self.c, t) };
+        self.check("fmi2SetTime", s)
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        // SAFETY: the FMU reads x.len() elements.
+        let s = unsafe {
+            self.binding
+                .fmi2SetContinuousStates(self.c, x.as_ptr(), x.len())
+        };
+        self.check("fmi2SetContinuousStates", s)
+    }
+
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), String> {
+        // SAFETY: the FMU writes x.len() elements.
+        let s = unsafe {
+            self.binding
+                .fmi2GetContinuousStates(self.c, x.as_mut_ptr(), x.len())
+        };
+        self.check("fmi2GetContinuousStates", s)
+    }
+
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+        // SAFETY: the FMU writes dx.len() elements.
+        let s = unsafe {
+            self.binding
+                .fmi2GetDerivatives(self.c, dx.as_mut_ptr(), dx.len())
+        };
+        self.check("fmi2GetDerivatives", s)
+    }
+
+    /// `fmi2NewDiscreteStates`; returns whether the FMU needs another event iteration, and
+    /// refuses FMUs that request events this master does not handle.
+    pub fn new_discrete_states(&mut self) -> Result<bool, String> {
+        let mut info = sys::fmi2EventInfo {
+            newDiscreteStatesNeeded: 0,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: 0,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        // SAFETY: info is a valid, writable struct.
+        let s = unsafe { self.binding.fmi2NewDiscreteStates(self.c, &mut info) };
+        self.check("fmi2NewDiscreteStates", s)?;
+        if info.terminateSimulation != 0 || info.nextEventTimeDefined != 0 {
+            return Err(format!(
+                "{} asks for time events or termination: continuous coupling handles FMUs \
+                 without events only",
+                self.name
+            ));
+        }
+        Ok(info.newDiscreteStatesNeeded != 0)
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Result<(), String> {
+        // SAFETY: as above.
+        let s = unsafe { self.binding.fmi2EnterContinuousTimeMode(self.c) };
+        self.check("fmi2EnterContinuousTimeMode", s)
+    }
+
+    /// `fmi2CompletedIntegratorStep`; an FMU that asks for an event is refused.
+    pub fn completed_integrator_step(&mut self) -> Result<(), String> {
+        let (mut event, mut stop) = (0, 0);
+        // SAFETY: both out-pointers are valid.
+        let s = unsafe {
+            self.binding
+                .fmi2CompletedIntegratorStep(self.c, 1, &mut event, &mut stop)
+        };
+        self.check("fmi2CompletedIntegratorStep", s)?;
+        if event != 0 || stop != 0 {
+            return Err(format!(
+                "{} asks for an event or termination after an integrator step: continuous \
+                 coupling handles FMUs without events only",
+                self.name
+            ));
+        }
+        Ok(())
     }
 
     pub fn terminate(&mut self) -> Result<(), String> {

@@ -38,6 +38,18 @@ pub struct ModelInfo {
     pub default_stop: Option<f64>,
     pub default_step: Option<f64>,
     pub variable_step: bool,
+    /// The Model Exchange interface, when the FMU declares one.
+    pub model_exchange: Option<ModelExchangeInfo>,
+}
+
+/// What the master needs of `<ModelExchange>`.
+#[derive(Clone, Debug)]
+pub struct ModelExchangeInfo {
+    pub model_identifier: String,
+    /// Continuous states: the Real variables with a `derivative` attribute.
+    pub states: usize,
+    pub event_indicators: usize,
+    pub completed_integrator_step_not_needed: bool,
 }
 
 fn attr<'a>(n: roxmltree::Node<'a, '_>, name: &str) -> Option<&'a str> {
@@ -72,6 +84,7 @@ impl ModelInfo {
             .ok_or("CoSimulation has no modelIdentifier")?
             .to_string();
         let variable_step = attr(cs, "canHandleVariableCommunicationStepSize") == Some("true");
+        let mut derivatives = 0;
         let mut variables = Vec::new();
         let mv =
             child(root, "ModelVariables").ok_or("modelDescription.xml has no ModelVariables")?;
@@ -86,6 +99,11 @@ impl ModelInfo {
             let vr: u32 = attr(sv, "valueReference")
                 .and_then(|v| v.parse().ok())
                 .ok_or(format!("variable '{name}' has no valid valueReference"))?;
+            derivatives += sv
+                .children()
+                .filter(|c| c.is_element() && c.tag_name().name() == "Real")
+                .filter(|c| c.attribute("derivative").is_some())
+                .count();
             let ty = sv
                 .children()
                 .filter(|c| c.is_element())
@@ -145,6 +163,15 @@ impl ModelInfo {
                 output_dependencies.insert(index - 1, deps);
             }
         }
+        let model_exchange = child(root, "ModelExchange").map(|me| ModelExchangeInfo {
+            model_identifier: attr(me, "modelIdentifier").unwrap_or("").to_string(),
+            states: derivatives,
+            event_indicators: attr(root, "numberOfEventIndicators")
+                .and_then(|n| n.parse().ok())
+                .unwrap_or(0),
+            completed_integrator_step_not_needed: attr(me, "completedIntegratorStepNotNeeded")
+                == Some("true"),
+        });
         let de = child(root, "DefaultExperiment");
         let num = |name: &str| {
             de.and_then(|d| attr(d, name))
@@ -161,6 +188,7 @@ impl ModelInfo {
             default_stop: num("stopTime"),
             default_step: num("stepSize"),
             variable_step,
+            model_exchange,
         })
     }
 

@@ -14,6 +14,8 @@
 use crate::fmu::{Fmu, Instance};
 use crate::model::VarType;
 use crate::ssd::{ParamValue, SystemDescription};
+use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
+use nalgebra::DVector;
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
@@ -37,6 +39,31 @@ impl std::str::FromStr for Algorithm {
     }
 }
 
+/// How the FMUs are coupled (fixed when the system is built: it decides how they are
+/// instantiated).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Coupling {
+    /// Co-Simulation: inputs held over each communication step (Jacobi or Gauss-Seidel).
+    #[default]
+    CoSimulation,
+    /// Model Exchange: the master integrates every FMU's states as one ODE, propagating
+    /// outputs to inputs at every stage of its integrator.
+    Continuous,
+}
+
+impl std::str::FromStr for Coupling {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "co-simulation" | "cs" => Ok(Coupling::CoSimulation),
+            "continuous" | "me" => Ok(Coupling::Continuous),
+            _ => Err(format!(
+                "unknown coupling '{s}' (co-simulation or continuous)"
+            )),
+        }
+    }
+}
+
 /// Run settings; `None` falls back to the system description, then the first FMU's
 /// DefaultExperiment.
 #[derive(Clone, Debug, Default)]
@@ -53,6 +80,10 @@ pub struct RunOptions {
     pub quiet: bool,
     /// Refuse a run that would record more rows (default [`DEFAULT_MAX_ROWS`]).
     pub max_rows: Option<usize>,
+    /// Continuous coupling: adaptive Dormand-Prince with this tolerance (relative and
+    /// absolute) and steps of at most the communication step; `None`: fixed-step RK4 at the
+    /// communication step.
+    pub tolerance: Option<f64>,
 }
 
 /// Values of one base type moved along connections from one component to another.
@@ -201,6 +232,9 @@ pub struct System {
     cache: Vec<Vec<f64>>,
     settings: crate::ssd::Settings,
     parameters: Vec<(usize, String, ParamValue)>,
+    coupling: Coupling,
+    /// Continuous states of each component (continuous coupling).
+    state_counts: Vec<usize>,
     /// The unpacked `.ssp` the FMUs came from, removed with the system.
     _unpacked: Option<crate::temp::TempDir>,
 }
@@ -252,6 +286,15 @@ fn check_connectors(
 impl System {
     /// Loads every FMU the description names (paths relative to `base`) and checks the wiring.
     pub fn build(desc: &SystemDescription, base: &Path) -> Result<System, String> {
+        Self::build_coupled(desc, base, Coupling::CoSimulation)
+    }
+
+    /// As [`System::build`], with the FMUs instantiated for `coupling`.
+    pub fn build_coupled(
+        desc: &SystemDescription,
+        base: &Path,
+        coupling: Coupling,
+    ) -> Result<System, String> {
         crate::log::install();
         let mut fmus: HashMap<String, Arc<Fmu>> = HashMap::new();
         let mut components = Vec::new();
@@ -272,7 +315,12 @@ impl System {
                 }
             };
             check_connectors(c, &fmu.info)?;
-            let instance = fmu.instantiate(&c.name, false)?;
+            let instance = match coupling {
+                Coupling::CoSimulation => fmu.instantiate(&c.name, false)?,
+                Coupling::Continuous => fmu
+                    .instantiate_model_exchange(&c.name, false)
+                    .map_err(|e| format!("component '{}': {e}", c.name))?,
+            };
             for (p, v) in &c.parameters {
                 parameters.push((k, p.clone(), v.clone()));
             }
@@ -382,6 +430,10 @@ impl System {
         for (k, c) in order.iter().enumerate() {
             rank[*c] = k;
         }
+        let state_counts = components
+            .iter()
+            .map(|c| c.fmu.info.model_exchange.as_ref().map_or(0, |m| m.states))
+            .collect();
         Ok(System {
             name: desc.name.clone(),
             components,
@@ -393,14 +445,22 @@ impl System {
             cache,
             settings: desc.settings.clone(),
             parameters,
+            coupling,
+            state_counts,
             _unpacked: None,
         })
     }
 
     /// Builds the system of an `.ssd` or `.ssp` file.
     pub fn from_file(path: &Path) -> Result<System, String> {
+        Self::from_file_coupled(path, Coupling::CoSimulation)
+    }
+
+    /// Builds the system of an `.ssd` or `.ssp` file for `coupling`.
+    pub fn from_file_coupled(path: &Path, coupling: Coupling) -> Result<System, String> {
         let (desc, base, unpacked) = SystemDescription::read(path)?;
-        let mut sys = Self::build(&desc, &base).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut sys = Self::build_coupled(&desc, &base, coupling)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         sys._unpacked = unpacked;
         Ok(sys)
     }
@@ -653,25 +713,54 @@ impl System {
         sample(self, start)?;
         let wall = Instant::now();
         let mut last_report = 0.0;
+        let mut x = DVector::zeros(self.state_counts.iter().sum());
+        let solver = match o.tolerance {
+            Some(tolerance) => Solver {
+                method: Method::Dopri5,
+                max_step: h,
+                tolerance,
+            },
+            None => Solver {
+                method: Method::Rk4,
+                max_step: h,
+                tolerance: 1e-6,
+            },
+        };
+        if self.coupling == Coupling::Continuous {
+            self.enter_continuous_time(&mut x)
+                .map_err(|e| format!("after initialisation: {e}"))?;
+        }
         for k in 0..steps {
             let t = start + k as f64 * h;
-            match algorithm {
-                Algorithm::Jacobi => {
-                    self.propagate().map_err(|e| format!("at t = {t}: {e}"))?;
-                    // Inputs whose source comes later in the order were set from the previous
-                    // values during the propagation: set them again from those of t_k.
-                    for li in 0..self.links.len() {
-                        if self.rank[self.links[li].src] > self.rank[self.links[li].dst] {
-                            self.write_link(li)?;
+            match (self.coupling, algorithm) {
+                (Coupling::Continuous, _) => {
+                    let t1 = start + (k + 1) as f64 * h;
+                    integrate(&mut ContinuousRhs { sys: self }, &mut x, t, h, &solver)
+                        .map_err(|e| format!("at t = {t}: {e}"))?;
+                    // The accepted state at t_{k+1}, with every output propagated.
+                    self.set_continuous(t1, &x)?;
+                    for c in &mut self.components {
+                        let needed = c
+                            .fmu
+                            .info
+                            .model_exchange
+                            .as_ref()
+                            .is_some_and(|m| !m.completed_integrator_step_not_needed);
+                        if needed {
+                            c.instance.completed_integrator_step()?;
                         }
                     }
+                }
+                (_, Algorithm::Jacobi) => {
+                    self.propagate().map_err(|e| format!("at t = {t}: {e}"))?;
+                    self.write_back_links()?;
                     for c in &mut self.components {
                         c.instance
                             .do_step(t, h)
                             .map_err(|e| format!("at t = {t}: {e}"))?;
                     }
                 }
-                Algorithm::GaussSeidel => {
+                (_, Algorithm::GaussSeidel) => {
                     for n in 0..self.order.len() {
                         let c = self.order[n];
                         self.write_inputs(c)?;
@@ -685,7 +774,9 @@ impl System {
             }
             if (k + 1) % every == 0 {
                 // Feedthrough outputs reflect the inputs at the new time.
-                self.propagate()?;
+                if self.coupling == Coupling::CoSimulation {
+                    self.propagate()?;
+                }
                 sample(self, start + (k + 1) as f64 * h)?;
             }
             if !o.quiet {
@@ -713,6 +804,92 @@ impl System {
             c.instance.terminate()?;
         }
         rec.finish()
+    }
+}
+
+impl System {
+    /// Model Exchange after initialisation: the event iteration (FMUs with events are
+    /// refused), continuous-time mode, and the initial states into `x`.
+    fn enter_continuous_time(&mut self, x: &mut DVector<f64>) -> Result<(), String> {
+        let mut offset = 0;
+        for (c, &n) in self.components.iter_mut().zip(&self.state_counts) {
+            let events = c
+                .fmu
+                .info
+                .model_exchange
+                .as_ref()
+                .map_or(0, |m| m.event_indicators);
+            if events > 0 {
+                return Err(format!(
+                    "{} has {events} event indicators: continuous coupling handles FMUs \
+                     without events only",
+                    c.name
+                ));
+            }
+            let mut iterations = 0;
+            while c.instance.new_discrete_states()? {
+                iterations += 1;
+                if iterations > 100 {
+                    return Err(format!(
+                        "{}: the event iteration did not end in 100 rounds",
+                        c.name
+                    ));
+                }
+            }
+            c.instance.enter_continuous_time_mode()?;
+            c.instance
+                .get_continuous_states(&mut x.as_mut_slice()[offset..offset + n])?;
+            offset += n;
+        }
+        Ok(())
+    }
+
+    /// Sets time and states of every FMU and propagates the outputs to the inputs in
+    /// feedthrough order: the system at `(t, x)`.
+    fn set_continuous(&mut self, t: f64, x: &DVector<f64>) -> Result<(), String> {
+        let mut offset = 0;
+        for (c, &n) in self.components.iter_mut().zip(&self.state_counts) {
+            c.instance.set_time(t)?;
+            if n > 0 {
+                c.instance
+                    .set_continuous_states(&x.as_slice()[offset..offset + n])?;
+            }
+            offset += n;
+        }
+        self.propagate()?;
+        self.write_back_links()
+    }
+
+    /// Inputs whose source comes later in the evaluation order were set from the source's
+    /// previous values during a propagation: sets them again from the values just read.
+    fn write_back_links(&mut self) -> Result<(), String> {
+        for li in 0..self.links.len() {
+            if self.rank[self.links[li].src] > self.rank[self.links[li].dst] {
+                self.write_link(li)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The whole system as one ODE: `dx/dt` of every FMU's states, with the outputs propagated
+/// to the inputs at `(t, x)`.
+struct ContinuousRhs<'a> {
+    sys: &'a mut System,
+}
+
+impl Rhs for ContinuousRhs<'_> {
+    fn eval(&mut self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) -> Result<(), String> {
+        self.sys.set_continuous(t, x)?;
+        let mut offset = 0;
+        for (c, &n) in self.sys.components.iter_mut().zip(&self.sys.state_counts) {
+            if n > 0 {
+                c.instance
+                    .get_derivatives(&mut dx.as_mut_slice()[offset..offset + n])?;
+            }
+            offset += n;
+        }
+        Ok(())
     }
 }
 

@@ -95,6 +95,14 @@ enum Cmd {
         /// Interval between recorded rows [s] (a multiple of the step).
         #[arg(long, allow_negative_numbers = true)]
         output_interval: Option<f64>,
+        /// co-simulation (FMUs step with inputs held) or continuous (every FMU as Model
+        /// Exchange, integrated by the master as one ODE).
+        #[arg(long, default_value = "co-simulation")]
+        coupling: flexarm_master::system::Coupling,
+        /// Continuous coupling: adaptive Dormand-Prince with this tolerance (default:
+        /// fixed-step RK4 at --step).
+        #[arg(long)]
+        tolerance: Option<f64>,
         /// Refuse a run that would record more rows than this.
         #[arg(long, default_value_t = flexarm_master::system::DEFAULT_MAX_ROWS)]
         max_rows: usize,
@@ -180,6 +188,8 @@ fn run(cli: Cli) -> Result<(), String> {
             out,
             quiet,
             max_rows,
+            coupling,
+            tolerance,
         } => {
             let overrides = set
                 .iter()
@@ -195,9 +205,18 @@ fn run(cli: Cli) -> Result<(), String> {
                 outputs: (!outputs.is_empty()).then_some(outputs),
                 quiet,
                 max_rows: Some(max_rows),
+                tolerance,
             };
+            if tolerance.is_some() && coupling != flexarm_master::system::Coupling::Continuous {
+                return Err("--tolerance applies to --coupling continuous only".into());
+            }
+            if let Some(t) = tolerance {
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(format!("--tolerance must be > 0, got {t:?}"));
+                }
+            }
             temp::remove_on_signal()?;
-            let mut sys = System::from_file(&system)?;
+            let mut sys = System::from_file_coupled(&system, coupling)?;
             // Rows go to the file as they are taken: memory does not grow with the run.
             let mut csv = CsvWriter::create(&out)?;
             sys.run_into(&opts, &mut csv)?;

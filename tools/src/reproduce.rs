@@ -5,7 +5,9 @@
 use crate::package::{package_all, workspace_root, Build};
 use crate::plot::{panels, Panel, Series, BLUE, GREEN, GREY, ORANGE};
 use crate::scenarios::{self, Paper, Scenario, KHORRAMI_INNER_STEP, KHORRAMI_PD_STEP};
+use flexarm_master::system::Coupling;
 use flexarm_master::{Results, RunOptions, System};
+use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
 
@@ -204,6 +206,30 @@ fn run_one(path: &Path, opts: &RunOptions) -> Result<Results, String> {
     sys.run(opts)
 }
 
+/// Relative and absolute tolerance of the continuous (Model Exchange) runs.
+const CONTINUOUS_TOLERANCE: f64 = 1e-8;
+
+/// A scenario under continuous coupling: every FMU as Model Exchange, integrated by the
+/// master's adaptive Dormand-Prince with steps of at most the scenario's output interval (no
+/// hand-picked step; the solver finds what the stiff loops need).
+fn run_continuous(s: &Scenario, path: &Path, quiet: bool) -> Result<(Results, f64), String> {
+    let interval = s
+        .system
+        .settings
+        .output_interval
+        .ok_or("the scenario has no output interval")?;
+    let opts = RunOptions {
+        quiet,
+        step: Some(interval),
+        tolerance: Some(CONTINUOUS_TOLERANCE),
+        ..Default::default()
+    };
+    let started = std::time::Instant::now();
+    let mut sys = System::from_file_coupled(path, Coupling::Continuous)?;
+    let r = sys.run(&opts)?;
+    Ok((r, started.elapsed().as_secs_f64()))
+}
+
 fn pct(ours: f64, paper: f64) -> String {
     format!("{:+.0} %", 100.0 * (ours / paper - 1.0))
 }
@@ -217,8 +243,10 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
         quiet,
         ..Default::default()
     };
-    let mut deluca = std::collections::HashMap::new();
-    let mut khorrami = std::collections::HashMap::new();
+    let mut deluca = HashMap::new();
+    let mut khorrami = HashMap::new();
+    let mut deluca_me = HashMap::new();
+    let mut khorrami_me = HashMap::new();
     for s in scenarios::all() {
         let path = scen_dir.join(format!("{}.ssd", s.name));
         if !quiet {
@@ -229,12 +257,17 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
         let wall = started.elapsed().as_secs_f64();
         r.write_csv(&out.join(format!("{}.csv", s.name)))?;
         figure(&s, &r, &out.join(format!("{}.png", s.name)))?;
+        let (me, me_wall) = run_continuous(&s, &path, quiet)
+            .map_err(|e| format!("{} (continuous): {e}", s.name))?;
+        me.write_csv(&out.join(format!("{}-continuous.csv", s.name)))?;
         match s.paper {
             Paper::DeLuca => {
                 deluca.insert(s.name, (deluca_metrics(&r)?, wall));
+                deluca_me.insert(s.name, deluca_metrics(&me)?);
             }
             Paper::Khorrami => {
                 khorrami.insert(s.name, (khorrami_metrics(&r)?, wall));
+                khorrami_me.insert(s.name, (khorrami_metrics(&me)?, me_wall));
             }
         }
     }
@@ -243,7 +276,7 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
         step: Some(2.5e-4),
         ..opts.clone()
     };
-    let mut deluca_fine = std::collections::HashMap::new();
+    let mut deluca_fine = HashMap::new();
     for name in [
         "deluca-fig3",
         "deluca-fig4",
@@ -299,7 +332,17 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
     };
     let paper_gain = run_one(&scen_dir.join("khorrami-fig4-outer.ssd"), &eq48)
         .and_then(|r| khorrami_metrics(&r));
-    let report = write_report(&deluca, &deluca_fine, &khorrami, &at_1ms, &paper_gain);
+    let report = write_report(
+        &Runs {
+            deluca: &deluca,
+            fine: &deluca_fine,
+            deluca_me: &deluca_me,
+            khorrami: &khorrami,
+            khorrami_me: &khorrami_me,
+        },
+        &at_1ms,
+        &paper_gain,
+    );
     let path = out.join("report.md");
     std::fs::write(&path, report).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     println!(
@@ -309,13 +352,22 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
     Ok(())
 }
 
+/// The metrics of every run, by scenario name.
+struct Runs<'a> {
+    deluca: &'a HashMap<&'a str, (DeLuca, f64)>,
+    fine: &'a HashMap<&'a str, DeLuca>,
+    deluca_me: &'a HashMap<&'a str, DeLuca>,
+    khorrami: &'a HashMap<&'a str, (Khorrami, f64)>,
+    khorrami_me: &'a HashMap<&'a str, (Khorrami, f64)>,
+}
+
 fn write_report(
-    deluca: &std::collections::HashMap<&str, (DeLuca, f64)>,
-    fine: &std::collections::HashMap<&str, DeLuca>,
-    khorrami: &std::collections::HashMap<&str, (Khorrami, f64)>,
+    runs: &Runs,
     at_1ms: &[(&str, String)],
     paper_gain: &Result<Khorrami, String>,
 ) -> String {
+    let (deluca, fine, khorrami) = (runs.deluca, runs.fine, runs.khorrami);
+    let me = runs.deluca_me;
     let mut s = String::new();
     let d = |n: &str| deluca[n].0;
     let _ = writeln!(s, "# Reproduction report\n");
@@ -324,16 +376,17 @@ fn write_report(
     let _ = writeln!(s, "Two flexible links, 1 ms communication step (the paper's RK4 step), Jacobi. Tip error: deviation of the tip from the tip of the rigid arm following the reference (the paper's definition).\n");
     let _ = writeln!(
         s,
-        "| figure | quantity | paper | flexarm, 1 ms | difference | flexarm, 0.25 ms |"
+        "| figure | quantity | paper | flexarm, 1 ms | difference | flexarm, 0.25 ms | flexarm, continuous (ME) |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
-    let rows: Vec<(&str, &str, f64, f64, f64)> = vec![
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
+    let rows: Vec<(&str, &str, f64, f64, f64, f64)> = vec![
         (
             "Fig. 3 (inversion, Eq. 39, Eq. 40)",
             "max joint 2 error [deg]",
             0.23,
             d("deluca-fig3").e2,
             fine["deluca-fig3"].e2,
+            me["deluca-fig3"].e2,
         ),
         (
             "Fig. 3",
@@ -341,6 +394,7 @@ fn write_report(
             1.6,
             d("deluca-fig3").tip_y,
             fine["deluca-fig3"].tip_y,
+            me["deluca-fig3"].tip_y,
         ),
         (
             "Fig. 4 (inversion, Eq. 41, Eq. 40)",
@@ -348,6 +402,7 @@ fn write_report(
             0.33,
             d("deluca-fig4").e2,
             fine["deluca-fig4"].e2,
+            me["deluca-fig4"].e2,
         ),
         (
             "Fig. 4",
@@ -355,6 +410,7 @@ fn write_report(
             2.0,
             d("deluca-fig4").tip_x,
             fine["deluca-fig4"].tip_x,
+            me["deluca-fig4"].tip_x,
         ),
         (
             "Fig. 4",
@@ -362,6 +418,7 @@ fn write_report(
             2.0,
             d("deluca-fig4").tip_y,
             fine["deluca-fig4"].tip_y,
+            me["deluca-fig4"].tip_y,
         ),
         (
             "Fig. 5 (PD, Eq. 41, Eq. 42)",
@@ -369,6 +426,7 @@ fn write_report(
             7.8,
             d("deluca-fig5").e2,
             fine["deluca-fig5"].e2,
+            me["deluca-fig5"].e2,
         ),
         (
             "Fig. 5",
@@ -376,6 +434,7 @@ fn write_report(
             11.0,
             d("deluca-fig5").tip_x.max(d("deluca-fig5").tip_y),
             fine["deluca-fig5"].tip_x.max(fine["deluca-fig5"].tip_y),
+            me["deluca-fig5"].tip_x.max(me["deluca-fig5"].tip_y),
         ),
         (
             "Fig. 6 (inversion, Eq. 41, Eq. 42)",
@@ -383,12 +442,21 @@ fn write_report(
             4.0,
             d("deluca-fig5").e2 / d("deluca-fig6").e2,
             fine["deluca-fig5"].e2 / fine["deluca-fig6"].e2,
+            me["deluca-fig5"].e2 / me["deluca-fig6"].e2,
         ),
     ];
-    for (fig, q, paper, ours, ours_fine) in rows {
+    for (fig, q, paper, ours, ours_fine, ours_me) in rows {
+        // Under exact inversion the continuous joint error is at rounding level.
+        let me_text = if ours_me.abs() < 1e-6 {
+            format!("{ours_me:.1e}")
+        } else if ours_me > 1e6 {
+            "unbounded (the inversion's error is at rounding level)".to_string()
+        } else {
+            format!("{ours_me:.3}")
+        };
         let _ = writeln!(
             s,
-            "| {fig} | {q} | {paper} | {ours:.3} | {} | {ours_fine:.3} |",
+            "| {fig} | {q} | {paper} | {ours:.3} | {} | {ours_fine:.3} | {me_text} |",
             pct(ours, paper)
         );
     }
@@ -420,7 +488,7 @@ fn write_report(
         );
     }
     let _ = writeln!(s);
-    let _ = writeln!(s, "What differs and why: under exact inversion the joint error obeys e'' + K_D e' + K_P e = 0, so in continuous time it would vanish. In co-simulation the torque is held over each communication step while the deflections move, and joint 2 (tiny effective inertia, stiffly coupled to the modes) drifts from the commanded acceleration within the step: the inversion errors scale with the step (the 0.25 ms column is about four times smaller). The paper's own errors lie between our 1 ms and 0.25 ms values. The PD case (Fig. 5), whose errors come from the uncompensated dynamics, agrees with the paper at 1 ms. See docs/controllers.md.\n");
+    let _ = writeln!(s, "What differs and why: under exact inversion the joint error obeys e'' + K_D e' + K_P e = 0, so in continuous time it vanishes: the continuous (ME) column, where the master integrates the arm, reference and controller as one ODE (adaptive Dormand-Prince, tolerance {CONTINUOUS_TOLERANCE:e}) and evaluates the law at every stage, shows joint errors at rounding level. In co-simulation the torque is held over each communication step while the deflections move, and joint 2 (tiny effective inertia, stiffly coupled to the modes) drifts from the commanded acceleration within the step: the inversion errors scale with the step (the 0.25 ms column is about four times smaller). The paper's own errors lie between our 1 ms and 0.25 ms values, so its RK4 with the law evaluated at every stage cannot have been the continuous limit either (a detail its text does not give). The tip errors, which come from the deflections the joint-based inversion leaves uncontrolled, stay near 1.5-2 cm under every coupling, as in the paper. The PD case (Fig. 5), whose errors come from the uncompensated dynamics, is the same under every coupling and agrees with the paper. See docs/controllers.md and docs/fmi.md.\n");
     let _ = writeln!(s, "## Khorrami & Zheng (1992), Section VI\n");
     let _ = writeln!(s, "Rigid-flexible arm, 30 deg per joint in 1 s (quintic), no structural damping. The text gives no numbers for its figures, so its claims are checked. Communication steps: PD {} ms, inner (and outer) loop {} ms (see below).\n", KHORRAMI_PD_STEP * 1e3, KHORRAMI_INNER_STEP * 1e3);
     let _ = writeln!(s, "| scenario | max tip deflection [cm] | max after 1.5 s [cm] | RMS after 1.5 s [cm] | max joint errors [deg] | wall time [s] |");
@@ -438,6 +506,33 @@ fn write_report(
             m.deflection, m.residual, m.rms_after, m.e1, m.e2
         );
     }
+    let _ = writeln!(s, "\nThe same four scenarios under continuous coupling (Model Exchange; adaptive Dormand-Prince, tolerance {CONTINUOUS_TOLERANCE:e}, steps of at most 1 ms chosen by the solver instead of the hand-picked 5 us and 0.1 ms):\n");
+    let _ = writeln!(s, "| scenario, continuous | max tip deflection [cm] | max after 1.5 s [cm] | RMS after 1.5 s [cm] | max joint errors [deg] | wall time [s] |");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for n in [
+        "khorrami-fig3-pd",
+        "khorrami-fig3-inner",
+        "khorrami-fig4-outer",
+        "khorrami-fig4-payload",
+    ] {
+        let (m, w) = runs.khorrami_me[n];
+        let _ = writeln!(
+            s,
+            "| {n} | {:.2} | {:.2} | {:.2} | {:.2} / {:.2} | {w:.2} |",
+            m.deflection, m.residual, m.rms_after, m.e1, m.e2
+        );
+    }
+    let names = [
+        "khorrami-fig3-pd",
+        "khorrami-fig3-inner",
+        "khorrami-fig4-outer",
+        "khorrami-fig4-payload",
+    ];
+    let rms_gap = names
+        .iter()
+        .map(|n| (khorrami[n].0.rms_after - runs.khorrami_me[n].0.rms_after).abs())
+        .fold(0.0, f64::max);
+    let _ = writeln!(s, "\nWithout a step chosen by hand, the continuous runs give the RMS deflections of the co-simulations at 5 us and 0.1 ms to within {rms_gap:.3} cm; the stiff PD loop takes {:.2} s instead of {:.2} s.", runs.khorrami_me["khorrami-fig3-pd"].1, khorrami["khorrami-fig3-pd"].1);
     let k = |n: &str| khorrami[n].0;
     let claims = [
         ("Fig. 3: with the inner loop the vibrations are smaller than with PD and die out more quickly", k("khorrami-fig3-inner").deflection < k("khorrami-fig3-pd").deflection && k("khorrami-fig3-inner").rms_after < k("khorrami-fig3-pd").rms_after),

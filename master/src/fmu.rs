@@ -367,6 +367,12 @@ impl Instance {
             .map_err(|e| e.replacen("fmi2DoStep", &format!("fmi2DoStep(t = {t}, h = {h})"), 1))
     }
 
+    pub fn reset(&mut self) -> Result<(), String> {
+        // SAFETY: as above.
+        let s = unsafe { self.binding.fmi2Reset(self.c) };
+        self.check("fmi2Reset", s)
+    }
+
     // --- Model Exchange ---
 
     pub fn set_time(&mut self, t: f64) -> Result<(), String> {

@@ -1,6 +1,7 @@
 //! The flexarm co-simulation master: FMI 2.0 Co-Simulation FMUs of any vendor, wired by an
 //! SSP system structure description, stepped at a fixed communication step (docs/master.md).
 
+pub mod batch;
 pub mod fmu;
 pub mod log;
 pub mod model;

@@ -465,6 +465,24 @@ impl System {
         Ok(sys)
     }
 
+    /// Back to the state right after instantiation, for the next run (a batch's next case):
+    /// every instance reset with `fmi2Reset`, or instantiated anew if the FMU refuses, and
+    /// the values carried along connections cleared.
+    pub fn reset(&mut self) -> Result<(), String> {
+        for c in &mut self.components {
+            if c.instance.reset().is_err() {
+                c.instance = match self.coupling {
+                    Coupling::CoSimulation => c.fmu.instantiate(&c.name, false)?,
+                    Coupling::Continuous => c.fmu.instantiate_model_exchange(&c.name, false)?,
+                };
+            }
+        }
+        for v in &mut self.cache {
+            v.fill(0.0);
+        }
+        Ok(())
+    }
+
     fn set_value(&mut self, comp: usize, var: &str, v: &ParamValue) -> Result<(), String> {
         let c = &mut self.components[comp];
         let info = &c.fmu.info;

@@ -10,7 +10,7 @@ mod scenarios;
 
 use clap::{Parser, Subcommand};
 use flexarm_master::system::CsvWriter;
-use flexarm_master::{temp, ParamValue, RunOptions, System};
+use flexarm_master::{batch, temp, ParamValue, RunOptions, System};
 use fmu_plant::arm::Arm;
 use fmu_plant::config::ArmConfig;
 use std::path::PathBuf;
@@ -103,6 +103,18 @@ enum Cmd {
         /// fixed-step RK4 at --step).
         #[arg(long)]
         tolerance: Option<f64>,
+        /// Run a batch: one case per row of this CSV (`case,<component.variable>,...`), the
+        /// FMUs loaded once; writes one row per case (status, message, metrics) to --out.
+        #[arg(long, value_name = "CASES.csv")]
+        cases: Option<PathBuf>,
+        /// With --cases: a metric per case, e.g. `max_abs(arm.joint[2].angle -
+        /// reference.joint[2].angle)`, `rms(arm.link[2].tip.deflection, after=1.5)`,
+        /// `final(arm.joint[1].angle)` (repeatable).
+        #[arg(long = "metric", requires = "cases")]
+        metrics: Vec<String>,
+        /// With --cases: also write each case's trajectory to DIR/<case>.csv.
+        #[arg(long, value_name = "DIR", requires = "cases")]
+        trajectories: Option<PathBuf>,
         /// Refuse a run that would record more rows than this.
         #[arg(long, default_value_t = flexarm_master::system::DEFAULT_MAX_ROWS)]
         max_rows: usize,
@@ -190,6 +202,9 @@ fn run(cli: Cli) -> Result<(), String> {
             max_rows,
             coupling,
             tolerance,
+            cases,
+            metrics,
+            trajectories,
         } => {
             let overrides = set
                 .iter()
@@ -217,6 +232,30 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             temp::remove_on_signal()?;
             let mut sys = System::from_file_coupled(&system, coupling)?;
+            if let Some(cases) = cases {
+                let cases = batch::read_cases(&cases)?;
+                let metrics = metrics
+                    .iter()
+                    .map(|m| batch::Metric::parse(m))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let s = batch::run_batch(
+                    &mut sys,
+                    &opts,
+                    &cases,
+                    &metrics,
+                    &out,
+                    trajectories.as_deref(),
+                )?;
+                if !quiet {
+                    eprintln!(
+                        "wrote {}: {} cases, {} failed",
+                        out.display(),
+                        s.cases,
+                        s.failed
+                    );
+                }
+                return Ok(());
+            }
             // Rows go to the file as they are taken: memory does not grow with the run.
             let mut csv = CsvWriter::create(&out)?;
             sys.run_into(&opts, &mut csv)?;
@@ -313,17 +352,7 @@ fn parse_override(s: &str) -> Result<(String, ParamValue), String> {
     let (name, value) = s
         .split_once('=')
         .ok_or(format!("--set '{s}' is not instance.variable=value"))?;
-    let v = value.trim();
-    let pv = if v == "true" || v == "false" {
-        ParamValue::Boolean(v == "true")
-    } else if let Ok(i) = v.parse::<i32>() {
-        ParamValue::Integer(i)
-    } else {
-        ParamValue::Real(
-            v.parse::<f64>()
-                .map_err(|_| format!("--set {name}: '{v}' is not a number"))?,
-        )
-    };
+    let pv = batch::parse_value(&format!("--set {}", name.trim()), value)?;
     Ok((name.trim().to_string(), pv))
 }
 

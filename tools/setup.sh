@@ -30,3 +30,7 @@ if [ ! -x .venv/bin/python ] || ! cat tests/requirements.txt tools/build-require
         -r tools/build-requirements.txt
     cat tests/requirements.txt tools/build-requirements.txt > .venv/requirements.txt
 fi
+# flexarm-sweep (python/), editable: the `flexarm-sweep` command runs the tree's code.
+if [ ! -x .venv/bin/flexarm-sweep ]; then
+    .venv/bin/pip install -q --disable-pip-version-check --no-deps -e python
+fi

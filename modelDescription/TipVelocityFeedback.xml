@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TipVelocityFeedback" guid="{d9d40345-73c7-56be-99d9-e7dbe867f9d3}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + jointRateWeight * jointRate; compute K with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TipVelocityFeedback" guid="{d44b1771-dad5-55cb-8443-617dc5b88ad3}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -30,33 +30,39 @@
     <ScalarVariable name="tipVelocity" valueReference="0" description="Measured tip velocity relative to the last link&apos;s base frame (wire link[N].tip.deflectionRate)" causality="input" variability="continuous">
       <Real start="0.0" unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="jointRate" valueReference="1" description="Measured rate of the last joint (used when jointRateWeight is not 0)" causality="input" variability="continuous">
+    <ScalarVariable name="joint[1].rate" valueReference="1" description="Measured rate of joint 1 (used when its rateWeight is not 0)" causality="input" variability="continuous">
       <Real start="0.0" unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="joint[1].w" valueReference="2" description="Outer-loop correction of joint 1&apos;s acceleration (wire InnerLoop joint[1].w)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="joint[2].rate" valueReference="2" description="Measured rate of joint 2 (used when its rateWeight is not 0)" causality="input" variability="continuous">
+      <Real start="0.0" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].w" valueReference="3" description="Outer-loop correction of joint 1&apos;s acceleration (wire InnerLoop joint[1].w)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="joint[2].w" valueReference="3" description="Outer-loop correction of joint 2&apos;s acceleration (wire InnerLoop joint[2].w)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="joint[2].w" valueReference="4" description="Outer-loop correction of joint 2&apos;s acceleration (wire InnerLoop joint[2].w)" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="joint[1].gain" valueReference="4" description="Output-feedback gain K of joint 1" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="joint[1].gain" valueReference="5" description="Output-feedback gain K of joint 1" causality="parameter" variability="tunable" initial="exact">
       <Real start="0.0" unit="rad/(m.s)"/>
     </ScalarVariable>
-    <ScalarVariable name="joint[2].gain" valueReference="5" description="Output-feedback gain K of joint 2" causality="parameter" variability="tunable" initial="exact">
+    <ScalarVariable name="joint[2].gain" valueReference="6" description="Output-feedback gain K of joint 2" causality="parameter" variability="tunable" initial="exact">
       <Real start="0.0" unit="rad/(m.s)"/>
     </ScalarVariable>
-    <ScalarVariable name="jointRateWeight" valueReference="6" description="y = tipVelocity + jointRateWeight * jointRate; L_N adds the joint&apos;s own contribution" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="joint[1].rateWeight" valueReference="7" description="Weight of joint 1&apos;s rate in y (the output the design assumed)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].rateWeight" valueReference="8" description="Weight of joint 2&apos;s rate in y (the output the design assumed)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="m"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="3" dependencies="1 2"/>
-      <Unknown index="4" dependencies="1 2"/>
+      <Unknown index="4" dependencies="1 2 3"/>
+      <Unknown index="5" dependencies="1 2 3"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="3"/>
       <Unknown index="4"/>
+      <Unknown index="5"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

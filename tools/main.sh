@@ -6,4 +6,6 @@ cd "$(dirname "$0")/.."
 tools/setup.sh
 cargo run -q --release -p flexarm-tools -- reproduce
 cargo run -q --release -p flexarm-tools -- modes --arm DeLucaSicilianoArm | tee out/reproduce/modes.txt
-cargo run -q --release -p flexarm-tools -- design-outer-loop | tee out/reproduce/outer-loop-design.txt
+cargo run -q --release -p flexarm-tools -- design-outer-loop --compare=-0.0652,-9.4429 | tee out/reproduce/outer-loop-design.txt
+# Every reading of the paper the design can take (docs/controllers.md), against Eq. 48.
+cargo run -q --release -p flexarm-tools -- design-outer-loop --table --compare=-0.0652,-9.4429 | tee out/reproduce/outer-loop-table.md

@@ -67,7 +67,8 @@ pub struct InnerLoopConfig {
 pub struct TipFeedbackConfig {
     pub joints: usize,
     pub gain: Vec<f64>,
-    pub joint_rate_weight: f64,
+    /// Weights of the joint rates in y (metres): the output the design assumed.
+    pub rate_weights: Vec<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -13,22 +13,81 @@ pub struct Linearised {
     pub c: DMatrix<f64>,
 }
 
+/// How the inner loop scales joint 1's torque (Khorrami Eq. 22; docs/controllers.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scaling {
+    /// `u = D v + h` in SI, as Eqs. 24 and 26 require.
+    Consistent,
+    /// Eq. 22 as printed: joint 1's torque multiplied by `rho_2 / rho_1`.
+    Printed,
+}
+
+/// What the outer loop measures (the printed `C_1` of Eq. 38 is garbled): the last link's tip
+/// velocity `alpha'(L_N)` relative to its base frame, plus joint-rate terms.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Output {
+    /// `alpha'(L_N)`.
+    Relative,
+    /// `L_N theta_N' + alpha'(L_N)`: the tip velocity relative to the previous link.
+    JointPlusDeflection,
+    /// `L_N (theta_1' + ... + theta_N') + alpha'(L_N)`.
+    LinkPlusDeflection,
+    /// The absolute tip velocity normal to the last link at `theta_f`:
+    /// `sum_i (sum_{k>=i} L_k cos(theta_f,i+1 + ... + theta_f,k)) theta_i' + alpha'(L_N)`.
+    AbsoluteTipVelocity,
+}
+
+impl Output {
+    /// The weights of the joint rates in y, for the arm `plant` linearised at `theta_f`.
+    pub fn rate_weights(self, plant: &ArmParams, theta_f: &[f64]) -> Vec<f64> {
+        let n = plant.links.len();
+        let len: Vec<f64> = plant.links.iter().map(|l| l.length).collect();
+        match self {
+            Output::Relative => vec![0.0; n],
+            Output::JointPlusDeflection => {
+                let mut w = vec![0.0; n];
+                w[n - 1] = len[n - 1];
+                w
+            }
+            Output::LinkPlusDeflection => vec![len[n - 1]; n],
+            Output::AbsoluteTipVelocity => (0..n)
+                .map(|i| {
+                    // Joint i moves link k's far end by L_k, projected on the last link's
+                    // normal through the relative angle between link k and the last link.
+                    (i..n)
+                        .map(|k| {
+                            let rel: f64 = theta_f[k + 1..].iter().sum();
+                            len[k] * rel.cos()
+                        })
+                        .sum()
+                })
+                .collect(),
+        }
+    }
+}
+
 /// Linearises the plant `plant` under the inner loop (computed torque of `nominal`, the rigid
-/// nominal arm, gains `k1`, `k2`) about rest at `theta_f` with no deflection (Eqs. 39-43).
-/// The output is the last link's tip velocity relative to its base frame plus
-/// `joint_rate_weight` times the last joint rate (Eq. 38).
+/// nominal arm, gains `k1`, `k2`, joint 1's torque scaled per `scaling`) about rest at
+/// `theta_f` with no deflection (Eqs. 39-43). The output is the last link's tip velocity
+/// relative to its base frame plus `rate_weights[i]` times joint i's rate (Eq. 38).
 pub fn linearise(
     plant: &ArmParams,
     nominal: &ArmParams,
     k1: &[f64],
     k2: &[f64],
     theta_f: &[f64],
-    joint_rate_weight: f64,
+    scaling: Scaling,
+    rate_weights: &[f64],
 ) -> Result<Linearised, String> {
     let arm = Arm::new(plant)?;
     let rigid = Arm::new(nominal)?;
     let (nj, n) = (arm.joints(), arm.ndof());
-    if rigid.ndof() != nj || k1.len() != nj || k2.len() != nj || theta_f.len() != nj {
+    if rigid.ndof() != nj
+        || k1.len() != nj
+        || k2.len() != nj
+        || theta_f.len() != nj
+        || rate_weights.len() != nj
+    {
         return Err(format!(
             "the design needs {nj} joints everywhere (nominal arm rigid, gains, final angles)"
         ));
@@ -45,7 +104,17 @@ pub fn linearise(
     let mut rws = Workspace::new(&rigid);
     let qr = DVector::from_column_slice(theta_f);
     rigid.mass_and_bias(&qr, &DVector::zeros(nj), &mut rws);
-    let dn = rws.b.clone();
+    let mut dn = rws.b.clone();
+    if scaling == Scaling::Printed {
+        if nj != 2 {
+            return Err("the printed scaling of Eq. 22 is defined for two links only".into());
+        }
+        // The applied torque is S D v with S = diag(rho_2 / rho_1, 1), as InnerLoop applies it.
+        let rho = nominal.links[1].mass_per_length / nominal.links[0].mass_per_length;
+        for c in 0..nj {
+            dn[(0, c)] *= rho;
+        }
+    }
     // [I; 0] D K1 and [I; 0] D K2 as n x n blocks acting on (theta - theta_f) and theta'.
     let mut bdk1 = DMatrix::zeros(n, n);
     let mut bdk2 = DMatrix::zeros(n, n);
@@ -70,7 +139,9 @@ pub fn linearise(
             c[(0, n + last.offset + j)] = *phi;
         }
     }
-    c[(0, n + nj - 1)] += joint_rate_weight;
+    for (i, w) in rate_weights.iter().enumerate() {
+        c[(0, n + i)] += w;
+    }
     Ok(Linearised { a, b, c })
 }
 
@@ -246,7 +317,16 @@ mod tests {
     fn design_finds_a_stationary_minimum() {
         let (plant, nominal) = khorrami();
         let th = [30f64.to_radians(); 2];
-        let sys = linearise(&plant, &nominal, &[100.0; 2], &[20.0; 2], &th, 0.0).unwrap();
+        let sys = linearise(
+            &plant,
+            &nominal,
+            &[100.0; 2],
+            &[20.0; 2],
+            &th,
+            Scaling::Consistent,
+            &[0.0; 2],
+        )
+        .unwrap();
         let q = DMatrix::from_diagonal(&DVector::from_vec(vec![
             0.1, 0.1, 1.0, 1.0, 0.1, 0.1, 1.0, 1.0,
         ]));

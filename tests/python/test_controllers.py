@@ -104,11 +104,13 @@ def test_inner_loop_is_eq_36_with_the_scaling_undone(scaling):
 
 
 def test_tip_velocity_feedback_is_static_output_feedback():
-    s = Slave("TipVelocityFeedback", start={"joint[1].gain": -0.5, "joint[2].gain": -7.0, "jointRateWeight": 1.0})
-    for y, wj in RNG.normal(size=(10, 2)):
-        s.set({"tipVelocity": y, "jointRate": wj})
+    s = Slave("TipVelocityFeedback", start={"joint[1].gain": -0.5, "joint[2].gain": -7.0,
+                                           "joint[1].rateWeight": 0.3, "joint[2].rateWeight": 1.0})
+    for y, w1, w2 in RNG.normal(size=(10, 3)):
+        s.set({"tipVelocity": y, "joint[1].rate": w1, "joint[2].rate": w2})
         got = s.get(["joint[1].w", "joint[2].w"])
-        assert np.allclose(got, [-0.5 * (y + wj), -7.0 * (y + wj)], rtol=1e-15)
+        meas = y + 0.3 * w1 + 1.0 * w2
+        assert np.allclose(got, [-0.5 * meas, -7.0 * meas], rtol=1e-15)
         s.step(1e-3)
     s.close()
 

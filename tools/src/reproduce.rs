@@ -2,11 +2,13 @@
 //! write CSVs, PNG figures and `report.md` (ours beside the papers' numbers) to
 //! `out/reproduce/`.
 
+use crate::design;
 use crate::package::{package_all, workspace_root, Build};
 use crate::plot::{panels, Panel, Series, BLUE, GREEN, GREY, ORANGE};
 use crate::scenarios::{self, Paper, Scenario, KHORRAMI_INNER_STEP, KHORRAMI_PD_STEP};
 use flexarm_master::system::Coupling;
 use flexarm_master::{Results, RunOptions, System};
+use nalgebra::{DMatrix, DVector};
 use std::collections::HashMap;
 use std::fmt::Write;
 use std::path::Path;
@@ -206,6 +208,93 @@ fn run_one(path: &Path, opts: &RunOptions) -> Result<Results, String> {
     sys.run(opts)
 }
 
+/// Continuous-time poles of a sampled signal by Prony's method: a least-squares
+/// autoregressive model of order `order`, its roots z mapped back by s = ln(z) / dt.
+fn prony(x: &[f64], dt: f64, order: usize) -> Result<Vec<(f64, f64)>, String> {
+    let rows = x
+        .len()
+        .checked_sub(order)
+        .filter(|r| *r > order)
+        .ok_or("too few samples")?;
+    let a = DMatrix::from_fn(rows, order, |r, c| x[order + r - 1 - c]);
+    let b = DVector::from_fn(rows, |r, _| x[order + r]);
+    let coef = a.svd(true, true).solve(&b, 1e-14)?;
+    let mut companion = DMatrix::zeros(order, order);
+    for c in 0..order {
+        companion[(0, c)] = coef[c];
+    }
+    for r in 1..order {
+        companion[(r, r - 1)] = 1.0;
+    }
+    Ok(companion
+        .complex_eigenvalues()
+        .iter()
+        .filter(|z| z.norm() > 0.0)
+        .map(|z| (z.norm().ln() / dt, z.im.atan2(z.re) / dt))
+        .collect())
+}
+
+/// The complex pole with positive frequency nearest `omega` [rad/s].
+fn pole_near(poles: &[(f64, f64)], omega: f64) -> Option<(f64, f64)> {
+    poles
+        .iter()
+        .copied()
+        .filter(|p| p.1 > 0.0)
+        .min_by(|a, b| (a.1 - omega).abs().total_cmp(&(b.1 - omega).abs()))
+}
+
+/// The design's own check: the first flexible mode of the linearised closed loop (inner +
+/// outer loop with the designed gain) against the free decay of the forearm in the nonlinear
+/// simulation after the manoeuvre, identified by Prony's method.
+fn damping_check(outer: &Path, opts: &RunOptions) -> Result<String, String> {
+    let solution = design::solve(&design::Options::default())?;
+    // The first natural frequency of the forearm (clamped at its base).
+    let plant = fmu_plant::config::ArmConfig::presets()
+        .into_iter()
+        .find(|c| c.model_identifier == "KhorramiZhengArm")
+        .ok_or("the Khorrami arm is shipped")?;
+    let arm = fmu_plant::arm::Arm::new(&plant.params())?;
+    let f1 = arm
+        .frequencies()
+        .iter()
+        .flatten()
+        .copied()
+        .next()
+        .ok_or("a flexible link")?;
+    let omega1 = 2.0 * std::f64::consts::PI * f1;
+    let linear = pole_near(&solution.design.eigenvalues, omega1).ok_or("no complex pole")?;
+    // 6 s: the free decay from 1.5 s on (the reference stops at 1 s), sampled at 10 ms.
+    let long = RunOptions {
+        stop: Some(6.0),
+        outputs: Some(vec!["arm.link[2].tip.deflection".into()]),
+        ..opts.clone()
+    };
+    let r = run_one(outer, &long)?;
+    let (t, x) = (col(&r, "time")?, col(&r, "arm.link[2].tip.deflection")?);
+    let every = 10;
+    let samples: Vec<f64> = t
+        .iter()
+        .zip(&x)
+        .filter(|(t, _)| **t >= 1.5)
+        .map(|(_, x)| *x)
+        .step_by(every)
+        .collect();
+    let dt = (t[1] - t[0]) * every as f64;
+    let simulated = pole_near(&prony(&samples, dt, 6)?, omega1).ok_or("no oscillating pole")?;
+    let zeta = |p: (f64, f64)| -p.0 / p.0.hypot(p.1);
+    Ok(format!(
+        "**The design checked against the simulation.** First flexible mode of the linearised closed loop (inner + outer loop, designed gain): s = {:.3} {:+.3}i 1/s (damping ratio {:.3}); identified from the nonlinear simulation's free decay of the forearm after the manoeuvre (Prony, 1.5-6 s): s = {:.3} {:+.3}i (damping ratio {:.3}). Relative differences: {:.1e} in the decay rate, {:.1e} in the frequency.",
+        linear.0,
+        linear.1,
+        zeta(linear),
+        simulated.0,
+        simulated.1,
+        zeta(simulated),
+        (simulated.0 / linear.0 - 1.0).abs(),
+        (simulated.1 / linear.1 - 1.0).abs()
+    ))
+}
+
 /// Relative and absolute tolerance of the continuous (Model Exchange) runs.
 const CONTINUOUS_TOLERANCE: f64 = 1e-8;
 
@@ -332,6 +421,7 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
     };
     let paper_gain = run_one(&scen_dir.join("khorrami-fig4-outer.ssd"), &eq48)
         .and_then(|r| khorrami_metrics(&r));
+    let damping = damping_check(&scen_dir.join("khorrami-fig4-outer.ssd"), &opts)?;
     let report = write_report(
         &Runs {
             deluca: &deluca,
@@ -342,6 +432,7 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
         },
         &at_1ms,
         &paper_gain,
+        &damping,
     );
     let path = out.join("report.md");
     std::fs::write(&path, report).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -365,6 +456,7 @@ fn write_report(
     runs: &Runs,
     at_1ms: &[(&str, String)],
     paper_gain: &Result<Khorrami, String>,
+    damping: &str,
 ) -> String {
     let (deluca, fine, khorrami) = (runs.deluca, runs.fine, runs.khorrami);
     let me = runs.deluca_me;
@@ -556,7 +648,8 @@ fn write_report(
             let _ = writeln!(s, "\nFor reference, the same loop with the paper's Eq. 48 gain K = (-0.0652, -9.4429) fails: {}", e.lines().map(str::trim).collect::<Vec<_>>().join(" "));
         }
     }
-    let _ = writeln!(s, "\nThe outer-loop gain is our own design (`flexarm design-outer-loop --x0 maneuver`: K = {:?}); the paper's Eq. 48 gain is not reproduced by our design (docs/controllers.md).\n", scenarios::outer_loop_gain());
+    let _ = writeln!(s, "\nThe outer-loop gain is our own design (`flexarm design-outer-loop`, its defaults: y the absolute tip velocity, Eq. 22 consistent, X0 of the manoeuvre: K = {:?}); it has Eq. 48's signs and order of magnitude, and Eq. 48 costs 1.2 % more in the same problem, but it is not Eq. 48 (docs/controllers.md has the table of readings).\n", scenarios::outer_loop_design().0);
+    let _ = writeln!(s, "{damping}\n");
     let _ = writeln!(s, "**Communication step.** With its modes free, joint 2 of this arm has an effective inertia near 1e-4 kg m2. The PD's rate gain of 20 N.m.s/rad then puts a closed-loop pole near -1e5 1/s, the inner loop one near -4e3 1/s, and a loop sampled at step h is unstable once |pole| h exceeds about 2. At 1 ms:\n");
     for (n, outcome) in at_1ms {
         let _ = writeln!(s, "- {n}: {outcome}");

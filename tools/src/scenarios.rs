@@ -3,12 +3,10 @@
 //! so they are also what OMSimulator, libcosim or FMPy would run.
 
 use crate::catalogue::catalogue;
+use crate::design;
 use flexarm_master::ssd::{Component, Connection, Connector, Settings};
 use flexarm_master::{ParamValue, SystemDescription};
-use fmu_controller::lq::{design, linearise, Problem};
-use fmu_plant::config::ArmConfig;
 use model_description::{BaseType, Causality, ModelDescription};
-use nalgebra::{DMatrix, DVector};
 
 /// Where the scenarios find the packaged FMUs, relative to `scenarios/`.
 const FMU_DIR: &str = "../target/fmus";
@@ -212,38 +210,26 @@ fn deluca(
     }
 }
 
-/// The outer-loop gain for the Khorrami arm, from our design (manoeuvre X0), rounded to four
-/// significant digits so that the committed scenario does not depend on the last bits of the
-/// optimiser (it stops at a gradient of 1e-6 of its start).
-pub fn outer_loop_gain() -> Vec<f64> {
-    let plant = ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == "KhorramiZhengArm")
-        .expect("shipped")
-        .params();
-    let mut nominal = plant.clone();
-    for l in &mut nominal.links {
-        l.modes = 0;
-    }
-    let th = [deg(30.0); 2];
-    let sys = linearise(&plant, &nominal, &[100.0; 2], &[20.0; 2], &th, 0.0)
-        .expect("the shipped arm linearises");
-    let mut z0 = DVector::zeros(8);
-    z0[0] = -th[0];
-    z0[1] = -th[1];
-    let problem = Problem {
-        sys: &sys,
-        q: DMatrix::from_diagonal(&DVector::from_vec(vec![
-            0.1, 0.1, 1.0, 1.0, 0.1, 0.1, 1.0, 1.0,
-        ])),
-        r: DMatrix::from_diagonal(&DVector::from_vec(vec![0.01, 0.0001])),
-        x0: &z0 * z0.transpose(),
-    };
-    let d = design(&problem, DMatrix::zeros(2, 1), 1e-6, 2000)
-        .expect("the design converges from K = 0");
-    d.k.iter()
+/// The outer-loop design of the Khorrami scenarios: `flexarm design-outer-loop` with its
+/// defaults (docs/controllers.md), the gain rounded to four significant digits so that the
+/// committed scenario does not depend on the last bits of the optimiser (it stops at a
+/// gradient of 1e-6 of its start). Returns the gain, y's joint-rate weights, and InnerLoop's
+/// `scaling` value the design assumed.
+pub fn outer_loop_design() -> (Vec<f64>, Vec<f64>, i32) {
+    let o = design::Options::default();
+    let s = design::solve(&o).expect("the shipped arm's outer loop designs from K = 0");
+    assert!(s.design.converged, "the shipped design converges");
+    let k = s
+        .design
+        .k
+        .iter()
         .map(|k| format!("{k:.3e}").parse().expect("a number"))
-        .collect()
+        .collect();
+    let scaling = match o.scaling {
+        design::ScalingArg::Consistent => 1,
+        design::ScalingArg::Printed => 2,
+    };
+    (k, s.rate_weights, scaling)
 }
 
 /// Khorrami & Zheng: arm + quintic trajectory (30 deg per joint in 1 s) + controller(s).
@@ -288,24 +274,32 @@ fn khorrami(
             );
         }
         _ => {
-            b.add("controller", "InnerLoop", vec![]);
+            // The inner loop the outer loop was designed for (Eq. 22's scaling).
+            let (_, _, scaling) = outer_loop_design();
+            b.add(
+                "controller",
+                "InnerLoop",
+                vec![("scaling", ParamValue::Integer(scaling))],
+            );
         }
     }
     b.connect_matching("arm", "controller", |o| o.to_string())
         .connect_matching("reference", "controller", reference_map)
         .connect_matching("controller", "arm", |o| o.to_string());
     if kind == "outer" {
-        let k = outer_loop_gain();
+        let (k, weights, _) = outer_loop_design();
         b.add(
             "outer",
             "TipVelocityFeedback",
             vec![
                 ("joint[1].gain", ParamValue::Real(k[0])),
                 ("joint[2].gain", ParamValue::Real(k[1])),
+                ("joint[1].rateWeight", ParamValue::Real(weights[0])),
+                ("joint[2].rateWeight", ParamValue::Real(weights[1])),
             ],
         );
         b.connect("arm", "link[2].tip.deflectionRate", "outer", "tipVelocity")
-            .connect("arm", "joint[2].rate", "outer", "jointRate")
+            .connect_matching("arm", "outer", |o| o.to_string())
             .connect_matching("outer", "controller", |o| o.to_string());
     }
     let settings = Settings {

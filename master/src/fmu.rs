@@ -80,6 +80,8 @@ impl Fmu {
         }
         let (dir, temp) = if path.is_dir() {
             (path.to_path_buf(), None)
+        } else if let Some(root) = crate::cache::root() {
+            (crate::cache::unpacked_in(&root, path)?, None)
         } else {
             let t = unpack(path, "flexarm-fmu-", "an .fmu")?;
             (t.path().to_path_buf(), Some(t))

@@ -2,6 +2,7 @@
 //! SSP system structure description, stepped at a fixed communication step (docs/master.md).
 
 pub mod batch;
+pub mod cache;
 pub mod fmu;
 pub mod log;
 pub mod model;

@@ -18,17 +18,28 @@ pub struct TempDir(tempfile::TempDir);
 impl TempDir {
     /// A new empty folder `<system temp>/<prefix>XXXXXX`.
     pub fn new(prefix: &str) -> Result<TempDir, String> {
+        Self::new_in(&std::env::temp_dir(), prefix)
+    }
+
+    /// A new empty folder `<parent>/<prefix>XXXXXX`.
+    pub fn new_in(parent: &Path, prefix: &str) -> Result<TempDir, String> {
         let dir = tempfile::Builder::new()
             .prefix(prefix)
-            .tempdir()
+            .tempdir_in(parent)
             .map_err(|e| {
                 format!(
                     "cannot create a temporary folder in {}: {e}",
-                    std::env::temp_dir().display()
+                    parent.display()
                 )
             })?;
         live().push(dir.path().to_path_buf());
         Ok(TempDir(dir))
+    }
+
+    /// Keeps the folder under a new name (an atomic rename), no longer temporary.
+    pub fn persist(self, to: &Path) -> std::io::Result<()> {
+        // Renamed away, the drop that follows finds nothing left to remove.
+        std::fs::rename(self.0.path(), to)
     }
 
     pub fn path(&self) -> &Path {

@@ -149,54 +149,44 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
         ],
     );
     let c = md.capabilities;
+    // The attributes both interface elements share.
+    let common = |x: &mut Vec<(&'static str, String)>| {
+        x.push(("canBeInstantiatedOnlyOncePerProcess", "false".into()));
+        x.push(("canNotUseMemoryManagementFunctions", "true".into()));
+        x.push((
+            "canGetAndSetFMUstate",
+            boolean(c.can_get_and_set_fmu_state).into(),
+        ));
+        x.push((
+            "canSerializeFMUstate",
+            boolean(c.can_serialize_fmu_state).into(),
+        ));
+        x.push(("providesDirectionalDerivative", "false".into()));
+    };
     if c.model_exchange {
         // XSD order: ModelExchange before CoSimulation. No event indicators or discrete
         // states, so fmi2CompletedIntegratorStep has nothing to do.
-        x.empty(
-            "ModelExchange",
-            &[
-                ("modelIdentifier", md.model_identifier.clone()),
-                ("needsExecutionTool", "false".into()),
-                ("completedIntegratorStepNotNeeded", "true".into()),
-                ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
-                ("canNotUseMemoryManagementFunctions", "true".into()),
-                (
-                    "canGetAndSetFMUstate",
-                    boolean(c.can_get_and_set_fmu_state).into(),
-                ),
-                (
-                    "canSerializeFMUstate",
-                    boolean(c.can_serialize_fmu_state).into(),
-                ),
-                ("providesDirectionalDerivative", "false".into()),
-            ],
-        );
-    }
-    x.empty(
-        "CoSimulation",
-        &[
+        let mut me = vec![
             ("modelIdentifier", md.model_identifier.clone()),
             ("needsExecutionTool", "false".into()),
-            (
-                "canHandleVariableCommunicationStepSize",
-                boolean(c.can_handle_variable_communication_step_size).into(),
-            ),
-            ("canInterpolateInputs", "false".into()),
-            ("maxOutputDerivativeOrder", "0".into()),
-            ("canRunAsynchronuously", "false".into()),
-            ("canBeInstantiatedOnlyOncePerProcess", "false".into()),
-            ("canNotUseMemoryManagementFunctions", "true".into()),
-            (
-                "canGetAndSetFMUstate",
-                boolean(c.can_get_and_set_fmu_state).into(),
-            ),
-            (
-                "canSerializeFMUstate",
-                boolean(c.can_serialize_fmu_state).into(),
-            ),
-            ("providesDirectionalDerivative", "false".into()),
-        ],
-    );
+            ("completedIntegratorStepNotNeeded", "true".into()),
+        ];
+        common(&mut me);
+        x.empty("ModelExchange", &me);
+    }
+    let mut cs = vec![
+        ("modelIdentifier", md.model_identifier.clone()),
+        ("needsExecutionTool", "false".into()),
+        (
+            "canHandleVariableCommunicationStepSize",
+            boolean(c.can_handle_variable_communication_step_size).into(),
+        ),
+        ("canInterpolateInputs", "false".into()),
+        ("maxOutputDerivativeOrder", "0".into()),
+        ("canRunAsynchronuously", "false".into()),
+    ];
+    common(&mut cs);
+    x.empty("CoSimulation", &cs);
 
     let mut units: Vec<&str> = md.variables().iter().filter_map(|v| v.unit).collect();
     units.sort_unstable();

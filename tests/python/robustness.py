@@ -428,31 +428,21 @@ def cases(f):
         cb.logger = fmi2CallbackLoggerTYPE(0)
         assert not f.lib.fmi2Instantiate(b"x", 1, f.guid.encode(), f.resources.encode(), C.byref(cb), 0, 0)
 
-    for state, calls in FORBIDDEN.items():
-        if state == "error" and f.ident not in FAILING:
-            continue
-        for call in calls:
-            def make(state=state, call=call):
-                def run():
-                    c = in_state(f, state)
-                    expect(forbidden_call(f, c, call), ERROR, f"{call} in state {state}")
-                    logged("not allowed in state")
-                    f.lib.fmi2FreeInstance(c)
-                return run
-            out.append((f"forbidden_{call}_in_{state}", make()))
-
-    for state, calls in ME_FORBIDDEN.items():
-        if state == "error" and f.ident not in FAILING:
-            continue
-        for call in calls:
-            def make(state=state, call=call):
-                def run():
-                    c = me_in_state(f, state)
-                    expect(me_forbidden_call(f, c, call), ERROR, f"ME {call} in state {state}")
-                    logged("not allowed in state" if call != "doStep" else "not a function of")
-                    f.lib.fmi2FreeInstance(c)
-                return run
-            out.append((f"me_forbidden_{call}_in_{state}", make()))
+    # Both state tables, each call it forbids in each state: fmi2Error, a message, no crash.
+    for prefix, table, enter, call_of in (("", FORBIDDEN, in_state, forbidden_call),
+                                          ("me_", ME_FORBIDDEN, me_in_state, me_forbidden_call)):
+        for state, calls in table.items():
+            if state == "error" and f.ident not in FAILING:
+                continue
+            for call in calls:
+                def make(state=state, call=call, enter=enter, call_of=call_of, prefix=prefix):
+                    def run():
+                        c = enter(f, state)
+                        expect(call_of(f, c, call), ERROR, f"{prefix}{call} in state {state}")
+                        logged("not a function of" if prefix and call == "doStep" else "not allowed in state")
+                        f.lib.fmi2FreeInstance(c)
+                    return run
+                out.append((f"{prefix}forbidden_{call}_in_{state}", make()))
 
     @add("me_sequence_and_event_flags")
     def _():

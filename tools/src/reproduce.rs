@@ -583,43 +583,27 @@ fn write_report(
     let _ = writeln!(s, "What differs and why: under exact inversion the joint error obeys e'' + K_D e' + K_P e = 0, so in continuous time it vanishes: the continuous (ME) column, where the master integrates the arm, reference and controller as one ODE (adaptive Dormand-Prince, tolerance {CONTINUOUS_TOLERANCE:e}) and evaluates the law at every stage, shows joint errors at rounding level. In co-simulation the torque is held over each communication step while the deflections move, and joint 2 (tiny effective inertia, stiffly coupled to the modes) drifts from the commanded acceleration within the step: the inversion errors scale with the step (the 0.25 ms column is about four times smaller). The paper's own errors lie between our 1 ms and 0.25 ms values, so its RK4 with the law evaluated at every stage cannot have been the continuous limit either (a detail its text does not give). The tip errors, which come from the deflections the joint-based inversion leaves uncontrolled, stay near 1.5-2 cm under every coupling, as in the paper. The PD case (Fig. 5), whose errors come from the uncompensated dynamics, is the same under every coupling and agrees with the paper. See docs/controllers.md and docs/fmi.md.\n");
     let _ = writeln!(s, "## Khorrami & Zheng (1992), Section VI\n");
     let _ = writeln!(s, "Rigid-flexible arm, 30 deg per joint in 1 s (quintic), no structural damping. The text gives no numbers for its figures, so its claims are checked. Communication steps: PD {} ms, inner (and outer) loop {} ms (see below).\n", KHORRAMI_PD_STEP * 1e3, KHORRAMI_INNER_STEP * 1e3);
-    let _ = writeln!(s, "| scenario | max tip deflection [cm] | max after 1.5 s [cm] | RMS after 1.5 s [cm] | max joint errors [deg] | wall time [s] |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
-    for n in [
-        "khorrami-fig3-pd",
-        "khorrami-fig3-inner",
-        "khorrami-fig4-outer",
-        "khorrami-fig4-payload",
-    ] {
-        let (m, w) = khorrami[n];
-        let _ = writeln!(
-            s,
-            "| {n} | {:.2} | {:.2} | {:.2} | {:.2} / {:.2} | {w:.2} |",
-            m.deflection, m.residual, m.rms_after, m.e1, m.e2
-        );
-    }
-    let _ = writeln!(s, "\nThe same four scenarios under continuous coupling (Model Exchange; adaptive Dormand-Prince, tolerance {CONTINUOUS_TOLERANCE:e}, steps of at most 1 ms chosen by the solver instead of the hand-picked 5 us and 0.1 ms):\n");
-    let _ = writeln!(s, "| scenario, continuous | max tip deflection [cm] | max after 1.5 s [cm] | RMS after 1.5 s [cm] | max joint errors [deg] | wall time [s] |");
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
-    for n in [
-        "khorrami-fig3-pd",
-        "khorrami-fig3-inner",
-        "khorrami-fig4-outer",
-        "khorrami-fig4-payload",
-    ] {
-        let (m, w) = runs.khorrami_me[n];
-        let _ = writeln!(
-            s,
-            "| {n} | {:.2} | {:.2} | {:.2} | {:.2} / {:.2} | {w:.2} |",
-            m.deflection, m.residual, m.rms_after, m.e1, m.e2
-        );
-    }
     let names = [
         "khorrami-fig3-pd",
         "khorrami-fig3-inner",
         "khorrami-fig4-outer",
         "khorrami-fig4-payload",
     ];
+    let table = |s: &mut String, title: &str, runs: &HashMap<&str, (Khorrami, f64)>| {
+        let _ = writeln!(s, "| {title} | max tip deflection [cm] | max after 1.5 s [cm] | RMS after 1.5 s [cm] | max joint errors [deg] | wall time [s] |");
+        let _ = writeln!(s, "|---|---|---|---|---|---|");
+        for n in names {
+            let (m, w) = runs[n];
+            let _ = writeln!(
+                s,
+                "| {n} | {:.2} | {:.2} | {:.2} | {:.2} / {:.2} | {w:.2} |",
+                m.deflection, m.residual, m.rms_after, m.e1, m.e2
+            );
+        }
+    };
+    table(&mut s, "scenario", khorrami);
+    let _ = writeln!(s, "\nThe same four scenarios under continuous coupling (Model Exchange; adaptive Dormand-Prince, tolerance {CONTINUOUS_TOLERANCE:e}, steps of at most 1 ms chosen by the solver instead of the hand-picked 5 us and 0.1 ms):\n");
+    table(&mut s, "scenario, continuous", runs.khorrami_me);
     let rms_gap = names
         .iter()
         .map(|n| (khorrami[n].0.rms_after - runs.khorrami_me[n].0.rms_after).abs())

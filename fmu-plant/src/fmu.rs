@@ -43,6 +43,7 @@ struct Vrs {
 /// `solver.method` values.
 const METHOD_RK4: i32 = 1;
 const METHOD_DOPRI5: i32 = 2;
+const METHOD_ROSENBROCK: i32 = 3;
 
 fn real(v: f64) -> Value {
     Value::Real(v)
@@ -204,7 +205,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
         .tunable(real(1e-6))
         .positive(),
     );
-    let method = md.add(Var::integer("solver.method", "Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4)").tunable(Value::Integer(METHOD_RK4)).min(1.0).max(2.0));
+    let method = md.add(Var::integer("solver.method", "Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock (ROS2, finite-difference Jacobian) for stiff arms").tunable(Value::Integer(METHOD_RK4)).min(1.0).max(3.0));
     for (k, l) in c.links.iter().enumerate() {
         let i = k + 1;
         links[k].frequency = (1..=l.modes)
@@ -335,11 +336,10 @@ impl PlantFmu {
         let method = match v.integer(self.vrs.method) {
             METHOD_RK4 => Method::Rk4,
             METHOD_DOPRI5 => Method::Dopri5,
-            other => {
-                return Err(format!(
-                    "solver.method must be 1 (RK4) or 2 (Dormand-Prince), got {other}"
-                ))
-            }
+            METHOD_ROSENBROCK => Method::Rosenbrock,
+            other => return Err(format!(
+                "solver.method must be 1 (RK4), 2 (Dormand-Prince) or 3 (Rosenbrock), got {other}"
+            )),
         };
         Ok(Solver {
             method,

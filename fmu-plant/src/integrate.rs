@@ -10,6 +10,10 @@ pub enum Method {
     Rk4,
     /// Dormand-Prince 5(4), steps of at most `max_step`, local error below `tolerance`.
     Dopri5,
+    /// The L-stable 2-stage Rosenbrock method ROS2 (Verwer et al. 1999) with a
+    /// finite-difference Jacobian and an embedded first-order error estimate: its step follows
+    /// the accuracy asked for, not the highest modal frequency.
+    Rosenbrock,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,6 +83,7 @@ pub fn integrate(
     match s.method {
         Method::Rk4 => rk4(f, y, t0, h, needed as usize),
         Method::Dopri5 => dopri5(f, y, t0, h, s),
+        Method::Rosenbrock => rosenbrock(f, y, t0, h, s),
     }
 }
 
@@ -228,6 +233,124 @@ fn dopri5(
     Ok(steps)
 }
 
+/// `J = df/dy` at `(t, y)` by forward differences (n evaluations); `f0 = f(t, y)`.
+fn jacobian(
+    f: &mut impl Rhs,
+    t: f64,
+    y: &DVector<f64>,
+    f0: &DVector<f64>,
+    jac: &mut nalgebra::DMatrix<f64>,
+    yp: &mut DVector<f64>,
+    fp: &mut DVector<f64>,
+) -> Result<(), String> {
+    yp.copy_from(y);
+    for j in 0..y.len() {
+        let d = f64::EPSILON.sqrt() * y[j].abs().max(1e-3);
+        yp[j] = y[j] + d;
+        f.eval(t, yp, fp)?;
+        for i in 0..y.len() {
+            jac[(i, j)] = (fp[i] - f0[i]) / d;
+        }
+        yp[j] = y[j];
+    }
+    Ok(())
+}
+
+/// ROS2: `W = I - gamma h J`, `W k1 = f(t, y) + gamma h f_t`,
+/// `W k2 = f(t + h, y + h k1) - 2 k1 - gamma h f_t`, `y1 = y + h (3/2 k1 + 1/2 k2)`,
+/// `gamma = 1 + 1/sqrt(2)` (`f_t` by a forward difference; 0 for the arm, whose torque is
+/// held); the error is `y1` minus the first-order `y + h k1`, controlled like
+/// Dormand-Prince's (mixed absolute/relative).
+fn rosenbrock(
+    f: &mut impl Rhs,
+    y: &mut DVector<f64>,
+    t0: f64,
+    h: f64,
+    s: &Solver,
+) -> Result<usize, String> {
+    let tol = s.tolerance;
+    if !(tol.is_finite() && tol > 0.0) {
+        return Err(format!("solver.tolerance must be > 0, got {tol}"));
+    }
+    let gamma = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+    let m = y.len();
+    let t_end = t0 + h;
+    let (mut t, mut dt, mut steps) = (t0, h.min(s.max_step), 0);
+    let mut jac = nalgebra::DMatrix::zeros(m, m);
+    let (mut f0, mut f1, mut ft, mut yp, mut fp) = (
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+    );
+    while t < t_end {
+        if steps >= MAX_STEPS_PER_CALL {
+            return Err(format!("the Rosenbrock solver needed more than {MAX_STEPS_PER_CALL} steps in one fmi2DoStep (t = {t})"));
+        }
+        f.eval(t, y, &mut f0)?;
+        jacobian(f, t, y, &f0, &mut jac, &mut yp, &mut fp)?;
+        let dtime = f64::EPSILON.sqrt() * t.abs().max(1.0);
+        f.eval(t + dtime, y, &mut ft)?;
+        ft -= &f0;
+        ft /= dtime;
+        loop {
+            let last = t + dt >= t_end - SUBSTEP_SLACK * dt;
+            if last {
+                dt = t_end - t;
+            }
+            let w = nalgebra::DMatrix::identity(m, m) - &jac * (gamma * dt);
+            let lu = w.lu();
+            f1.copy_from(&f0);
+            f1.axpy(gamma * dt, &ft, 1.0);
+            let k1 = lu
+                .solve(&f1)
+                .ok_or_else(|| format!("I - gamma h J is singular at t = {t}"))?;
+            yp.copy_from(y);
+            yp.axpy(dt, &k1, 1.0);
+            f.eval(t + dt, &yp, &mut f1)?;
+            f1.axpy(-2.0, &k1, 1.0);
+            f1.axpy(-gamma * dt, &ft, 1.0);
+            let k2 = lu
+                .solve(&f1)
+                .ok_or_else(|| format!("I - gamma h J is singular at t = {t}"))?;
+            // y_new = y + dt (1.5 k1 + 0.5 k2); error = y_new - (y + dt k1).
+            let mut err = 0.0;
+            for i in 0..m {
+                let e = dt * 0.5 * (k1[i] + k2[i]);
+                let y_new = y[i] + dt * (1.5 * k1[i] + 0.5 * k2[i]);
+                let sc = tol + tol * y[i].abs().max(y_new.abs());
+                err += (e / sc).powi(2);
+            }
+            let err = (err / m as f64).sqrt();
+            if !err.is_finite() {
+                return Err(format!("the state became non-finite at t = {t}"));
+            }
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 / err.sqrt()).clamp(0.2, 5.0)
+            };
+            if err <= 1.0 {
+                y.axpy(1.5 * dt, &k1, 1.0);
+                y.axpy(0.5 * dt, &k2, 1.0);
+                check_finite(t + dt, y)?;
+                t = if last { t_end } else { t + dt };
+                steps += 1;
+                dt = (dt * factor).min(s.max_step);
+                break;
+            }
+            dt *= factor;
+            if dt < 1e-14 * t.abs().max(1.0) {
+                return Err(format!(
+                    "the Rosenbrock step fell below {dt:e} s at t = {t}"
+                ));
+            }
+        }
+    }
+    Ok(steps)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -303,6 +426,44 @@ mod tests {
         assert_eq!(substeps(1.001e-3, 1e-3), 2.0);
         assert_eq!(substeps(2.5e-3, 1e-3), 3.0);
         assert_eq!(substeps(1e-9, 1e-3), 1.0);
+    }
+
+    /// `y' = lambda (y - sin t) + cos t`, exact `y = sin t`, with `lambda = -1e6`: explicit
+    /// methods need steps below 3e-6 s, the Rosenbrock method does not.
+    struct Stiff(usize);
+    impl Rhs for Stiff {
+        fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
+            self.0 += 1;
+            dy[0] = -1e6 * (y[0] - t.sin()) + t.cos();
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn rosenbrock_steps_follow_accuracy_not_stiffness() {
+        for tol in [1e-5, 1e-8] {
+            let mut y = DVector::from_vec(vec![0.0]);
+            let s = Solver {
+                method: Method::Rosenbrock,
+                max_step: 1.0,
+                tolerance: tol,
+            };
+            let steps = integrate(&mut Stiff(0), &mut y, 0.0, 10.0, &s).unwrap();
+            let err = (y[0] - 10f64.sin()).abs();
+            assert!(err < 100.0 * tol, "tol {tol}: error {err}");
+            // An explicit method is stable only below h = 2.8e-6 s: 3.6e6 steps. A
+            // second-order method at 1e-8 needs a few 1e4 for accuracy alone.
+            assert!(steps < 100_000, "tol {tol}: {steps} steps, explicit: 3.6e6");
+        }
+        // On the non-stiff oscillator it is as accurate as asked too.
+        let mut y = DVector::from_vec(vec![1.0, 0.0]);
+        let s = Solver {
+            method: Method::Rosenbrock,
+            max_step: 10.0,
+            tolerance: 1e-7,
+        };
+        integrate(&mut Osc(0), &mut y, 0.0, 10.0, &s).unwrap();
+        assert!((y[0] - 10f64.cos()).abs() < 1e-4, "{}", y[0] - 10f64.cos());
     }
 
     #[test]

@@ -301,30 +301,32 @@ pub fn run(short: bool) -> Result<(), String> {
         ));
     }
 
-    // 4. Cost growth with modes and links.
+    // 4. Cost growth with modes and links, explicit against implicit.
     println!(
-        "\n4. cost growth (plant only, 0.01 N.m on joint 1; adaptive Dormand-Prince, tol 1e-6)"
+        "\n4. cost growth (plant only, 0.01 N.m on joint 1, tol 1e-6): Dormand-Prince (explicit) vs Rosenbrock ROS2 (implicit); error = max |y - y_ref| at the end, y_ref Dormand-Prince at 1e-10"
     );
     println!(
-        "  {:>6} {:>6} {:>5} {:>22} {:>16} {:>14} {:>15}",
+        "  {:>5} {:>5} {:>4} {:>13} {:>16} {:>10} {:>16} {:>10} {:>10}",
         "links",
         "modes",
         "dof",
-        "time per sim. second",
-        "solver steps/s",
         "top mode [Hz]",
-        "time per step"
+        "DP5 per sim. s",
+        "DP5 error",
+        "ROS2 per sim. s",
+        "ROS2 error",
+        "ROS2 steps"
     );
     let sim = if short { 0.05 } else { 1.0 };
-    let mut points = Vec::new();
+    let mut dp_points = Vec::new();
+    let mut ros_points = Vec::new();
     for (links, modes) in [(2, 1), (2, 2), (2, 4), (2, 8), (4, 2), (8, 2)] {
         let arm = Arm::new(&growth_arm(links, modes))?;
         let n = arm.ndof();
         let top = arm.frequencies().concat().into_iter().fold(0.0, f64::max);
         let mut u = vec![0.0; links];
         u[0] = 0.01;
-        let mut steps = 0;
-        let timing = measure(if short { 1 } else { 3 }, || {
+        let run = |method: Method, tolerance: f64| -> Result<(DVector<f64>, usize), String> {
             let mut ws = Workspace::new(&arm);
             let mut plant = ArmRhs {
                 arm: &arm,
@@ -333,35 +335,43 @@ pub fn run(short: bool) -> Result<(), String> {
             };
             let mut y = DVector::zeros(2 * n);
             let solver = Solver {
-                method: Method::Dopri5,
+                method,
                 max_step: 0.1,
-                tolerance: 1e-6,
+                tolerance,
             };
-            steps = 0;
+            let mut steps = 0;
             let mut t = 0.0;
             while t < sim - 1e-12 {
-                steps += integrate(&mut plant, &mut y, t, 1e-2_f64.min(sim), &solver)
-                    .expect("integration");
+                steps += integrate(&mut plant, &mut y, t, 1e-2_f64.min(sim), &solver)?;
                 t += 1e-2_f64.min(sim);
             }
-        });
-        let per_second = timing.median / sim;
-        let per_step = timing.median / steps as f64;
+            Ok((y, steps))
+        };
+        let (reference, _) = run(Method::Dopri5, 1e-10)?;
+        let mut results = Vec::new();
+        for method in [Method::Dopri5, Method::Rosenbrock] {
+            let mut out = (DVector::zeros(0), 0);
+            let timing = measure(if short { 1 } else { 3 }, || {
+                out = run(method, 1e-6).expect("integration");
+            });
+            let err = (&out.0 - &reference).amax();
+            results.push((timing.median / sim, err, out.1));
+        }
         println!(
-            "  {links:>6} {modes:>6} {n:>5} {:>19.2} ms {:>16} {:>14.1} {:>12.2} us",
-            per_second * 1e3,
-            (steps as f64 / sim).round(),
-            top,
-            per_step * 1e6
+            "  {links:>5} {modes:>5} {n:>4} {top:>13.1} {:>13.2} ms {:>10.1e} {:>13.2} ms {:>10.1e} {:>10}",
+            results[0].0 * 1e3,
+            results[0].1,
+            results[1].0 * 1e3,
+            results[1].1,
+            results[1].2
         );
-        points.push((n as f64, per_second, per_step));
+        dp_points.push((n as f64, results[0].0));
+        ros_points.push((n as f64, results[1].0));
     }
-    let per_second: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.1)).collect();
-    let per_step: Vec<(f64, f64)> = points.iter().map(|p| (p.0, p.2)).collect();
     println!(
-        "  measured exponents: time per simulated second ~ dof^{:.2} (the step count grows with the top frequency); time per solver step ~ dof^{:.2}",
-        slope(&per_second),
-        slope(&per_step)
+        "  measured exponents, time per simulated second: Dormand-Prince ~ dof^{:.2} (its step count grows with the top frequency), Rosenbrock ~ dof^{:.2}",
+        slope(&dp_points),
+        slope(&ros_points)
     );
     Ok(())
 }

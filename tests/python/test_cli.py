@@ -19,8 +19,9 @@ FMUS = ROOT / "target" / "fmus"
 FIG4 = SCENARIOS / "deluca-fig4.ssd"
 
 
-def flexarm(tmp_path, *args, tmpdir=None):
-    env = dict(os.environ)
+def flexarm(tmp_path, *args, tmpdir=None, cache="off"):
+    # The unpack cache off by default here: these tests watch the temporary folders.
+    env = dict(os.environ, FLEXARM_CACHE_DIR=str(cache))
     if tmpdir is not None:
         env["TMPDIR"] = str(tmpdir)
     return run([FLEXARM, "run", *args, "-q", "-o", tmp_path / "out.csv"], env=env)
@@ -63,7 +64,7 @@ def test_temporary_folders_are_removed_on_every_exit(tmp_path, outcome):
 def test_temporary_folders_are_removed_on_a_signal(tmp_path, sig):
     tmp = tmp_path / "tmp"
     tmp.mkdir()
-    env = dict(os.environ, TMPDIR=str(tmp))
+    env = dict(os.environ, TMPDIR=str(tmp), FLEXARM_CACHE_DIR="off")
     # Khorrami's PD loop at 5 us: long enough to be interrupted while running.
     p = subprocess.Popen([FLEXARM, "run", SSP / "khorrami-fig3-pd.ssp", "-q", "-o", tmp_path / "out.csv"],
                          env=env, stderr=subprocess.PIPE, text=True)
@@ -78,6 +79,21 @@ def test_temporary_folders_are_removed_on_a_signal(tmp_path, sig):
     assert list(tmp.iterdir()) == [], list(tmp.iterdir())
 
 
+def test_fmus_are_unpacked_once_into_the_cache(tmp_path):
+    """With the cache on, a run leaves its FMUs unpacked in the cache (one folder per
+    content) and nothing in the temporary folder; a second run reuses them."""
+    tmp, cache = tmp_path / "tmp", tmp_path / "cache"
+    tmp.mkdir()
+    for _ in range(2):
+        r = flexarm(tmp_path, SSP / "deluca-fig4.ssp", "--stop", "0.2", tmpdir=tmp, cache=cache)
+        assert r.returncode == 0, r.stderr
+        assert list(tmp.iterdir()) == []
+        entries = sorted(p.name for p in cache.iterdir() if p.is_dir() and p.name != "index")
+        assert len(entries) == 3, entries  # arm, reference, controller
+        for e in entries:
+            assert (cache / e / "modelDescription.xml").exists()
+
+
 def test_two_archives_of_the_same_name_never_mix(tmp_path):
     """A stale unpack folder was reused when a process id repeated (containers). Unique
     folders make that impossible; this guards the other way to get it wrong, an unpack or a
@@ -89,7 +105,8 @@ def test_two_archives_of_the_same_name_never_mix(tmp_path):
     slow = ssp_with(b, "fig.ssp", fig4_text().replace('<ssv:Real value="8.0"/>', '<ssv:Real value="4.0"/>'))
     outs = []
     for archive in (fast, slow):
-        r = run([FLEXARM, "run", archive, "-q", "--stop", "1", "-o", archive.with_suffix(".csv")])
+        r = run([FLEXARM, "run", archive, "-q", "--stop", "1", "-o", archive.with_suffix(".csv")],
+                env=dict(os.environ, FLEXARM_CACHE_DIR=str(tmp_path / "cache")))
         assert r.returncode == 0, r.stderr
         outs.append(archive.with_suffix(".csv").read_text())
     assert outs[0] != outs[1], "the second archive ran the first's system"

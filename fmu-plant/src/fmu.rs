@@ -337,9 +337,11 @@ impl PlantFmu {
             METHOD_RK4 => Method::Rk4,
             METHOD_DOPRI5 => Method::Dopri5,
             METHOD_ROSENBROCK => Method::Rosenbrock,
-            other => return Err(format!(
+            other => {
+                return Err(format!(
                 "solver.method must be 1 (RK4), 2 (Dormand-Prince) or 3 (Rosenbrock), got {other}"
-            )),
+            ))
+            }
         };
         Ok(Solver {
             method,

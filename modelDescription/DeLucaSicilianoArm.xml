@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{488164c2-e1d4-52d3-a9cf-8b14eb91e1a4}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{d591a330-c9e8-523e-876b-2f6f5e5d02b6}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -11,6 +11,9 @@
     </Unit>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
     </Unit>
     <Unit name="N.m2">
       <BaseUnit kg="1" m="3" s="-2"/>
@@ -35,12 +38,15 @@
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -62,16 +68,16 @@
       <Real start="0.0" unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].angle" valueReference="2" description="Angle of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angle" valueReference="3" description="Angle of joint 2; its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rate" valueReference="4" description="Angular rate of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rate" valueReference="5" description="Angular rate of joint 2; its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].mode[1].q" valueReference="6" description="Modal coordinate 1 of link 1 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact">
       <Real start="0.0" unit="m"/>
@@ -203,10 +209,10 @@
       <Real unit="Hz"/>
     </ScalarVariable>
     <ScalarVariable name="der(joint[1].angle)" valueReference="49" description="Time derivative of joint[1].angle" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s" derivative="3"/>
+      <Real unit="rad/s" displayUnit="deg/s" derivative="3"/>
     </ScalarVariable>
     <ScalarVariable name="der(joint[2].angle)" valueReference="50" description="Time derivative of joint[2].angle" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s" derivative="4"/>
+      <Real unit="rad/s" displayUnit="deg/s" derivative="4"/>
     </ScalarVariable>
     <ScalarVariable name="der(link[1].mode[1].q)" valueReference="51" description="Time derivative of link[1].mode[1].q" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s" derivative="7"/>
@@ -221,10 +227,10 @@
       <Real unit="m/s" derivative="12"/>
     </ScalarVariable>
     <ScalarVariable name="der(joint[1].rate)" valueReference="55" description="Time derivative of joint[1].rate" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s2" derivative="5"/>
+      <Real unit="rad/s2" displayUnit="deg/s2" derivative="5"/>
     </ScalarVariable>
     <ScalarVariable name="der(joint[2].rate)" valueReference="56" description="Time derivative of joint[2].rate" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s2" derivative="6"/>
+      <Real unit="rad/s2" displayUnit="deg/s2" derivative="6"/>
     </ScalarVariable>
     <ScalarVariable name="der(link[1].mode[1].rate)" valueReference="57" description="Time derivative of link[1].mode[1].rate" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" derivative="9"/>
@@ -237,6 +243,24 @@
     </ScalarVariable>
     <ScalarVariable name="der(link[2].mode[2].rate)" valueReference="60" description="Time derivative of link[2].mode[2].rate" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" derivative="14"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].viscousFriction" valueReference="61" description="Viscous friction b of joint 1: torque -b theta&apos;" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m.s/rad" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].coulombFriction" valueReference="62" description="Coulomb friction F_c of joint 1: torque -F_c tanh(theta&apos; / frictionVelocity)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].frictionVelocity" valueReference="63" description="Rate scale v_s of joint 1&apos;s smoothed Coulomb friction (tanh)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="rad/s" displayUnit="deg/s" min="2.2250738585072014e-308"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].viscousFriction" valueReference="64" description="Viscous friction b of joint 2: torque -b theta&apos;" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m.s/rad" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].coulombFriction" valueReference="65" description="Coulomb friction F_c of joint 2: torque -F_c tanh(theta&apos; / frictionVelocity)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].frictionVelocity" valueReference="66" description="Rate scale v_s of joint 2&apos;s smoothed Coulomb friction (tanh)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="rad/s" displayUnit="deg/s" min="2.2250738585072014e-308"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="InnerLoop" guid="{466eae74-c46b-5703-9bb1-66cda9a8da28}" description="Khorrami &amp; Zheng inner loop (Eqs. 34-37): feedback linearisation of the O(1) rigid dynamics of the nominal arm, u = D(theta) v + h(theta, theta&apos;), v = theta_ref&apos;&apos; - K1 (theta - theta_ref) - K2 (theta&apos; - theta_ref&apos;) + w" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="InnerLoop" guid="{711cdd5e-5c6d-5997-bdf1-03cf375ecb80}" description="Khorrami &amp; Zheng inner loop (Eqs. 34-37): feedback linearisation of the O(1) rigid dynamics of the nominal arm, u = D(theta) v + h(theta, theta&apos;), v = theta_ref&apos;&apos; - K1 (theta - theta_ref) - K2 (theta&apos; - theta_ref&apos;) + w" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="InnerLoop" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="InnerLoop" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -26,12 +26,15 @@
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -43,40 +46,40 @@
   </LogCategories>
   <ModelVariables>
     <ScalarVariable name="joint[1].angle" valueReference="0" description="Measured angle of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angle" valueReference="1" description="Measured angle of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rate" valueReference="2" description="Measured rate of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rate" valueReference="3" description="Measured rate of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].angleRef" valueReference="4" description="Desired angle of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angleRef" valueReference="5" description="Desired angle of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rateRef" valueReference="6" description="Desired rate of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rateRef" valueReference="7" description="Desired rate of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].accelerationRef" valueReference="8" description="Desired acceleration of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s2"/>
+      <Real start="0.0" unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].accelerationRef" valueReference="9" description="Desired acceleration of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s2"/>
+      <Real start="0.0" unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].w" valueReference="10" description="Outer-loop correction added to v_1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s2"/>
+      <Real start="0.0" unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].w" valueReference="11" description="Outer-loop correction added to v_2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s2"/>
+      <Real start="0.0" unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].torque" valueReference="12" description="Inner-loop torque for joint 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedback" guid="{e1dad74f-7013-56bb-91d2-2bea8d048c50}" description="De Luca &amp; Siciliano joint-based inversion feedback (Eqs. 19 and 22, clamped case) on the full measured state, with its own nominal arm" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedback" guid="{b515e4c6-5170-55c3-859c-d68344cf70e2}" description="De Luca &amp; Siciliano joint-based inversion feedback (Eqs. 19 and 22, clamped case) on the full measured state, with its own nominal arm" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="InversionFeedback" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="InversionFeedback" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -32,12 +32,15 @@
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -49,16 +52,16 @@
   </LogCategories>
   <ModelVariables>
     <ScalarVariable name="joint[1].angle" valueReference="0" description="Measured angle of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angle" valueReference="1" description="Measured angle of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rate" valueReference="2" description="Measured rate of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rate" valueReference="3" description="Measured rate of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].mode[1].q" valueReference="4" description="Measured modal coordinate 1 of link 1" causality="input" variability="continuous">
       <Real start="0.0" unit="m"/>
@@ -85,22 +88,22 @@
       <Real start="0.0" unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].angleRef" valueReference="12" description="Desired angle of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angleRef" valueReference="13" description="Desired angle of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rateRef" valueReference="14" description="Desired rate of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rateRef" valueReference="15" description="Desired rate of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].accelerationRef" valueReference="16" description="Desired acceleration of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s2"/>
+      <Real start="0.0" unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].accelerationRef" valueReference="17" description="Desired acceleration of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s2"/>
+      <Real start="0.0" unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].torque" valueReference="18" description="Inversion-feedback torque for joint 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>

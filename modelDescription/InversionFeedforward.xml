@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedforward" guid="{5c1bc04c-c001-5535-ab80-e66f1765db83}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedforward" guid="{fdf93bec-d403-520d-9c40-5ada08fd150e}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="InversionFeedforward" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="InversionFeedforward" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -29,12 +29,15 @@
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -49,34 +52,34 @@
   </LogCategories>
   <ModelVariables>
     <ScalarVariable name="joint[1].angle" valueReference="0" description="Measured angle of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angle" valueReference="1" description="Measured angle of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rate" valueReference="2" description="Measured rate of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rate" valueReference="3" description="Measured rate of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].angleRef" valueReference="4" description="Desired angle of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angleRef" valueReference="5" description="Desired angle of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rateRef" valueReference="6" description="Desired rate of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rateRef" valueReference="7" description="Desired rate of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].accelerationRef" valueReference="8" description="Desired acceleration of joint 1" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s2"/>
+      <Real start="0.0" unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].accelerationRef" valueReference="9" description="Desired acceleration of joint 2" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s2"/>
+      <Real start="0.0" unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].torque" valueReference="10" description="Inversion-feedforward torque for joint 1" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>

@@ -1,16 +1,19 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="JointTrajectory" guid="{52c55827-f086-5b7a-afbb-f9691515b201}" description="Rest-to-rest joint reference: De Luca &amp; Siciliano Eq. 38 (profile 1) or the quintic polynomial of Khorrami &amp; Zheng (profile 2); desired angle, rate and acceleration per joint" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="JointTrajectory" guid="{ace2ce7f-d81d-5fdb-900c-160e284e350a}" description="Rest-to-rest joint reference: De Luca &amp; Siciliano Eq. 38 (profile 1) or the quintic polynomial of Khorrami &amp; Zheng (profile 2); desired angle, rate and acceleration per joint" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="JointTrajectory" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="JointTrajectory" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -25,37 +28,37 @@
   </LogCategories>
   <ModelVariables>
     <ScalarVariable name="joint[1].angle" valueReference="0" description="Desired angle of joint 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad"/>
+      <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angle" valueReference="1" description="Desired angle of joint 2" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad"/>
+      <Real unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rate" valueReference="2" description="Desired rate of joint 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
+      <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rate" valueReference="3" description="Desired rate of joint 2" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s"/>
+      <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].acceleration" valueReference="4" description="Desired acceleration of joint 1" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s2"/>
+      <Real unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].acceleration" valueReference="5" description="Desired acceleration of joint 2" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s2"/>
+      <Real unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="profile" valueReference="6" description="1 = De Luca &amp; Siciliano Eq. 38 (cycloidal), 2 = fifth-degree polynomial (Khorrami &amp; Zheng)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1" min="1" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].start" valueReference="7" description="Start angle of joint 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].start" valueReference="8" description="Start angle of joint 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].end" valueReference="9" description="End angle of joint 1" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.7853981633974483" unit="rad"/>
+      <Real start="0.7853981633974483" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].end" valueReference="10" description="End angle of joint 2" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.7853981633974483" unit="rad"/>
+      <Real start="0.7853981633974483" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="startTime" valueReference="11" description="Time the motion starts" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="s"/>

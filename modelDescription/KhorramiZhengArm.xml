@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{dab1bec3-7444-5776-92c3-f5d58811ddee}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{05dff135-e56a-5c17-a897-314e1d8e1057}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -11,6 +11,9 @@
     </Unit>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
     </Unit>
     <Unit name="N.m2">
       <BaseUnit kg="1" m="3" s="-2"/>
@@ -35,12 +38,15 @@
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
     <Unit name="s">
       <BaseUnit s="1"/>
@@ -62,16 +68,16 @@
       <Real start="0.0" unit="N.m"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].angle" valueReference="2" description="Angle of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].angle" valueReference="3" description="Angle of joint 2; its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real start="0.0" unit="rad"/>
+      <Real start="0.0" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rate" valueReference="4" description="Angular rate of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rate" valueReference="5" description="Angular rate of joint 2; its start value is the initial state" causality="output" variability="continuous" initial="exact">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].mode[1].q" valueReference="6" description="Modal coordinate 1 of link 2 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact">
       <Real start="0.0" unit="m"/>
@@ -170,10 +176,10 @@
       <Real unit="Hz"/>
     </ScalarVariable>
     <ScalarVariable name="der(joint[1].angle)" valueReference="38" description="Time derivative of joint[1].angle" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s" derivative="3"/>
+      <Real unit="rad/s" displayUnit="deg/s" derivative="3"/>
     </ScalarVariable>
     <ScalarVariable name="der(joint[2].angle)" valueReference="39" description="Time derivative of joint[2].angle" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s" derivative="4"/>
+      <Real unit="rad/s" displayUnit="deg/s" derivative="4"/>
     </ScalarVariable>
     <ScalarVariable name="der(link[2].mode[1].q)" valueReference="40" description="Time derivative of link[2].mode[1].q" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s" derivative="7"/>
@@ -182,16 +188,34 @@
       <Real unit="m/s" derivative="8"/>
     </ScalarVariable>
     <ScalarVariable name="der(joint[1].rate)" valueReference="42" description="Time derivative of joint[1].rate" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s2" derivative="5"/>
+      <Real unit="rad/s2" displayUnit="deg/s2" derivative="5"/>
     </ScalarVariable>
     <ScalarVariable name="der(joint[2].rate)" valueReference="43" description="Time derivative of joint[2].rate" causality="local" variability="continuous" initial="calculated">
-      <Real unit="rad/s2" derivative="6"/>
+      <Real unit="rad/s2" displayUnit="deg/s2" derivative="6"/>
     </ScalarVariable>
     <ScalarVariable name="der(link[2].mode[1].rate)" valueReference="44" description="Time derivative of link[2].mode[1].rate" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" derivative="9"/>
     </ScalarVariable>
     <ScalarVariable name="der(link[2].mode[2].rate)" valueReference="45" description="Time derivative of link[2].mode[2].rate" causality="local" variability="continuous" initial="calculated">
       <Real unit="m/s2" derivative="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].viscousFriction" valueReference="46" description="Viscous friction b of joint 1: torque -b theta&apos;" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m.s/rad" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].coulombFriction" valueReference="47" description="Coulomb friction F_c of joint 1: torque -F_c tanh(theta&apos; / frictionVelocity)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].frictionVelocity" valueReference="48" description="Rate scale v_s of joint 1&apos;s smoothed Coulomb friction (tanh)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="rad/s" displayUnit="deg/s" min="2.2250738585072014e-308"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].viscousFriction" valueReference="49" description="Viscous friction b of joint 2: torque -b theta&apos;" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m.s/rad" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].coulombFriction" valueReference="50" description="Coulomb friction F_c of joint 2: torque -F_c tanh(theta&apos; / frictionVelocity)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N.m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].frictionVelocity" valueReference="51" description="Rate scale v_s of joint 2&apos;s smoothed Coulomb friction (tanh)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="rad/s" displayUnit="deg/s" min="2.2250738585072014e-308"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

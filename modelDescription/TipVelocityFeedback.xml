@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TipVelocityFeedback" guid="{d44b1771-dad5-55cb-8443-617dc5b88ad3}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TipVelocityFeedback" guid="{0993d83f-264a-534f-89a2-fa141b5c87ef}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -14,9 +14,11 @@
     </Unit>
     <Unit name="rad/s">
       <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
     </Unit>
     <Unit name="rad/s2">
       <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
     </Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -31,16 +33,16 @@
       <Real start="0.0" unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].rate" valueReference="1" description="Measured rate of joint 1 (used when its rateWeight is not 0)" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].rate" valueReference="2" description="Measured rate of joint 2 (used when its rateWeight is not 0)" causality="input" variability="continuous">
-      <Real start="0.0" unit="rad/s"/>
+      <Real start="0.0" unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].w" valueReference="3" description="Outer-loop correction of joint 1&apos;s acceleration (wire InnerLoop joint[1].w)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s2"/>
+      <Real unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[2].w" valueReference="4" description="Outer-loop correction of joint 2&apos;s acceleration (wire InnerLoop joint[2].w)" causality="output" variability="continuous" initial="calculated">
-      <Real unit="rad/s2"/>
+      <Real unit="rad/s2" displayUnit="deg/s2"/>
     </ScalarVariable>
     <ScalarVariable name="joint[1].gain" valueReference="5" description="Output-feedback gain K of joint 1" causality="parameter" variability="tunable" initial="exact">
       <Real start="0.0" unit="rad/(m.s)"/>

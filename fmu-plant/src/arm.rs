@@ -119,6 +119,8 @@ pub struct Workspace {
     q: DVector<f64>,
     qd: DVector<f64>,
     qdd: DVector<f64>,
+    /// The joint torques less friction.
+    torque: Vec<f64>,
 }
 
 impl Workspace {
@@ -148,6 +150,7 @@ impl Workspace {
             q: z(),
             qd: z(),
             qdd: z(),
+            torque: vec![0.0; arm.joints()],
         }
     }
 }
@@ -606,10 +609,34 @@ impl Arm {
 
 /// The arm's equations of motion as a first-order system in `y = (q, q')` with the joint
 /// torques held: what every integration of the arm uses (plant FMU, tests, benchmarks).
+/// Friction at one joint: viscous `b theta'` and Coulomb `F_c tanh(theta' / v_s)`, the sign
+/// function smoothed over the velocity scale `v_s` so that the right-hand side stays smooth
+/// (explicit and implicit integrators, Model Exchange solvers) where a joint reverses.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointFriction {
+    pub viscous: f64,
+    pub coulomb: f64,
+    pub velocity_scale: f64,
+}
+
+impl JointFriction {
+    /// The friction torque at joint rate `rate`, opposing it.
+    pub fn torque(&self, rate: f64) -> f64 {
+        let mut t = self.viscous * rate;
+        if self.coulomb != 0.0 {
+            t += self.coulomb * (rate / self.velocity_scale).tanh();
+        }
+        t
+    }
+}
+
+/// `y' = f(y)` of the arm under the joint torques `u`, less joint friction (none when
+/// `friction` is empty).
 pub struct ArmRhs<'a> {
     pub arm: &'a Arm,
     pub ws: &'a mut Workspace,
     pub u: &'a [f64],
+    pub friction: &'a [JointFriction],
 }
 
 impl crate::integrate::Rhs for ArmRhs<'_> {
@@ -620,12 +647,20 @@ impl crate::integrate::Rhs for ArmRhs<'_> {
         let mut qdd = std::mem::replace(&mut self.ws.qdd, DVector::zeros(0));
         q.copy_from(&y.rows(0, n));
         qd.copy_from(&y.rows(n, n));
-        let result = self
-            .arm
-            .accelerations_into(&q, &qd, self.u, self.ws, &mut qdd);
+        let mut torque = std::mem::take(&mut self.ws.torque);
+        let u: &[f64] = if self.friction.is_empty() {
+            self.u
+        } else {
+            for (k, (t, f)) in torque.iter_mut().zip(self.friction).enumerate() {
+                *t = self.u[k] - f.torque(qd[k]);
+            }
+            &torque
+        };
+        let result = self.arm.accelerations_into(&q, &qd, u, self.ws, &mut qdd);
         dy.rows_mut(0, n).copy_from(&qd);
         dy.rows_mut(n, n).copy_from(&qdd);
         (self.ws.q, self.ws.qd, self.ws.qdd) = (q, qd, qdd);
+        self.ws.torque = torque;
         result.map_err(|e| format!("at t = {t}: {e}"))
     }
 }

@@ -2,7 +2,7 @@
 //! it. The same table function generates `modelDescription.xml` (via `flexarm package`) and
 //! drives the binary's get/set, so the two cannot drift apart.
 
-use crate::arm::{Arm, ArmRhs, Workspace};
+use crate::arm::{Arm, ArmRhs, JointFriction, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
 use crate::integrate::{integrate, Method, Rhs, Solver};
 use crate::parameters::ArmParameters;
@@ -21,9 +21,18 @@ struct LinkVrs {
     deflection: Option<(u32, u32)>,
 }
 
+/// Value references of one joint's friction parameters.
+#[derive(Clone, Copy, Debug)]
+struct FrictionVrs {
+    viscous: u32,
+    coulomb: u32,
+    velocity: u32,
+}
+
 /// Value references of every variable of an arm FMU.
 #[derive(Clone, Debug)]
 struct Vrs {
+    friction: Vec<FrictionVrs>,
     /// `der(x)` of the state vector `[q; q']`, in its order.
     der: Vec<u32>,
     torque: Vec<u32>,
@@ -266,7 +275,41 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             ),
         );
     }
+    // Joint friction (off by default: the papers' arms have none). Declared last, so that
+    // the references above stay as they were.
+    let friction = (1..=n)
+        .map(|i| FrictionVrs {
+            viscous: md.add(
+                Var::real(
+                    &format!("joint[{i}].viscousFriction"),
+                    &format!("Viscous friction b of joint {i}: torque -b theta'"),
+                )
+                .fixed(real(0.0))
+                .unit("N.m.s/rad")
+                .min(0.0),
+            ),
+            coulomb: md.add(
+                Var::real(
+                    &format!("joint[{i}].coulombFriction"),
+                    &format!("Coulomb friction F_c of joint {i}: torque -F_c tanh(theta' / frictionVelocity)"),
+                )
+                .fixed(real(0.0))
+                .unit("N.m")
+                .min(0.0),
+            ),
+            velocity: md.add(
+                Var::real(
+                    &format!("joint[{i}].frictionVelocity"),
+                    &format!("Rate scale v_s of joint {i}'s smoothed Coulomb friction (tanh)"),
+                )
+                .fixed(real(1e-3))
+                .unit("rad/s")
+                .positive(),
+            ),
+        })
+        .collect();
     let vrs = Vrs {
+        friction,
         der,
         torque,
         angle,
@@ -298,6 +341,8 @@ pub struct PlantFmu {
     /// The derived outputs are computed lazily, when one of them is read, from the current
     /// state and torque.
     derived_stale: bool,
+    /// Joint friction from the parameters (empty when there is none: the papers' arms).
+    friction: Vec<JointFriction>,
     /// `derived[vr]`: whether `vr` is a derived output.
     derived: Vec<bool>,
 }
@@ -329,6 +374,7 @@ impl PlantFmu {
             arm: None,
             derived_stale: false,
             derived,
+            friction: Vec::new(),
         }
     }
 
@@ -352,6 +398,21 @@ impl PlantFmu {
 
     fn build_arm(&mut self, v: &Values) -> Result<(), String> {
         self.arm = Some(self.vrs.arm.build(v)?);
+        let friction: Vec<JointFriction> = self
+            .vrs
+            .friction
+            .iter()
+            .map(|f| JointFriction {
+                viscous: v.real(f.viscous),
+                coulomb: v.real(f.coulomb),
+                velocity_scale: v.real(f.velocity),
+            })
+            .collect();
+        // None at all keeps the frictionless arm's arithmetic exactly as it was.
+        let any = friction
+            .iter()
+            .any(|f| f.viscous != 0.0 || f.coulomb != 0.0);
+        self.friction = if any { friction } else { Vec::new() };
         Ok(())
     }
 
@@ -500,7 +561,13 @@ impl FmuModel for PlantFmu {
         let y = self.state(v);
         let mut dy = DVector::zeros(y.len());
         let (arm, ws) = self.arm.as_mut().expect("arm built");
-        ArmRhs { arm, ws, u: &u }.eval(time, &y, &mut dy)?;
+        ArmRhs {
+            arm,
+            ws,
+            u: &u,
+            friction: &self.friction,
+        }
+        .eval(time, &y, &mut dy)?;
         for (r, x) in self.vrs.der.iter().zip(dy.iter()) {
             v.set_real(*r, *x);
         }
@@ -515,7 +582,12 @@ impl FmuModel for PlantFmu {
         let u = self.torques(v);
         let mut y = self.state(v);
         let (arm, ws) = self.arm.as_mut().expect("arm built");
-        let mut rhs = ArmRhs { arm, ws, u: &u };
+        let mut rhs = ArmRhs {
+            arm,
+            ws,
+            u: &u,
+            friction: &self.friction,
+        };
         integrate(&mut rhs, &mut y, time, h, &solver)?;
         self.write_state(v, &y);
         self.derived_stale = true;

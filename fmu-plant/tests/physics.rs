@@ -184,6 +184,7 @@ fn energy_and_angular_momentum_are_conserved_without_input_and_damping() {
             arm: &arm,
             ws: &mut ws,
             u: &u,
+            friction: &[],
         };
         // Adaptive and tight, so that what is left is the model's own (in)consistency, not the
         // integrator's error on the stiffest mode (158 Hz in the mixed arm).

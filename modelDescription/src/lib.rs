@@ -6,7 +6,7 @@
 mod units;
 mod xml;
 
-pub use units::{unit_definition, BaseUnit};
+pub use units::{display_unit, unit_definition, BaseUnit};
 
 /// `causality` attribute of a ScalarVariable.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -38,3 +38,15 @@ pub fn unit_definition(name: &str) -> Option<BaseUnit> {
         _ => return None,
     })
 }
+
+/// The display unit tools like OMEdit and Dymola show a unit in, with its factor
+/// (`display = factor * value`): degrees for angles and their rates. The values stay SI.
+pub fn display_unit(name: &str) -> Option<(&'static str, f64)> {
+    let deg = 180.0 / std::f64::consts::PI;
+    match name {
+        "rad" => Some(("deg", deg)),
+        "rad/s" => Some(("deg/s", deg)),
+        "rad/s2" => Some(("deg/s2", deg)),
+        _ => None,
+    }
+}

@@ -1,8 +1,8 @@
 //! `modelDescription.xml` and `documentation/index.html` writers.
 
 use crate::{
-    unit_definition, BaseType, Causality, Initial, ModelDescription, ScalarVariable, Value,
-    Variability, LOG_CATEGORIES,
+    display_unit, unit_definition, BaseType, Causality, Initial, ModelDescription, ScalarVariable,
+    Value, Variability, LOG_CATEGORIES,
 };
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
@@ -202,6 +202,12 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
                 .map(|(k, e)| (k, e.to_string()))
                 .collect();
             x.empty("BaseUnit", &attrs);
+            if let Some((name, factor)) = display_unit(u) {
+                x.empty(
+                    "DisplayUnit",
+                    &[("name", name.into()), ("factor", real(factor))],
+                );
+            }
             x.close("Unit");
         }
         x.close("UnitDefinitions");
@@ -250,6 +256,9 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
         }
         if let Some(u) = v.unit {
             tattrs.push(("unit", u.into()));
+            if let Some((name, _)) = display_unit(u) {
+                tattrs.push(("displayUnit", name.into()));
+            }
         }
         // Integer bounds are xs:int in the schema.
         let bound = |x: f64| {

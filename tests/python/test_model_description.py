@@ -1,6 +1,7 @@
 """Every packaged FMU: `fmpy validate` clean, and its modelDescription.xml read back with an
 independent parser (ElementTree) and checked against the FMI 2.0 rules and our naming."""
 
+import math
 import re
 import xml.etree.ElementTree as ET
 import zipfile
@@ -64,6 +65,15 @@ def test_fmi2_rules_hold_in_every_description():
         assert len(set(vrs)) == len(vrs), "value references unique"
         names = [v.get("name") for v in variables]
         assert len(set(names)) == len(names), "names unique"
+        # Angles and their rates are shown in degrees (DisplayUnit); values stay SI.
+        for unit in root.iter("Unit"):
+            if unit.get("name") in ("rad", "rad/s", "rad/s2"):
+                du = unit.find("DisplayUnit")
+                assert du is not None and du.get("name") == unit.get("name").replace("rad", "deg")
+                assert abs(float(du.get("factor")) - 180 / math.pi) < 1e-12
+        for v in variables:
+            if v[0].get("unit") in ("rad", "rad/s", "rad/s2"):
+                assert v[0].get("displayUnit") == v[0].get("unit").replace("rad", "deg"), v.get("name")
         for v in variables:
             assert STRUCTURED.match(v.get("name")), v.get("name")
             typ = v[0]

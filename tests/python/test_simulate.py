@@ -175,3 +175,44 @@ def test_a_payload_lowers_the_clamped_mass_frequencies(tmp_path):
                       start_values={"payload.mass": 0.015, "link[2].modeShapes": 2})
     for name in outputs:
         assert loaded[name][0] < base[name][0]
+
+
+def test_energy_balance_with_joint_friction(tmp_path):
+    """With viscous and (tanh-smoothed) Coulomb friction and no structural damping,
+    E - E0 = W_torque - W_friction, the friction's work integrated here from the joint rates
+    (trapezoid). The residual is that quadrature's error: second order in the output interval."""
+    stop = 4.0
+    b, fc, vs = 0.004, 0.002, 0.01
+    friction = {"joint[1].viscousFriction": b, "joint[2].viscousFriction": b / 4,
+                "joint[1].coulombFriction": fc, "joint[2].coulombFriction": fc / 4,
+                "joint[1].frictionVelocity": vs, "joint[2].frictionVelocity": vs}
+    residuals = []
+    for h in (2e-3, 1e-3):
+        u = torque_input(stop, h)
+        res = simulate(fmu_path("DeLucaSicilianoArm"), tmp_path, stop=stop, interval=h, inputs=u,
+                       start_values={"link[1].dampingFactor": 0, "link[2].dampingFactor": 0,
+                                     "solver.maxStep": 1e-4, **friction})
+        energy = res["energy.kinetic"] + res["energy.potential"]
+        n = len(res) - 1
+        work = (u["joint[1].torque"][:n] * np.diff(res["joint[1].angle"])
+                + u["joint[2].torque"][:n] * np.diff(res["joint[2].angle"]))
+        power = sum(friction[f"joint[{i}].viscousFriction"] * res[f"joint[{i}].rate"] ** 2
+                    + friction[f"joint[{i}].coulombFriction"] * res[f"joint[{i}].rate"]
+                    * np.tanh(res[f"joint[{i}].rate"] / vs) for i in (1, 2))
+        dissipated = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * h)])
+        assert dissipated[-1] > 0.05 * np.max(energy), "friction took a real share of the energy"
+        residuals.append(np.max(np.abs(energy - energy[0] - np.concatenate([[0.0], np.cumsum(work)])
+                                       + dissipated)) / np.max(energy))
+    print(f"max |E - E0 - W + W_f| / max E: {residuals[0]:.2e} (2 ms), {residuals[1]:.2e} (1 ms)")
+    assert residuals[1] < 1e-4
+    assert residuals[0] / residuals[1] > 3.0, "the residual is the quadrature's, of order 2"
+
+
+def test_friction_off_by_default_changes_nothing(tmp_path):
+    """The papers' arm, bit for bit: friction parameters present at 0 leave the result as it is."""
+    u = torque_input(1.0, 1e-3)
+    plain = simulate(fmu_path("DeLucaSicilianoArm"), tmp_path, stop=1.0, interval=1e-3, inputs=u)
+    zero = simulate(fmu_path("DeLucaSicilianoArm"), tmp_path, stop=1.0, interval=1e-3, inputs=u,
+                    start_values={"joint[1].viscousFriction": 0.0, "joint[1].frictionVelocity": 0.5})
+    for name in plain.dtype.names:
+        assert np.array_equal(plain[name], zero[name]), name

@@ -92,6 +92,7 @@ pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
             arm: &arm,
             ws: &mut ws,
             u: u.as_slice(),
+            friction: &[],
         };
         integrate(&mut plant, &mut y, t, h, &solver).expect("integration");
     }
@@ -156,6 +157,7 @@ pub fn run(short: bool) -> Result<(), String> {
             arm: &arm,
             ws: &mut ws,
             u: &torque,
+            friction: &[],
         };
         let mut y = DVector::from_fn(2 * n, |i, _| 0.01 * (i as f64 + 1.0));
         let mut dy = DVector::zeros(2 * n);
@@ -332,6 +334,7 @@ pub fn run(short: bool) -> Result<(), String> {
                 arm: &arm,
                 ws: &mut ws,
                 u: &u,
+                friction: &[],
             };
             let mut y = DVector::zeros(2 * n);
             let solver = Solver {

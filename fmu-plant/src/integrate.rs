@@ -119,6 +119,21 @@ fn rk4(f: &mut impl Rhs, y: &mut DVector<f64>, t0: f64, h: f64, n: usize) -> Res
     Ok(n)
 }
 
+/// The adaptive methods' tolerance, checked.
+fn tolerance(s: &Solver) -> Result<f64, String> {
+    if s.tolerance.is_finite() && s.tolerance > 0.0 {
+        Ok(s.tolerance)
+    } else {
+        Err(format!("solver.tolerance must be > 0, got {}", s.tolerance))
+    }
+}
+
+/// The error scale of one component: the tolerance, absolute and relative to the larger of
+/// the old and the new value.
+fn scale(tol: f64, old: f64, new: f64) -> f64 {
+    tol + tol * old.abs().max(new.abs())
+}
+
 // Dormand & Prince (1980) coefficients.
 const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
 const A: [[f64; 6]; 7] = [
@@ -169,10 +184,7 @@ fn dopri5(
     h: f64,
     s: &Solver,
 ) -> Result<usize, String> {
-    let tol = s.tolerance;
-    if !(tol.is_finite() && tol > 0.0) {
-        return Err(format!("solver.tolerance must be > 0, got {tol}"));
-    }
+    let tol = tolerance(s)?;
     let t_end = t0 + h;
     let mut t = t0;
     let mut dt = h.min(s.max_step);
@@ -204,8 +216,7 @@ fn dopri5(
         let mut err = 0.0;
         for i in 0..m {
             let e: f64 = (0..7).map(|j| E[j] * k[j][i]).sum::<f64>() * dt;
-            let sc = tol + tol * y[i].abs().max(y_new[i].abs());
-            err += (e / sc).powi(2);
+            err += (e / scale(tol, y[i], y_new[i])).powi(2);
         }
         let err = (err / m as f64).sqrt();
         if !err.is_finite() {
@@ -268,10 +279,7 @@ fn rosenbrock(
     h: f64,
     s: &Solver,
 ) -> Result<usize, String> {
-    let tol = s.tolerance;
-    if !(tol.is_finite() && tol > 0.0) {
-        return Err(format!("solver.tolerance must be > 0, got {tol}"));
-    }
+    let tol = tolerance(s)?;
     let gamma = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
     let m = y.len();
     let t_end = t0 + h;
@@ -319,8 +327,7 @@ fn rosenbrock(
             for i in 0..m {
                 let e = dt * 0.5 * (k1[i] + k2[i]);
                 let y_new = y[i] + dt * (1.5 * k1[i] + 0.5 * k2[i]);
-                let sc = tol + tol * y[i].abs().max(y_new.abs());
-                err += (e / sc).powi(2);
+                err += (e / scale(tol, y[i], y_new)).powi(2);
             }
             let err = (err / m as f64).sqrt();
             if !err.is_finite() {

@@ -533,6 +533,52 @@ impl Arm {
         Kinematics { tips, deflection }
     }
 
+    /// Points along every link's deformed centre line at configuration `q`, `points + 1` per
+    /// link from its base to its tip (base frame): each link's deflection from its mode
+    /// shapes, `w(x) = sum_j phi_j(x) delta_j`, scaled by `exaggerate` (1 for the true shape).
+    /// The last point of each link is its tip as [`Arm::kinematics`] gives it.
+    pub fn centre_lines(
+        &self,
+        q: &DVector<f64>,
+        points: usize,
+        exaggerate: f64,
+    ) -> Vec<Vec<(f64, f64)>> {
+        let mut phi = 0.0;
+        let (mut x0, mut y0) = (0.0, 0.0);
+        let mut out = Vec::with_capacity(self.links.len());
+        for (i, link) in self.links.iter().enumerate() {
+            phi += q[i];
+            let l = link.params.length;
+            let (c, s) = (cos(phi), sin(phi));
+            let deflection = |x: f64| -> (f64, f64) {
+                match &link.modes {
+                    Some(md) => md
+                        .shapes
+                        .iter()
+                        .enumerate()
+                        .map(|(j, shape)| {
+                            let (w, w1, _) = shape.eval(x);
+                            (w * q[link.offset + j], w1 * q[link.offset + j])
+                        })
+                        .fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1)),
+                    None => (0.0, 0.0),
+                }
+            };
+            let line: Vec<(f64, f64)> = (0..=points)
+                .map(|k| {
+                    let x = l * k as f64 / points.max(1) as f64;
+                    let w = exaggerate * deflection(x).0;
+                    (x0 + c * x - s * w, y0 + s * x + c * w)
+                })
+                .collect();
+            let (tx, ty) = *line.last().expect("points + 1 >= 1");
+            (x0, y0) = (tx, ty);
+            phi += exaggerate * deflection(l).1;
+            out.push(line);
+        }
+        out
+    }
+
     /// Acceleration of the last tip in the tip's own frame (tangential, normal): what an
     /// accelerometer mounted there reads (no gravity in this model). Uses the Jacobian left in
     /// `ws` by the last `mass_and_bias`, so call it after `accelerations` at the same state.

@@ -364,3 +364,26 @@ fn inversion_torque_produces_the_requested_joint_accelerations() {
         }
     }
 }
+
+/// The drawn centre line ends where the kinematics put the tip (the animation draws this).
+#[test]
+fn centre_lines_end_at_the_kinematic_tips() {
+    for p in [preset("DeLucaSicilianoArm"), preset("KhorramiZhengArm")] {
+        let arm = Arm::new(&p).unwrap();
+        let n = arm.ndof();
+        let q = DVector::from_fn(n, |i, _| {
+            0.3 * (i as f64 + 1.0).sin() * if i < arm.joints() { 1.0 } else { 0.05 }
+        });
+        let lines = arm.centre_lines(&q, 40, 1.0);
+        let kin = arm.kinematics(&q, &DVector::zeros(n));
+        for (line, tip) in lines.iter().zip(&kin.tips) {
+            let end = line.last().unwrap();
+            assert!(
+                (end.0 - tip.0).abs() < 1e-12 && (end.1 - tip.1).abs() < 1e-12,
+                "{end:?} vs {tip:?}"
+            );
+        }
+        // The first link starts at the base (clamped: w(0) = 0 to rounding).
+        assert!(lines[0][0].0.abs() < 1e-12 && lines[0][0].1.abs() < 1e-12);
+    }
+}

@@ -1,5 +1,6 @@
 //! `flexarm`: the command line of the flexarm FMUs.
 
+mod animate;
 mod bench;
 mod catalogue;
 mod design;
@@ -134,6 +135,8 @@ enum Cmd {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Draw a result's arm (deformed links, rigid reference ghost, tip trace) as an animated GIF.
+    Animate(animate::Options),
     /// Design the outer-loop gain K of Khorrami & Zheng (output-feedback LQ, Eqs. 39-47).
     DesignOuterLoop(design::Options),
 }
@@ -270,6 +273,7 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Cmd::DesignOuterLoop(options) => design::run(options),
+        Cmd::Animate(options) => animate::run(&options),
         Cmd::Modes { arm, config } => {
             let config = match config {
                 Some(path) => {

@@ -18,7 +18,7 @@ pub struct Panel {
 const FONT: &str = "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf";
 
 /// Registers the font once; plotters' ab_glyph text needs it.
-fn font() -> Result<(), String> {
+pub fn font() -> Result<(), String> {
     static DONE: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
     DONE.get_or_init(|| {
         let bytes = std::fs::read(FONT)

@@ -344,8 +344,23 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
         let started = std::time::Instant::now();
         let r = run_one(&path, &opts).map_err(|e| format!("{}: {e}", s.name))?;
         let wall = started.elapsed().as_secs_f64();
-        r.write_csv(&out.join(format!("{}.csv", s.name)))?;
+        let csv = out.join(format!("{}.csv", s.name));
+        r.write_csv(&csv)?;
         figure(&s, &r, &out.join(format!("{}.png", s.name)))?;
+        crate::animate::run(&crate::animate::Options {
+            csv,
+            arm: match s.paper {
+                Paper::DeLuca => "DeLucaSicilianoArm".into(),
+                Paper::Khorrami => "KhorramiZhengArm".into(),
+            },
+            prefix: "arm.".into(),
+            reference: "reference.".into(),
+            out: out.join(format!("{}.gif", s.name)),
+            fps: 10.0,
+            speed: 1.0,
+            exaggerate: None,
+            size: 400,
+        })?;
         let (me, me_wall) = run_continuous(&s, &path, quiet)
             .map_err(|e| format!("{} (continuous): {e}", s.name))?;
         me.write_csv(&out.join(format!("{}-continuous.csv", s.name)))?;
@@ -463,7 +478,7 @@ fn write_report(
     let mut s = String::new();
     let d = |n: &str| deluca[n].0;
     let _ = writeln!(s, "# Reproduction report\n");
-    let _ = writeln!(s, "Written by `flexarm reproduce`: every scenario in `scenarios/` run through the flexarm master with the packaged FMUs. Per scenario: `<name>.csv` (all outputs) and `<name>.png` (joint angles, tip error or deflection, torques). The papers' numbers are quoted from their text; the figures themselves are not in our copies of the papers.\n");
+    let _ = writeln!(s, "Written by `flexarm reproduce`: every scenario in `scenarios/` run through the flexarm master with the packaged FMUs. Per scenario: `<name>.csv` (all outputs), `<name>.png` (joint angles, tip error or deflection, torques), `<name>.gif` (the arm moving: deformed links from the modal coordinates, the rigid reference arm in grey, the tip's trace; `flexarm animate`) and `<name>-continuous.csv` (the same under continuous coupling). The papers' numbers are quoted from their text; the figures themselves are not in our copies of the papers.\n");
     let _ = writeln!(s, "## De Luca & Siciliano (1993), Section IV\n");
     let _ = writeln!(s, "Two flexible links, 1 ms communication step (the paper's RK4 step), Jacobi. Tip error: deviation of the tip from the tip of the rigid arm following the reference (the paper's definition).\n");
     let _ = writeln!(

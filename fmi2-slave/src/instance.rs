@@ -327,18 +327,16 @@ impl<M: FmuModel> Instance<M> {
         }
         // After a failed step the values may be what the model left behind: never report OK
         // for a value that is not a number (the step's error said why).
-        {
-            for vr in vrs {
-                let Some(Value::Real(x)) = self.values.slot(*vr) else {
-                    continue;
-                };
-                if !x.is_finite() {
-                    let name = &self.model.description().variables()[*vr as usize].name;
-                    return Err(Fail::error(format!(
-                        "'{name}' is {x} (state {:?} at t = {}): no valid value to return",
-                        self.mode, self.time
-                    )));
-                }
+        for vr in vrs {
+            let Some(Value::Real(x)) = self.values.slot(*vr) else {
+                continue;
+            };
+            if !x.is_finite() {
+                let name = &self.model.description().variables()[*vr as usize].name;
+                return Err(Fail::error(format!(
+                    "'{name}' is {x} (state {:?} at t = {}): no valid value to return",
+                    self.mode, self.time
+                )));
             }
         }
         Ok(())

@@ -246,29 +246,6 @@ ME_FORBIDDEN = {
 }
 
 
-def me_forbidden_call(f, c, call):
-    x = (C.c_double * max(f.nx, 1))()
-    info = EventInfo()
-    a, b = C.c_int(), C.c_int()
-    ins = f.reals(causality="input")
-    set_vr = (ins[0] if ins else f.reals(causality="parameter")[0])["vr"]
-    return {
-        "setup": lambda: f.call("fmi2SetupExperiment", c, 0, 0.0, 0.0, 0, 0.0),
-        "enter": lambda: f.call("fmi2EnterInitializationMode", c),
-        "exit": lambda: f.call("fmi2ExitInitializationMode", c),
-        "setTime": lambda: f.call("fmi2SetTime", c, 0.0),
-        "setStates": lambda: f.call("fmi2SetContinuousStates", c, x, f.nx),
-        "enterEventMode": lambda: f.call("fmi2EnterEventMode", c),
-        "newDiscreteStates": lambda: f.call("fmi2NewDiscreteStates", c, C.byref(info)),
-        "enterCT": lambda: f.call("fmi2EnterContinuousTimeMode", c),
-        "completed": lambda: f.call("fmi2CompletedIntegratorStep", c, 1, C.byref(a), C.byref(b)),
-        "terminate": lambda: f.call("fmi2Terminate", c),
-        "doStep": lambda: f.step(c, 0.0),
-        "getReal": lambda: f.get_real(c, [f.vars[0]["vr"]])[0],
-        "setReal": lambda: f.set_real(c, [set_vr], [0.0]),
-    }[call]()
-
-
 def expect(status, want, what):
     assert status == want, f"{what}: status {status}, expected {want}"
 
@@ -315,9 +292,13 @@ FORBIDDEN = {
 
 
 def forbidden_call(f, c, call):
+    """Makes one call of either state table (Co-Simulation or Model Exchange) by its name."""
     vr = f.vars[0]["vr"]
     ins = f.reals(causality="input")
     set_vr = (ins[0] if ins else f.reals(causality="parameter")[0])["vr"]
+    x = (C.c_double * max(f.nx, 1))()
+    info = EventInfo()
+    a, b = C.c_int(), C.c_int()
     return {
         "setup": lambda: f.call("fmi2SetupExperiment", c, 0, 0.0, 0.0, 0, 0.0),
         "enter": lambda: f.call("fmi2EnterInitializationMode", c),
@@ -326,6 +307,12 @@ def forbidden_call(f, c, call):
         "terminate": lambda: f.call("fmi2Terminate", c),
         "getReal": lambda: f.get_real(c, [vr])[0],
         "setReal": lambda: f.set_real(c, [set_vr], [0.0]),
+        "setTime": lambda: f.call("fmi2SetTime", c, 0.0),
+        "setStates": lambda: f.call("fmi2SetContinuousStates", c, x, f.nx),
+        "enterEventMode": lambda: f.call("fmi2EnterEventMode", c),
+        "newDiscreteStates": lambda: f.call("fmi2NewDiscreteStates", c, C.byref(info)),
+        "enterCT": lambda: f.call("fmi2EnterContinuousTimeMode", c),
+        "completed": lambda: f.call("fmi2CompletedIntegratorStep", c, 1, C.byref(a), C.byref(b)),
     }[call]()
 
 
@@ -430,7 +417,7 @@ def cases(f):
 
     # Both state tables, each call it forbids in each state: fmi2Error, a message, no crash.
     for prefix, table, enter, call_of in (("", FORBIDDEN, in_state, forbidden_call),
-                                          ("me_", ME_FORBIDDEN, me_in_state, me_forbidden_call)):
+                                          ("me_", ME_FORBIDDEN, me_in_state, forbidden_call)):
         for state, calls in table.items():
             if state == "error" and f.ident not in FAILING:
                 continue

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{d591a330-c9e8-523e-876b-2f6f5e5d02b6}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{c7b9fd4a-2940-5af7-9577-ecde4fb41783}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -127,16 +127,16 @@
     <ScalarVariable name="link[2].tip.deflectionRate" valueReference="21" description="Rate of the tip deflection of link 2: the tip velocity relative to the link&apos;s base frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tip.acceleration.tangential" valueReference="22" description="Acceleration of the last tip along the tip tangent, as an accelerometer there reads" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tip.acceleration.tangential" valueReference="22" description="Acceleration of the last tip along the tip tangent, less gravity&apos;s component: what an accelerometer there reads" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="tip.acceleration.normal" valueReference="23" description="Acceleration of the last tip normal to the tip tangent" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tip.acceleration.normal" valueReference="23" description="Acceleration of the last tip normal to the tip tangent, less gravity&apos;s component" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="energy.kinetic" valueReference="24" description="Kinetic energy of the arm" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <ScalarVariable name="energy.potential" valueReference="25" description="Elastic energy of the links" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="energy.potential" valueReference="25" description="Potential energy: elastic energy of the links plus, with gravity, the gravitational energy (zero with every mass at the base)" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].length" valueReference="26" description="Length of link 1" causality="parameter" variability="fixed" initial="exact">
@@ -262,6 +262,18 @@
     <ScalarVariable name="joint[2].frictionVelocity" valueReference="66" description="Rate scale v_s of joint 2&apos;s smoothed Coulomb friction (tanh)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.001" unit="rad/s" displayUnit="deg/s" min="2.2250738585072014e-308"/>
     </ScalarVariable>
+    <ScalarVariable name="gravity" valueReference="67" description="Gravitational acceleration in the plane of the arm (0: a horizontal arm)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m/s2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gravityDirection" valueReference="68" description="Direction of gravity in the base frame, from its x axis (-90 deg: a vertical plane, y up)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-1.5707963267948966" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[1].root.bendingMoment" valueReference="69" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 1, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].root.bendingMoment" valueReference="70" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 2, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -289,6 +301,8 @@
       <Unknown index="24" dependencies="1 2"/>
       <Unknown index="25" dependencies=""/>
       <Unknown index="26" dependencies=""/>
+      <Unknown index="70" dependencies=""/>
+      <Unknown index="71" dependencies=""/>
     </Outputs>
     <Derivatives>
       <Unknown index="50" dependencies="5"/>
@@ -333,6 +347,8 @@
       <Unknown index="59"/>
       <Unknown index="60"/>
       <Unknown index="61"/>
+      <Unknown index="70"/>
+      <Unknown index="71"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{05dff135-e56a-5c17-a897-314e1d8e1057}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{2f27b87a-d3b0-5cb8-81fd-ad1282f79484}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -109,16 +109,16 @@
     <ScalarVariable name="link[2].tip.deflectionRate" valueReference="15" description="Rate of the tip deflection of link 2: the tip velocity relative to the link&apos;s base frame" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="tip.acceleration.tangential" valueReference="16" description="Acceleration of the last tip along the tip tangent, as an accelerometer there reads" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tip.acceleration.tangential" valueReference="16" description="Acceleration of the last tip along the tip tangent, less gravity&apos;s component: what an accelerometer there reads" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="tip.acceleration.normal" valueReference="17" description="Acceleration of the last tip normal to the tip tangent" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="tip.acceleration.normal" valueReference="17" description="Acceleration of the last tip normal to the tip tangent, less gravity&apos;s component" causality="output" variability="continuous" initial="calculated">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="energy.kinetic" valueReference="18" description="Kinetic energy of the arm" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
-    <ScalarVariable name="energy.potential" valueReference="19" description="Elastic energy of the links" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="energy.potential" valueReference="19" description="Potential energy: elastic energy of the links plus, with gravity, the gravitational energy (zero with every mass at the base)" causality="output" variability="continuous" initial="calculated">
       <Real unit="J"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].length" valueReference="20" description="Length of link 1" causality="parameter" variability="fixed" initial="exact">
@@ -217,6 +217,15 @@
     <ScalarVariable name="joint[2].frictionVelocity" valueReference="51" description="Rate scale v_s of joint 2&apos;s smoothed Coulomb friction (tanh)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.001" unit="rad/s" displayUnit="deg/s" min="2.2250738585072014e-308"/>
     </ScalarVariable>
+    <ScalarVariable name="gravity" valueReference="52" description="Gravitational acceleration in the plane of the arm (0: a horizontal arm)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="m/s2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gravityDirection" valueReference="53" description="Direction of gravity in the base frame, from its x axis (-90 deg: a vertical plane, y up)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-1.5707963267948966" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="link[2].root.bendingMoment" valueReference="54" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 2, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -238,6 +247,7 @@
       <Unknown index="18" dependencies="1 2"/>
       <Unknown index="19" dependencies=""/>
       <Unknown index="20" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
     </Outputs>
     <Derivatives>
       <Unknown index="39" dependencies="5"/>
@@ -270,6 +280,7 @@
       <Unknown index="44"/>
       <Unknown index="45"/>
       <Unknown index="46"/>
+      <Unknown index="55"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -68,12 +68,10 @@ impl InnerLoop {
                 .min(1.0)
                 .max(2.0),
         );
-        let nominal = LazyArm::new(ArmParameters::declare(
-            &mut md,
-            arm,
-            false,
-            " (the controller's nominal model)",
-        ));
+        let what = " (the controller's nominal model)";
+        let mut params = ArmParameters::declare(&mut md, arm, false, what);
+        params.declare_gravity(&mut md, what);
+        let nominal = LazyArm::new(params);
         Ok(InnerLoop {
             md,
             measured,

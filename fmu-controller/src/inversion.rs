@@ -101,7 +101,9 @@ impl InversionFeedback {
             "Proportional gain K_P (Eq. 22)",
         );
         let kd = gains(&mut md, "kd", "1/s", &c.kd, "Derivative gain K_D (Eq. 22)");
-        let nominal = LazyArm::new(ArmParameters::declare(&mut md, arm, true, NOMINAL));
+        let mut params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
+        params.declare_gravity(&mut md, NOMINAL);
+        let nominal = LazyArm::new(params);
         Ok(InversionFeedback {
             md,
             measured,
@@ -283,7 +285,7 @@ impl InversionFeedforward {
             .unit("s")
             .positive(),
         );
-        let arm_params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
+        let mut arm_params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
         // Model Exchange: Eq. 43's deflections are the continuous states, declared last so
         // that the references above stay as they were.
         let states: Vec<u32> = delta.iter().chain(&delta_rate).copied().collect();
@@ -309,6 +311,7 @@ impl InversionFeedforward {
                 ),
             );
         }
+        arm_params.declare_gravity(&mut md, NOMINAL);
         Ok(InversionFeedforward {
             der,
             md,

@@ -52,6 +52,9 @@ pub struct ArmParams {
     pub links: Vec<LinkParams>,
     pub hubs: Vec<Body>,
     pub payload: Body,
+    /// Gravitational acceleration in the base frame [m/s2]; zero (the papers' horizontal
+    /// arms) skips every gravity term.
+    pub gravity: [f64; 2],
 }
 
 /// One link with its precomputed modal data.
@@ -71,6 +74,10 @@ pub struct Link {
     /// modes), precomputed for the tip's Jacobian.
     tiphat: DVector<f64>,
     slopehat: DVector<f64>,
+    /// `int rho phi dx` embedded in q's space: the modal rows of the link's first moment.
+    chat: DVector<f64>,
+    /// `EI phi_j''(0)`: the root bending moment per unit modal coordinate.
+    root_moment: DVector<f64>,
 }
 
 impl Link {
@@ -85,6 +92,8 @@ pub struct Arm {
     pub links: Vec<Link>,
     pub hubs: Vec<Body>,
     pub payload: Body,
+    /// Gravity in the base frame, `None` when it is zero.
+    gravity: Option<[f64; 2]>,
     ndof: usize,
 }
 
@@ -97,6 +106,8 @@ struct TipJacobian {
     a0: f64,
     a1: f64,
     slope: f64,
+    /// Gravity in frame N (zero without gravity): an accelerometer reads `a - g`.
+    g: (f64, f64),
 }
 
 /// Mutable buffers for one evaluation (the `Data` of Model/Data).
@@ -137,6 +148,7 @@ impl Workspace {
                 a0: 0.0,
                 a1: 0.0,
                 slope: 0.0,
+                g: (0.0, 0.0),
             },
             a: z(),
             a_tip: z(),
@@ -219,6 +231,9 @@ impl Arm {
         }
         check_non_negative("payload.mass", p.payload.mass)?;
         check_non_negative("payload.inertia", p.payload.inertia)?;
+        if !p.gravity.iter().all(|g| g.is_finite()) {
+            return Err(format!("gravity must be finite, got {:?}", p.gravity));
+        }
         // Every parameter is checked before any is used: a link's modes depend on the links
         // distal to it.
         for (i, lp) in p.links.iter().enumerate() {
@@ -268,6 +283,13 @@ impl Arm {
                 v
             };
             let (tiphat, slopehat) = (embed(|m| &m.tip), embed(|m| &m.tip_slope));
+            let chat = embed(|m| &m.c);
+            let root_moment = match &modes {
+                Some(m) => {
+                    DVector::from_iterator(lp.modes, m.shapes.iter().map(|s| lp.ei * s.eval(0.0).2))
+                }
+                None => DVector::zeros(0),
+            };
             links.push(Link {
                 params: lp.clone(),
                 mass: rho * lp.length,
@@ -278,6 +300,8 @@ impl Arm {
                 damping,
                 tiphat,
                 slopehat,
+                chat,
+                root_moment,
             });
             offset += lp.modes;
         }
@@ -285,6 +309,7 @@ impl Arm {
             links,
             hubs: p.hubs.clone(),
             payload: p.payload,
+            gravity: (p.gravity != [0.0, 0.0]).then_some(p.gravity),
             ndof: offset,
         })
     }
@@ -311,7 +336,8 @@ impl Arm {
             .collect()
     }
 
-    /// `B(q)` and `h(q, q')` into `ws.b`, `ws.h`, and the last tip's Jacobian.
+    /// `B(q)` and `h(q, q')` into `ws.b`, `ws.h`, and the last tip's Jacobian. With gravity,
+    /// `h` includes the gravity forces `dV/dq` (`V` the gravitational potential).
     pub fn mass_and_bias(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &mut Workspace) {
         let Workspace {
             b,
@@ -402,6 +428,19 @@ impl Arm {
             h.axpy(f0, jo0, 1.0);
             h.axpy(f1, jo1, 1.0);
             h.axpy(g1 - g0, a, 1.0);
+            // Gravity (gx, gy) in frame i: the generalised force is int J' g dm, with the
+            // same first moments as above: -(m jo0 - cd a) gx - (m jo1 + s1 a + E' c) gy.
+            let grav = self.gravity.map(|g| {
+                let phi = a.dot(q);
+                let (c, s) = (cos(phi), sin(phi));
+                (c * g[0] + s * g[1], c * g[1] - s * g[0])
+            });
+            if let Some((gx, gy)) = grav {
+                h.axpy(-m * gx, jo0, 1.0);
+                h.axpy(-m * gy, jo1, 1.0);
+                h.axpy(cd * gx - s1 * gy, a, 1.0);
+                h.axpy(-gy, &link.chat, 1.0);
+            }
 
             // The tip of link i: jt0 = jo0 - w(L) a, jt1 = jo1 + L a + E' phi(L).
             jt0.copy_from(jo0);
@@ -420,6 +459,10 @@ impl Arm {
             b.ger(tip_mass, jt1, jt1, 1.0);
             h.axpy(tip_mass * at0, jt0, 1.0);
             h.axpy(tip_mass * at1, jt1, 1.0);
+            if let Some((gx, gy)) = grav {
+                h.axpy(-tip_mass * gx, jt0, 1.0);
+                h.axpy(-tip_mass * gy, jt1, 1.0);
+            }
             a_tip.copy_from(a);
             *a_tip += &link.slopehat;
             if i == last {
@@ -429,6 +472,7 @@ impl Arm {
                 tip.a0 = at0;
                 tip.a1 = at1;
                 tip.slope = sl;
+                tip.g = grav.unwrap_or((0.0, 0.0));
                 break;
             }
             // Into frame i+1, rotated by theta_{i+1} + w_i'(L_i) from frame i.
@@ -579,24 +623,79 @@ impl Arm {
         out
     }
 
-    /// Acceleration of the last tip in the tip's own frame (tangential, normal): what an
-    /// accelerometer mounted there reads (no gravity in this model). Uses the Jacobian left in
+    /// What an accelerometer at the last tip reads, in the tip's own frame (tangential,
+    /// normal): the tip's acceleration less gravity (the specific force; without gravity,
+    /// the acceleration). Uses the Jacobian left in
     /// `ws` by the last `mass_and_bias`, so call it after `accelerations` at the same state.
     pub fn tip_acceleration(&self, qdd: &DVector<f64>, ws: &Workspace) -> (f64, f64) {
         let t = &ws.tip;
-        let a0 = t.j0.dot(qdd) + t.a0;
-        let a1 = t.j1.dot(qdd) + t.a1;
+        let mut a0 = t.j0.dot(qdd) + t.a0;
+        let mut a1 = t.j1.dot(qdd) + t.a1;
+        if self.gravity.is_some() {
+            a0 -= t.g.0;
+            a1 -= t.g.1;
+        }
         let (c, s) = (cos(t.slope), sin(t.slope));
         (c * a0 + s * a1, c * a1 - s * a0)
     }
 
-    /// Kinetic energy `q' B q' / 2` (needs `ws.b` at this q) and elastic energy `delta' K delta / 2`.
+    /// Kinetic energy `q' B q' / 2` (needs `ws.b` at this q) and potential energy: elastic
+    /// `delta' K delta / 2` plus [`Arm::gravity_potential`].
     pub fn energies(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &Workspace) -> (f64, f64) {
         let kinetic = 0.5 * qd.dot(&(&ws.b * qd));
         let mut f = DVector::zeros(self.ndof);
         let no_rate = DVector::zeros(self.ndof);
         self.elastic_forces(q, &no_rate, &mut f);
-        (kinetic, 0.5 * q.dot(&f))
+        (kinetic, 0.5 * q.dot(&f) + self.gravity_potential(q))
+    }
+
+    /// Gravitational potential energy `-g . sum int p dm`, zero with every mass at the base's
+    /// height: link masses with their deflection, hub masses at the joints, the payload.
+    pub fn gravity_potential(&self, q: &DVector<f64>) -> f64 {
+        let Some(g) = self.gravity else {
+            return 0.0;
+        };
+        let mut phi = 0.0;
+        let (mut x, mut y) = (0.0, 0.0);
+        let mut moment = (0.0, 0.0); // sum of m p over every mass
+        for (i, link) in self.links.iter().enumerate() {
+            phi += q[i];
+            let (mut cd, mut wl, mut sl) = (0.0, 0.0, 0.0);
+            if let Some(md) = &link.modes {
+                let d = q.rows(link.offset, link.mode_count());
+                cd = md.c.dot(&d);
+                wl = md.tip.dot(&d);
+                sl = md.tip_slope.dot(&d);
+            }
+            let (c, s) = (cos(phi), sin(phi));
+            // int p dm = m p_o + R(phi) (s1, int rho w dx)
+            moment.0 += link.mass * x + c * link.s1 - s * cd;
+            moment.1 += link.mass * y + s * link.s1 + c * cd;
+            let l = link.params.length;
+            x += c * l - s * wl;
+            y += s * l + c * wl;
+            let tip_mass = match self.hubs.get(i + 1) {
+                Some(hub) => hub.mass,
+                None => self.payload.mass,
+            };
+            moment.0 += tip_mass * x;
+            moment.1 += tip_mass * y;
+            phi += sl;
+        }
+        -(g[0] * moment.0 + g[1] * moment.1)
+    }
+
+    /// The bending moment at the root (clamp) of every link, `EI w''(0)` [N.m] (0 for a
+    /// rigid link): what a strain gauge there measures. Positive when the link bends towards
+    /// its frame's +y side.
+    pub fn root_moments(&self, q: &DVector<f64>) -> Vec<f64> {
+        self.links
+            .iter()
+            .map(|link| {
+                link.root_moment
+                    .dot(&q.rows(link.offset, link.mode_count()))
+            })
+            .collect()
     }
 
     /// Stiffness and damping matrices over all of q (zero rows and columns for the joints).

@@ -154,6 +154,7 @@ impl ArmConfig {
                 mass: self.payload.mass,
                 inertia: self.payload.inertia,
             },
+            gravity: [0.0, 0.0],
         }
     }
 }

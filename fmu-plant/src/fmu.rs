@@ -19,6 +19,7 @@ struct LinkVrs {
     tip_x: u32,
     tip_y: u32,
     deflection: Option<(u32, u32)>,
+    root_moment: Option<u32>,
 }
 
 /// Value references of one joint's friction parameters.
@@ -160,7 +161,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
     let acc_tangential = md.add(
         Var::real(
             "tip.acceleration.tangential",
-            "Acceleration of the last tip along the tip tangent, as an accelerometer there reads",
+            "Acceleration of the last tip along the tip tangent, less gravity's component: what an accelerometer there reads",
         )
         .output(torque.clone())
         .unit("m/s2"),
@@ -168,7 +169,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
     let acc_normal = md.add(
         Var::real(
             "tip.acceleration.normal",
-            "Acceleration of the last tip normal to the tip tangent",
+            "Acceleration of the last tip normal to the tip tangent, less gravity's component",
         )
         .output(torque.clone())
         .unit("m/s2"),
@@ -179,12 +180,12 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             .unit("J"),
     );
     let potential = md.add(
-        Var::real("energy.potential", "Elastic energy of the links")
+        Var::real("energy.potential", "Potential energy: elastic energy of the links plus, with gravity, the gravitational energy (zero with every mass at the base)")
             .output(vec![])
             .unit("J"),
     );
 
-    let arm = ArmParameters::declare(&mut md, c, true, "");
+    let mut arm = ArmParameters::declare(&mut md, c, true, "");
     let mut links: Vec<LinkVrs> = tips
         .iter()
         .enumerate()
@@ -195,6 +196,7 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             tip_x: *tip_x,
             tip_y: *tip_y,
             deflection: *deflection,
+            root_moment: None,
         })
         .collect();
     let max_step = md.add(
@@ -308,6 +310,21 @@ fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
             ),
         })
         .collect();
+    // Gravity and the root strain gauges (issue 17), appended for the same reason.
+    arm.declare_gravity(&mut md, "");
+    for (k, link) in links.iter_mut().enumerate() {
+        let i = k + 1;
+        link.root_moment = (c.links[k].modes > 0).then(|| {
+            md.add(
+                Var::real(
+                    &format!("link[{i}].root.bendingMoment"),
+                    &format!("Bending moment EI w''(0) at the clamp of link {i}, as a strain gauge there measures (positive when the link bends towards its frame's +y)"),
+                )
+                .output(vec![])
+                .unit("N.m"),
+            )
+        });
+    }
     let vrs = Vrs {
         friction,
         der,
@@ -358,6 +375,9 @@ impl PlantFmu {
             if let Some((d, dr)) = l.deflection {
                 derived[d as usize] = true;
                 derived[dr as usize] = true;
+            }
+            if let Some(m) = l.root_moment {
+                derived[m as usize] = true;
             }
         }
         for r in [
@@ -468,6 +488,7 @@ impl PlantFmu {
         let (at, an) = arm.tip_acceleration(&qdd, ws);
         let (ek, ep) = arm.energies(&q, &qd, ws);
         let kin = arm.kinematics(&q, &qd);
+        let moments = arm.root_moments(&q);
         let vr = &self.vrs;
         for (k, l) in vr.links.iter().enumerate() {
             v.set_real(l.tip_x, kin.tips[k].0);
@@ -475,6 +496,9 @@ impl PlantFmu {
             if let Some((d, dr)) = l.deflection {
                 v.set_real(d, kin.deflection[k].0);
                 v.set_real(dr, kin.deflection[k].1);
+            }
+            if let Some(m) = l.root_moment {
+                v.set_real(m, moments[k]);
             }
         }
         v.set_real(vr.acc_tangential, at);

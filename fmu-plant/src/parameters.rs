@@ -31,6 +31,8 @@ pub struct ArmParameters {
     hub_inertia: Vec<u32>,
     payload_mass: u32,
     payload_inertia: u32,
+    /// `gravity` and `gravityDirection`, when declared (see [`ArmParameters::declare_gravity`]).
+    gravity: Option<(u32, u32)>,
 }
 
 fn real(x: f64) -> Value {
@@ -170,7 +172,33 @@ impl ArmParameters {
             hub_inertia,
             payload_mass,
             payload_inertia,
+            gravity: None,
         }
+    }
+
+    /// Adds `gravity` [m/s2] (default 0: the papers' horizontal arms) and `gravityDirection`
+    /// (the direction of the gravity vector in the base frame, from its x axis; default -90
+    /// deg: a vertical plane with y up). Separate from [`ArmParameters::declare`] so that each
+    /// FMU can append them after its existing variables, keeping their value references.
+    pub fn declare_gravity(&mut self, md: &mut ModelDescription, what: &str) {
+        let magnitude = md.add(
+            Var::real(
+                "gravity",
+                &format!("Gravitational acceleration in the plane of the arm{what} (0: a horizontal arm)"),
+            )
+            .fixed(real(0.0))
+            .unit("m/s2")
+            .min(0.0),
+        );
+        let direction = md.add(
+            Var::real(
+                "gravityDirection",
+                &format!("Direction of gravity in the base frame, from its x axis{what} (-90 deg: a vertical plane, y up)"),
+            )
+            .fixed(real(-std::f64::consts::FRAC_PI_2))
+            .unit("rad"),
+        );
+        self.gravity = Some((magnitude, direction));
     }
 
     /// The arm the current parameter values describe.
@@ -206,6 +234,20 @@ impl ArmParameters {
             mass: v.real(self.payload_mass),
             inertia: v.real(self.payload_inertia),
         };
+        if let Some((magnitude, direction)) = self.gravity {
+            let (g, dir) = (v.real(magnitude), v.real(direction));
+            if !(g.is_finite() && g >= 0.0 && dir.is_finite()) {
+                return Err(format!(
+                    "gravity must be finite and >= 0 and gravityDirection finite, got {g} and {dir}"
+                ));
+            }
+            // Exactly zero when g is: the papers' arms keep their arithmetic.
+            p.gravity = if g == 0.0 {
+                [0.0, 0.0]
+            } else {
+                [g * crate::math::cos(dir), g * crate::math::sin(dir)]
+            };
+        }
         Ok(p)
     }
 

@@ -55,6 +55,7 @@ fn mixed() -> ArmParams {
             mass: 0.05,
             inertia: 1e-4,
         },
+        gravity: [0.0, 0.0],
     }
 }
 

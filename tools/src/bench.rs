@@ -132,6 +132,7 @@ fn growth_arm(links: usize, modes: usize) -> ArmParams {
             mass: 0.1,
             inertia: 0.0005,
         },
+        gravity: [0.0, 0.0],
     }
 }
 

@@ -8,7 +8,7 @@
 use crate::config::{per_joint, InnerLoopConfig, Scaling};
 use crate::signals::{gains, read, torques, Measured, Reference};
 use crate::Law;
-use fmi2_slave::Values;
+use fmu_export::Values;
 use fmu_plant::config::ArmConfig;
 use fmu_plant::parameters::{ArmParameters, LazyArm};
 use model_description::{ModelDescription, ScalarVariable as Var, Value};

@@ -12,7 +12,7 @@
 use crate::config::{per_joint, FeedforwardConfig, FeedforwardGains, InversionConfig};
 use crate::signals::{gains, read, torques, Measured, Reference};
 use crate::Law;
-use fmi2_slave::Values;
+use fmu_export::Values;
 use fmu_plant::arm::{Arm, Workspace};
 use fmu_plant::config::ArmConfig;
 use fmu_plant::integrate::{integrate, Method, Rhs, Solver};

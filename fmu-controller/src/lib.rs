@@ -22,7 +22,7 @@ pub mod tip_feedback;
 pub mod trajectory;
 
 use config::{ControllerConfig, LawConfig};
-use fmi2_slave::{FmuModel, InstantiateContext, Values};
+use fmu_export::{FmuModel, InstantiateContext, Values};
 use fmu_plant::config::ArmConfig;
 use model_description::ModelDescription;
 

@@ -3,7 +3,7 @@
 use crate::config::{per_joint, PdConfig};
 use crate::signals::{gains, read, torques, Measured, Reference};
 use crate::Law;
-use fmi2_slave::Values;
+use fmu_export::Values;
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 
 pub struct JointPd {

@@ -1,7 +1,7 @@
 //! Variables the controller FMUs share, declared once: measured joint states, joint references,
 //! torque outputs and per-joint gains.
 
-use fmi2_slave::Values;
+use fmu_export::Values;
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 
 /// Reads several Real variables.

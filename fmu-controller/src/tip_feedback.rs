@@ -9,7 +9,7 @@
 use crate::config::{per_joint, TipFeedbackConfig};
 use crate::signals::gains;
 use crate::Law;
-use fmi2_slave::Values;
+use fmu_export::Values;
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 
 pub struct TipVelocityFeedback {

@@ -3,7 +3,7 @@
 
 use crate::config::{per_joint, Profile, TrajectoryConfig};
 use crate::Law;
-use fmi2_slave::Values;
+use fmu_export::Values;
 use fmu_plant::math::{cos, sin};
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 use std::f64::consts::PI;

@@ -6,7 +6,7 @@ use crate::arm::{Arm, ArmRhs, JointFriction, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
 use crate::integrate::{integrate, Method, Rhs, Solver};
 use crate::parameters::ArmParameters;
-use fmi2_slave::{FmuModel, InstantiateContext, Values};
+use fmu_export::{FmuModel, InstantiateContext, Values};
 use model_description::{DefaultExperiment, ModelDescription, ScalarVariable as Var, Value};
 use nalgebra::DVector;
 

@@ -6,7 +6,7 @@
 //! - [`math`]: platform-independent transcendental functions (the same bits on every OS);
 //! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
 //! - [`parameters`]: an arm's physical parameters as FMU variables (plant and controllers);
-//! - [`fmu`]: the variable table and the [`fmi2_slave::FmuModel`] implementation.
+//! - [`fmu`]: the variable table and the [`fmu_export::FmuModel`] implementation.
 
 pub mod arm;
 pub mod config;

@@ -4,7 +4,7 @@
 
 use crate::arm::{Arm, ArmParams, Body, ModeShapes, Workspace};
 use crate::config::{ArmConfig, ShapesConfig};
-use fmi2_slave::Values;
+use fmu_export::Values;
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 
 /// `link[i].modeShapes` values.

@@ -1,10 +1,11 @@
 //! The FMI 2.0 variable table of one FMU and the `modelDescription.xml` derived from it.
 //!
 //! One table per FMU is the single source of truth: the XML, the get/set dispatch of the
-//! slave ABI (`fmi2-slave`), the generated documentation and the tests all read it.
+//! slave ABI (`fmu-export`), the generated documentation and the tests all read it.
 
 mod units;
 mod xml;
+mod xml3;
 
 pub use units::{display_unit, unit_definition, BaseUnit};
 
@@ -474,6 +475,18 @@ impl ModelDescription {
     /// The complete `modelDescription.xml`.
     pub fn to_xml(&self) -> String {
         xml::write(self, &self.guid())
+    }
+
+    /// The FMI 3.0 `modelDescription.xml` of the same table. Its `instantiationToken` is the
+    /// FMI 2.0 GUID: both identify the variable table the binary serves.
+    pub fn to_xml3(&self) -> String {
+        xml3::write(self, &self.guid())
+    }
+
+    /// The value reference of FMI 3.0's independent variable `time`: the first after the
+    /// table's (so that every other reference is the same in both versions).
+    pub fn independent_reference(&self) -> u32 {
+        self.variables().len() as u32
     }
 
     /// Human documentation (`documentation/index.html`) generated from the same table.

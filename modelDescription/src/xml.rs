@@ -8,11 +8,11 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
 
 /// Shortest text that reads back to the same f64 (Rust's `Debug` formatting is round-trip exact).
-fn real(x: f64) -> String {
+pub(crate) fn real(x: f64) -> String {
     format!("{x:?}")
 }
 
-fn boolean(b: bool) -> &'static str {
+pub(crate) fn boolean(b: bool) -> &'static str {
     if b {
         "true"
     } else {
@@ -20,7 +20,7 @@ fn boolean(b: bool) -> &'static str {
     }
 }
 
-fn causality(c: Causality) -> &'static str {
+pub(crate) fn causality(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculatedParameter",
@@ -30,7 +30,7 @@ fn causality(c: Causality) -> &'static str {
     }
 }
 
-fn variability(v: Variability) -> &'static str {
+pub(crate) fn variability(v: Variability) -> &'static str {
     match v {
         Variability::Constant => "constant",
         Variability::Fixed => "fixed",
@@ -40,7 +40,7 @@ fn variability(v: Variability) -> &'static str {
     }
 }
 
-fn initial(i: Initial) -> &'static str {
+pub(crate) fn initial(i: Initial) -> &'static str {
     match i {
         Initial::Exact => "exact",
         Initial::Approx => "approx",
@@ -48,7 +48,7 @@ fn initial(i: Initial) -> &'static str {
     }
 }
 
-fn value_text(v: &Value) -> String {
+pub(crate) fn value_text(v: &Value) -> String {
     match v {
         Value::Real(x) => real(*x),
         Value::Integer(i) => i.to_string(),
@@ -57,43 +57,43 @@ fn value_text(v: &Value) -> String {
     }
 }
 
-struct Xml(Writer<Vec<u8>>);
+pub(crate) struct Xml(pub(crate) Writer<Vec<u8>>);
 
 impl Xml {
     // Writing into a Vec<u8> cannot fail, so the io::Result of quick-xml is unwrapped here once.
-    fn event(&mut self, e: Event) {
+    pub(crate) fn event(&mut self, e: Event) {
         self.0.write_event(e).expect("writing XML into memory");
     }
-    fn empty(&mut self, name: &str, attrs: &[(&str, String)]) {
+    pub(crate) fn empty(&mut self, name: &str, attrs: &[(&str, String)]) {
         let mut el = BytesStart::new(name);
         for (k, v) in attrs {
             el.push_attribute((*k, v.as_str()));
         }
         self.event(Event::Empty(el));
     }
-    fn open(&mut self, name: &str, attrs: &[(&str, String)]) {
+    pub(crate) fn open(&mut self, name: &str, attrs: &[(&str, String)]) {
         let mut el = BytesStart::new(name);
         for (k, v) in attrs {
             el.push_attribute((*k, v.as_str()));
         }
         self.event(Event::Start(el));
     }
-    fn close(&mut self, name: &str) {
+    pub(crate) fn close(&mut self, name: &str) {
         self.event(Event::End(BytesEnd::new(name)));
     }
-    fn text(&mut self, t: &str) {
+    pub(crate) fn text(&mut self, t: &str) {
         self.event(Event::Text(BytesText::new(t)));
     }
 }
 
 /// The variables listed in ModelStructure: Outputs, Derivatives and InitialUnknowns.
-struct Structure<'a> {
-    outputs: Vec<&'a ScalarVariable>,
-    derivatives: Vec<&'a ScalarVariable>,
-    initial_unknowns: Vec<&'a ScalarVariable>,
+pub(crate) struct Structure<'a> {
+    pub(crate) outputs: Vec<&'a ScalarVariable>,
+    pub(crate) derivatives: Vec<&'a ScalarVariable>,
+    pub(crate) initial_unknowns: Vec<&'a ScalarVariable>,
 }
 
-fn structure(md: &ModelDescription) -> Structure<'_> {
+pub(crate) fn structure(md: &ModelDescription) -> Structure<'_> {
     let vars = md.variables();
     let outputs = vars
         .iter()
@@ -130,6 +130,90 @@ fn unknown(v: &ScalarVariable) -> Vec<(&'static str, String)> {
 
 fn index_of(v: &ScalarVariable) -> String {
     (v.value_reference + 1).to_string()
+}
+
+/// start, unit, displayUnit, min and max of a variable: the same attributes in FMI 2.0 (on the
+/// type element) and 3.0 (on the variable element).
+pub(crate) fn value_attributes(v: &ScalarVariable) -> Vec<(&'static str, String)> {
+    let mut tattrs = Vec::new();
+    if let Some(s) = &v.start {
+        tattrs.push(("start", value_text(s)));
+    }
+    if let Some(u) = v.unit {
+        tattrs.push(("unit", u.into()));
+        if let Some((name, _)) = display_unit(u) {
+            tattrs.push(("displayUnit", name.into()));
+        }
+    }
+    // Integer bounds are xs:int in the schema.
+    let bound = |x: f64| {
+        if v.base_type == BaseType::Integer {
+            format!("{}", x as i64)
+        } else {
+            real(x)
+        }
+    };
+    if let Some(m) = v.min {
+        tattrs.push(("min", bound(m)));
+    }
+    if let Some(m) = v.max {
+        tattrs.push(("max", bound(m)));
+    }
+    tattrs
+}
+
+/// UnitDefinitions, LogCategories and DefaultExperiment: the same elements in FMI 2.0 and 3.0.
+/// `extra_units`: units of variables outside the table (FMI 3.0's `time`).
+pub(crate) fn shared_elements(x: &mut Xml, md: &ModelDescription, extra_units: &[&'static str]) {
+    let mut units: Vec<&str> = md.variables().iter().filter_map(|v| v.unit).collect();
+    units.extend(extra_units);
+    units.sort_unstable();
+    units.dedup();
+    if !units.is_empty() {
+        x.open("UnitDefinitions", &[]);
+        for u in units {
+            let b = unit_definition(u).unwrap_or_default();
+            x.open("Unit", &[("name", u.into())]);
+            let attrs: Vec<(&str, String)> = [("kg", b.kg), ("m", b.m), ("s", b.s), ("rad", b.rad)]
+                .into_iter()
+                .filter(|(_, e)| *e != 0)
+                .map(|(k, e)| (k, e.to_string()))
+                .collect();
+            x.empty("BaseUnit", &attrs);
+            if let Some((name, factor)) = display_unit(u) {
+                x.empty(
+                    "DisplayUnit",
+                    &[("name", name.into()), ("factor", real(factor))],
+                );
+            }
+            x.close("Unit");
+        }
+        x.close("UnitDefinitions");
+    }
+
+    x.open("LogCategories", &[]);
+    for (name, description) in LOG_CATEGORIES {
+        x.empty(
+            "Category",
+            &[
+                ("name", (*name).into()),
+                ("description", (*description).into()),
+            ],
+        );
+    }
+    x.close("LogCategories");
+
+    if let Some(d) = md.default_experiment {
+        let mut attrs = vec![
+            ("startTime", real(d.start_time)),
+            ("stopTime", real(d.stop_time)),
+            ("stepSize", real(d.step_size)),
+        ];
+        if let Some(t) = d.tolerance {
+            attrs.push(("tolerance", real(t)));
+        }
+        x.empty("DefaultExperiment", &attrs);
+    }
 }
 
 pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
@@ -188,54 +272,7 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
     common(&mut cs);
     x.empty("CoSimulation", &cs);
 
-    let mut units: Vec<&str> = md.variables().iter().filter_map(|v| v.unit).collect();
-    units.sort_unstable();
-    units.dedup();
-    if !units.is_empty() {
-        x.open("UnitDefinitions", &[]);
-        for u in units {
-            let b = unit_definition(u).unwrap_or_default();
-            x.open("Unit", &[("name", u.into())]);
-            let attrs: Vec<(&str, String)> = [("kg", b.kg), ("m", b.m), ("s", b.s), ("rad", b.rad)]
-                .into_iter()
-                .filter(|(_, e)| *e != 0)
-                .map(|(k, e)| (k, e.to_string()))
-                .collect();
-            x.empty("BaseUnit", &attrs);
-            if let Some((name, factor)) = display_unit(u) {
-                x.empty(
-                    "DisplayUnit",
-                    &[("name", name.into()), ("factor", real(factor))],
-                );
-            }
-            x.close("Unit");
-        }
-        x.close("UnitDefinitions");
-    }
-
-    x.open("LogCategories", &[]);
-    for (name, description) in LOG_CATEGORIES {
-        x.empty(
-            "Category",
-            &[
-                ("name", (*name).into()),
-                ("description", (*description).into()),
-            ],
-        );
-    }
-    x.close("LogCategories");
-
-    if let Some(d) = md.default_experiment {
-        let mut attrs = vec![
-            ("startTime", real(d.start_time)),
-            ("stopTime", real(d.stop_time)),
-            ("stepSize", real(d.step_size)),
-        ];
-        if let Some(t) = d.tolerance {
-            attrs.push(("tolerance", real(t)));
-        }
-        x.empty("DefaultExperiment", &attrs);
-    }
+    shared_elements(&mut x, md, &[]);
 
     x.open("ModelVariables", &[]);
     for v in md.variables() {
@@ -250,30 +287,7 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
             attrs.push(("initial", initial(i).into()));
         }
         x.open("ScalarVariable", &attrs);
-        let mut tattrs = Vec::new();
-        if let Some(s) = &v.start {
-            tattrs.push(("start", value_text(s)));
-        }
-        if let Some(u) = v.unit {
-            tattrs.push(("unit", u.into()));
-            if let Some((name, _)) = display_unit(u) {
-                tattrs.push(("displayUnit", name.into()));
-            }
-        }
-        // Integer bounds are xs:int in the schema.
-        let bound = |x: f64| {
-            if v.base_type == BaseType::Integer {
-                format!("{}", x as i64)
-            } else {
-                real(x)
-            }
-        };
-        if let Some(m) = v.min {
-            tattrs.push(("min", bound(m)));
-        }
-        if let Some(m) = v.max {
-            tattrs.push(("max", bound(m)));
-        }
+        let mut tattrs = value_attributes(v);
         if let Some(state) = v.derivative_of {
             // FMI 2.0: the 1-based ModelVariables index of the state (value references are
             // dense, so it is the reference + 1).

@@ -14,8 +14,9 @@ CONTROLLERS = ["JointTrajectory", "JointPD", "InnerLoop", "TipVelocityFeedback",
 ALL = PLANTS + CONTROLLERS
 
 
-def fmu_path(name):
-    path = FMU_DIR / f"{name}.fmu"
+def fmu_path(name, fmi=2):
+    """The packaged FMI 2.0 archive of `name`, or with `fmi=3` its FMI 3.0 archive."""
+    path = (FMU_DIR if fmi == 2 else FMU_DIR / "fmi3") / f"{name}.fmu"
     if not path.exists():
         pytest.fail(f"{path} is missing: run `cargo run --release -p flexarm-tools -- package` first")
     return path

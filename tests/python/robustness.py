@@ -166,7 +166,7 @@ FAILING = {name: ARM_OVERFLOW for name in
 
 
 def state_layout(raw):
-    """Byte offsets in a serialised state (fmi2-slave/src/snapshot.rs): the time, each value
+    """Byte offsets in a serialised state (fmu-export/src/snapshot.rs): the time, each value
     as (tag, offset of its payload), each internal f64."""
     at = 12
     (glen,) = struct.unpack_from("<I", raw, at)

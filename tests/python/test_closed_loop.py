@@ -9,10 +9,10 @@ import numpy as np
 from slave import Slave
 
 
-def run_deluca_inversion(stop=10.0, h=1e-3):
-    traj = Slave("JointTrajectory")
-    ctrl = Slave("InversionFeedback")
-    plant = Slave("DeLucaSicilianoArm")
+def run_deluca_inversion(stop=10.0, h=1e-3, fmi=2):
+    traj = Slave("JointTrajectory", fmi=fmi)
+    ctrl = Slave("InversionFeedback", fmi=fmi)
+    plant = Slave("DeLucaSicilianoArm", fmi=fmi)
     state = [n for n in plant.names(suffix=".angle") + plant.names(suffix=".rate") + plant.names(suffix=".q")
              if plant.vars[n].causality == "output"]
     refs = {f"joint[{i}].{a}": f"joint[{i}].{b}Ref" for i in (1, 2)

@@ -164,11 +164,13 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Cmd::Xml { check } => {
-            let files = catalogue::catalogue().into_iter().map(|spec| {
-                (
-                    package::committed_xml_path(&spec),
-                    spec.description.to_xml(),
-                )
+            let files = catalogue::catalogue().into_iter().flat_map(|spec| {
+                package::FmiVersion::ALL.map(|v| {
+                    (
+                        package::committed_xml_path(&spec, v),
+                        v.xml(&spec.description),
+                    )
+                })
             });
             generated(files.collect(), check, "model descriptions", "flexarm xml")
         }

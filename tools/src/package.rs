@@ -54,13 +54,47 @@ const LINUX_GLIBC: &str = "2.17";
 const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
 const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
 
-impl Platform {
-    /// The folder under `binaries/` (FMI 2.0).
-    pub fn folder(self) -> &'static str {
+/// The FMI version of an archive. One shared library exports both versions' functions, so
+/// the two archives of an FMU differ in their modelDescription.xml and folder names only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FmiVersion {
+    Fmi2,
+    Fmi3,
+}
+
+impl FmiVersion {
+    pub const ALL: [FmiVersion; 2] = [FmiVersion::Fmi2, FmiVersion::Fmi3];
+
+    /// Where the archives of this version go, under the FMU folder (FMI 2.0 at its top, as
+    /// every scenario expects).
+    pub fn dir(self, out: &Path) -> PathBuf {
         match self {
-            Platform::Linux64 => "linux64",
-            Platform::Win64 => "win64",
-            Platform::Darwin64 => "darwin64",
+            FmiVersion::Fmi2 => out.to_path_buf(),
+            FmiVersion::Fmi3 => out.join("fmi3"),
+        }
+    }
+
+    pub fn xml(self, md: &model_description::ModelDescription) -> String {
+        match self {
+            FmiVersion::Fmi2 => md.to_xml(),
+            FmiVersion::Fmi3 => md.to_xml3(),
+        }
+    }
+}
+
+impl Platform {
+    /// The folder under `binaries/`: FMI 2.0's platform names or FMI 3.0's platform tuples.
+    pub fn folder(self, version: FmiVersion) -> &'static str {
+        match (version, self) {
+            (FmiVersion::Fmi2, Platform::Linux64) => "linux64",
+            (FmiVersion::Fmi2, Platform::Win64) => "win64",
+            (FmiVersion::Fmi2, Platform::Darwin64) => "darwin64",
+            (FmiVersion::Fmi3, Platform::Linux64) => "x86_64-linux",
+            (FmiVersion::Fmi3, Platform::Win64) => "x86_64-windows",
+            (FmiVersion::Fmi3, Platform::Darwin64) if cfg!(target_arch = "aarch64") => {
+                "aarch64-darwin"
+            }
+            (FmiVersion::Fmi3, Platform::Darwin64) => "x86_64-darwin",
         }
     }
 
@@ -302,8 +336,15 @@ pub fn build_libraries(specs: &[FmuSpec], build: &Build) -> Result<(), String> {
     Ok(())
 }
 
-/// Writes `<out>/<modelIdentifier>.fmu` for one FMU, with a binary for every platform.
-pub fn write_fmu(spec: &FmuSpec, out: &Path, build: &Build) -> Result<PathBuf, String> {
+/// Writes `<out>/<modelIdentifier>.fmu` (FMI 2.0) or `<out>/fmi3/<modelIdentifier>.fmu`
+/// (FMI 3.0) for one FMU, with a binary for every platform.
+pub fn write_fmu(
+    spec: &FmuSpec,
+    out: &Path,
+    build: &Build,
+    version: FmiVersion,
+) -> Result<PathBuf, String> {
+    let out = &version.dir(out);
     let id = spec.model_identifier();
     let mut binaries = Vec::new();
     for p in &build.platforms {
@@ -311,7 +352,7 @@ pub fn write_fmu(spec: &FmuSpec, out: &Path, build: &Build) -> Result<PathBuf, S
         let bytes = std::fs::read(&lib)
             .map_err(|e| format!("cannot read {} (build it first): {e}", lib.display()))?;
         binaries.push((
-            format!("binaries/{}/{id}.{}", p.folder(), p.extension()),
+            format!("binaries/{}/{id}.{}", p.folder(version), p.extension()),
             bytes,
         ));
     }
@@ -326,7 +367,10 @@ pub fn write_fmu(spec: &FmuSpec, out: &Path, build: &Build) -> Result<PathBuf, S
         zip.write_all(bytes)
             .map_err(|e| format!("{}: {e}", path.display()))
     };
-    add("modelDescription.xml", spec.description.to_xml().as_bytes())?;
+    add(
+        "modelDescription.xml",
+        version.xml(&spec.description).as_bytes(),
+    )?;
     for (name, bytes) in &binaries {
         add(name, bytes)?;
     }
@@ -351,7 +395,9 @@ pub fn package_all(out: &Path, build: &Build, no_build: bool) -> Result<Vec<Path
     }
     let mut written = Vec::new();
     for spec in &specs {
-        written.push(write_fmu(spec, out, build)?);
+        for version in FmiVersion::ALL {
+            written.push(write_fmu(spec, out, build, version)?);
+        }
     }
     let ssp_dir = out.with_file_name("ssp");
     for s in crate::scenarios::all() {
@@ -440,9 +486,9 @@ pub fn write_ssp(
     Ok(path)
 }
 
-/// The committed copy of an FMU's model description.
-pub fn committed_xml_path(spec: &FmuSpec) -> PathBuf {
-    workspace_root()
-        .join("modelDescription")
+/// The committed copy of an FMU's model description (FMI 3.0's in `modelDescription/fmi3/`).
+pub fn committed_xml_path(spec: &FmuSpec, version: FmiVersion) -> PathBuf {
+    version
+        .dir(&workspace_root().join("modelDescription"))
         .join(format!("{}.xml", spec.model_identifier()))
 }

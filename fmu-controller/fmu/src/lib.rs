@@ -4,4 +4,5 @@
 
 use fmu_controller::ControllerFmu;
 
-fmi2_slave::export_fmi2!(ControllerFmu);
+fmu_export::export_fmi2!(ControllerFmu);
+fmu_export::export_fmi3!(ControllerFmu);

@@ -3,4 +3,5 @@
 
 use fmu_plant::PlantFmu;
 
-fmi2_slave::export_fmi2!(PlantFmu);
+fmu_export::export_fmi2!(PlantFmu);
+fmu_export::export_fmi3!(PlantFmu);

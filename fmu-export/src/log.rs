@@ -1,8 +1,49 @@
-//! Messages to the importer through its `fmi2CallbackLogger`, always with `"%s"` as the format
-//! so that a `%` in a message can never be read as a conversion.
+//! Messages to the importer through its logger callback: FMI 2.0's `fmi2CallbackLogger`,
+//! always with `"%s"` as the format so that a `%` in a message can never be read as a
+//! conversion, or FMI 3.0's `fmi3LogMessageCallback` (no format at all).
 
-use fmi_sys::fmi2 as sys;
+use fmi_sys::{fmi2, fmi3};
 use std::ffi::{CStr, CString};
+
+/// The status of a call, the same five in FMI 2.0 and 3.0 (`fmi2Pending` is never used:
+/// every step is synchronous).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+impl Status {
+    pub fn fmi2(self) -> fmi2::fmi2Status {
+        match self {
+            Status::Ok => fmi2::fmi2Status_fmi2OK,
+            Status::Warning => fmi2::fmi2Status_fmi2Warning,
+            Status::Discard => fmi2::fmi2Status_fmi2Discard,
+            Status::Error => fmi2::fmi2Status_fmi2Error,
+            Status::Fatal => fmi2::fmi2Status_fmi2Fatal,
+        }
+    }
+
+    pub fn fmi3(self) -> fmi3::fmi3Status {
+        match self {
+            Status::Ok => fmi3::fmi3Status_fmi3OK,
+            Status::Warning => fmi3::fmi3Status_fmi3Warning,
+            Status::Discard => fmi3::fmi3Status_fmi3Discard,
+            Status::Error => fmi3::fmi3Status_fmi3Error,
+            Status::Fatal => fmi3::fmi3Status_fmi3Fatal,
+        }
+    }
+}
+
+/// The importer's callback, of the FMI version the instance was created through.
+#[derive(Clone, Copy)]
+pub(crate) enum Callback {
+    Fmi2(fmi2::fmi2CallbackLogger, fmi2::fmi2ComponentEnvironment),
+    Fmi3(fmi3::fmi3LogMessageCallback, fmi3::fmi3InstanceEnvironment),
+}
 
 /// The FMI 2.0 log categories an FMU of ours offers (`LogCategories` in the XML).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -33,13 +74,13 @@ impl Category {
         }
     }
 
-    fn of_status(status: sys::fmi2Status) -> Category {
+    fn of_status(status: Status) -> Category {
         match status {
-            sys::fmi2Status_fmi2Warning => Category::Warning,
-            sys::fmi2Status_fmi2Discard => Category::Discard,
-            sys::fmi2Status_fmi2Error => Category::Error,
-            sys::fmi2Status_fmi2Fatal => Category::Fatal,
-            _ => Category::All,
+            Status::Warning => Category::Warning,
+            Status::Discard => Category::Discard,
+            Status::Error => Category::Error,
+            Status::Fatal => Category::Fatal,
+            Status::Ok => Category::All,
         }
     }
 
@@ -50,22 +91,15 @@ impl Category {
 
 /// The importer's logger callback and which categories it asked for.
 pub struct Logger {
-    callback: sys::fmi2CallbackLogger,
-    environment: sys::fmi2ComponentEnvironment,
+    callback: Callback,
     instance_name: CString,
     enabled: [bool; 5],
 }
 
 impl Logger {
-    pub(crate) fn new(
-        callback: sys::fmi2CallbackLogger,
-        environment: sys::fmi2ComponentEnvironment,
-        instance_name: CString,
-        logging_on: bool,
-    ) -> Self {
+    pub(crate) fn new(callback: Callback, instance_name: CString, logging_on: bool) -> Self {
         Logger {
             callback,
-            environment,
             instance_name,
             enabled: [logging_on; 5],
         }
@@ -77,7 +111,7 @@ impl Logger {
             .unwrap_or("<non-UTF-8 instance name>")
     }
 
-    /// `fmi2SetDebugLogging`: with no categories the switch applies to all of them.
+    /// `fmi2SetDebugLogging` / `fmi3SetDebugLogging`: with no categories the switch applies to all of them.
     pub(crate) fn set_debug_logging(
         &mut self,
         on: bool,
@@ -108,36 +142,39 @@ impl Logger {
     }
 
     /// Sends `message` with `status`. Errors are always reported (they explain a returned
-    /// fmi2Error); other messages only when their category is enabled.
-    pub fn log(&self, status: sys::fmi2Status, message: &str) {
+    /// error status); other messages only when their category is enabled.
+    pub fn log(&self, status: Status, message: &str) {
         let category = Category::of_status(status);
         let always = matches!(category, Category::Error | Category::Fatal);
         if !(always || self.enabled[category.index()] || self.enabled[Category::All.index()]) {
             return;
         }
-        let Some(callback) = self.callback else {
-            return;
-        };
         let text = CString::new(message.replace('\0', "\\0")).unwrap_or_default();
         // SAFETY: the importer promised a valid logger for the lifetime of the instance; every
         // pointer passed is a NUL-terminated string that outlives the call.
         unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.name().as_ptr(),
-                c"%s".as_ptr(),
-                text.as_ptr(),
-            );
+            match self.callback {
+                Callback::Fmi2(Some(f), env) => f(
+                    env,
+                    self.instance_name.as_ptr(),
+                    status.fmi2(),
+                    category.name().as_ptr(),
+                    c"%s".as_ptr(),
+                    text.as_ptr(),
+                ),
+                Callback::Fmi3(Some(f), env) => {
+                    f(env, status.fmi3(), category.name().as_ptr(), text.as_ptr())
+                }
+                Callback::Fmi2(None, _) | Callback::Fmi3(None, _) => {}
+            }
         }
     }
 
     pub fn error(&self, message: &str) {
-        self.log(sys::fmi2Status_fmi2Error, message);
+        self.log(Status::Error, message);
     }
 
     pub fn info(&self, message: &str) {
-        self.log(sys::fmi2Status_fmi2OK, message);
+        self.log(Status::Ok, message);
     }
 }

@@ -2,36 +2,35 @@
 //! Exchange) and the safe logic behind every entry point. [`crate::abi`] turns C arguments
 //! into the Rust ones used here.
 
-use crate::log::Logger;
+use crate::log::{Logger, Status};
 use crate::snapshot::Snapshot;
 use crate::values::Values;
 use crate::{FmuModel, InstantiateContext};
-use fmi_sys::fmi2 as sys;
 use model_description::{BaseType, SetPhase, Value};
 use std::collections::HashSet;
 use std::ffi::CStr;
 
 use crate::state_machine::{allowed, Call};
-pub use crate::state_machine::{Interface, Mode};
+pub use crate::state_machine::{Interface, Mode, Version};
 use Mode::*;
 
 /// A failed call: the status to return and the message to log.
 #[derive(Debug)]
 pub struct Fail {
-    pub status: sys::fmi2Status,
+    pub status: Status,
     pub message: String,
 }
 
 impl Fail {
     pub fn error(message: impl Into<String>) -> Self {
         Fail {
-            status: sys::fmi2Status_fmi2Error,
+            status: Status::Error,
             message: message.into(),
         }
     }
     pub fn discard(message: impl Into<String>) -> Self {
         Fail {
-            status: sys::fmi2Status_fmi2Discard,
+            status: Status::Discard,
             message: message.into(),
         }
     }
@@ -67,6 +66,7 @@ pub struct Instance<M: FmuModel> {
     model: M,
     values: Values,
     interface: Interface,
+    version: Version,
     mode: Mode,
     /// `(state, derivative)` value references of the continuous states (Model Exchange).
     states: Vec<(u32, u32)>,
@@ -90,6 +90,7 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn new(
         ctx: InstantiateContext,
         interface: Interface,
+        version: Version,
         logger: Logger,
     ) -> Result<Self, (Logger, String)> {
         let model = match M::instantiate(&ctx) {
@@ -130,6 +131,7 @@ impl<M: FmuModel> Instance<M> {
             model,
             values,
             interface,
+            version,
             mode: Instantiated,
             states,
             time: 0.0,
@@ -147,6 +149,23 @@ impl<M: FmuModel> Instance<M> {
         self.mode
     }
 
+    pub fn version(&self) -> Version {
+        self.version
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The number of continuous states (Model Exchange; the same in Co-Simulation).
+    pub fn state_count(&self) -> usize {
+        self.states.len()
+    }
+
+    pub fn description(&self) -> &model_description::ModelDescription {
+        self.model.description()
+    }
+
     pub fn values(&self) -> &Values {
         &self.values
     }
@@ -156,18 +175,25 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn require(&self, call: Call) -> Outcome {
-        let states = allowed(self.interface, call);
+        let states = allowed(self.version, self.interface, call);
         if states.contains(&self.mode) {
             Ok(())
         } else if states.is_empty() {
-            Err(Fail::error(format!(
-                "not a function of {:?}: this instance was instantiated for {:?}",
-                match self.interface {
-                    Interface::CoSimulation => Interface::ModelExchange,
-                    Interface::ModelExchange => Interface::CoSimulation,
-                },
-                self.interface
-            )))
+            let other = match self.interface {
+                Interface::CoSimulation => Interface::ModelExchange,
+                Interface::ModelExchange => Interface::CoSimulation,
+            };
+            if allowed(self.version, other, call).is_empty() {
+                Err(Fail::error(format!(
+                    "not supported by this FMU in {:?} ({:?})",
+                    self.interface, self.version
+                )))
+            } else {
+                Err(Fail::error(format!(
+                    "not a function of {other:?}: this instance was instantiated for {:?}",
+                    self.interface
+                )))
+            }
         } else {
             Err(Fail::error(format!(
                 "not allowed in state {:?} (allowed in: {states:?})",
@@ -202,6 +228,22 @@ impl<M: FmuModel> Instance<M> {
 
     pub(crate) fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
         self.require(Call::SetupExperiment)?;
+        self.set_experiment(start, stop)
+    }
+
+    /// `fmi3EnterInitializationMode`: FMI 3.0 passes the experiment here.
+    pub(crate) fn enter_initialization_mode_at(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Outcome {
+        self.require(Call::EnterInitializationMode)?;
+        self.set_experiment(start, stop)?;
+        self.mode = InitializationMode;
+        Ok(())
+    }
+
+    fn set_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
         if !start.is_finite() {
             return Err(Fail::error(format!("startTime {start} is not finite")));
         }

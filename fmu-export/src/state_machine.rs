@@ -2,6 +2,13 @@
 //! (Co-Simulation, standard section 4.2.4; Model Exchange, section 3.2.3). The logic that
 //! checks them is written once, in [`crate::instance`].
 
+/// The FMI version an instance was created through: its C front end and its call table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    Fmi2,
+    Fmi3,
+}
+
 /// The interface an instance was created for (`fmuType` of `fmi2Instantiate`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Interface {
@@ -128,9 +135,23 @@ fn model_exchange(call: Call) -> &'static [Mode] {
     }
 }
 
-/// The states `call` is allowed in for `interface`; empty when the call belongs to the
-/// other interface.
-pub fn allowed(interface: Interface, call: Call) -> &'static [Mode] {
+/// The states `call` is allowed in for `interface` of FMI `version`; empty when the call
+/// belongs to the other interface or is not a function of that version.
+///
+/// FMI 3.0's tables (sections 3.2 and 4.2 of the 3.0 standard), for an FMU without events,
+/// clocks or structural parameters, are FMI 2.0's with three differences: there is no
+/// `SetupExperiment` (`fmi3EnterInitializationMode` takes the experiment) and no `GetStatus`
+/// (`fmi3DoStep` returns the last successful time), and Co-Simulation has no event mode
+/// (`hasEventMode="false"`, so `fmi3EnterEventMode` is refused there). StepComplete stands
+/// for FMI 3.0's Step Mode.
+pub fn allowed(version: Version, interface: Interface, call: Call) -> &'static [Mode] {
+    if version == Version::Fmi3 {
+        match (call, interface) {
+            (Call::SetupExperiment | Call::GetStatus, _) => return &[],
+            (Call::EnterEventMode, Interface::CoSimulation) => return &[],
+            _ => {}
+        }
+    }
     match interface {
         Interface::CoSimulation => co_simulation(call),
         Interface::ModelExchange => model_exchange(call),
@@ -144,13 +165,13 @@ mod tests {
     #[test]
     fn each_interface_refuses_the_others_calls() {
         for call in [Call::SetTime, Call::GetContinuous, Call::EnterEventMode] {
-            assert!(allowed(Interface::CoSimulation, call).is_empty());
+            assert!(allowed(Version::Fmi2, Interface::CoSimulation, call).is_empty());
         }
-        assert!(allowed(Interface::ModelExchange, Call::DoStep).is_empty());
+        assert!(allowed(Version::Fmi2, Interface::ModelExchange, Call::DoStep).is_empty());
         // ... and no state of one interface appears in the other's table.
         for call in [Call::Get, Call::Set, Call::Terminate] {
-            assert!(!allowed(Interface::CoSimulation, call).contains(&EventMode));
-            assert!(!allowed(Interface::ModelExchange, call).contains(&StepComplete));
+            assert!(!allowed(Version::Fmi2, Interface::CoSimulation, call).contains(&EventMode));
+            assert!(!allowed(Version::Fmi2, Interface::ModelExchange, call).contains(&StepComplete));
         }
     }
 }

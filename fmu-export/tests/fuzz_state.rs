@@ -1,7 +1,7 @@
 //! Property tests of FMU-state deserialisation: whatever the bytes, `Snapshot::from_bytes`
 //! returns an error or a snapshot, never panics, and accepts a valid encoding only intact.
 
-use fmi2_slave::{Snapshot, Value};
+use fmu_export::{Snapshot, Value};
 use model_description::{ModelDescription, ScalarVariable};
 use proptest::prelude::*;
 

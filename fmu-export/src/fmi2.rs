@@ -1,54 +1,24 @@
-//! The C side: every `fmi2*` function, generic over the model type. `export_fmi2!` wraps these
-//! in `#[no_mangle] extern "C"` functions with the standard's names.
-//!
-//! Every function here checks its pointers, finds the instance in the registry of live
-//! instances (so that a freed or foreign component is rejected instead of dereferenced),
-//! and runs the safe logic inside `catch_unwind`: no panic crosses the C ABI.
+//! The FMI 2.0 front end: every `fmi2*` function, generic over the model type. `export_fmi2!`
+//! wraps these in `#[no_mangle] extern "C"` functions with the standard's names. What is the
+//! same in both versions (the registry of live instances, pointer checks, `catch_unwind`) is
+//! in [`crate::ffi`]; the logic behind each call is [`Instance`]'s.
 
+use crate::ffi::{self, cstr, fmu_state, slice, slice_mut};
 use crate::instance::{Fail, Instance, Outcome};
-use crate::log::Logger;
-use crate::snapshot::Snapshot;
-use crate::state_machine::Interface;
+use crate::log::{Callback, Logger};
+use crate::state_machine::{Interface, Version};
 use crate::{FmuModel, InstantiateContext};
 use fmi_sys::fmi2 as sys;
 use model_description::{BaseType, Value};
-use std::collections::HashSet;
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::Mutex;
 
 pub use sys::{
     fmi2Boolean, fmi2Byte, fmi2CallbackFunctions, fmi2Component, fmi2FMUstate, fmi2Integer,
     fmi2Real, fmi2Status, fmi2StatusKind, fmi2String, fmi2Type, fmi2ValueReference,
 };
 
-const OK: fmi2Status = sys::fmi2Status_fmi2OK;
-const ERROR: fmi2Status = sys::fmi2Status_fmi2Error;
-
-/// Addresses of the instances alive in this process (this shared library). `None` when there
-/// are none, so that no allocation outlives the last instance: an importer may unload the
-/// library afterwards (found by valgrind: a set left allocated is lost at dlclose).
-static LIVE: Mutex<Option<HashSet<usize>>> = Mutex::new(None);
-
-fn live() -> std::sync::MutexGuard<'static, Option<HashSet<usize>>> {
-    LIVE.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-fn is_live(c: fmi2Component) -> bool {
-    live()
-        .as_ref()
-        .is_some_and(|set| set.contains(&(c as usize)))
-}
-
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
-    p.downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| p.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
-
-/// Runs `f` on the live instance `c`; logs failures with the function name and returns the
-/// FMI status. A panic puts the instance into the error state.
+/// Runs `f` on the live FMI 2.0 instance `c` (see [`ffi::with`]).
 ///
 /// # Safety
 /// `c` must be NULL or a pointer returned by `instantiate::<M>` (checked against the registry).
@@ -57,69 +27,8 @@ unsafe fn with<M: FmuModel>(
     func: &str,
     f: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
-    if c.is_null() || !is_live(c) {
-        // No instance means no logger to report through.
-        return ERROR;
-    }
-    // SAFETY: registered pointers come from Box::into_raw in instantiate and are removed from
-    // the registry before they are freed.
-    let inst = unsafe { &mut *(c as *mut Instance<M>) };
-    match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
-        Ok(Ok(())) => OK,
-        Ok(Err(Fail { status, message })) => {
-            inst.logger.log(status, &format!("{func}: {message}"));
-            status
-        }
-        Err(p) => {
-            inst.enter_error();
-            inst.logger.error(&format!(
-                "{func}: internal error (panic): {}",
-                panic_text(&*p)
-            ));
-            ERROR
-        }
-    }
-}
-
-/// A slice from a C array; NULL is fine only when `n == 0`.
-///
-/// # Safety
-/// `p` must point to `n` valid elements when not NULL.
-unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Outcome<&'a [T]> {
-    if n == 0 {
-        return Ok(&[]);
-    }
-    if p.is_null() {
-        return Err(Fail::error(format!("{what} is NULL but its length is {n}")));
-    }
-    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(Fail::error(format!("{what} length {n} is impossible")));
-    }
-    // SAFETY: the importer promises n valid elements.
-    Ok(unsafe { std::slice::from_raw_parts(p, n) })
-}
-
-/// # Safety
-/// `p` must point to `n` writable elements when not NULL.
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Outcome<&'a mut [T]> {
-    if n == 0 {
-        return Ok(&mut []);
-    }
-    if p.is_null() {
-        return Err(Fail::error(format!("{what} is NULL but its length is {n}")));
-    }
-    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(Fail::error(format!("{what} length {n} is impossible")));
-    }
-    // SAFETY: the importer promises n writable elements.
-    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
-}
-
-/// # Safety
-/// `s` must be NULL or a NUL-terminated string.
-unsafe fn cstr<'a>(s: fmi2String) -> Option<&'a CStr> {
-    // SAFETY: checked for NULL; the importer promises NUL termination.
-    (!s.is_null()).then(|| unsafe { CStr::from_ptr(s) })
+    // SAFETY: the contract of this function.
+    unsafe { ffi::with::<M>(c.cast(), Version::Fmi2, func, f) }.fmi2()
 }
 
 pub fn get_types_platform() -> *const c_char {
@@ -156,8 +65,7 @@ pub unsafe fn instantiate<M: FmuModel>(
             .map(CStr::to_owned)
             .unwrap_or_else(|| c"<NULL instance name>".to_owned());
         let logger = Logger::new(
-            cb.logger,
-            cb.componentEnvironment,
+            Callback::Fmi2(cb.logger, cb.componentEnvironment),
             logger_name,
             logging_on != 0,
         );
@@ -198,12 +106,8 @@ pub unsafe fn instantiate<M: FmuModel>(
             guid,
             resource_dir,
         };
-        match Instance::<M>::new(ctx, interface, logger) {
-            Ok(inst) => {
-                let ptr = Box::into_raw(Box::new(inst));
-                live().get_or_insert_with(HashSet::new).insert(ptr as usize);
-                ptr as fmi2Component
-            }
+        match Instance::<M>::new(ctx, interface, Version::Fmi2, logger) {
+            Ok(inst) => ffi::register(inst) as fmi2Component,
             Err((logger, msg)) => fail(logger, msg),
         }
     }));
@@ -213,29 +117,8 @@ pub unsafe fn instantiate<M: FmuModel>(
 /// # Safety
 /// C caller contract of `fmi2FreeInstance`.
 pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
-    if c.is_null() {
-        return;
-    }
-    let removed = {
-        let mut guard = live();
-        let removed = guard.as_mut().is_some_and(|set| set.remove(&(c as usize)));
-        if guard.as_ref().is_some_and(HashSet::is_empty) {
-            *guard = None;
-        }
-        removed
-    };
-    if !removed {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: the pointer was registered, so it came from Box::into_raw and is freed once.
-        let mut inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
-        for addr in inst.take_states() {
-            // SAFETY: registered state addresses come from Box::into_raw.
-            drop(unsafe { Box::from_raw(addr as *mut Snapshot) });
-        }
-        drop(inst);
-    }));
+    // SAFETY: the contract of this function.
+    unsafe { ffi::free::<M>(c.cast(), Version::Fmi2) }
 }
 
 /// # Safety
@@ -470,42 +353,14 @@ pub unsafe fn set_string<M: FmuModel>(
 /// C caller contract of `fmi2GetFMUstate`.
 pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
     // SAFETY: the contract of this function.
-    unsafe {
-        with::<M>(c, "fmi2GetFMUstate", |i| {
-            if state.is_null() {
-                return Err(Fail::error("FMUstate pointer is NULL"));
-            }
-            let existing = *state;
-            if existing.is_null() {
-                let new = i.get_state(None)?.expect("new state");
-                *state = i.adopt_state(new) as fmi2FMUstate;
-            } else if i.owns_state(existing as usize) {
-                i.get_state(Some(&mut *(existing as *mut Snapshot)))?;
-            } else {
-                return Err(Fail::error(
-                    "*FMUstate is neither NULL nor a state of this instance",
-                ));
-            }
-            Ok(())
-        })
-    }
+    unsafe { with::<M>(c, "fmi2GetFMUstate", |i| fmu_state::get(i, state)) }
 }
 
 /// # Safety
 /// C caller contract of `fmi2SetFMUstate`.
 pub unsafe fn set_fmu_state<M: FmuModel>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
     // SAFETY: the contract of this function.
-    unsafe {
-        with::<M>(c, "fmi2SetFMUstate", |i| {
-            if state.is_null() || !i.owns_state(state as usize) {
-                return Err(Fail::error(
-                    "FMUstate is NULL or was not created by this instance",
-                ));
-            }
-            let s = (*(state as *const Snapshot)).clone();
-            i.set_state(&s)
-        })
-    }
+    unsafe { with::<M>(c, "fmi2SetFMUstate", |i| fmu_state::set(i, state)) }
 }
 
 /// # Safety
@@ -515,19 +370,7 @@ pub unsafe fn free_fmu_state<M: FmuModel>(
     state: *mut fmi2FMUstate,
 ) -> fmi2Status {
     // SAFETY: the contract of this function.
-    unsafe {
-        with::<M>(c, "fmi2FreeFMUstate", |i| {
-            if state.is_null() || (*state).is_null() {
-                return Ok(()); // the standard: a NULL state is ignored
-            }
-            if !i.release_state(*state as usize) {
-                return Err(Fail::error("FMUstate was not created by this instance"));
-            }
-            drop(Box::from_raw(*state as *mut Snapshot));
-            *state = std::ptr::null_mut();
-            Ok(())
-        })
-    }
+    unsafe { with::<M>(c, "fmi2FreeFMUstate", |i| fmu_state::free(i, state)) }
 }
 
 /// # Safety
@@ -540,13 +383,7 @@ pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
     // SAFETY: the contract of this function.
     unsafe {
         with::<M>(c, "fmi2SerializedFMUstateSize", |i| {
-            if size.is_null() || state.is_null() || !i.owns_state(state as usize) {
-                return Err(Fail::error(
-                    "size is NULL, or FMUstate is NULL or not of this instance",
-                ));
-            }
-            *size = i.serialize(&*(state as *const Snapshot))?.len();
-            Ok(())
+            fmu_state::size(i, state, size)
         })
     }
 }
@@ -562,21 +399,7 @@ pub unsafe fn serialize_fmu_state<M: FmuModel>(
     // SAFETY: the contract of this function.
     unsafe {
         with::<M>(c, "fmi2SerializeFMUstate", |i| {
-            if state.is_null() || !i.owns_state(state as usize) {
-                return Err(Fail::error(
-                    "FMUstate is NULL or was not created by this instance",
-                ));
-            }
-            let bytes = i.serialize(&*(state as *const Snapshot))?;
-            if size < bytes.len() {
-                return Err(Fail::error(format!(
-                    "buffer of {size} bytes is smaller than the {} needed",
-                    bytes.len()
-                )));
-            }
-            let buf = slice_mut(out.cast::<u8>(), bytes.len(), "serializedState[]")?;
-            buf.copy_from_slice(&bytes);
-            Ok(())
+            fmu_state::serialize(i, state, out.cast(), size)
         })
     }
 }
@@ -592,22 +415,7 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
     // SAFETY: the contract of this function.
     unsafe {
         with::<M>(c, "fmi2DeSerializeFMUstate", |i| {
-            if state.is_null() {
-                return Err(Fail::error("FMUstate pointer is NULL"));
-            }
-            let data = slice(bytes.cast::<u8>(), size, "serializedState[]")?;
-            let snap = i.deserialize(data)?;
-            let existing = *state;
-            if existing.is_null() {
-                *state = i.adopt_state(Box::new(snap)) as fmi2FMUstate;
-            } else if i.owns_state(existing as usize) {
-                *(existing as *mut Snapshot) = snap;
-            } else {
-                return Err(Fail::error(
-                    "*FMUstate is neither NULL nor a state of this instance",
-                ));
-            }
-            Ok(())
+            fmu_state::deserialize(i, bytes.cast(), size, state)
         })
     }
 }
@@ -830,7 +638,7 @@ macro_rules! __export_fmi2_functions {
             #![allow(non_snake_case, clippy::missing_safety_doc)]
             use super::*;
             use std::ffi::c_char;
-            use $crate::abi::*;
+            use $crate::fmi2::*;
             type M = $m;
 
             #[no_mangle]

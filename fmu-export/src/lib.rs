@@ -10,7 +10,9 @@
 //!
 //! `unsafe` lives in [`abi`] only; [`instance`] is the safe logic behind it.
 
-pub mod abi;
+mod ffi;
+pub mod fmi2;
+pub mod fmi3;
 mod instance;
 mod log;
 mod snapshot;
@@ -20,10 +22,10 @@ mod values;
 
 pub use fmi_sys::fmi2 as sys;
 pub use instance::Instance;
-pub use log::{Category, Logger};
+pub use log::{Category, Logger, Status};
 pub use model_description::{ModelDescription, Value};
 pub use snapshot::Snapshot;
-pub use state_machine::{Interface, Mode};
+pub use state_machine::{Interface, Mode, Version};
 pub use uri::resource_dir_from_uri;
 pub use values::Values;
 
@@ -92,6 +94,16 @@ pub trait FmuModel: Send + Sized + 'static {
     /// Restores the model from variable values and internal state taken by
     /// [`FmuModel::internal_state`] of the same FMU.
     fn restore(&mut self, values: &Values, internal: &[f64]) -> Result<(), String>;
+}
+
+/// Emits every FMI 3.0 entry point (`fmi3InstantiateCoSimulation`, `fmi3DoStep`, ...) for
+/// `$model`, beside the FMI 2.0 ones of [`export_fmi2!`] in the same `cdylib`: the names
+/// differ, so one binary serves an FMI 2.0 and an FMI 3.0 archive.
+#[macro_export]
+macro_rules! export_fmi3 {
+    ($model:ty) => {
+        $crate::__export_fmi3_functions!($model);
+    };
 }
 
 /// Emits every FMI 2.0 entry point (`fmi2Instantiate`, `fmi2DoStep`, ...) for `$model`.

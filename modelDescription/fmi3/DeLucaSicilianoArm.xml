@@ -1,0 +1,207 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="3.0" modelName="DeLucaSicilianoArm" instantiationToken="{c7b9fd4a-2940-5af7-9577-ecde4fb41783}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+  <UnitDefinitions>
+    <Unit name="Hz">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="J">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m.s/rad">
+      <BaseUnit kg="1" m="2" s="-1" rad="-1"/>
+    </Unit>
+    <Unit name="N.m2">
+      <BaseUnit kg="1" m="3" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="kg/m">
+      <BaseUnit kg="1" m="-1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+      <DisplayUnit name="deg/s" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+      <DisplayUnit name="deg/s2" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusWarning" description="Messages of status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Messages of status fmi2Discard"/>
+    <Category name="logStatusError" description="Messages of status fmi2Error"/>
+    <Category name="logStatusFatal" description="Messages of status fmi2Fatal"/>
+    <Category name="logAll" description="All messages, including informational ones (fmi2OK)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>
+  <ModelVariables>
+    <Float64 name="time" valueReference="71" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="joint[1].torque" valueReference="0" description="Torque of the motor at joint 1, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
+    <Float64 name="joint[2].torque" valueReference="1" description="Torque of the motor at joint 2, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
+    <Float64 name="joint[1].angle" valueReference="2" description="Angle of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact" start="0.0" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[2].angle" valueReference="3" description="Angle of joint 2; its start value is the initial state" causality="output" variability="continuous" initial="exact" start="0.0" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[1].rate" valueReference="4" description="Angular rate of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact" start="0.0" unit="rad/s" displayUnit="deg/s"/>
+    <Float64 name="joint[2].rate" valueReference="5" description="Angular rate of joint 2; its start value is the initial state" causality="output" variability="continuous" initial="exact" start="0.0" unit="rad/s" displayUnit="deg/s"/>
+    <Float64 name="link[1].mode[1].q" valueReference="6" description="Modal coordinate 1 of link 1 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact" start="0.0" unit="m"/>
+    <Float64 name="link[1].mode[2].q" valueReference="7" description="Modal coordinate 2 of link 1 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact" start="0.0" unit="m"/>
+    <Float64 name="link[1].mode[1].rate" valueReference="8" description="Rate of modal coordinate 1 of link 1" causality="output" variability="continuous" initial="exact" start="0.0" unit="m/s"/>
+    <Float64 name="link[1].mode[2].rate" valueReference="9" description="Rate of modal coordinate 2 of link 1" causality="output" variability="continuous" initial="exact" start="0.0" unit="m/s"/>
+    <Float64 name="link[2].mode[1].q" valueReference="10" description="Modal coordinate 1 of link 2 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact" start="0.0" unit="m"/>
+    <Float64 name="link[2].mode[2].q" valueReference="11" description="Modal coordinate 2 of link 2 (shape normalised to the link mass)" causality="output" variability="continuous" initial="exact" start="0.0" unit="m"/>
+    <Float64 name="link[2].mode[1].rate" valueReference="12" description="Rate of modal coordinate 1 of link 2" causality="output" variability="continuous" initial="exact" start="0.0" unit="m/s"/>
+    <Float64 name="link[2].mode[2].rate" valueReference="13" description="Rate of modal coordinate 2 of link 2" causality="output" variability="continuous" initial="exact" start="0.0" unit="m/s"/>
+    <Float64 name="link[1].tip.x" valueReference="14" description="x of the tip of link 1 in the base frame" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="link[1].tip.y" valueReference="15" description="y of the tip of link 1 in the base frame" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="link[1].tip.deflection" valueReference="16" description="Tip deflection w(L) of link 1 in its own frame" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="link[1].tip.deflectionRate" valueReference="17" description="Rate of the tip deflection of link 1: the tip velocity relative to the link&apos;s base frame" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="link[2].tip.x" valueReference="18" description="x of the tip of link 2 in the base frame" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="link[2].tip.y" valueReference="19" description="y of the tip of link 2 in the base frame" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="link[2].tip.deflection" valueReference="20" description="Tip deflection w(L) of link 2 in its own frame" causality="output" variability="continuous" initial="calculated" unit="m"/>
+    <Float64 name="link[2].tip.deflectionRate" valueReference="21" description="Rate of the tip deflection of link 2: the tip velocity relative to the link&apos;s base frame" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
+    <Float64 name="tip.acceleration.tangential" valueReference="22" description="Acceleration of the last tip along the tip tangent, less gravity&apos;s component: what an accelerometer there reads" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="tip.acceleration.normal" valueReference="23" description="Acceleration of the last tip normal to the tip tangent, less gravity&apos;s component" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="energy.kinetic" valueReference="24" description="Kinetic energy of the arm" causality="output" variability="continuous" initial="calculated" unit="J"/>
+    <Float64 name="energy.potential" valueReference="25" description="Potential energy: elastic energy of the links plus, with gravity, the gravitational energy (zero with every mass at the base)" causality="output" variability="continuous" initial="calculated" unit="J"/>
+    <Float64 name="link[1].length" valueReference="26" description="Length of link 1" causality="parameter" variability="fixed" initial="exact" start="0.5" unit="m" min="2.2250738585072014e-308"/>
+    <Float64 name="link[1].massPerLength" valueReference="27" description="Mass per unit length of link 1" causality="parameter" variability="fixed" initial="exact" start="0.2" unit="kg/m" min="2.2250738585072014e-308"/>
+    <Float64 name="link[1].EI" valueReference="28" description="Flexural rigidity of link 1" causality="parameter" variability="fixed" initial="exact" start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
+    <Float64 name="link[1].dampingFactor" valueReference="29" description="Modal damping of link 1: D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact" start="0.1" min="0.0"/>
+    <Int32 name="link[1].modeShapes" valueReference="30" description="Assumed modes of link 1: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)" causality="parameter" variability="fixed" initial="exact" start="2" min="1" max="2"/>
+    <Float64 name="link[2].length" valueReference="31" description="Length of link 2" causality="parameter" variability="fixed" initial="exact" start="0.5" unit="m" min="2.2250738585072014e-308"/>
+    <Float64 name="link[2].massPerLength" valueReference="32" description="Mass per unit length of link 2" causality="parameter" variability="fixed" initial="exact" start="0.2" unit="kg/m" min="2.2250738585072014e-308"/>
+    <Float64 name="link[2].EI" valueReference="33" description="Flexural rigidity of link 2" causality="parameter" variability="fixed" initial="exact" start="1.0" unit="N.m2" min="2.2250738585072014e-308"/>
+    <Float64 name="link[2].dampingFactor" valueReference="34" description="Modal damping of link 2: D_jj = dampingFactor * sqrt(K_jj)" causality="parameter" variability="fixed" initial="exact" start="0.1" min="0.0"/>
+    <Int32 name="link[2].modeShapes" valueReference="35" description="Assumed modes of link 2: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)" causality="parameter" variability="fixed" initial="exact" start="2" min="1" max="2"/>
+    <Float64 name="hub[1].mass" valueReference="36" description="Mass of the hub at joint 1" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="kg" min="0.0"/>
+    <Float64 name="hub[2].mass" valueReference="37" description="Mass of the hub at joint 2" causality="parameter" variability="fixed" initial="exact" start="1.0" unit="kg" min="0.0"/>
+    <Float64 name="hub[1].inertia" valueReference="38" description="Rotor inertia of the hub at joint 1, turning with link 1" causality="parameter" variability="fixed" initial="exact" start="0.1" unit="kg.m2" min="0.0"/>
+    <Float64 name="hub[2].inertia" valueReference="39" description="Rotor inertia of the hub at joint 2, turning with link 2" causality="parameter" variability="fixed" initial="exact" start="0.1" unit="kg.m2" min="0.0"/>
+    <Float64 name="payload.mass" valueReference="40" description="Payload mass at the last tip" causality="parameter" variability="fixed" initial="exact" start="0.1" unit="kg" min="0.0"/>
+    <Float64 name="payload.inertia" valueReference="41" description="Payload inertia about its centre, at the last tip" causality="parameter" variability="fixed" initial="exact" start="0.0005" unit="kg.m2" min="0.0"/>
+    <Float64 name="solver.maxStep" valueReference="42" description="Largest integrator step inside fmi2DoStep" causality="parameter" variability="tunable" initial="exact" start="0.001" unit="s" min="2.2250738585072014e-308"/>
+    <Float64 name="solver.tolerance" valueReference="43" description="Relative and absolute error tolerance of the adaptive integrator" causality="parameter" variability="tunable" initial="exact" start="1e-6" min="2.2250738585072014e-308"/>
+    <Int32 name="solver.method" valueReference="44" description="Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock (ROS2, finite-difference Jacobian) for stiff arms" causality="parameter" variability="tunable" initial="exact" start="1" min="1" max="3"/>
+    <Float64 name="link[1].mode[1].frequency" valueReference="45" description="Natural frequency of mode 1 of link 1 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="link[1].mode[2].frequency" valueReference="46" description="Natural frequency of mode 2 of link 1 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="link[2].mode[1].frequency" valueReference="47" description="Natural frequency of mode 1 of link 2 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="link[2].mode[2].frequency" valueReference="48" description="Natural frequency of mode 2 of link 2 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated" unit="Hz"/>
+    <Float64 name="der(joint[1].angle)" valueReference="49" description="Time derivative of joint[1].angle" causality="local" variability="continuous" initial="calculated" unit="rad/s" displayUnit="deg/s" derivative="2"/>
+    <Float64 name="der(joint[2].angle)" valueReference="50" description="Time derivative of joint[2].angle" causality="local" variability="continuous" initial="calculated" unit="rad/s" displayUnit="deg/s" derivative="3"/>
+    <Float64 name="der(link[1].mode[1].q)" valueReference="51" description="Time derivative of link[1].mode[1].q" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="6"/>
+    <Float64 name="der(link[1].mode[2].q)" valueReference="52" description="Time derivative of link[1].mode[2].q" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="7"/>
+    <Float64 name="der(link[2].mode[1].q)" valueReference="53" description="Time derivative of link[2].mode[1].q" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="10"/>
+    <Float64 name="der(link[2].mode[2].q)" valueReference="54" description="Time derivative of link[2].mode[2].q" causality="local" variability="continuous" initial="calculated" unit="m/s" derivative="11"/>
+    <Float64 name="der(joint[1].rate)" valueReference="55" description="Time derivative of joint[1].rate" causality="local" variability="continuous" initial="calculated" unit="rad/s2" displayUnit="deg/s2" derivative="4"/>
+    <Float64 name="der(joint[2].rate)" valueReference="56" description="Time derivative of joint[2].rate" causality="local" variability="continuous" initial="calculated" unit="rad/s2" displayUnit="deg/s2" derivative="5"/>
+    <Float64 name="der(link[1].mode[1].rate)" valueReference="57" description="Time derivative of link[1].mode[1].rate" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="8"/>
+    <Float64 name="der(link[1].mode[2].rate)" valueReference="58" description="Time derivative of link[1].mode[2].rate" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="9"/>
+    <Float64 name="der(link[2].mode[1].rate)" valueReference="59" description="Time derivative of link[2].mode[1].rate" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="12"/>
+    <Float64 name="der(link[2].mode[2].rate)" valueReference="60" description="Time derivative of link[2].mode[2].rate" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="13"/>
+    <Float64 name="joint[1].viscousFriction" valueReference="61" description="Viscous friction b of joint 1: torque -b theta&apos;" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="N.m.s/rad" min="0.0"/>
+    <Float64 name="joint[1].coulombFriction" valueReference="62" description="Coulomb friction F_c of joint 1: torque -F_c tanh(theta&apos; / frictionVelocity)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="N.m" min="0.0"/>
+    <Float64 name="joint[1].frictionVelocity" valueReference="63" description="Rate scale v_s of joint 1&apos;s smoothed Coulomb friction (tanh)" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="rad/s" displayUnit="deg/s" min="2.2250738585072014e-308"/>
+    <Float64 name="joint[2].viscousFriction" valueReference="64" description="Viscous friction b of joint 2: torque -b theta&apos;" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="N.m.s/rad" min="0.0"/>
+    <Float64 name="joint[2].coulombFriction" valueReference="65" description="Coulomb friction F_c of joint 2: torque -F_c tanh(theta&apos; / frictionVelocity)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="N.m" min="0.0"/>
+    <Float64 name="joint[2].frictionVelocity" valueReference="66" description="Rate scale v_s of joint 2&apos;s smoothed Coulomb friction (tanh)" causality="parameter" variability="fixed" initial="exact" start="0.001" unit="rad/s" displayUnit="deg/s" min="2.2250738585072014e-308"/>
+    <Float64 name="gravity" valueReference="67" description="Gravitational acceleration in the plane of the arm (0: a horizontal arm)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s2" min="0.0"/>
+    <Float64 name="gravityDirection" valueReference="68" description="Direction of gravity in the base frame, from its x axis (-90 deg: a vertical plane, y up)" causality="parameter" variability="fixed" initial="exact" start="-1.5707963267948966" unit="rad" displayUnit="deg"/>
+    <Float64 name="link[1].root.bendingMoment" valueReference="69" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 1, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Float64 name="link[2].root.bendingMoment" valueReference="70" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 2, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+  </ModelVariables>
+  <ModelStructure>
+    <Output valueReference="2" dependencies=""/>
+    <Output valueReference="3" dependencies=""/>
+    <Output valueReference="4" dependencies=""/>
+    <Output valueReference="5" dependencies=""/>
+    <Output valueReference="6" dependencies=""/>
+    <Output valueReference="7" dependencies=""/>
+    <Output valueReference="8" dependencies=""/>
+    <Output valueReference="9" dependencies=""/>
+    <Output valueReference="10" dependencies=""/>
+    <Output valueReference="11" dependencies=""/>
+    <Output valueReference="12" dependencies=""/>
+    <Output valueReference="13" dependencies=""/>
+    <Output valueReference="14" dependencies=""/>
+    <Output valueReference="15" dependencies=""/>
+    <Output valueReference="16" dependencies=""/>
+    <Output valueReference="17" dependencies=""/>
+    <Output valueReference="18" dependencies=""/>
+    <Output valueReference="19" dependencies=""/>
+    <Output valueReference="20" dependencies=""/>
+    <Output valueReference="21" dependencies=""/>
+    <Output valueReference="22" dependencies="0 1"/>
+    <Output valueReference="23" dependencies="0 1"/>
+    <Output valueReference="24" dependencies=""/>
+    <Output valueReference="25" dependencies=""/>
+    <Output valueReference="69" dependencies=""/>
+    <Output valueReference="70" dependencies=""/>
+    <ContinuousStateDerivative valueReference="49" dependencies="4"/>
+    <ContinuousStateDerivative valueReference="50" dependencies="5"/>
+    <ContinuousStateDerivative valueReference="51" dependencies="8"/>
+    <ContinuousStateDerivative valueReference="52" dependencies="9"/>
+    <ContinuousStateDerivative valueReference="53" dependencies="12"/>
+    <ContinuousStateDerivative valueReference="54" dependencies="13"/>
+    <ContinuousStateDerivative valueReference="55" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
+    <ContinuousStateDerivative valueReference="56" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
+    <ContinuousStateDerivative valueReference="57" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
+    <ContinuousStateDerivative valueReference="58" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
+    <ContinuousStateDerivative valueReference="59" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
+    <ContinuousStateDerivative valueReference="60" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
+    <InitialUnknown valueReference="14"/>
+    <InitialUnknown valueReference="15"/>
+    <InitialUnknown valueReference="16"/>
+    <InitialUnknown valueReference="17"/>
+    <InitialUnknown valueReference="18"/>
+    <InitialUnknown valueReference="19"/>
+    <InitialUnknown valueReference="20"/>
+    <InitialUnknown valueReference="21"/>
+    <InitialUnknown valueReference="22"/>
+    <InitialUnknown valueReference="23"/>
+    <InitialUnknown valueReference="24"/>
+    <InitialUnknown valueReference="25"/>
+    <InitialUnknown valueReference="45"/>
+    <InitialUnknown valueReference="46"/>
+    <InitialUnknown valueReference="47"/>
+    <InitialUnknown valueReference="48"/>
+    <InitialUnknown valueReference="49"/>
+    <InitialUnknown valueReference="50"/>
+    <InitialUnknown valueReference="51"/>
+    <InitialUnknown valueReference="52"/>
+    <InitialUnknown valueReference="53"/>
+    <InitialUnknown valueReference="54"/>
+    <InitialUnknown valueReference="55"/>
+    <InitialUnknown valueReference="56"/>
+    <InitialUnknown valueReference="57"/>
+    <InitialUnknown valueReference="58"/>
+    <InitialUnknown valueReference="59"/>
+    <InitialUnknown valueReference="60"/>
+    <InitialUnknown valueReference="69"/>
+    <InitialUnknown valueReference="70"/>
+  </ModelStructure>
+</fmiModelDescription>

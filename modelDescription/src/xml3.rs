@@ -1,0 +1,149 @@
+//! The FMI 3.0 `modelDescription.xml` of the same variable table. What differs from FMI 2.0
+//! is the schema only: typed variable elements (`Float64`, `Int32`, ...) carrying their
+//! attributes, the independent variable `time`, value references (not indices) in
+//! `derivative` and ModelStructure, and the interface elements' attribute names.
+
+use crate::xml::{
+    boolean, causality, initial, shared_elements, structure, value_attributes, variability, Xml,
+};
+use crate::{BaseType, ModelDescription, ScalarVariable, Value};
+use quick_xml::events::{BytesDecl, Event};
+use quick_xml::Writer;
+
+/// ModelStructure's `valueReference` and `dependencies` of one unknown.
+fn unknown(v: &ScalarVariable) -> Vec<(&'static str, String)> {
+    let mut attrs = vec![("valueReference", v.value_reference.to_string())];
+    if let Some(deps) = &v.depends_on {
+        let list: Vec<String> = deps.iter().map(u32::to_string).collect();
+        attrs.push(("dependencies", list.join(" ")));
+    }
+    attrs
+}
+
+pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
+    let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
+    x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+    x.open(
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", "3.0".into()),
+            ("modelName", md.model_name.clone()),
+            ("instantiationToken", token.into()),
+            ("description", md.description.clone()),
+            ("generationTool", md.generation_tool.clone()),
+            ("version", md.version.clone()),
+            ("variableNamingConvention", "structured".into()),
+        ],
+    );
+    let c = md.capabilities;
+    let common = |x: &mut Vec<(&'static str, String)>| {
+        x.push(("modelIdentifier", md.model_identifier.clone()));
+        x.push(("needsExecutionTool", "false".into()));
+        x.push(("canBeInstantiatedOnlyOncePerProcess", "false".into()));
+        x.push((
+            "canGetAndSetFMUState",
+            boolean(c.can_get_and_set_fmu_state).into(),
+        ));
+        x.push((
+            "canSerializeFMUState",
+            boolean(c.can_serialize_fmu_state).into(),
+        ));
+        x.push(("providesDirectionalDerivatives", "false".into()));
+        x.push(("providesAdjointDerivatives", "false".into()));
+    };
+    if c.model_exchange {
+        // No event indicators and no discrete states: fmi3CompletedIntegratorStep has
+        // nothing to do.
+        let mut me = Vec::new();
+        common(&mut me);
+        me.push(("needsCompletedIntegratorStep", "false".into()));
+        x.empty("ModelExchange", &me);
+    }
+    let mut cs = Vec::new();
+    common(&mut cs);
+    cs.push((
+        "canHandleVariableCommunicationStepSize",
+        boolean(c.can_handle_variable_communication_step_size).into(),
+    ));
+    cs.push(("maxOutputDerivativeOrder", "0".into()));
+    // No events: an importer asking for event mode is refused at instantiation.
+    cs.push(("hasEventMode", "false".into()));
+    x.empty("CoSimulation", &cs);
+
+    shared_elements(&mut x, md, &["s"]);
+
+    x.open("ModelVariables", &[]);
+    // FMI 3.0 requires exactly one independent variable; its reference follows the table's.
+    x.empty(
+        "Float64",
+        &[
+            ("name", "time".into()),
+            ("valueReference", md.independent_reference().to_string()),
+            ("description", "Simulation time".into()),
+            ("causality", "independent".into()),
+            ("variability", "continuous".into()),
+            ("unit", "s".into()),
+        ],
+    );
+    for v in md.variables() {
+        let mut attrs = vec![
+            ("name", v.name.clone()),
+            ("valueReference", v.value_reference.to_string()),
+            ("description", v.description.clone()),
+            ("causality", causality(v.causality).into()),
+            ("variability", variability(v.variability).into()),
+        ];
+        if let Some(i) = v.initial {
+            attrs.push(("initial", initial(i).into()));
+        }
+        let mut values = value_attributes(v);
+        if let Some(state) = v.derivative_of {
+            // FMI 3.0: the state's value reference.
+            values.push(("derivative", state.to_string()));
+        }
+        match v.base_type {
+            BaseType::Real => {
+                attrs.extend(values);
+                x.empty("Float64", &attrs);
+            }
+            BaseType::Integer => {
+                attrs.extend(values);
+                x.empty("Int32", &attrs);
+            }
+            BaseType::Boolean => {
+                attrs.extend(values);
+                x.empty("Boolean", &attrs);
+            }
+            BaseType::String => {
+                // The start value of a String is a child element in FMI 3.0.
+                attrs.extend(values.into_iter().filter(|(k, _)| *k != "start"));
+                x.open("String", &attrs);
+                if let Some(Value::String(s)) = &v.start {
+                    x.empty("Start", &[("value", s.clone())]);
+                }
+                x.close("String");
+            }
+        }
+    }
+    x.close("ModelVariables");
+
+    let st = structure(md);
+    x.open("ModelStructure", &[]);
+    for v in st.outputs {
+        x.empty("Output", &unknown(v));
+    }
+    for v in st.derivatives {
+        x.empty("ContinuousStateDerivative", &unknown(v));
+    }
+    for v in st.initial_unknowns {
+        x.empty(
+            "InitialUnknown",
+            &[("valueReference", v.value_reference.to_string())],
+        );
+    }
+    x.close("ModelStructure");
+    x.close("fmiModelDescription");
+    let mut s = String::from_utf8(x.0.into_inner()).expect("XML writer emits UTF-8");
+    s.push('\n');
+    s
+}

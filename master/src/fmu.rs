@@ -1,15 +1,26 @@
-//! Loading an FMI 2.0 Co-Simulation FMU (a `.fmu` archive or an unpacked folder) and driving
-//! one instance of it. The C functions come from `fmi-sys`'s libloading bindings (the fmi-rs
-//! project); the `fmi` crate's importer is not used because its schema parser rejects
-//! schema-valid per-variable `<Annotations>` (docs/master.md).
+//! Loading an FMI 2.0 or FMI 3.0 FMU (a `.fmu` archive or an unpacked folder) and driving one
+//! instance of it, Co-Simulation or Model Exchange. The C functions come from `fmi-sys`'s
+//! libloading bindings (the fmi-rs project); the `fmi` crate's importer is not used because
+//! its schema parsers reject schema-valid files (per-variable `<Annotations>` in FMI 2.0,
+//! `Float64` units in FMI 3.0; docs/master.md). [`Instance`] offers one set of calls for both
+//! versions: the version-specific part is which C function each one calls.
 
 use crate::log::{drain, Message};
-use crate::model::ModelInfo;
+use crate::model::{FmiVersion, ModelInfo};
 use crate::temp::TempDir;
 use fmi_sys::fmi2 as sys;
-use std::ffi::CString;
+use fmi_sys::fmi3 as sys3;
+use std::ffi::{c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
+
+/// The loaded shared library, with the function table of its FMI version (one per FMU,
+/// behind an `Arc`: the size difference of the two tables does not matter).
+#[allow(clippy::large_enum_variant)]
+enum Binding {
+    Fmi2(sys::Fmi2Binding),
+    Fmi3(sys3::Fmi3Binding),
+}
 
 /// An FMU on disk: its model description and its loaded shared library.
 pub struct Fmu {
@@ -17,7 +28,7 @@ pub struct Fmu {
     pub info: ModelInfo,
     dir: PathBuf,
     _temp: Option<TempDir>,
-    binding: Arc<sys::Fmi2Binding>,
+    binding: Arc<Binding>,
 }
 
 /// Unpacks a zip archive (an `.fmu` or `.ssp`) into a new temporary folder.
@@ -72,6 +83,87 @@ fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<(), String> {
     }
 }
 
+/// The FMI 3.0 functions the master calls (both interfaces), checked at load like FMI 2.0's.
+fn check_symbols3(b: &sys3::Fmi3Binding, path: &Path) -> Result<(), String> {
+    let missing: Vec<&str> = [
+        (
+            "fmi3InstantiateCoSimulation",
+            b.fmi3InstantiateCoSimulation.is_ok(),
+        ),
+        ("fmi3FreeInstance", b.fmi3FreeInstance.is_ok()),
+        (
+            "fmi3EnterInitializationMode",
+            b.fmi3EnterInitializationMode.is_ok(),
+        ),
+        (
+            "fmi3ExitInitializationMode",
+            b.fmi3ExitInitializationMode.is_ok(),
+        ),
+        ("fmi3Terminate", b.fmi3Terminate.is_ok()),
+        ("fmi3Reset", b.fmi3Reset.is_ok()),
+        ("fmi3GetFloat64", b.fmi3GetFloat64.is_ok()),
+        ("fmi3SetFloat64", b.fmi3SetFloat64.is_ok()),
+        ("fmi3GetInt32", b.fmi3GetInt32.is_ok()),
+        ("fmi3SetInt32", b.fmi3SetInt32.is_ok()),
+        ("fmi3GetBoolean", b.fmi3GetBoolean.is_ok()),
+        ("fmi3SetBoolean", b.fmi3SetBoolean.is_ok()),
+        ("fmi3DoStep", b.fmi3DoStep.is_ok()),
+    ]
+    .into_iter()
+    .filter(|(_, ok)| !ok)
+    .map(|(n, _)| n)
+    .collect();
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{} does not export {}",
+            path.display(),
+            missing.join(", ")
+        ))
+    }
+}
+
+/// FMI 3.0's logger: the instance environment is the instance's name, so that messages reach
+/// the same collector as FMI 2.0's (fmi-sys's logger logs with module path "logger").
+unsafe extern "C" fn log3(
+    env: sys3::fmi3InstanceEnvironment,
+    status: sys3::fmi3Status,
+    _category: sys3::fmi3String,
+    message: sys3::fmi3String,
+) {
+    let name = if env.is_null() {
+        "<unknown instance>".to_string()
+    } else {
+        // SAFETY: env is the CString this master passed at instantiation; it outlives the
+        // instance.
+        unsafe { CStr::from_ptr(env as *const std::ffi::c_char) }
+            .to_string_lossy()
+            .into_owned()
+    };
+    let text = if message.is_null() {
+        String::new()
+    } else {
+        // SAFETY: the FMU passes a NUL-terminated message.
+        unsafe { CStr::from_ptr(message) }
+            .to_string_lossy()
+            .into_owned()
+    };
+    let level = match status {
+        sys3::fmi3Status_fmi3OK => log::Level::Info,
+        sys3::fmi3Status_fmi3Warning => log::Level::Warn,
+        _ => log::Level::Error,
+    };
+    log::logger().log(
+        &log::Record::builder()
+            .args(format_args!("{text}"))
+            .level(level)
+            .target(&name)
+            .module_path(Some("logger"))
+            .build(),
+    );
+}
+
 impl Fmu {
     /// Loads an `.fmu` archive or an unpacked FMU folder.
     pub fn load(path: &Path) -> Result<Fmu, String> {
@@ -90,10 +182,14 @@ impl Fmu {
         let xml = std::fs::read_to_string(&xml_path)
             .map_err(|e| format!("{}: cannot read modelDescription.xml: {e}", path.display()))?;
         let info = ModelInfo::parse(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let (folder, ext) = match info.fmi_version {
+            FmiVersion::Fmi2 => ("linux64", "so"),
+            FmiVersion::Fmi3 => ("x86_64-linux", "so"),
+        };
         let lib = dir
             .join("binaries")
-            .join("linux64")
-            .join(format!("{}.so", info.model_identifier));
+            .join(folder)
+            .join(format!("{}.{ext}", info.model_identifier));
         if !lib.exists() {
             return Err(format!(
                 "{}: no binary for this platform ({} is missing)",
@@ -101,11 +197,23 @@ impl Fmu {
                 lib.display()
             ));
         }
-        // SAFETY: loading a shared library runs its initialisers; an FMU is trusted code by
-        // the nature of FMI.
-        let binding = unsafe { sys::Fmi2Binding::new(&lib) }
-            .map_err(|e| format!("{}: cannot load {}: {e}", path.display(), lib.display()))?;
-        check_symbols(&binding, &lib)?;
+        let load_error = |e: &dyn std::fmt::Display| {
+            format!("{}: cannot load {}: {e}", path.display(), lib.display())
+        };
+        let binding = match info.fmi_version {
+            // SAFETY (both): loading a shared library runs its initialisers; an FMU is
+            // trusted code by the nature of FMI.
+            FmiVersion::Fmi2 => {
+                let b = unsafe { sys::Fmi2Binding::new(&lib) }.map_err(|e| load_error(&e))?;
+                check_symbols(&b, &lib)?;
+                Binding::Fmi2(b)
+            }
+            FmiVersion::Fmi3 => {
+                let b = unsafe { sys3::Fmi3Binding::new(&lib) }.map_err(|e| load_error(&e))?;
+                check_symbols3(&b, &lib)?;
+                Binding::Fmi3(b)
+            }
+        };
         Ok(Fmu {
             path: path.to_path_buf(),
             info,
@@ -113,6 +221,15 @@ impl Fmu {
             _temp: temp,
             binding: Arc::new(binding),
         })
+    }
+
+    /// FMI 3.0's resource path: the resources folder with a trailing separator.
+    fn resource_path(&self) -> String {
+        let abs = std::fs::canonicalize(self.dir.join("resources"))
+            .unwrap_or_else(|_| self.dir.join("resources"));
+        let mut p = abs.to_string_lossy().into_owned();
+        p.push(std::path::MAIN_SEPARATOR);
+        p
     }
 
     /// `file:` URI of the FMU's resources folder.
@@ -165,39 +282,87 @@ impl Fmu {
         logging_on: bool,
         model_exchange: bool,
     ) -> Result<Instance, String> {
-        let callbacks = Box::new(sys::fmi2CallbackFunctions {
-            logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
-            allocateMemory: Some(alloc),
-            freeMemory: Some(free),
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        });
         let cname =
             CString::new(name).map_err(|_| format!("instance name '{name}' contains NUL"))?;
         let guid =
             CString::new(self.info.guid.as_str()).map_err(|_| "GUID contains NUL".to_string())?;
-        let res = CString::new(self.resource_uri())
-            .map_err(|_| "resource path contains NUL".to_string())?;
-        // SAFETY: all pointers are valid NUL-terminated strings and a callback struct that
-        // lives as long as the instance (it is moved into it).
-        let c = unsafe {
-            self.binding.fmi2Instantiate(
-                cname.as_ptr(),
-                if model_exchange {
-                    sys::fmi2Type_fmi2ModelExchange
-                } else {
-                    sys::fmi2Type_fmi2CoSimulation
-                },
-                guid.as_ptr(),
-                res.as_ptr(),
-                &*callbacks,
-                0,
-                i32::from(logging_on),
-            )
+        let mut callbacks = None;
+        let c = match &*self.binding {
+            Binding::Fmi2(b) => {
+                let cb = Box::new(sys::fmi2CallbackFunctions {
+                    logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+                    allocateMemory: Some(alloc),
+                    freeMemory: Some(free),
+                    stepFinished: None,
+                    componentEnvironment: std::ptr::null_mut(),
+                });
+                let res = CString::new(self.resource_uri())
+                    .map_err(|_| "resource path contains NUL".to_string())?;
+                // SAFETY: all pointers are valid NUL-terminated strings and a callback struct
+                // that lives as long as the instance (it is moved into it).
+                let c = unsafe {
+                    b.fmi2Instantiate(
+                        cname.as_ptr(),
+                        if model_exchange {
+                            sys::fmi2Type_fmi2ModelExchange
+                        } else {
+                            sys::fmi2Type_fmi2CoSimulation
+                        },
+                        guid.as_ptr(),
+                        res.as_ptr(),
+                        &*cb,
+                        0,
+                        i32::from(logging_on),
+                    )
+                };
+                callbacks = Some(cb);
+                c
+            }
+            Binding::Fmi3(b) => {
+                let res = CString::new(self.resource_path())
+                    .map_err(|_| "resource path contains NUL".to_string())?;
+                // The logger's environment is the instance name (kept in the instance).
+                let env = cname.as_ptr() as *mut c_void;
+                // SAFETY: valid NUL-terminated strings that outlive the call, the name for
+                // as long as the instance; no intermediate variables.
+                unsafe {
+                    if model_exchange {
+                        b.fmi3InstantiateModelExchange(
+                            cname.as_ptr(),
+                            guid.as_ptr(),
+                            res.as_ptr(),
+                            false,
+                            logging_on,
+                            env,
+                            Some(log3),
+                        )
+                    } else {
+                        b.fmi3InstantiateCoSimulation(
+                            cname.as_ptr(),
+                            guid.as_ptr(),
+                            res.as_ptr(),
+                            false,
+                            logging_on,
+                            false,
+                            false,
+                            std::ptr::null(),
+                            0,
+                            env,
+                            Some(log3),
+                            None,
+                        )
+                    }
+                }
+            }
         };
         if c.is_null() {
+            let func = match (&*self.binding, model_exchange) {
+                (Binding::Fmi2(_), _) => "fmi2Instantiate",
+                (Binding::Fmi3(_), false) => "fmi3InstantiateCoSimulation",
+                (Binding::Fmi3(_), true) => "fmi3InstantiateModelExchange",
+            };
             return Err(format!(
-                "fmi2Instantiate of {name} ({}) failed{}",
+                "{func} of {name} ({}) failed{}",
                 self.path.display(),
                 log_tail(name)
             ));
@@ -208,6 +373,7 @@ impl Fmu {
             _name: cname,
             binding: self.binding.clone(),
             _callbacks: callbacks,
+            experiment: (0.0, None),
         })
     }
 }
@@ -248,31 +414,67 @@ pub fn log_tail(instance: &str) -> String {
 
 /// One running FMU instance.
 pub struct Instance {
-    c: sys::fmi2Component,
+    c: *mut c_void,
     pub name: String,
     _name: CString,
-    binding: Arc<sys::Fmi2Binding>,
-    _callbacks: Box<sys::fmi2CallbackFunctions>,
+    binding: Arc<Binding>,
+    /// FMI 2.0's callbacks, which must live as long as the instance.
+    _callbacks: Option<Box<sys::fmi2CallbackFunctions>>,
+    /// Start and stop time: FMI 3.0 takes them at fmi3EnterInitializationMode.
+    experiment: (f64, Option<f64>),
 }
 
-// SAFETY: an FMI 2.0 instance may be used from any thread as long as calls are not
-// concurrent (the standard's rule); `Instance` is only ever used through `&mut`.
+// SAFETY: an FMI instance may be used from any thread as long as calls are not concurrent
+// (the standard's rule); `Instance` is only ever used through `&mut`.
 unsafe impl Send for Instance {}
 
+/// Calls the FMI 2.0 or the FMI 3.0 function of the instance's binding and checks the
+/// status. Both arms are unsafe C calls with the instance's live pointer and arguments that
+/// satisfy the function's contract (slices passed with their own lengths).
+macro_rules! call {
+    ($self:ident, $name2:literal => |$b2:ident| $e2:expr, $name3:literal => |$b3:ident| $e3:expr) => {{
+        match &*$self.binding {
+            // SAFETY: see the macro's documentation.
+            Binding::Fmi2($b2) => {
+                let s = unsafe { $e2 };
+                $self.check($name2, s)
+            }
+            // SAFETY: see the macro's documentation.
+            Binding::Fmi3($b3) => {
+                let s = unsafe { $e3 };
+                $self.check($name3, s)
+            }
+        }
+    }};
+}
+
 impl Instance {
-    fn check(&self, what: &str, status: sys::fmi2Status) -> Result<(), String> {
+    pub fn fmi_version(&self) -> FmiVersion {
+        match &*self.binding {
+            Binding::Fmi2(_) => FmiVersion::Fmi2,
+            Binding::Fmi3(_) => FmiVersion::Fmi3,
+        }
+    }
+
+    /// OK and Warning pass; anything else is an error with the instance's recent log. The
+    /// status numbers are the same in FMI 2.0 and 3.0 (3.0 has no Pending).
+    fn check(&self, what: &str, status: u32) -> Result<(), String> {
+        let prefix = match self.fmi_version() {
+            FmiVersion::Fmi2 => "fmi2",
+            FmiVersion::Fmi3 => "fmi3",
+        };
         match status {
             sys::fmi2Status_fmi2OK | sys::fmi2Status_fmi2Warning => Ok(()),
             s => {
                 let name = match s {
-                    sys::fmi2Status_fmi2Discard => "fmi2Discard",
-                    sys::fmi2Status_fmi2Error => "fmi2Error",
-                    sys::fmi2Status_fmi2Fatal => "fmi2Fatal",
-                    sys::fmi2Status_fmi2Pending => "fmi2Pending",
-                    _ => "an unknown status",
+                    sys::fmi2Status_fmi2Discard => "Discard",
+                    sys::fmi2Status_fmi2Error => "Error",
+                    sys::fmi2Status_fmi2Fatal => "Fatal",
+                    sys::fmi2Status_fmi2Pending => "Pending",
+                    _ => " an unknown status",
                 };
                 Err(format!(
-                    "{what} of {} returned {name}{}",
+                    "{what} of {} returned {prefix}{name}{}",
                     self.name,
                     log_tail(&self.name)
                 ))
@@ -280,138 +482,146 @@ impl Instance {
         }
     }
 
+    /// `fmi2SetupExperiment`; with FMI 3.0 the times are kept for fmi3EnterInitializationMode.
     pub fn setup(&mut self, start: f64, stop: Option<f64>) -> Result<(), String> {
-        // SAFETY: c is a live component of this binding.
-        let s = unsafe {
-            self.binding.fmi2SetupExperiment(
-                self.c,
-                0,
-                0.0,
-                start,
-                i32::from(stop.is_some()),
-                stop.unwrap_or(0.0),
-            )
-        };
-        self.check("fmi2SetupExperiment", s)
+        self.experiment = (start, stop);
+        match &*self.binding {
+            Binding::Fmi2(b) => {
+                // SAFETY: c is a live component of this binding.
+                let s = unsafe {
+                    b.fmi2SetupExperiment(
+                        self.c,
+                        0,
+                        0.0,
+                        start,
+                        i32::from(stop.is_some()),
+                        stop.unwrap_or(0.0),
+                    )
+                };
+                self.check("fmi2SetupExperiment", s)
+            }
+            Binding::Fmi3(_) => Ok(()),
+        }
     }
 
     pub fn enter_initialization(&mut self) -> Result<(), String> {
-        // SAFETY: as above.
-        let s = unsafe { self.binding.fmi2EnterInitializationMode(self.c) };
-        self.check("fmi2EnterInitializationMode", s)
+        let (start, stop) = self.experiment;
+        call!(self,
+            "fmi2EnterInitializationMode" => |b| b.fmi2EnterInitializationMode(self.c),
+            "fmi3EnterInitializationMode" => |b| b.fmi3EnterInitializationMode(
+                self.c, false, 0.0, start, stop.is_some(), stop.unwrap_or(0.0)))
     }
 
     pub fn exit_initialization(&mut self) -> Result<(), String> {
-        // SAFETY: as above.
-        let s = unsafe { self.binding.fmi2ExitInitializationMode(self.c) };
-        self.check("fmi2ExitInitializationMode", s)
+        call!(self,
+            "fmi2ExitInitializationMode" => |b| b.fmi2ExitInitializationMode(self.c),
+            "fmi3ExitInitializationMode" => |b| b.fmi3ExitInitializationMode(self.c))
     }
 
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
-        // SAFETY: slices of equal length; the FMU reads vrs.len() elements.
-        let s = unsafe {
-            self.binding
-                .fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.check("fmi2SetReal", s)
+        let n = vrs.len().min(values.len());
+        call!(self,
+            "fmi2SetReal" => |b| b.fmi2SetReal(self.c, vrs.as_ptr(), n, values.as_ptr()),
+            "fmi3SetFloat64" => |b| b.fmi3SetFloat64(self.c, vrs.as_ptr(), n, values.as_ptr(), n))
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
-        // SAFETY: slices of equal length; the FMU writes vrs.len() elements.
-        let s = unsafe {
-            self.binding
-                .fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        };
-        self.check("fmi2GetReal", s)
+        let n = vrs.len().min(out.len());
+        call!(self,
+            "fmi2GetReal" => |b| b.fmi2GetReal(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
+            "fmi3GetFloat64" => |b| b.fmi3GetFloat64(self.c, vrs.as_ptr(), n, out.as_mut_ptr(), n))
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), String> {
-        // SAFETY: as set_real.
-        let s = unsafe {
-            self.binding
-                .fmi2SetInteger(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.check("fmi2SetInteger", s)
+        let n = vrs.len().min(values.len());
+        call!(self,
+            "fmi2SetInteger" => |b| b.fmi2SetInteger(self.c, vrs.as_ptr(), n, values.as_ptr()),
+            "fmi3SetInt32" => |b| b.fmi3SetInt32(self.c, vrs.as_ptr(), n, values.as_ptr(), n))
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), String> {
-        // SAFETY: as get_real.
-        let s = unsafe {
-            self.binding
-                .fmi2GetInteger(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        };
-        self.check("fmi2GetInteger", s)
+        let n = vrs.len().min(out.len());
+        call!(self,
+            "fmi2GetInteger" => |b| b.fmi2GetInteger(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
+            "fmi3GetInt32" => |b| b.fmi3GetInt32(self.c, vrs.as_ptr(), n, out.as_mut_ptr(), n))
     }
 
+    /// Booleans as FMI 2.0's `int`s (FMI 3.0's `bool`s converted here).
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), String> {
-        // SAFETY: as set_real.
-        let s = unsafe {
-            self.binding
-                .fmi2SetBoolean(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr())
-        };
-        self.check("fmi2SetBoolean", s)
+        let n = vrs.len().min(values.len());
+        let bools: Vec<bool> = values.iter().map(|v| *v != 0).collect();
+        call!(self,
+            "fmi2SetBoolean" => |b| b.fmi2SetBoolean(self.c, vrs.as_ptr(), n, values.as_ptr()),
+            "fmi3SetBoolean" => |b| b.fmi3SetBoolean(self.c, vrs.as_ptr(), n, bools.as_ptr(), n))
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), String> {
-        // SAFETY: as get_real.
-        let s = unsafe {
-            self.binding
-                .fmi2GetBoolean(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr())
-        };
-        self.check("fmi2GetBoolean", s)
+        let n = vrs.len().min(out.len());
+        let mut bools = vec![false; n];
+        call!(self,
+            "fmi2GetBoolean" => |b| b.fmi2GetBoolean(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
+            "fmi3GetBoolean" => |b| b.fmi3GetBoolean(self.c, vrs.as_ptr(), n, bools.as_mut_ptr(), n))?;
+        if self.fmi_version() == FmiVersion::Fmi3 {
+            for (o, b) in out.iter_mut().zip(bools) {
+                *o = i32::from(b);
+            }
+        }
+        Ok(())
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
-        // SAFETY: as above.
-        let s = unsafe { self.binding.fmi2DoStep(self.c, t, h, 1) };
+        let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+        let r = call!(self,
+            "fmi2DoStep" => |b| b.fmi2DoStep(self.c, t, h, 1),
+            "fmi3DoStep" => |b| b.fmi3DoStep(self.c, t, h, true, &mut event, &mut terminate, &mut early, &mut last));
         // The context is formatted only on failure: this runs every step.
-        self.check("fmi2DoStep", s)
-            .map_err(|e| e.replacen("fmi2DoStep", &format!("fmi2DoStep(t = {t}, h = {h})"), 1))
+        r.map_err(|e| e.replacen("DoStep", &format!("DoStep(t = {t}, h = {h})"), 1))?;
+        if terminate || early {
+            return Err(format!(
+                "fmi3DoStep(t = {t}, h = {h}) of {} asked to terminate or returned early at \
+                 {last}: this master runs FMUs to the end of each step",
+                self.name
+            ));
+        }
+        Ok(())
     }
 
     pub fn reset(&mut self) -> Result<(), String> {
-        // SAFETY: as above.
-        let s = unsafe { self.binding.fmi2Reset(self.c) };
-        self.check("fmi2Reset", s)
+        call!(self,
+            "fmi2Reset" => |b| b.fmi2Reset(self.c),
+            "fmi3Reset" => |b| b.fmi3Reset(self.c))
     }
 
     // --- Model Exchange ---
 
     pub fn set_time(&mut self, t: f64) -> Result<(), String> {
-        // SAFETY: as above.
-        let s = unsafe { self.binding.fmi2SetTime(self.c, t) };
-        self.check("fmi2SetTime", s)
+        call!(self,
+            "fmi2SetTime" => |b| b.fmi2SetTime(self.c, t),
+            "fmi3SetTime" => |b| b.fmi3SetTime(self.c, t))
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
-        // SAFETY: the FMU reads x.len() elements.
-        let s = unsafe {
-            self.binding
-                .fmi2SetContinuousStates(self.c, x.as_ptr(), x.len())
-        };
-        self.check("fmi2SetContinuousStates", s)
+        call!(self,
+            "fmi2SetContinuousStates" => |b| b.fmi2SetContinuousStates(self.c, x.as_ptr(), x.len()),
+            "fmi3SetContinuousStates" => |b| b.fmi3SetContinuousStates(self.c, x.as_ptr(), x.len()))
     }
 
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), String> {
-        // SAFETY: the FMU writes x.len() elements.
-        let s = unsafe {
-            self.binding
-                .fmi2GetContinuousStates(self.c, x.as_mut_ptr(), x.len())
-        };
-        self.check("fmi2GetContinuousStates", s)
+        call!(self,
+            "fmi2GetContinuousStates" => |b| b.fmi2GetContinuousStates(self.c, x.as_mut_ptr(), x.len()),
+            "fmi3GetContinuousStates" => |b| b.fmi3GetContinuousStates(self.c, x.as_mut_ptr(), x.len()))
     }
 
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
-        // SAFETY: the FMU writes dx.len() elements.
-        let s = unsafe {
-            self.binding
-                .fmi2GetDerivatives(self.c, dx.as_mut_ptr(), dx.len())
-        };
-        self.check("fmi2GetDerivatives", s)
+        call!(self,
+            "fmi2GetDerivatives" => |b| b.fmi2GetDerivatives(self.c, dx.as_mut_ptr(), dx.len()),
+            "fmi3GetContinuousStateDerivatives" => |b| b.fmi3GetContinuousStateDerivatives(
+                self.c, dx.as_mut_ptr(), dx.len()))
     }
 
-    /// `fmi2NewDiscreteStates`; returns whether the FMU needs another event iteration, and
-    /// refuses FMUs that request events this master does not handle.
+    /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`; returns whether the FMU needs
+    /// another event iteration, and refuses FMUs that request events this master does not
+    /// handle.
     pub fn new_discrete_states(&mut self) -> Result<bool, String> {
         let mut info = sys::fmi2EventInfo {
             newDiscreteStatesNeeded: 0,
@@ -421,35 +631,44 @@ impl Instance {
             nextEventTimeDefined: 0,
             nextEventTime: 0.0,
         };
-        // SAFETY: info is a valid, writable struct.
-        let s = unsafe { self.binding.fmi2NewDiscreteStates(self.c, &mut info) };
-        self.check("fmi2NewDiscreteStates", s)?;
-        if info.terminateSimulation != 0 || info.nextEventTimeDefined != 0 {
+        let mut f3 = [false; 5];
+        let [a, b3, d, e, f] = &mut f3;
+        let mut next = 0.0;
+        call!(self,
+            "fmi2NewDiscreteStates" => |b| b.fmi2NewDiscreteStates(self.c, &mut info),
+            "fmi3UpdateDiscreteStates" => |b| b.fmi3UpdateDiscreteStates(self.c, a, b3, d, e, f, &mut next))?;
+        let (needed, terminate, timed) = match self.fmi_version() {
+            FmiVersion::Fmi2 => (
+                info.newDiscreteStatesNeeded != 0,
+                info.terminateSimulation != 0,
+                info.nextEventTimeDefined != 0,
+            ),
+            FmiVersion::Fmi3 => (f3[0], f3[1], f3[4]),
+        };
+        if terminate || timed {
             return Err(format!(
                 "{} asks for time events or termination: continuous coupling handles FMUs \
                  without events only",
                 self.name
             ));
         }
-        Ok(info.newDiscreteStatesNeeded != 0)
+        Ok(needed)
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Result<(), String> {
-        // SAFETY: as above.
-        let s = unsafe { self.binding.fmi2EnterContinuousTimeMode(self.c) };
-        self.check("fmi2EnterContinuousTimeMode", s)
+        call!(self,
+            "fmi2EnterContinuousTimeMode" => |b| b.fmi2EnterContinuousTimeMode(self.c),
+            "fmi3EnterContinuousTimeMode" => |b| b.fmi3EnterContinuousTimeMode(self.c))
     }
 
-    /// `fmi2CompletedIntegratorStep`; an FMU that asks for an event is refused.
+    /// `fmi2/3CompletedIntegratorStep`; an FMU that asks for an event is refused.
     pub fn completed_integrator_step(&mut self) -> Result<(), String> {
         let (mut event, mut stop) = (0, 0);
-        // SAFETY: both out-pointers are valid.
-        let s = unsafe {
-            self.binding
-                .fmi2CompletedIntegratorStep(self.c, 1, &mut event, &mut stop)
-        };
-        self.check("fmi2CompletedIntegratorStep", s)?;
-        if event != 0 || stop != 0 {
+        let (mut event3, mut stop3) = (false, false);
+        call!(self,
+            "fmi2CompletedIntegratorStep" => |b| b.fmi2CompletedIntegratorStep(self.c, 1, &mut event, &mut stop),
+            "fmi3CompletedIntegratorStep" => |b| b.fmi3CompletedIntegratorStep(self.c, true, &mut event3, &mut stop3))?;
+        if event != 0 || stop != 0 || event3 || stop3 {
             return Err(format!(
                 "{} asks for an event or termination after an integrator step: continuous \
                  coupling handles FMUs without events only",
@@ -460,15 +679,20 @@ impl Instance {
     }
 
     pub fn terminate(&mut self) -> Result<(), String> {
-        // SAFETY: as above.
-        let s = unsafe { self.binding.fmi2Terminate(self.c) };
-        self.check("fmi2Terminate", s)
+        call!(self,
+            "fmi2Terminate" => |b| b.fmi2Terminate(self.c),
+            "fmi3Terminate" => |b| b.fmi3Terminate(self.c))
     }
 }
 
 impl Drop for Instance {
     fn drop(&mut self) {
         // SAFETY: c is live and freed exactly once, here.
-        unsafe { self.binding.fmi2FreeInstance(self.c) };
+        unsafe {
+            match &*self.binding {
+                Binding::Fmi2(b) => b.fmi2FreeInstance(self.c),
+                Binding::Fmi3(b) => b.fmi3FreeInstance(self.c),
+            }
+        };
     }
 }

@@ -142,3 +142,107 @@ fn every_packaged_fmu_runs_in_the_fmi_crate_as_in_our_master() {
         assert_eq!(rows, ours, "{name}: the two importers disagree");
     }
 }
+
+fn fmu3(name: &str) -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmus/fmi3/{name}.fmu"));
+    assert!(
+        p.exists(),
+        "{} is missing: run `flexarm package`",
+        p.display()
+    );
+    p
+}
+
+/// Unpacks the FMI 3.0 archive and hands it to the `fmi` crate. Its schema (fmi-schema 0.8)
+/// lacks the `unit` and `displayUnit` attributes of `Float64` that the FMI 3.0 XSD has
+/// (fmi3RealVariableAttributes) and refuses the file for them; checked here, and the two
+/// attributes are then dropped from the copy that crate reads (nothing else changes, and the
+/// binary is the packaged one).
+fn fmi3_import(name: &str) -> fmi::fmi3::import::Fmi3Import {
+    use fmi::schema::traits::FmiModelDescription as _;
+    use fmi::traits::FmiImport as _;
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = std::fs::File::open(fmu3(name)).expect("open the archive");
+    zip::ZipArchive::new(file)
+        .and_then(|mut z| z.extract(dir.path()))
+        .expect("unzip");
+    let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml")).expect("XML");
+    let refused = fmi::fmi3::schema::Fmi3ModelDescription::deserialize(&xml)
+        .expect_err("fmi-schema 0.8 refuses Float64 units (if it stops, drop the workaround)");
+    assert!(
+        refused.to_string().contains("unit"),
+        "{name}: the fmi crate refuses the XML for another reason: {refused}"
+    );
+    let mut stripped = String::with_capacity(xml.len());
+    for line in xml.lines() {
+        let mut l = line.to_string();
+        if l.trim_start().starts_with("<Float64 ") {
+            for attr in [" unit=\"", " displayUnit=\""] {
+                if let Some(a) = l.find(attr) {
+                    let b =
+                        a + attr.len() + l[a + attr.len()..].find('"').expect("closing quote") + 1;
+                    l.replace_range(a..b, "");
+                }
+            }
+        }
+        stripped.push_str(&l);
+        stripped.push('\n');
+    }
+    fmi::fmi3::import::Fmi3Import::new(dir, &stripped)
+        .unwrap_or_else(|e| panic!("{name}: the fmi crate cannot read the FMI 3.0 XML: {e}"))
+}
+
+/// The FMI 3.0 archive through the `fmi` crate's FMI 3.0 importer, with the same value
+/// references (the archives share the variable table) and the same calls.
+fn run_fmi_crate_fmi3(name: &str, inputs: &[u32], outputs: &[u32]) -> Vec<Vec<f64>> {
+    use fmi::fmi3::{CoSimulation as _, Common as _, Fmi3Model as _, GetSet as _};
+    let import = fmi3_import(name);
+    let md = import.model_description();
+    assert_eq!(md.fmi_version, "3.0");
+    let mut inst = import
+        .instantiate_cs("fmi-rs", false, true, false, false, &[])
+        .unwrap_or_else(|e| panic!("{name}: instantiate: {e}"));
+    inst.enter_initialization_mode(None, 0.0, None)
+        .expect("enter init");
+    let reference = Fmu::load(&fmu(name)).expect("the FMI 2.0 archive");
+    for (p, v) in parameters(name) {
+        let vr = reference.info.variable(p).expect("parameter").vr;
+        inst.set_float64(&[vr], &[v]).expect("set parameter");
+    }
+    inst.exit_initialization_mode().expect("exit init");
+    let mut rows = Vec::new();
+    let mut u = vec![0.0; inputs.len()];
+    let mut y = vec![0.0; outputs.len()];
+    let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
+    for k in 0..STEPS {
+        let t = k as f64 * H;
+        for (j, v) in u.iter_mut().enumerate() {
+            *v = input(j, t);
+        }
+        inst.set_float64(inputs, &u).expect("set inputs");
+        inst.do_step(
+            t,
+            H,
+            true,
+            &mut event,
+            &mut terminate,
+            &mut early,
+            &mut last,
+        )
+        .unwrap_or_else(|e| panic!("{name}: step at {t}: {e}"));
+        assert!(!event && !terminate && !early && last == t + H);
+        inst.get_float64(outputs, &mut y).expect("get outputs");
+        rows.push(y.clone());
+    }
+    inst.terminate().expect("terminate");
+    rows
+}
+
+#[test]
+fn every_fmi3_fmu_runs_in_the_fmi_crate_as_its_fmi2_archive() {
+    for name in FMUS {
+        let (inputs, outputs, rows) = run_fmi_crate(name);
+        let rows3 = run_fmi_crate_fmi3(name, &inputs, &outputs);
+        assert_eq!(rows, rows3, "{name}: FMI 3.0 and FMI 2.0 disagree");
+    }
+}

@@ -209,3 +209,62 @@ def test_clear_errors_for_bad_options_and_files(tmp_path):
     bad.write_text("<ssd:SystemStructureDescription")
     assert "not well-formed" in failing(tmp_path, bad)
     assert "cannot read" in failing(tmp_path, tmp_path / "absent.ssd")
+
+
+@pytest.fixture(scope="module")
+def spring3(tmp_path_factory):
+    """The hand-written FMI 3.0 C FMU (tests/c/Spring3), compiled into an unpacked FMU folder."""
+    d = tmp_path_factory.mktemp("fmu3") / "Spring3"
+    (d / "binaries" / "x86_64-linux").mkdir(parents=True)
+    (d / "resources").mkdir()
+    shutil.copy(ROOT / "tests" / "c" / "Spring3" / "modelDescription.xml", d)
+    subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-o",
+                    str(d / "binaries" / "x86_64-linux" / "Spring3.so"),
+                    str(ROOT / "tests" / "c" / "Spring3" / "spring3.c")], check=True)
+    return d
+
+
+@pytest.mark.parametrize("arm_version", [2, 3])
+def test_a_third_party_fmi3_fmu_drives_our_arm(tmp_path, spring3, arm_version):
+    """A mixed system: the C FMU (FMI 3.0, direct feedthrough torque = -k angle - d rate)
+    closes joint 1 of the De Luca arm (its FMI 2.0 archive, and its FMI 3.0 one). At every row
+    the recorded torque is the spring's law of the recorded joint state (the feedthrough is
+    ordered after the arm), and the arm released from 0.3 rad swings back towards 0."""
+    arm = FMUS / "DeLucaSicilianoArm.fmu" if arm_version == 2 else FMUS / "fmi3" / "DeLucaSicilianoArm.fmu"
+    params = ('<ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>'
+              '<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" '
+              'version="1.0" name="p"><ssv:Parameters>'
+              '<ssv:Parameter name="joint[1].angle"><ssv:Real value="0.3"/></ssv:Parameter>'
+              '</ssv:Parameters></ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>'
+              '</ssd:ParameterBindings>')
+    system = ssd(tmp_path, [("arm", arm, params), ("spring", spring3, "")],
+                 [("arm", "joint[1].angle", "spring", "angle"), ("arm", "joint[1].rate", "spring", "rate"),
+                  ("spring", "torque", "arm", "joint[1].torque")], stop=6.0)
+    r, out = flexarm_run(system, tmp_path, "--output-interval", 0.01)
+    assert r.returncode == 0, r.stderr
+    res = read_csv(out)
+    theta, omega, tau = res["arm.joint[1].angle"], res["arm.joint[1].rate"], res["spring.torque"]
+    assert theta[0] == 0.3
+    assert np.max(np.abs(tau - (-0.2 * theta - 0.05 * omega))) < 1e-15
+    assert np.min(theta) < 0.0 < np.max(theta), "the spring swings the arm through 0"
+    assert np.max(np.abs(theta[-100:])) < 0.3
+
+
+def test_the_fmi3_scenarios_run_as_the_fmi2_ones(tmp_path):
+    """Every FMU of the De Luca Fig. 4 loop from its FMI 3.0 archive: the same CSV, in both
+    couplings."""
+    text = (SCENARIOS / "deluca-fig4.ssd").read_text().replace("../target/fmus/", "../target/fmus/fmi3/")
+    assert text.count("fmus/fmi3/") == 3
+    mixed = SCENARIOS / ".test-fig4-fmi3.ssd"
+    mixed.write_text(text)
+    try:
+        for coupling in (["--coupling", "co-simulation"], ["--coupling", "continuous", "--tolerance", "1e-8"]):
+            (tmp_path / "a").mkdir(exist_ok=True)
+            (tmp_path / "b").mkdir(exist_ok=True)
+            r3, out3 = flexarm_run(mixed, tmp_path / "a", "--stop", 2.0, *coupling)
+            assert r3.returncode == 0, r3.stderr
+            r2, out2 = flexarm_run(SCENARIOS / "deluca-fig4.ssd", tmp_path / "b", "--stop", 2.0, *coupling)
+            assert r2.returncode == 0, r2.stderr
+            assert out3.read_text() == out2.read_text(), coupling
+    finally:
+        mixed.unlink()

@@ -1,6 +1,6 @@
-"""The black-box robustness suite (robustness.py) over every packaged FMU, one driver process
-per FMU and one forked child per case. Prints the summary table; writes it to
-out/robustness-summary.md."""
+"""The black-box robustness suites over every packaged FMU, one driver process per FMU and one
+forked child per case: robustness.py on the FMI 2.0 archives, robustness3.py on the FMI 3.0
+ones. Prints the summary table; writes it to out/robustness-summary.md."""
 
 import json
 import sys
@@ -10,6 +10,7 @@ import pytest
 from conftest import ALL, ROOT, fmu_path, run
 
 RESULTS = {}
+RESULTS3 = {}
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -30,17 +31,32 @@ def test_every_case_is_handled_without_crash_or_hang(name, tmp_path):
     assert s["crashes"] == 0 and s["hangs"] == 0 and s["cases"] >= 40
 
 
+@pytest.mark.parametrize("name", ALL)
+def test_fmi3_every_case_is_handled_without_crash_or_hang(name):
+    r = run([sys.executable, "robustness3.py", fmu_path(name, 3)], cwd=ROOT / "tests" / "python",
+            env={"PATH": "/usr/bin:/bin"})
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout.splitlines()[-1])
+    RESULTS3[name] = report
+    bad = {k: v["outcome"] for k, v in report["cases"].items() if v["outcome"] != "ok"}
+    assert not bad, bad
+    s = report["summary"]
+    assert s["crashes"] == 0 and s["hangs"] == 0 and s["cases"] >= 40
+
+
 def test_summary_table():
-    if len(RESULTS) != len(ALL):
+    if len(RESULTS) != len(ALL) or len(RESULTS3) != len(ALL):
         pytest.skip("the per-FMU runs did not all complete")
-    lines = ["| FMU | cases | fmi2Error returned | passed | failed | crashes | hangs |", "|---|---|---|---|---|---|---|"]
+    lines = ["| FMU | FMI | cases | errors returned | passed | failed | crashes | hangs |",
+             "|---|---|---|---|---|---|---|---|"]
     total = {"cases": 0, "errors_returned": 0, "passed": 0, "failed": 0, "crashes": 0, "hangs": 0}
-    for name in ALL:
-        s = RESULTS[name]["summary"]
-        lines.append(f"| {name} | {s['cases']} | {s['errors_returned']} | {s['passed']} | {s['failed']} | {s['crashes']} | {s['hangs']} |")
-        for k in total:
-            total[k] += s[k]
-    lines.append(f"| all | {total['cases']} | {total['errors_returned']} | {total['passed']} | {total['failed']} | {total['crashes']} | {total['hangs']} |")
+    for version, results in (("2.0", RESULTS), ("3.0", RESULTS3)):
+        for name in ALL:
+            s = results[name]["summary"]
+            lines.append(f"| {name} | {version} | {s['cases']} | {s['errors_returned']} | {s['passed']} | {s['failed']} | {s['crashes']} | {s['hangs']} |")
+            for k in total:
+                total[k] += s[k]
+    lines.append(f"| all | both | {total['cases']} | {total['errors_returned']} | {total['passed']} | {total['failed']} | {total['crashes']} | {total['hangs']} |")
     table = "\n".join(lines)
     print("\n" + table)
     out = ROOT / "out"

@@ -319,6 +319,46 @@ fn run_continuous(s: &Scenario, path: &Path, quiet: bool) -> Result<(Results, f6
     Ok((r, started.elapsed().as_secs_f64()))
 }
 
+/// The scenario with every FMU taken from its FMI 3.0 archive (`target/fmus/fmi3/`), written
+/// to `dir`; returns the largest difference from the FMI 2.0 run `r2` over every column and row
+/// (0 when the two are the same numbers) and the number of values compared.
+fn fmi3_difference(
+    path: &Path,
+    fmus: &Path,
+    dir: &Path,
+    opts: &RunOptions,
+    r2: &Results,
+) -> Result<(f64, usize), String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let fmi3_dir = fmus.join("fmi3");
+    let rewritten = text.replace(
+        "source=\"../target/fmus/",
+        &format!("source=\"{}/", fmi3_dir.display()),
+    );
+    if rewritten == text {
+        return Err(format!("{}: no FMU source to rewrite", path.display()));
+    }
+    let name = path.file_name().ok_or("scenario path has no file name")?;
+    let p3 = dir.join(name);
+    std::fs::write(&p3, rewritten).map_err(|e| format!("cannot write {}: {e}", p3.display()))?;
+    let r3 = run_one(&p3, opts);
+    let _ = std::fs::remove_file(&p3);
+    let r3 = r3?;
+    if r3.names != r2.names || r3.rows.len() != r2.rows.len() {
+        return Err("the FMI 3.0 run records other columns or rows".into());
+    }
+    let mut max: f64 = 0.0;
+    let mut n = 0;
+    for (a, b) in r2.rows.iter().zip(&r3.rows) {
+        for (x, y) in a.iter().zip(b) {
+            max = max.max((x - y).abs());
+            n += 1;
+        }
+    }
+    Ok((max, n))
+}
+
 fn pct(ours: f64, paper: f64) -> String {
     format!("{:+.0} %", 100.0 * (ours / paper - 1.0))
 }
@@ -336,6 +376,7 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
     let mut khorrami = HashMap::new();
     let mut deluca_me = HashMap::new();
     let mut khorrami_me = HashMap::new();
+    let mut fmi3 = Vec::new();
     for s in scenarios::all() {
         let path = scen_dir.join(format!("{}.ssd", s.name));
         if !quiet {
@@ -344,6 +385,11 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
         let started = std::time::Instant::now();
         let r = run_one(&path, &opts).map_err(|e| format!("{}: {e}", s.name))?;
         let wall = started.elapsed().as_secs_f64();
+        fmi3.push((
+            s.name,
+            fmi3_difference(&path, &fmus, out, &opts, &r)
+                .map_err(|e| format!("{} (FMI 3.0): {e}", s.name))?,
+        ));
         let csv = out.join(format!("{}.csv", s.name));
         r.write_csv(&csv)?;
         figure(&s, &r, &out.join(format!("{}.png", s.name)))?;
@@ -448,6 +494,7 @@ pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
         &at_1ms,
         &paper_gain,
         &damping,
+        &fmi3,
     );
     let path = out.join("report.md");
     std::fs::write(&path, report).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -472,6 +519,7 @@ fn write_report(
     at_1ms: &[(&str, String)],
     paper_gain: &Result<Khorrami, String>,
     damping: &str,
+    fmi3: &[(&str, (f64, usize))],
 ) -> String {
     let (deluca, fine, khorrami) = (runs.deluca, runs.fine, runs.khorrami);
     let me = runs.deluca_me;
@@ -652,6 +700,16 @@ fn write_report(
     let _ = writeln!(s, "**Communication step.** With its modes free, joint 2 of this arm has an effective inertia near 1e-4 kg m2. The PD's rate gain of 20 N.m.s/rad then puts a closed-loop pole near -1e5 1/s, the inner loop one near -4e3 1/s, and a loop sampled at step h is unstable once |pole| h exceeds about 2. At 1 ms:\n");
     for (n, outcome) in at_1ms {
         let _ = writeln!(s, "- {n}: {outcome}");
+    }
+    let _ = writeln!(s, "\n## FMI 3.0\n");
+    let _ = writeln!(s, "Every scenario again with every FMU taken from its FMI 3.0 archive (`target/fmus/fmi3/`, the same binaries behind the fmi3* functions): the largest difference from the FMI 2.0 run over every recorded value.\n");
+    let _ = writeln!(
+        s,
+        "| scenario | values compared | max difference FMI 3.0 - FMI 2.0 |"
+    );
+    let _ = writeln!(s, "|---|---|---|");
+    for (n, (diff, count)) in fmi3 {
+        let _ = writeln!(s, "| {n} | {count} | {diff:e} |");
     }
     s
 }

@@ -10,6 +10,7 @@
 //!
 //! `unsafe` lives in [`abi`] only; [`instance`] is the safe logic behind it.
 
+pub mod declare;
 mod ffi;
 pub mod fmi2;
 pub mod fmi3;
@@ -23,7 +24,7 @@ mod values;
 pub use fmi_sys::fmi2 as sys;
 pub use instance::Instance;
 pub use log::{Category, Logger, Status};
-pub use model_description::{ModelDescription, Value};
+pub use model_description::{ModelDescription, ScalarVariable, Value};
 pub use snapshot::Snapshot;
 pub use state_machine::{Interface, Mode, Version};
 pub use uri::resource_dir_from_uri;
@@ -94,6 +95,83 @@ pub trait FmuModel: Send + Sized + 'static {
     /// Restores the model from variable values and internal state taken by
     /// [`FmuModel::internal_state`] of the same FMU.
     fn restore(&mut self, values: &Values, internal: &[f64]) -> Result<(), String>;
+
+    /// The variable table of the FMU as packaged (what `flexarm package-crate` writes into
+    /// `modelDescription.xml`). The default is the table of an instance made without
+    /// resources; a model configured by its `resources/` overrides it.
+    fn describe() -> Result<ModelDescription, String> {
+        let ctx = InstantiateContext {
+            instance_name: "describe".into(),
+            guid: String::new(),
+            resource_dir: None,
+        };
+        Ok(Self::instantiate(&ctx)?.description().clone())
+    }
+}
+
+/// What `fmu_export_describe` returns: the FMI 2.0 XML, the FMI 3.0 XML or the HTML
+/// documentation of [`FmuModel::describe`]'s table; NULL (after printing why to stderr) if the
+/// model cannot describe itself. Called by the packager, never by an importer.
+#[doc(hidden)]
+pub fn describe_text<M: FmuModel>(what: u32) -> *mut std::ffi::c_char {
+    let text = std::panic::catch_unwind(|| -> Result<String, String> {
+        let md = M::describe()?;
+        md.validate()?;
+        match what {
+            2 => Ok(md.to_xml()),
+            3 => Ok(md.to_xml3()),
+            0 => Ok(md.to_html()),
+            other => Err(format!("fmu_export_describe: unknown request {other}")),
+        }
+    });
+    match text {
+        Ok(Ok(t)) => std::ffi::CString::new(t).map_or(std::ptr::null_mut(), |c| c.into_raw()),
+        Ok(Err(e)) => {
+            eprintln!("the model cannot describe itself: {e}");
+            std::ptr::null_mut()
+        }
+        Err(_) => {
+            eprintln!("the model panicked while describing itself");
+            std::ptr::null_mut()
+        }
+    }
+}
+
+/// Frees a string of [`describe_text`].
+///
+/// # Safety
+/// `p` must be NULL or a pointer returned by [`describe_text`], freed once.
+#[doc(hidden)]
+pub unsafe fn free_describe_text(p: *mut std::ffi::c_char) {
+    if !p.is_null() {
+        // SAFETY: the contract of this function.
+        drop(unsafe { std::ffi::CString::from_raw(p) });
+    }
+}
+
+/// Everything an FMU crate exports: the FMI 2.0 and FMI 3.0 entry points of `$model`
+/// ([`export_fmi2!`], [`export_fmi3!`]) and the `fmu_export_describe` query that
+/// `flexarm package-crate` uses to write the model description. Use it once, in the `cdylib`.
+#[macro_export]
+macro_rules! export_fmu {
+    ($model:ty) => {
+        $crate::export_fmi2!($model);
+        $crate::export_fmi3!($model);
+        /// The packager's query (see `fmu_export::describe_text`); not an FMI function.
+        #[no_mangle]
+        pub extern "C" fn fmu_export_describe(what: u32) -> *mut std::ffi::c_char {
+            $crate::describe_text::<$model>(what)
+        }
+        /// Frees a string of `fmu_export_describe`.
+        ///
+        /// # Safety
+        /// `p` must come from `fmu_export_describe`, freed once.
+        #[no_mangle]
+        pub unsafe extern "C" fn fmu_export_free(p: *mut std::ffi::c_char) {
+            // SAFETY: the contract of this function.
+            unsafe { $crate::free_describe_text(p) }
+        }
+    };
 }
 
 /// Emits every FMI 3.0 entry point (`fmi3InstantiateCoSimulation`, `fmi3DoStep`, ...) for

@@ -55,6 +55,24 @@ pub enum Value {
     String(String),
 }
 
+impl From<f64> for Value {
+    fn from(x: f64) -> Self {
+        Value::Real(x)
+    }
+}
+
+impl From<i32> for Value {
+    fn from(x: i32) -> Self {
+        Value::Integer(x)
+    }
+}
+
+impl From<bool> for Value {
+    fn from(x: bool) -> Self {
+        Value::Boolean(x)
+    }
+}
+
 impl Value {
     pub fn base_type(&self) -> BaseType {
         match self {
@@ -129,7 +147,8 @@ impl ScalarVariable {
         v
     }
     /// A continuous input with a start value.
-    pub fn input(mut self, start: Value) -> Self {
+    pub fn input(mut self, start: impl Into<Value>) -> Self {
+        let start = start.into();
         self.causality = Causality::Input;
         if self.base_type != BaseType::Real {
             self.variability = Variability::Discrete;
@@ -165,7 +184,8 @@ impl ScalarVariable {
         self
     }
     /// A parameter set before initialisation (`variability="fixed"`).
-    pub fn fixed(mut self, start: Value) -> Self {
+    pub fn fixed(mut self, start: impl Into<Value>) -> Self {
+        let start = start.into();
         self.causality = Causality::Parameter;
         self.variability = Variability::Fixed;
         self.initial = Some(Initial::Exact);
@@ -173,7 +193,8 @@ impl ScalarVariable {
         self
     }
     /// A parameter that may change between communication steps (`variability="tunable"`).
-    pub fn tunable(mut self, start: Value) -> Self {
+    pub fn tunable(mut self, start: impl Into<Value>) -> Self {
+        let start = start.into();
         self.causality = Causality::Parameter;
         self.variability = Variability::Tunable;
         self.initial = Some(Initial::Exact);
@@ -305,6 +326,8 @@ pub struct ModelDescription {
     pub capabilities: Capabilities,
     pub default_experiment: Option<DefaultExperiment>,
     variables: Vec<ScalarVariable>,
+    /// Units beyond the built-in table ([`unit_definition`]), defined by the model.
+    units: Vec<(&'static str, BaseUnit)>,
 }
 
 impl ModelDescription {
@@ -318,7 +341,24 @@ impl ModelDescription {
             capabilities: Capabilities::default(),
             default_experiment: None,
             variables: Vec::new(),
+            units: Vec::new(),
         }
+    }
+
+    /// Defines a unit the built-in table lacks (e.g. `"rpm"` or `"degC"`), by its SI
+    /// decomposition; variables may then use it.
+    pub fn define_unit(&mut self, name: &'static str, base: BaseUnit) {
+        self.units.retain(|(n, _)| *n != name);
+        self.units.push((name, base));
+    }
+
+    /// The SI decomposition of `name`: a unit this model defined, or the built-in table's.
+    pub fn base_unit(&self, name: &str) -> Option<BaseUnit> {
+        self.units
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, b)| *b)
+            .or_else(|| unit_definition(name))
     }
 
     /// Appends a variable, assigns it the next value reference and returns that reference.
@@ -413,7 +453,7 @@ impl ModelDescription {
                 return Err(ctx("only Real variables can be continuous"));
             }
             if let Some(u) = v.unit {
-                if unit_definition(u).is_none() {
+                if self.base_unit(u).is_none() {
                     return Err(ctx(&format!("unit '{u}' has no definition")));
                 }
             }

@@ -1,16 +1,30 @@
-//! SI decomposition of every unit a flexarm FMU may use (FMI 2.0 `BaseUnit`).
+//! SI decomposition of the units an FMU may use (FMI `BaseUnit`): a built-in table of
+//! mechanical and electrical units; a model may define more (`ModelDescription::define_unit`).
 
-/// Exponents of the SI base units (and rad), as in FMI 2.0's `BaseUnit` element.
+/// Exponents of the SI base units (and rad), as in the `BaseUnit` element of FMI 2.0 and 3.0.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BaseUnit {
     pub kg: i32,
     pub m: i32,
     pub s: i32,
+    /// Ampere.
+    pub a: i32,
     pub rad: i32,
 }
 
 const fn bu(kg: i32, m: i32, s: i32, rad: i32) -> BaseUnit {
-    BaseUnit { kg, m, s, rad }
+    BaseUnit {
+        kg,
+        m,
+        s,
+        a: 0,
+        rad,
+    }
+}
+
+/// An electrical unit: `bu` with an ampere exponent.
+const fn el(kg: i32, m: i32, s: i32, a: i32, rad: i32) -> BaseUnit {
+    BaseUnit { kg, m, s, a, rad }
 }
 
 /// The base-unit decomposition of a unit name, or `None` if the unit is unknown.
@@ -35,6 +49,14 @@ pub fn unit_definition(name: &str) -> Option<BaseUnit> {
         "N.m.s/rad" => bu(1, 2, -1, -1),
         "rad/(m.s)" => bu(0, -1, -1, 1),
         "J" => bu(1, 2, -2, 0),
+        "W" => bu(1, 2, -3, 0),
+        "A" => el(0, 0, 0, 1, 0),
+        "A/s" => el(0, 0, -1, 1, 0),
+        "V" => el(1, 2, -3, -1, 0),
+        "Ohm" => el(1, 2, -3, -2, 0),
+        "H" => el(1, 2, -2, -2, 0),
+        "N.m/A" => el(1, 2, -2, -1, 0),
+        "V.s/rad" => el(1, 2, -2, -1, -1),
         _ => return None,
     })
 }

@@ -1,8 +1,8 @@
 //! `modelDescription.xml` and `documentation/index.html` writers.
 
 use crate::{
-    display_unit, unit_definition, BaseType, Causality, Initial, ModelDescription, ScalarVariable,
-    Value, Variability, LOG_CATEGORIES,
+    display_unit, BaseType, Causality, Initial, ModelDescription, ScalarVariable, Value,
+    Variability, LOG_CATEGORIES,
 };
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
@@ -172,13 +172,19 @@ pub(crate) fn shared_elements(x: &mut Xml, md: &ModelDescription, extra_units: &
     if !units.is_empty() {
         x.open("UnitDefinitions", &[]);
         for u in units {
-            let b = unit_definition(u).unwrap_or_default();
+            let b = md.base_unit(u).unwrap_or_default();
             x.open("Unit", &[("name", u.into())]);
-            let attrs: Vec<(&str, String)> = [("kg", b.kg), ("m", b.m), ("s", b.s), ("rad", b.rad)]
-                .into_iter()
-                .filter(|(_, e)| *e != 0)
-                .map(|(k, e)| (k, e.to_string()))
-                .collect();
+            let attrs: Vec<(&str, String)> = [
+                ("kg", b.kg),
+                ("m", b.m),
+                ("s", b.s),
+                ("A", b.a),
+                ("rad", b.rad),
+            ]
+            .into_iter()
+            .filter(|(_, e)| *e != 0)
+            .map(|(k, e)| (k, e.to_string()))
+            .collect();
             x.empty("BaseUnit", &attrs);
             if let Some((name, factor)) = display_unit(u) {
                 x.empty(

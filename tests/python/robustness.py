@@ -372,12 +372,15 @@ def cases(f):
         expect(f.call("fmi2GetReal", c, None, 0, None), OK, "nothing asked")
         logged("is NULL but its length is")
 
+    has_config = any(os.path.exists(f"{f.dir}/resources/{c}") for c in ("controller.json", "arm.json"))
     for which, kwargs, frag in [("null_callbacks", {"callbacks": False}, None), ("null_instance_name", {"name": None}, "instanceName"),
                                 ("empty_instance_name", {"name": b""}, "instanceName"), ("empty_guid", {"guid": b""}, "GUID mismatch"),
                                 ("wrong_guid", {"guid": b"{00000000-0000-0000-0000-000000000000}"}, "GUID mismatch"),
                                 ("bad_fmu_type", {"fmu_type": 7}, "neither Model Exchange"),
                                 ("remote_resource_uri", {"resources": b"http://example.invalid/resources"}, "not a file: URI"),
                                 ("missing_resources", {"resources": b"file:///nonexistent/resources"}, "cannot read")]:
+        if which == "missing_resources" and not has_config:
+            continue  # an FMU that reads nothing from resources/ may run without them
         def make(kwargs=kwargs, frag=frag):
             def run():
                 assert not f.instantiate(**kwargs), "instantiate must refuse"
@@ -391,13 +394,16 @@ def cases(f):
         c = f.lib.fmi2Instantiate(b"x", 1, f.guid.encode(), None, C.byref(f.callbacks), 0, 0)
         assert c, "with no resource location the built-in configuration of this GUID is used"
 
-    config = "arm.json" if os.path.exists(f"{f.dir}/resources/arm.json") and not os.path.exists(f"{f.dir}/resources/controller.json") else "controller.json"
-    original = open(f"{f.dir}/resources/{config}").read()
-    for which, text, frag in [("truncated", original[: len(original) // 2], "invalid"),
+    # A configuration in resources/ (flexarm's own FMUs): broken copies of it must be refused.
+    # Other FMUs (a user's, made with fmu-export: any FMU path works) may have none.
+    configs = [c for c in ("controller.json", "arm.json") if os.path.exists(f"{f.dir}/resources/{c}")]
+    config = configs[0] if configs else None
+    original = open(f"{f.dir}/resources/{config}").read() if config else ""
+    for which, text, frag in ([] if not config else [("truncated", original[: len(original) // 2], "invalid"),
                               ("wrong_types", wrong_types(original), "invalid"),
                               ("not_json", "\x00\xff garbage", "invalid"),
                               ("empty", "", "invalid")] + (
-            [("unsatisfiable_mode_count", original.replace('"modes": 2', '"modes": 1000', 1), "modes")] if '"modes": 2' in original else []):
+            [("unsatisfiable_mode_count", original.replace('"modes": 2', '"modes": 1000', 1), "modes")] if '"modes": 2' in original else [])):
         def make(text=text, frag=frag):
             def run():
                 d = tempfile.mkdtemp()

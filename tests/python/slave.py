@@ -12,8 +12,8 @@ from conftest import fmu_path
 
 
 class Slave:
-    def __init__(self, name, start=None, instance=None, start_time=0.0, fmi=2):
-        path = fmu_path(name, fmi)
+    def __init__(self, name, start=None, instance=None, start_time=0.0, fmi=2, path=None):
+        path = path or fmu_path(name, fmi)
         self.fmi = fmi
         self.md = read_model_description(path)
         self.dir = extract(path, unzipdir=tempfile.mkdtemp())

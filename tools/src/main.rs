@@ -4,6 +4,7 @@ mod animate;
 mod bench;
 mod catalogue;
 mod design;
+mod export;
 mod package;
 mod plot;
 mod reproduce;
@@ -39,6 +40,22 @@ enum Cmd {
         /// Use the libraries already built instead of running cargo build.
         #[arg(long)]
         no_build: bool,
+        /// Platforms to build and package (linux64, win64), comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "linux64,win64")]
+        platforms: Vec<package::Platform>,
+        /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).
+        #[arg(long)]
+        native_linux: bool,
+    },
+    /// Package a crate of yours whose cdylib uses fmu_export::export_fmu!: build it (linux64,
+    /// win64) and write <out>/<id>.fmu (FMI 2.0) and <out>/fmi3/<id>.fmu (FMI 3.0), the model
+    /// description taken from the built library's own variable table.
+    PackageCrate {
+        /// The crate's folder (or its Cargo.toml).
+        dir: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "target/fmus")]
+        out: PathBuf,
         /// Platforms to build and package (linux64, win64), comma separated.
         #[arg(long, value_delimiter = ',', default_value = "linux64,win64")]
         platforms: Vec<package::Platform>,
@@ -159,6 +176,26 @@ fn run(cli: Cli) -> Result<(), String> {
                 native_linux,
             };
             for path in package::package_all(&out, &build, no_build)? {
+                println!("wrote {}", path.display());
+            }
+            Ok(())
+        }
+        Cmd::PackageCrate {
+            dir,
+            out,
+            platforms,
+            native_linux,
+        } => {
+            let out = if out.is_relative() {
+                package::workspace_root().join(out)
+            } else {
+                out
+            };
+            let build = package::Build {
+                platforms,
+                native_linux,
+            };
+            for path in export::package_crate(&dir, &out, &build)? {
                 println!("wrote {}", path.display());
             }
             Ok(())

@@ -99,7 +99,7 @@ impl Platform {
     }
 
     /// The shared library cargo writes for `stem`, and the file name it takes in an FMU.
-    fn library(self, stem: &str, native_linux: bool) -> PathBuf {
+    pub fn library(self, stem: &str, native_linux: bool) -> PathBuf {
         match self {
             Platform::Linux64 if native_linux => {
                 target_dir().join("release").join(format!("lib{stem}.so"))
@@ -151,11 +151,15 @@ fn cross_dir() -> PathBuf {
     target_dir().join("cross")
 }
 
-fn packages(specs: &[FmuSpec]) -> Vec<&'static str> {
+/// The cargo arguments that select what to build: `-p` for each package of ours.
+fn packages(specs: &[FmuSpec]) -> Vec<String> {
     let mut packages: Vec<&str> = specs.iter().map(|s| s.package).collect();
     packages.sort_unstable();
     packages.dedup();
     packages
+        .into_iter()
+        .flat_map(|p| ["-p".to_string(), p.to_string()])
+        .collect()
 }
 
 /// A program on PATH (or at an absolute path), if it exists.
@@ -195,23 +199,22 @@ fn run_cargo(mut cmd: Command, what: &str) -> Result<(), String> {
 }
 
 /// The host's own cargo, building for the host.
-fn build_native(packages: &[&str], what: &str) -> Result<(), String> {
+fn build_native(select: &[String], what: &str) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
     cmd.current_dir(workspace_root())
-        .args(["build", "--release", "--lib"]);
-    for p in packages {
-        cmd.args(["-p", p]);
-    }
+        .args(["build", "--release", "--lib", "--target-dir"])
+        .arg(target_dir())
+        .args(select);
     run_cargo(cmd, what)
 }
 
 /// linux64: cargo-zigbuild with the glibc 2.17 baseline (zig from the `ziglang` wheel; both
 /// installed into `.venv` by tools/setup.sh), or the host's cargo with `native_linux`.
-fn build_linux64(packages: &[&str], native: bool) -> Result<(), String> {
+fn build_linux64(select: &[String], native: bool) -> Result<(), String> {
     let root = workspace_root();
     if native {
-        return build_native(packages, "linux64 (native glibc)");
+        return build_native(select, "linux64 (native glibc)");
     }
     let venv = root.join(".venv").join("bin");
     let zigbuild = find_program("cargo-zigbuild")
@@ -230,10 +233,10 @@ fn build_linux64(packages: &[&str], native: bool) -> Result<(), String> {
     cmd.current_dir(&root)
         .env("PATH", path)
         .args(["zigbuild", "--release", "--lib", "--target"])
-        .arg(format!("{LINUX_TARGET}.{LINUX_GLIBC}"));
-    for p in packages {
-        cmd.args(["-p", p]);
-    }
+        .arg(format!("{LINUX_TARGET}.{LINUX_GLIBC}"))
+        .arg("--target-dir")
+        .arg(target_dir())
+        .args(select);
     // bindgen (in fmi-sys) parses the FMI headers with libclang; under zigbuild it needs
     // clang's own headers and the system's C headers spelled out.
     let clang = std::fs::read_dir("/usr/lib")
@@ -259,7 +262,7 @@ fn build_linux64(packages: &[&str], native: bool) -> Result<(), String> {
 /// win64: a rustup-installed `x86_64-pc-windows-gnu` target if there is one; else Debian's
 /// Rust (`rustc-web`, `cargo-web`, `rust-web-src`) compiling std for the target
 /// (`-Z build-std`); both link with mingw-w64.
-fn build_win64(packages: &[&str]) -> Result<(), String> {
+fn build_win64(select: &[String]) -> Result<(), String> {
     let root = workspace_root();
     let gcc = find_program(MINGW_GCC).ok_or(
         "cannot build win64: the mingw-w64 linker x86_64-w64-mingw32-gcc is missing \
@@ -302,10 +305,8 @@ fn build_win64(packages: &[&str]) -> Result<(), String> {
     cmd.current_dir(&root)
         .arg("--target-dir")
         .arg(cross_dir())
-        .env("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", &gcc);
-    for p in packages {
-        cmd.args(["-p", p]);
-    }
+        .env("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", &gcc)
+        .args(select);
     // bindgen needs the mingw headers (mm_malloc.h) for the Windows target.
     if let Some(inc) = newest_include("/usr/lib/gcc/x86_64-w64-mingw32", "include") {
         cmd.env(
@@ -318,12 +319,18 @@ fn build_win64(packages: &[&str]) -> Result<(), String> {
 
 /// Builds the release shared libraries the FMUs need, for every platform of `build`.
 pub fn build_libraries(specs: &[FmuSpec], build: &Build) -> Result<(), String> {
-    let packages = packages(specs);
+    build_selected(&packages(specs), build)
+}
+
+/// Builds what the cargo arguments `select` name (`-p ...`, or `--manifest-path ...` for a
+/// crate of a user's) for every platform of `build`, into this workspace's target folders.
+pub fn build_selected(select: &[String], build: &Build) -> Result<(), String> {
+    let packages = select;
     for p in &build.platforms {
         match p {
-            Platform::Linux64 => build_linux64(&packages, build.native_linux)?,
-            Platform::Win64 => build_win64(&packages)?,
-            Platform::Darwin64 if cfg!(target_os = "macos") => build_native(&packages, "darwin64")?,
+            Platform::Linux64 => build_linux64(packages, build.native_linux)?,
+            Platform::Win64 => build_win64(packages)?,
+            Platform::Darwin64 if cfg!(target_os = "macos") => build_native(packages, "darwin64")?,
             Platform::Darwin64 => {
                 return Err(
                     "darwin64 can only be built on a Mac (no macOS SDK here): run \
@@ -344,11 +351,38 @@ pub fn write_fmu(
     build: &Build,
     version: FmiVersion,
 ) -> Result<PathBuf, String> {
+    let archive = Archive {
+        id: spec.model_identifier(),
+        library: spec.library,
+        xml: version.xml(&spec.description),
+        html: spec.description.to_html(),
+        resources: &spec.resources,
+    };
+    write_archive(&archive, out, build, version)
+}
+
+/// The contents of one `.fmu` besides its binaries.
+pub struct Archive<'a> {
+    pub id: &'a str,
+    /// File stem of the shared library (`lib<stem>.so`, `<stem>.dll`).
+    pub library: &'a str,
+    pub xml: String,
+    pub html: String,
+    pub resources: &'a [(String, Vec<u8>)],
+}
+
+/// Writes one archive into `version.dir(out)` with the library built for every platform.
+pub fn write_archive(
+    a: &Archive,
+    out: &Path,
+    build: &Build,
+    version: FmiVersion,
+) -> Result<PathBuf, String> {
+    let id = a.id;
     let out = &version.dir(out);
-    let id = spec.model_identifier();
     let mut binaries = Vec::new();
     for p in &build.platforms {
-        let lib = p.library(spec.library, build.native_linux);
+        let lib = p.library(a.library, build.native_linux);
         let bytes = std::fs::read(&lib)
             .map_err(|e| format!("cannot read {} (build it first): {e}", lib.display()))?;
         binaries.push((
@@ -367,20 +401,14 @@ pub fn write_fmu(
         zip.write_all(bytes)
             .map_err(|e| format!("{}: {e}", path.display()))
     };
-    add(
-        "modelDescription.xml",
-        version.xml(&spec.description).as_bytes(),
-    )?;
+    add("modelDescription.xml", a.xml.as_bytes())?;
     for (name, bytes) in &binaries {
         add(name, bytes)?;
     }
-    for (name, bytes) in &spec.resources {
+    for (name, bytes) in a.resources {
         add(&format!("resources/{name}"), bytes)?;
     }
-    add(
-        "documentation/index.html",
-        spec.description.to_html().as_bytes(),
-    )?;
+    add("documentation/index.html", a.html.as_bytes())?;
     zip.finish()
         .map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(path)

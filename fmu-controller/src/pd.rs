@@ -1,19 +1,33 @@
 //! `JointPD`: `u_i = K_P,i (theta_ref,i - theta_i) + K_D,i (theta_ref,i' - theta_i') + u_ff,i`.
 
 use crate::config::{per_joint, PdConfig};
-use crate::signals::{gains, read, torques, Measured, Reference};
+use crate::signals::{read, Measured, Reference};
 use crate::Law;
 use fmu_export::Values;
-use model_description::{ModelDescription, ScalarVariable as Var, Value};
+use model_description::ModelDescription;
+
+fmu_export::variables! {
+    /// JointPD's own variables (after the measured and reference inputs).
+    struct PdVariables(joints: usize, c: &PdConfig, inputs: &[u32]) {
+        feedforward[joints] = |i| real(
+            &format!("joint[{i}].torqueFeedforward"),
+            &format!("Feedforward torque added for joint {i}"),
+        )
+        .input(0.0).unit("N.m"),
+        torque[joints] = |i| real(&format!("joint[{i}].torque"), &format!("PD torque for joint {i}"))
+            .output([inputs, &feedforward].concat()).unit("N.m"),
+        kp[joints] = |i| real(&format!("joint[{i}].kp"), &format!("Proportional gain of joint {i}"))
+            .tunable(c.kp[i - 1]).unit("N.m/rad"),
+        kd[joints] = |i| real(&format!("joint[{i}].kd"), &format!("Derivative gain of joint {i}"))
+            .tunable(c.kd[i - 1]).unit("N.m.s/rad"),
+    }
+}
 
 pub struct JointPd {
     md: ModelDescription,
     measured: Measured,
     reference: Reference,
-    feedforward: Vec<u32>,
-    kp: Vec<u32>,
-    kd: Vec<u32>,
-    torque: Vec<u32>,
+    v: PdVariables,
 }
 
 impl JointPd {
@@ -22,32 +36,13 @@ impl JointPd {
         per_joint("kd", &c.kd, c.joints)?;
         let measured = Measured::declare(&mut md, c.joints);
         let reference = Reference::declare(&mut md, c.joints, false);
-        let feedforward: Vec<u32> = (1..=c.joints)
-            .map(|i| {
-                md.add(
-                    Var::real(
-                        &format!("joint[{i}].torqueFeedforward"),
-                        &format!("Feedforward torque added for joint {i}"),
-                    )
-                    .input(Value::Real(0.0))
-                    .unit("N.m"),
-                )
-            })
-            .collect();
-        let mut inputs = measured.all();
-        inputs.extend(reference.all());
-        inputs.extend(&feedforward);
-        let torque = torques(&mut md, c.joints, &inputs, "PD torque");
-        let kp = gains(&mut md, "kp", "N.m/rad", &c.kp, "Proportional gain");
-        let kd = gains(&mut md, "kd", "N.m.s/rad", &c.kd, "Derivative gain");
+        let inputs = [measured.all(), reference.all()].concat();
+        let v = PdVariables::declare(&mut md, c.joints, c, &inputs);
         Ok(JointPd {
             md,
             measured,
             reference,
-            feedforward,
-            kp,
-            kd,
-            torque,
+            v,
         })
     }
 }
@@ -67,11 +62,12 @@ impl Law for JointPd {
             read(v, &self.reference.angle),
             read(v, &self.reference.rate),
         );
-        for k in 0..self.torque.len() {
-            let u = v.real(self.kp[k]) * (th_r[k] - th[k])
-                + v.real(self.kd[k]) * (w_r[k] - w[k])
-                + v.real(self.feedforward[k]);
-            v.set_real(self.torque[k], u);
+        let p = &self.v;
+        for k in 0..p.torque.len() {
+            let u = v.real(p.kp[k]) * (th_r[k] - th[k])
+                + v.real(p.kd[k]) * (w_r[k] - w[k])
+                + v.real(p.feedforward[k]);
+            v.set_real(p.torque[k], u);
         }
         Ok(())
     }

@@ -9,107 +9,41 @@ pub fn read(v: &Values, vrs: &[u32]) -> Vec<f64> {
     vrs.iter().map(|r| v.real(*r)).collect()
 }
 
-/// Inputs `joint[i].angle`, `joint[i].rate`: the measured joint state (wire the plant's
-/// outputs of the same names).
-pub struct Measured {
-    pub angle: Vec<u32>,
-    pub rate: Vec<u32>,
+fmu_export::variables! {
+    /// Inputs `joint[i].angle`, `joint[i].rate`: the measured joint state (wire the plant's
+    /// outputs of the same names).
+    pub struct Measured(joints: usize) {
+        angle[joints] = |i| real(&format!("joint[{i}].angle"), &format!("Measured angle of joint {i}"))
+            .input(0.0).unit("rad"),
+        rate[joints] = |i| real(&format!("joint[{i}].rate"), &format!("Measured rate of joint {i}"))
+            .input(0.0).unit("rad/s"),
+    }
 }
 
 impl Measured {
-    pub fn declare(md: &mut ModelDescription, joints: usize) -> Self {
-        let input =
-            |md: &mut ModelDescription, i: usize, what: &str, unit: &'static str, desc: &str| {
-                md.add(
-                    Var::real(&format!("joint[{i}].{what}"), desc)
-                        .input(Value::Real(0.0))
-                        .unit(unit),
-                )
-            };
-        let angle = (1..=joints)
-            .map(|i| {
-                input(
-                    md,
-                    i,
-                    "angle",
-                    "rad",
-                    &format!("Measured angle of joint {i}"),
-                )
-            })
-            .collect();
-        let rate = (1..=joints)
-            .map(|i| {
-                input(
-                    md,
-                    i,
-                    "rate",
-                    "rad/s",
-                    &format!("Measured rate of joint {i}"),
-                )
-            })
-            .collect();
-        Measured { angle, rate }
-    }
-
     pub fn all(&self) -> Vec<u32> {
         self.angle.iter().chain(&self.rate).copied().collect()
     }
 }
 
-/// Inputs `joint[i].angleRef`, `joint[i].rateRef`, `joint[i].accelerationRef` (wire a
-/// JointTrajectory's `joint[i].angle`, `.rate`, `.acceleration`).
-pub struct Reference {
-    pub angle: Vec<u32>,
-    pub rate: Vec<u32>,
-    pub acceleration: Vec<u32>,
+fmu_export::variables! {
+    /// Inputs `joint[i].angleRef`, `joint[i].rateRef` and, when asked for,
+    /// `joint[i].accelerationRef` (wire a JointTrajectory's `joint[i].angle`, `.rate`,
+    /// `.acceleration`).
+    pub struct Reference(joints: usize, with_acceleration: bool) {
+        angle[joints] = |i| real(&format!("joint[{i}].angleRef"), &format!("Desired angle of joint {i}"))
+            .input(0.0).unit("rad"),
+        rate[joints] = |i| real(&format!("joint[{i}].rateRef"), &format!("Desired rate of joint {i}"))
+            .input(0.0).unit("rad/s"),
+        acceleration[if with_acceleration { joints } else { 0 }] = |i| real(
+            &format!("joint[{i}].accelerationRef"),
+            &format!("Desired acceleration of joint {i}"),
+        )
+        .input(0.0).unit("rad/s2"),
+    }
 }
 
 impl Reference {
-    pub fn declare(md: &mut ModelDescription, joints: usize, with_acceleration: bool) -> Self {
-        let input = |md: &mut ModelDescription, name: String, unit: &'static str, desc: String| {
-            md.add(Var::real(&name, &desc).input(Value::Real(0.0)).unit(unit))
-        };
-        let angle = (1..=joints)
-            .map(|i| {
-                input(
-                    md,
-                    format!("joint[{i}].angleRef"),
-                    "rad",
-                    format!("Desired angle of joint {i}"),
-                )
-            })
-            .collect();
-        let rate = (1..=joints)
-            .map(|i| {
-                input(
-                    md,
-                    format!("joint[{i}].rateRef"),
-                    "rad/s",
-                    format!("Desired rate of joint {i}"),
-                )
-            })
-            .collect();
-        let acceleration = if with_acceleration {
-            (1..=joints)
-                .map(|i| {
-                    input(
-                        md,
-                        format!("joint[{i}].accelerationRef"),
-                        "rad/s2",
-                        format!("Desired acceleration of joint {i}"),
-                    )
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        Reference {
-            angle,
-            rate,
-            acceleration,
-        }
-    }
-
     pub fn all(&self) -> Vec<u32> {
         self.angle
             .iter()

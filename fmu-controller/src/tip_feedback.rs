@@ -7,83 +7,49 @@
 //! previous link, ... (docs/controllers.md).
 
 use crate::config::{per_joint, TipFeedbackConfig};
-use crate::signals::gains;
 use crate::Law;
 use fmu_export::Values;
-use model_description::{ModelDescription, ScalarVariable as Var, Value};
+use model_description::ModelDescription;
+
+fmu_export::variables! {
+    /// The outer loop's variables, in value-reference order.
+    struct Variables(joints: usize, c: &TipFeedbackConfig) {
+        tip_velocity = real(
+            "tipVelocity",
+            "Measured tip velocity relative to the last link's base frame (wire link[N].tip.deflectionRate)",
+        )
+        .input(0.0).unit("m/s"),
+        joint_rate[joints] = |i| real(
+            &format!("joint[{i}].rate"),
+            &format!("Measured rate of joint {i} (used when its rateWeight is not 0)"),
+        )
+        .input(0.0).unit("rad/s"),
+        w[joints] = |i| real(
+            &format!("joint[{i}].w"),
+            &format!("Outer-loop correction of joint {i}'s acceleration (wire InnerLoop joint[{i}].w)"),
+        )
+        .output([&[tip_velocity], joint_rate.as_slice()].concat()).unit("rad/s2"),
+        gain[joints] = |i| real(&format!("joint[{i}].gain"), &format!("Output-feedback gain K of joint {i}"))
+            .tunable(c.gain[i - 1]).unit("rad/(m.s)"),
+        weight[joints] = |i| real(
+            &format!("joint[{i}].rateWeight"),
+            &format!("Weight of joint {i}'s rate in y (the output the design assumed)"),
+        )
+        .fixed(c.rate_weights[i - 1]).unit("m"),
+    }
+}
 
 pub struct TipVelocityFeedback {
     md: ModelDescription,
-    tip_velocity: u32,
-    joint_rate: Vec<u32>,
-    weight: Vec<u32>,
-    gain: Vec<u32>,
-    w: Vec<u32>,
+    v: Variables,
 }
 
 impl TipVelocityFeedback {
     pub fn new(mut md: ModelDescription, c: &TipFeedbackConfig) -> Result<Self, String> {
         per_joint("gain", &c.gain, c.joints)?;
         per_joint("rateWeights", &c.rate_weights, c.joints)?;
-        let tip_velocity = md.add(
-            Var::real("tipVelocity", "Measured tip velocity relative to the last link's base frame (wire link[N].tip.deflectionRate)")
-                .input(Value::Real(0.0))
-                .unit("m/s"),
-        );
-        let joint_rate: Vec<u32> = (1..=c.joints)
-            .map(|i| {
-                md.add(
-                    Var::real(
-                        &format!("joint[{i}].rate"),
-                        &format!("Measured rate of joint {i} (used when its rateWeight is not 0)"),
-                    )
-                    .input(Value::Real(0.0))
-                    .unit("rad/s"),
-                )
-            })
-            .collect();
-        let mut inputs = vec![tip_velocity];
-        inputs.extend(&joint_rate);
-        let w = (1..=c.joints)
-            .map(|i| {
-                md.add(
-                    Var::real(&format!("joint[{i}].w"), &format!("Outer-loop correction of joint {i}'s acceleration (wire InnerLoop joint[{i}].w)"))
-                        .output(inputs.clone())
-                        .unit("rad/s2"),
-                )
-            })
-            .collect();
-        let gain = gains(
-            &mut md,
-            "gain",
-            "rad/(m.s)",
-            &c.gain,
-            "Output-feedback gain K",
-        );
-        let weight = c
-            .rate_weights
-            .iter()
-            .enumerate()
-            .map(|(k, w)| {
-                let i = k + 1;
-                md.add(
-                    Var::real(
-                        &format!("joint[{i}].rateWeight"),
-                        &format!("Weight of joint {i}'s rate in y (the output the design assumed)"),
-                    )
-                    .fixed(Value::Real(*w))
-                    .unit("m"),
-                )
-            })
-            .collect();
-        Ok(TipVelocityFeedback {
-            md,
-            tip_velocity,
-            joint_rate,
-            weight,
-            gain,
-            w,
-        })
+        let v = Variables::declare(&mut md, c.joints, c);
+        Ok(TipVelocityFeedback { md, v })
     }
 }
 
@@ -97,14 +63,14 @@ impl Law for TipVelocityFeedback {
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        let y = v.real(self.tip_velocity)
-            + self
-                .weight
+        let p = &self.v;
+        let y = v.real(p.tip_velocity)
+            + p.weight
                 .iter()
-                .zip(&self.joint_rate)
+                .zip(&p.joint_rate)
                 .map(|(w, r)| v.real(*w) * v.real(*r))
                 .sum::<f64>();
-        for (w, g) in self.w.iter().zip(&self.gain) {
+        for (w, g) in p.w.iter().zip(&p.gain) {
             let k = v.real(*g);
             v.set_real(*w, k * y);
         }

@@ -1,7 +1,7 @@
 //! The FMI 2.0 front end: every `fmi2*` function, generic over the model type. `export_fmi2!`
 //! wraps these in `#[no_mangle] extern "C"` functions with the standard's names. What is the
 //! same in both versions (the registry of live instances, pointer checks, `catch_unwind`) is
-//! in [`crate::ffi`]; the logic behind each call is [`Instance`]'s.
+//! in the internal `ffi` module; the logic behind each call is [`Instance`]'s.
 
 use crate::ffi::{self, cstr, fmu_state, slice, slice_mut};
 use crate::instance::{Fail, Instance, Outcome};

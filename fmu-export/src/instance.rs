@@ -1,5 +1,5 @@
 //! One FMU instance: the FMI 2.0 state machine of its interface (Co-Simulation or Model
-//! Exchange) and the safe logic behind every entry point. [`crate::abi`] turns C arguments
+//! Exchange) and the safe logic behind every entry point. [`crate::fmi2`] and [`crate::fmi3`] turn C arguments
 //! into the Rust ones used here.
 
 use crate::log::{Logger, Status};

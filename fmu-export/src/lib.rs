@@ -1,20 +1,140 @@
-//! The FMI 2.0 ABI, Co-Simulation and Model Exchange, written once for every flexarm FMU.
+//! Make an FMU of your Rust model: FMI 2.0 and FMI 3.0, Co-Simulation and Model Exchange, from
+//! one type and one variable table.
 //!
-//! A model is one Rust type implementing [`FmuModel`]; `export_fmi2!(Type)` in a `cdylib`
-//! crate emits all `fmi2*` entry points with their C names. This crate owns everything that is
-//! the same for all FMUs: the FMI 2.0 state machines (one table per interface, in
-//! [`state_machine`]), argument checks, GUID check, resource URI parsing, logging through the
-//! importer's callback, `catch_unwind` around every entry, get/set dispatch through the
-//! variable table, the continuous states of Model Exchange (the variables the table's
-//! derivatives name), and FMU-state get/set/serialize.
+//! You write the model: its variables (declared once, with [`variables!`]) and what it
+//! computes (the [`FmuModel`] trait). This crate writes the rest, the same for every FMU: every
+//! `fmi2*` and `fmi3*` C function, both versions' state machines, argument checks, logging,
+//! FMU state get/set/serialize, the continuous states of Model Exchange, the model
+//! description (FMI 2.0 and 3.0 XML, from the same table the binary serves) and its HTML
+//! documentation. `flexarm package-crate` turns your crate into `.fmu` archives.
 //!
-//! `unsafe` lives in [`abi`] only; [`instance`] is the safe logic behind it.
-
+//! # Quick start
+//!
+//! A crate with `crate-type = ["cdylib", "rlib"]` and `fmu-export` as a dependency; its
+//! `lib.rs` (a first-order lag, `T y' = u - y`):
+//!
+//! ```
+//! use fmu_export::{FmuModel, InstantiateContext, ModelDescription, Values};
+//!
+//! fmu_export::variables! {
+//!     struct Vars {
+//!         u = real("u", "Input").input(0.0),
+//!         t = real("T", "Time constant").fixed(0.5).unit("s").positive(),
+//!         y = real("y", "Output, the state; its start value is the initial state").state_output(0.0),
+//!         dy = real("der(y)", "Its derivative").derivative_of(y, vec![u, y]),
+//!     }
+//! }
+//!
+//! pub struct Lag {
+//!     md: ModelDescription,
+//!     v: Vars,
+//! }
+//!
+//! impl FmuModel for Lag {
+//!     fn instantiate(_ctx: &InstantiateContext) -> Result<Self, String> {
+//!         let mut md = ModelDescription::new("Lag", "Lag", "A first-order lag");
+//!         let v = Vars::declare(&mut md);
+//!         Ok(Lag { md, v })
+//!     }
+//!     fn description(&self) -> &ModelDescription {
+//!         &self.md
+//!     }
+//!     fn initialize(&mut self, _values: &mut Values, _time: f64) -> Result<(), String> {
+//!         Ok(())
+//!     }
+//!     fn derivatives(&mut self, x: &mut Values, _time: f64) -> Result<(), String> {
+//!         let (u, t, y) = (x.real(self.v.u), x.real(self.v.t), x.real(self.v.y));
+//!         x.set_real(self.v.dy, (u - y) / t);
+//!         Ok(())
+//!     }
+//!     fn do_step(&mut self, x: &mut Values, _time: f64, h: f64) -> Result<(), String> {
+//!         // The input is held over the step: the exact solution.
+//!         let (u, t, y) = (x.real(self.v.u), x.real(self.v.t), x.real(self.v.y));
+//!         x.set_real(self.v.y, u + (y - u) * (-h / t).exp());
+//!         Ok(())
+//!     }
+//!     fn restore(&mut self, _values: &Values, _internal: &[f64]) -> Result<(), String> {
+//!         Ok(())
+//!     }
+//! }
+//!
+//! fmu_export::export_fmu!(Lag);
+//! # fn main() {
+//! #     let md = Lag::describe().unwrap();
+//! #     assert!(md.validate().is_ok() && md.to_xml3().contains("fmiVersion=\"3.0\""));
+//! # }
+//! ```
+//!
+//! Then `flexarm package-crate path/to/your-crate` writes `target/fmus/Lag.fmu` (FMI 2.0) and
+//! `target/fmus/fmi3/Lag.fmu` (FMI 3.0), each with Linux (glibc 2.17 and newer) and Windows
+//! binaries. A complete example, a DC motor with gearbox and current limit that drives our
+//! arm: `examples/dc-motor` in this repository.
+//!
+//! # What the trait methods must do
+//!
+//! - [`FmuModel::instantiate`]: build the model and its variable table (read `resources/`
+//!   through [`InstantiateContext::resource_dir`] if it has a configuration). The table is
+//!   validated and its GUID (the FMI 3.0 instantiation token) checked against the importer's
+//!   before any other call reaches the model.
+//! - [`FmuModel::initialize`]: compute the calculated variables from the parameters and start
+//!   values, and refuse invalid parameters with a message (`Err`: the importer gets an error
+//!   and the instance its error state).
+//! - [`FmuModel::do_step`]: advance from `time` to `time + h` with the inputs held; write the
+//!   outputs (or leave them to [`FmuModel::update_outputs`], which runs before any read).
+//! - [`FmuModel::derivatives`]: write the derivative variables (those declared with
+//!   `.derivative_of(state, ..)`) from the states, inputs and parameters: the right-hand side
+//!   Model Exchange importers integrate. A model without states keeps the default.
+//! - [`FmuModel::restore`] / [`FmuModel::internal_state`]: whatever the model keeps outside the
+//!   variables, for FMU state get/set/serialize.
+//!
+//! Values are read and written through [`Values`] by value reference; the state of the
+//! model is in the variables, so FMU state and Model Exchange need nothing more.
+//!
+//! # What the ABI guarantees
+//!
+//! - The model sees only calls the FMI state machine allows in the current state (FMI 2.0
+//!   and 3.0 tables, [`state_machine`]); others are refused with a logged message.
+//! - Every argument is checked before the model sees it: NULL pointers, unknown, duplicated or
+//!   mistyped value references, non-finite values, values outside the declared `[min, max]`,
+//!   sets that the variable's causality and variability forbid in this state, step sizes,
+//!   communication points, the stop time, state vectors (length, NaN), serialized FMU states
+//!   (magic, version, GUID, checksum, lengths).
+//! - No panic crosses the C ABI (`catch_unwind` around every entry; build with
+//!   `panic = "unwind"`): a panicking model gives an error status and an error state.
+//! - A non-finite output after a step is an error, never a value returned with OK.
+//! - get and set allocate nothing per call for scalars; messages go through the importer's
+//!   logger (`"%s"` as the FMI 2.0 format).
+//!
+//! # Declaring variables
+//!
+//! [`variables!`] (see [`declare`] for the entry syntax): each entry is one variable or one per
+//! index, in value-reference order, with name, causality and variability (`.input`, `.output`,
+//! `.state_output`, `.fixed`, `.tunable`, `.calculated_parameter`, `.derivative_of`), start,
+//! unit, min, max, description. Units are checked against a table of SI units
+//! ([`model_description::unit_definition`]); others can be defined with
+//! [`ModelDescription::define_unit`]. Outputs list the inputs they depend on directly (an
+//! empty list: no direct feedthrough).
+//!
+//! # Testing your FMU
+//!
+//! - `fmpy validate` on both archives, and `fmpy simulate` against what you know of the model.
+//! - The robustness suites, with any FMU's path: `python tests/python/robustness.py
+//!   your.fmu` (FMI 2.0) and `python tests/python/robustness3.py fmi3/your.fmu` (FMI 3.0):
+//!   each call in each forbidden state, bad arguments, corrupt FMU states, in forked children;
+//!   expect 0 crashes, 0 hangs, 0 failures.
+//! - Unit tests of the model itself, without FMI: instantiate it and call its methods on
+//!   [`Values::from_start`] of its table.
+//!
+//! # Layout
+//!
+//! [`instance`] is the logic behind every call, the same for both versions; [`fmi2`] and
+//! [`fmi3`] are the two C front ends (the only `unsafe`, with the internal `ffi` module).
+//!
 pub mod declare;
 mod ffi;
 pub mod fmi2;
 pub mod fmi3;
-mod instance;
+pub mod instance;
 mod log;
 mod snapshot;
 pub mod state_machine;

@@ -70,6 +70,10 @@ pub struct Instance<M: FmuModel> {
     mode: Mode,
     /// `(state, derivative)` value references of the continuous states (Model Exchange).
     states: Vec<(u32, u32)>,
+    /// The derivative value references of `states`, and `is_derivative[vr]`: a get of any of
+    /// them evaluates the right-hand side (looked up per get, so by index).
+    derivatives: Vec<u32>,
+    is_derivative: Vec<bool>,
     time: f64,
     start_time: f64,
     /// `stopTime` of `fmi2SetupExperiment` when `stopTimeDefined`: no step may pass it.
@@ -126,6 +130,11 @@ impl<M: FmuModel> Instance<M> {
         }
         let values = Values::from_start(md);
         let states = md.states();
+        let derivatives: Vec<u32> = states.iter().map(|(_, d)| *d).collect();
+        let mut is_derivative = vec![false; md.variables().len()];
+        for d in &derivatives {
+            is_derivative[*d as usize] = true;
+        }
         Ok(Instance {
             ctx,
             model,
@@ -134,6 +143,8 @@ impl<M: FmuModel> Instance<M> {
             version,
             mode: Instantiated,
             states,
+            derivatives,
+            is_derivative,
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
@@ -360,7 +371,7 @@ impl<M: FmuModel> Instance<M> {
         }
         if vrs
             .iter()
-            .any(|vr| self.states.iter().any(|(_, d)| d == vr))
+            .any(|vr| self.is_derivative.get(*vr as usize) == Some(&true))
         {
             // A get of der(x) in Model Exchange (or Co-Simulation: the same equations).
             self.model
@@ -565,11 +576,13 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn get_derivatives(&mut self, out: &mut [f64]) -> Outcome {
         self.require(Call::GetContinuous)?;
         self.check_count(out.len(), "derivatives")?;
-        let ders: Vec<u32> = self.states.iter().map(|(_, d)| *d).collect();
-        self.bring_up_to_date(&ders)?;
+        let ders = std::mem::take(&mut self.derivatives);
+        let result = self.bring_up_to_date(&ders);
         for (d, o) in ders.iter().zip(out) {
             *o = self.values.real(*d);
         }
+        self.derivatives = ders;
+        result?;
         Ok(())
     }
 

@@ -1,7 +1,7 @@
 """What each packaged FMU carries, and where its binaries load: linux64 built for the glibc
 2.17 baseline (manylinux2014), win64 cross-built with mingw-w64 and run under wine64 by a
-small C importer (tests/c/importer), whose results must equal those of the same importer
-built for Linux, bit for bit."""
+small C importer (tests/c/importer, FMI 2.0 and FMI 3.0), whose results must equal those of
+the same importer built for Linux, bit for bit, in both FMI versions."""
 
 import os
 import pathlib
@@ -31,11 +31,17 @@ def test_every_fmu_carries_linux64_and_win64(name):
     ident = md.coSimulation.modelIdentifier
     assert f"binaries/linux64/{ident}.so" in files
     assert f"binaries/win64/{ident}.dll" in files
+    # The FMI 3.0 archive: the same two binaries under FMI 3.0's platform tuples.
+    with zipfile.ZipFile(fmu_path(name, 3)) as z3:
+        assert z3.read(f"binaries/x86_64-linux/{ident}.so") == zipfile.ZipFile(fmu_path(name)).read(
+            f"binaries/linux64/{ident}.so")
+        assert z3.read(f"binaries/x86_64-windows/{ident}.dll") == zipfile.ZipFile(fmu_path(name)).read(
+            f"binaries/win64/{ident}.dll")
 
 
-def unpack(name, into):
-    d = pathlib.Path(into) / name
-    with zipfile.ZipFile(fmu_path(name)) as z:
+def unpack(name, into, fmi=2):
+    d = pathlib.Path(into) / (name if fmi == 2 else f"{name}-fmi3")
+    with zipfile.ZipFile(fmu_path(name, fmi)) as z:
         z.extractall(d)
     return d
 
@@ -102,8 +108,9 @@ def run_both(importers, tmp_path, make_plan):
 class Unpacked:
     """An unpacked FMU: its variables and, per platform, library path and resource URI."""
 
-    def __init__(self, name, tmp_path):
-        self.dir = unpack(name, tmp_path)
+    def __init__(self, name, tmp_path, fmi=2):
+        self.fmi = fmi
+        self.dir = unpack(name, tmp_path, fmi)
         self.md = read_model_description(str(self.dir))
         self.ident = self.md.coSimulation.modelIdentifier
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
@@ -112,6 +119,16 @@ class Unpacked:
         return {v.name for v in self.md.modelVariables if v.causality == "input"}
 
     def fmu_line(self, instance, platform, command="fmu"):
+        if self.fmi == 3:
+            # FMI 3.0: platform tuples, and a resource path (with its trailing separator).
+            if platform == "linux64":
+                lib = self.dir / "binaries" / "x86_64-linux" / f"{self.ident}.so"
+                res = str(self.dir / "resources") + "/"
+            else:
+                lib = windows_path(self.dir / "binaries" / "x86_64-windows" / f"{self.ident}.dll")
+                res = windows_path(self.dir / "resources") + "\\"
+            command = {"fmu": "fmu3", "robust": "robust3"}[command]
+            return f"{command} {instance} {lib} {self.md.guid} {res}"
         if platform == "linux64":
             lib = self.dir / "binaries" / "linux64" / f"{self.ident}.so"
             uri = "file://" + str(self.dir / "resources")
@@ -122,22 +139,27 @@ class Unpacked:
         return f"{command} {instance} {lib} {self.md.guid} {uri}"
 
 
-def test_robustness_subset_on_every_dll(importers, tmp_path):
-    fmus = [Unpacked(n, tmp_path) for n in ALL]
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_robustness_subset_on_every_dll(importers, tmp_path, fmi):
+    fmus = [Unpacked(n, tmp_path, fmi) for n in ALL]
 
     def plan(platform):
         return [f.fmu_line(f.ident, platform, command="robust") for f in fmus]
 
     out = run_both(importers, tmp_path, plan)
+    word = "robust " if fmi == 2 else "robust3 "
     for platform, text in out.items():
         assert "FAIL" not in text, f"{platform}:\n{text}"
-        assert text.count("robust ") == len(ALL), text
+        assert text.count(word) == len(ALL), text
     print(out["win64"])
 
 
+@pytest.mark.parametrize("fmi", [2, 3])
 @pytest.mark.parametrize("name", ["DeLucaSicilianoArm", "KhorramiZhengArm"])
-def test_open_loop_is_bit_identical_on_windows(importers, tmp_path, name):
-    arm = Unpacked(name, tmp_path)
+def test_open_loop_is_bit_identical_on_windows(importers, tmp_path, name, fmi):
+    """2000 steps of the arm under two rational torques, on linux64 and under Wine, through
+    the FMI 2.0 archive and through the FMI 3.0 one: all four the same bits."""
+    arm = Unpacked(name, tmp_path, fmi)
     states = [n for n in arm.vr if n.endswith((".angle", ".rate", ".q"))]
 
     def plan(platform):
@@ -150,6 +172,12 @@ def test_open_loop_is_bit_identical_on_windows(importers, tmp_path, name):
     rows = out["linux64"].splitlines()
     assert len(rows) == 2000 and float(rows[-1].split(",")[1]) != 0.0
     assert out["win64"] == out["linux64"]
+    OPEN_LOOP[(name, fmi)] = out["linux64"]
+    if (name, 2) in OPEN_LOOP and (name, 3) in OPEN_LOOP:
+        assert OPEN_LOOP[(name, 2)] == OPEN_LOOP[(name, 3)], "FMI 3.0 and FMI 2.0 differ"
+
+
+OPEN_LOOP = {}
 
 
 def test_de_luca_pd_loop_is_bit_identical_on_windows(importers, tmp_path):

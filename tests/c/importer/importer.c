@@ -1,10 +1,12 @@
-/* A minimal FMI 2.0 Co-Simulation importer, the same source built for Linux (gcc, dlopen) and
+/* A minimal FMI 2.0 and FMI 3.0 Co-Simulation importer, the same source built for Linux (gcc, dlopen) and
  * for Windows (mingw-w64, LoadLibrary; run under wine64 in CI). It runs a plan written by
  * tests/python/test_windows.py and prints every recorded value with 17 significant digits, so
  * that the two builds' outputs can be compared bit for bit.
  *
  * Plan lines (whitespace separated):
  *   fmu NAME LIBRARY GUID RESOURCE_URI   load the library, instantiate NAME (CS)
+ *   fmu3 NAME LIBRARY TOKEN RESOURCE_DIR the same through the FMI 3.0 functions (a resource
+ *                                        path, not a URI); every other line works on both
  *   set NAME VR VALUE                    fmi2SetReal before initialisation
  *   init                                 setup (start 0, no stop), enter, exit: every FMU
  *   link SRC VR DST VR                   copy SRC's output to DST's input before each step
@@ -14,6 +16,7 @@
  *   run H STEPS                          each step: links in order, inputs, every FMU steps;
  *                                        then one row: time and the recorded values
  *   robust NAME LIBRARY GUID URI         the C-ABI robustness subset on one FMU
+ *   robust3 NAME LIBRARY TOKEN DIR       its FMI 3.0 counterpart
  */
 #include <math.h>
 #include <stdarg.h>
@@ -57,15 +60,29 @@ typedef fmi2Status (*Call)(fmi2Component);
 typedef fmi2Status (*RealIO)(fmi2Component, const fmi2ValueReference *, size_t, fmi2Real *);
 typedef fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
 
+/* The FMI 3.0 functions this importer needs (fmi3FunctionTypes.h); fmi3Boolean is C's bool. */
+typedef unsigned char fmi3Boolean;
+typedef void (*fmi3LogMessage)(void *, int, const char *, const char *);
+typedef void *(*Instantiate3)(const char *, const char *, const char *, fmi3Boolean, fmi3Boolean, fmi3Boolean,
+                              fmi3Boolean, const unsigned *, size_t, void *, fmi3LogMessage, void *);
+typedef int (*Enter3)(void *, fmi3Boolean, double, double, fmi3Boolean, double);
+typedef int (*RealIO3)(void *, const unsigned *, size_t, double *, size_t);
+typedef int (*DoStep3)(void *, double, double, fmi3Boolean, fmi3Boolean *, fmi3Boolean *, fmi3Boolean *, double *);
+
 typedef struct {
     char name[64];
     lib_t lib;
+    int v3; /* driven through the fmi3 functions */
     Instantiate instantiate;
     FreeInstance free_instance;
     SetupExperiment setup;
     Call enter, exit_init, terminate;
     RealIO get, set;
     DoStep step;
+    Instantiate3 instantiate3;
+    Enter3 enter3;
+    RealIO3 get3, set3;
+    DoStep3 step3;
     fmi2Component c;
 } Fmu;
 
@@ -93,23 +110,60 @@ static void die(const char *what, const char *detail) {
     exit(2);
 }
 
-static void load(Fmu *f, const char *name, const char *path) {
+static int errors3 = 0;
+static void logger3(void *env, int status, const char *category, const char *message) {
+    (void)env;
+    (void)category;
+    if (status >= 2) errors3++;
+    if (getenv("IMPORTER_VERBOSE")) fprintf(stderr, "%s\n", message ? message : "(null)");
+}
+
+static void load(Fmu *f, const char *name, const char *path, int v3) {
     memset(f, 0, sizeof *f);
     snprintf(f->name, sizeof f->name, "%s", name);
+    f->v3 = v3;
     f->lib = lib_open(path);
     if (!f->lib) die("cannot load", path);
 #define SYM(field, type, sym) \
     if (!(f->field = (type)lib_sym(f->lib, sym))) die("missing symbol", sym);
-    SYM(instantiate, Instantiate, "fmi2Instantiate")
-    SYM(free_instance, FreeInstance, "fmi2FreeInstance")
-    SYM(setup, SetupExperiment, "fmi2SetupExperiment")
-    SYM(enter, Call, "fmi2EnterInitializationMode")
-    SYM(exit_init, Call, "fmi2ExitInitializationMode")
-    SYM(terminate, Call, "fmi2Terminate")
-    SYM(get, RealIO, "fmi2GetReal")
-    SYM(set, RealIO, "fmi2SetReal")
-    SYM(step, DoStep, "fmi2DoStep")
+    if (v3) {
+        SYM(instantiate3, Instantiate3, "fmi3InstantiateCoSimulation")
+        SYM(free_instance, FreeInstance, "fmi3FreeInstance")
+        SYM(enter3, Enter3, "fmi3EnterInitializationMode")
+        SYM(exit_init, Call, "fmi3ExitInitializationMode")
+        SYM(terminate, Call, "fmi3Terminate")
+        SYM(get3, RealIO3, "fmi3GetFloat64")
+        SYM(set3, RealIO3, "fmi3SetFloat64")
+        SYM(step3, DoStep3, "fmi3DoStep")
+    } else {
+        SYM(instantiate, Instantiate, "fmi2Instantiate")
+        SYM(free_instance, FreeInstance, "fmi2FreeInstance")
+        SYM(setup, SetupExperiment, "fmi2SetupExperiment")
+        SYM(enter, Call, "fmi2EnterInitializationMode")
+        SYM(exit_init, Call, "fmi2ExitInitializationMode")
+        SYM(terminate, Call, "fmi2Terminate")
+        SYM(get, RealIO, "fmi2GetReal")
+        SYM(set, RealIO, "fmi2SetReal")
+        SYM(step, DoStep, "fmi2DoStep")
+    }
 #undef SYM
+}
+
+/* The calls of both versions, so that a plan runs unchanged on either. */
+static void *instantiate_cs(Fmu *f, const char *name, const char *token, const char *res) {
+    return f->v3 ? f->instantiate3(name, token, res, 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL)
+                 : f->instantiate(name, 1, token, res, &callbacks, 0, 0);
+}
+static int get_real(Fmu *f, fmi2ValueReference *vr, double *v) {
+    return f->v3 ? f->get3(f->c, vr, 1, v, 1) : f->get(f->c, vr, 1, v);
+}
+static int set_real(Fmu *f, fmi2ValueReference *vr, double *v) {
+    return f->v3 ? f->set3(f->c, vr, 1, v, 1) : f->set(f->c, vr, 1, v);
+}
+static int do_step(Fmu *f, double t, double h) {
+    fmi3Boolean event, term, early;
+    double last;
+    return f->v3 ? f->step3(f->c, t, h, 1, &event, &term, &early, &last) : f->step(f->c, t, h, 1);
 }
 
 #define MAX 16
@@ -150,7 +204,7 @@ static void expect(int ok, const char *what) {
 
 static void robust(const char *name, const char *path, const char *guid, const char *uri) {
     Fmu f;
-    load(&f, name, path);
+    load(&f, name, path, 0);
     expect(f.instantiate(NULL, 1, guid, uri, &callbacks, 0, 0) == NULL, "NULL instance name refused");
     expect(f.instantiate("x", 1, guid, uri, NULL, 0, 0) == NULL, "NULL callbacks refused");
     expect(f.instantiate("x", 1, "{not-the-guid}", uri, &callbacks, 0, 0) == NULL, "wrong GUID refused");
@@ -188,6 +242,39 @@ static void robust(const char *name, const char *path, const char *guid, const c
     printf("robust %s: %d cases, %d failed, %d errors logged\n", name, cases, failures, errors_logged);
 }
 
+/* The FMI 3.0 counterpart: refusals at instantiation, wrong states, bad steps. */
+static void robust3(const char *name, const char *path, const char *token, const char *dir) {
+    Fmu f;
+    load(&f, name, path, 1);
+    expect(f.instantiate3(NULL, token, dir, 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL) == NULL, "NULL name refused");
+    expect(f.instantiate3("x", "{not-the-token}", dir, 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL) == NULL,
+           "wrong token refused");
+    expect(f.instantiate3("x", token, dir, 0, 0, 1, 0, NULL, 0, NULL, logger3, NULL) == NULL,
+           "eventModeUsed refused (no event mode)");
+    f.c = f.instantiate3("robust3", token, dir, 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL);
+    expect(f.c != NULL, "instantiate with the Windows resource path");
+    if (!f.c) return;
+    fmi2ValueReference vr = 0, unknown = 1000000;
+    double x = 0;
+    expect(do_step(&f, 0.0, 1e-3) == 3, "doStep before initialisation: fmi3Error");
+    expect(f.exit_init(f.c) == 3, "exitInitializationMode before enter: fmi3Error");
+    expect(f.get3(NULL, &vr, 1, &x, 1) == 3, "getFloat64 on NULL: fmi3Error");
+    expect(f.set3(f.c, &vr, 1, &x, 2) == 3, "nValues != nValueReferences: fmi3Error");
+    check(f.enter3(f.c, 0, 0.0, 0.0, 0, 0.0), "enter", &f);
+    check(f.exit_init(f.c), "exit", &f);
+    expect(get_real(&f, &unknown, &x) == 3, "getFloat64 of an unknown reference: fmi3Error");
+    expect(do_step(&f, 0.0, 0.0) == 3, "doStep with h = 0: fmi3Error");
+    expect(do_step(&f, 0.0, NAN) == 3, "doStep with h = NaN: fmi3Error");
+    expect(do_step(&f, 5.0, 1e-3) == 3, "doStep at a wrong communication point: fmi3Error");
+    expect(do_step(&f, 0.0, 1e-3) == 0, "a good step after the refused ones");
+    expect(f.terminate(f.c) == 0, "terminate");
+    expect(do_step(&f, 1e-3, 1e-3) == 3, "doStep after terminate: fmi3Error");
+    f.free_instance(f.c);
+    f.free_instance(NULL);
+    expect(errors3 > 0, "errors were logged through the callback");
+    printf("robust3 %s: %d cases, %d failed, %d errors logged\n", name, cases, failures, errors3);
+}
+
 int main(int argc, char **argv) {
     if (argc != 2) die("usage: importer PLAN", NULL);
     FILE *plan = fopen(argv[1], "r");
@@ -196,23 +283,28 @@ int main(int argc, char **argv) {
     while (fgets(line, sizeof line, plan)) {
         char cmd[32];
         if (sscanf(line, "%31s", cmd) != 1) continue;
-        if (strcmp(cmd, "fmu") == 0 && sscanf(line, "%*s %1023s %1023s %1023s %1023s", a, b, c, d) == 4) {
+        if ((strcmp(cmd, "fmu") == 0 || strcmp(cmd, "fmu3") == 0) &&
+            sscanf(line, "%*s %1023s %1023s %1023s %1023s", a, b, c, d) == 4) {
             if (nfmus == MAX) die("too many FMUs", NULL);
             Fmu *f = &fmus[nfmus++];
-            load(f, a, b);
-            f->c = f->instantiate(a, 1, c, d, &callbacks, 0, 0);
-            if (!f->c) die("fmi2Instantiate failed for", a);
+            load(f, a, b, strcmp(cmd, "fmu3") == 0);
+            f->c = instantiate_cs(f, a, c, d);
+            if (!f->c) die("instantiation failed for", a);
         } else if (strcmp(cmd, "set") == 0) {
             unsigned vr;
             double v;
             if (sscanf(line, "%*s %1023s %u %lf", a, &vr, &v) != 3) die("bad line", line);
             Fmu *f = &fmus[find(a)];
             fmi2ValueReference r = vr;
-            check(f->set(f->c, &r, 1, &v), "set", f);
+            check(set_real(f, &r, &v), "set", f);
         } else if (strcmp(cmd, "init") == 0) {
             for (int i = 0; i < nfmus; i++) {
-                check(fmus[i].setup(fmus[i].c, 0, 0.0, 0.0, 0, 0.0), "setup", &fmus[i]);
-                check(fmus[i].enter(fmus[i].c), "enter", &fmus[i]);
+                if (fmus[i].v3) {
+                    check(fmus[i].enter3(fmus[i].c, 0, 0.0, 0.0, 0, 0.0), "enter", &fmus[i]);
+                } else {
+                    check(fmus[i].setup(fmus[i].c, 0, 0.0, 0.0, 0, 0.0), "setup", &fmus[i]);
+                    check(fmus[i].enter(fmus[i].c), "enter", &fmus[i]);
+                }
                 check(fmus[i].exit_init(fmus[i].c), "exit", &fmus[i]);
             }
         } else if (strcmp(cmd, "link") == 0) {
@@ -244,27 +336,29 @@ int main(int argc, char **argv) {
                 for (int i = 0; i < nlinks; i++) {
                     double v;
                     Fmu *s = &fmus[links[i].src], *dst = &fmus[links[i].dst];
-                    check(s->get(s->c, &links[i].svr, 1, &v), "get", s);
-                    check(dst->set(dst->c, &links[i].dvr, 1, &v), "set", dst);
+                    check(get_real(s, &links[i].svr, &v), "get", s);
+                    check(set_real(dst, &links[i].dvr, &v), "set", dst);
                 }
                 for (int i = 0; i < ninputs; i++) {
                     double x = inputs[i].w * t;
                     double v = inputs[i].a * x / (1.0 + x * x);
                     Fmu *f = &fmus[inputs[i].fmu];
-                    check(f->set(f->c, &inputs[i].vr, 1, &v), "set", f);
+                    check(set_real(f, &inputs[i].vr, &v), "set", f);
                 }
-                for (int i = 0; i < nfmus; i++) check(fmus[i].step(fmus[i].c, t, h, 1), "doStep", &fmus[i]);
+                for (int i = 0; i < nfmus; i++) check(do_step(&fmus[i], t, h), "doStep", &fmus[i]);
                 printf("%.17g", (k + 1) * h);
                 for (int i = 0; i < nrecords; i++) {
                     double v;
                     Fmu *f = &fmus[records[i].fmu];
-                    check(f->get(f->c, &records[i].vr, 1, &v), "get", f);
+                    check(get_real(f, &records[i].vr, &v), "get", f);
                     printf(",%.17g", v);
                 }
                 printf("\n");
             }
         } else if (strcmp(cmd, "robust") == 0 && sscanf(line, "%*s %1023s %1023s %1023s %1023s", a, b, c, d) == 4) {
             robust(a, b, c, d);
+        } else if (strcmp(cmd, "robust3") == 0 && sscanf(line, "%*s %1023s %1023s %1023s %1023s", a, b, c, d) == 4) {
+            robust3(a, b, c, d);
         } else {
             die("bad plan line:", line);
         }

@@ -6,26 +6,41 @@
 //! printed Eq. 22 as a named variant (docs/controllers.md).
 
 use crate::config::{per_joint, InnerLoopConfig, Scaling};
-use crate::signals::{gains, read, torques, Measured, Reference};
+use crate::signals::{read, Measured, Reference};
 use crate::Law;
 use fmu_export::Values;
 use fmu_plant::config::ArmConfig;
 use fmu_plant::parameters::{ArmParameters, LazyArm};
-use model_description::{ModelDescription, ScalarVariable as Var, Value};
+use model_description::ModelDescription;
 use nalgebra::DVector;
 
 const SCALING_CONSISTENT: i32 = 1;
 const SCALING_PRINTED: i32 = 2;
 
+fmu_export::variables! {
+    /// InnerLoop's own variables (after the measured and reference inputs).
+    struct Variables(n: usize, c: &InnerLoopConfig, inputs: &[u32], scaling: i32) {
+        w[n] = |i| real(&format!("joint[{i}].w"), &format!("Outer-loop correction added to v_{i}"))
+            .input(0.0).unit("rad/s2"),
+        torque[n] = |i| real(&format!("joint[{i}].torque"), &format!("Inner-loop torque for joint {i}"))
+            .output([inputs, &w].concat()).unit("N.m"),
+        k1[n] = |i| real(&format!("joint[{i}].k1"), &format!("Position gain K_i1 of joint {i}"))
+            .tunable(c.k1[i - 1]).unit("1/s2"),
+        k2[n] = |i| real(&format!("joint[{i}].k2"), &format!("Rate gain K_i2 of joint {i}"))
+            .tunable(c.k2[i - 1]).unit("1/s"),
+        scaling = integer(
+            "scaling",
+            "1 = torques in SI as Eqs. 24/26 require (u = D v + h); 2 = Eq. 22 as printed (u_1 scaled by rho_2/rho_1)",
+        )
+        .fixed(scaling).min(1.0).max(2.0),
+    }
+}
+
 pub struct InnerLoop {
     md: ModelDescription,
     measured: Measured,
     reference: Reference,
-    w: Vec<u32>,
-    k1: Vec<u32>,
-    k2: Vec<u32>,
-    scaling: u32,
-    torque: Vec<u32>,
+    v: Variables,
     nominal: LazyArm,
 }
 
@@ -40,34 +55,12 @@ impl InnerLoop {
         per_joint("k2", &c.k2, n)?;
         let measured = Measured::declare(&mut md, n);
         let reference = Reference::declare(&mut md, n, true);
-        let w: Vec<u32> = (1..=n)
-            .map(|i| {
-                md.add(
-                    Var::real(
-                        &format!("joint[{i}].w"),
-                        &format!("Outer-loop correction added to v_{i}"),
-                    )
-                    .input(Value::Real(0.0))
-                    .unit("rad/s2"),
-                )
-            })
-            .collect();
-        let mut inputs = measured.all();
-        inputs.extend(reference.all());
-        inputs.extend(&w);
-        let torque = torques(&mut md, n, &inputs, "Inner-loop torque");
-        let k1 = gains(&mut md, "k1", "1/s2", &c.k1, "Position gain K_i1");
-        let k2 = gains(&mut md, "k2", "1/s", &c.k2, "Rate gain K_i2");
-        let start = match c.scaling {
+        let inputs = [measured.all(), reference.all()].concat();
+        let scaling = match c.scaling {
             Scaling::Consistent => SCALING_CONSISTENT,
             Scaling::Printed => SCALING_PRINTED,
         };
-        let scaling = md.add(
-            Var::integer("scaling", "1 = torques in SI as Eqs. 24/26 require (u = D v + h); 2 = Eq. 22 as printed (u_1 scaled by rho_2/rho_1)")
-                .fixed(Value::Integer(start))
-                .min(1.0)
-                .max(2.0),
-        );
+        let v = Variables::declare(&mut md, n, c, &inputs, scaling);
         let what = " (the controller's nominal model)";
         let mut params = ArmParameters::declare(&mut md, arm, false, what);
         params.declare_gravity(&mut md, what);
@@ -76,11 +69,7 @@ impl InnerLoop {
             md,
             measured,
             reference,
-            w,
-            k1,
-            k2,
-            scaling,
-            torque,
+            v,
             nominal,
         })
     }
@@ -93,7 +82,7 @@ impl Law for InnerLoop {
 
     fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
         let (arm, _) = self.nominal.rebuild(v)?;
-        if v.integer(self.scaling) == SCALING_PRINTED && arm.joints() != 2 {
+        if v.integer(self.v.scaling) == SCALING_PRINTED && arm.joints() != 2 {
             return Err("the printed scaling of Eq. 22 is defined for two links only".into());
         }
         self.outputs(v, time)
@@ -108,21 +97,21 @@ impl Law for InnerLoop {
             read(v, &self.reference.rate),
             read(v, &self.reference.acceleration),
         );
-        let corr = read(v, &self.w);
+        let corr = read(v, &self.v.w);
         let a: Vec<f64> = (0..th.len())
             .map(|k| {
                 a_r[k]
-                    - v.real(self.k1[k]) * (th[k] - th_r[k])
-                    - v.real(self.k2[k]) * (w[k] - w_r[k])
+                    - v.real(self.v.k1[k]) * (th[k] - th_r[k])
+                    - v.real(self.v.k2[k]) * (w[k] - w_r[k])
                     + corr[k]
             })
             .collect();
         let (mut u, _) = arm.inversion(&DVector::from_vec(th), &DVector::from_vec(w), &a, ws)?;
-        if v.integer(self.scaling) == SCALING_PRINTED {
+        if v.integer(self.v.scaling) == SCALING_PRINTED {
             let rho = arm.links[1].params.mass_per_length / arm.links[0].params.mass_per_length;
             u[0] *= rho;
         }
-        for (r, x) in self.torque.iter().zip(u.iter()) {
+        for (r, x) in self.v.torque.iter().zip(u.iter()) {
             v.set_real(*r, *x);
         }
         Ok(())

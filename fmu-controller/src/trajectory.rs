@@ -5,7 +5,7 @@ use crate::config::{per_joint, Profile, TrajectoryConfig};
 use crate::Law;
 use fmu_export::Values;
 use fmu_plant::math::{cos, sin};
-use model_description::{ModelDescription, ScalarVariable as Var, Value};
+use model_description::ModelDescription;
 use std::f64::consts::PI;
 
 const PROFILE_CYCLOIDAL: i32 = 1;
@@ -31,92 +31,47 @@ pub fn shape(profile: Profile, tau: f64) -> (f64, f64, f64) {
     }
 }
 
+fmu_export::variables! {
+    /// JointTrajectory's variables, in value-reference order.
+    struct Variables(n: usize, c: &TrajectoryConfig, profile: i32) {
+        angle[n] = |i| real(&format!("joint[{i}].angle"), &format!("Desired angle of joint {i}"))
+            .output(vec![]).unit("rad"),
+        rate[n] = |i| real(&format!("joint[{i}].rate"), &format!("Desired rate of joint {i}"))
+            .output(vec![]).unit("rad/s"),
+        acceleration[n] = |i| real(
+            &format!("joint[{i}].acceleration"),
+            &format!("Desired acceleration of joint {i}"),
+        )
+        .output(vec![]).unit("rad/s2"),
+        profile = integer(
+            "profile",
+            "1 = De Luca & Siciliano Eq. 38 (cycloidal), 2 = fifth-degree polynomial (Khorrami & Zheng)",
+        )
+        .fixed(profile).min(1.0).max(2.0),
+        start[n] = |i| real(&format!("joint[{i}].start"), &format!("Start angle of joint {i}"))
+            .fixed(c.start[i - 1]).unit("rad"),
+        end[n] = |i| real(&format!("joint[{i}].end"), &format!("End angle of joint {i}"))
+            .fixed(c.end[i - 1]).unit("rad"),
+        start_time = real("startTime", "Time the motion starts").fixed(c.start_time).unit("s"),
+        travel_time = real("travelTime", "Travel time T").fixed(c.travel_time).unit("s").positive(),
+    }
+}
+
 pub struct Trajectory {
     md: ModelDescription,
-    profile: u32,
-    start: Vec<u32>,
-    end: Vec<u32>,
-    start_time: u32,
-    travel_time: u32,
-    angle: Vec<u32>,
-    rate: Vec<u32>,
-    acceleration: Vec<u32>,
+    v: Variables,
 }
 
 impl Trajectory {
     pub fn new(mut md: ModelDescription, c: &TrajectoryConfig) -> Result<Self, String> {
         per_joint("start", &c.start, c.joints)?;
         per_joint("end", &c.end, c.joints)?;
-        let n = c.joints;
-        let out =
-            |md: &mut ModelDescription, what: &str, unit: &'static str, desc: &str| -> Vec<u32> {
-                (1..=n)
-                    .map(|i| {
-                        md.add(
-                            Var::real(
-                                &format!("joint[{i}].{what}"),
-                                &format!("{desc} of joint {i}"),
-                            )
-                            .output(vec![])
-                            .unit(unit),
-                        )
-                    })
-                    .collect()
-            };
-        let angle = out(&mut md, "angle", "rad", "Desired angle");
-        let rate = out(&mut md, "rate", "rad/s", "Desired rate");
-        let acceleration = out(&mut md, "acceleration", "rad/s2", "Desired acceleration");
-        let start_profile = match c.profile {
+        let profile = match c.profile {
             Profile::Cycloidal => PROFILE_CYCLOIDAL,
             Profile::Quintic => PROFILE_QUINTIC,
         };
-        let profile = md.add(
-            Var::integer("profile", "1 = De Luca & Siciliano Eq. 38 (cycloidal), 2 = fifth-degree polynomial (Khorrami & Zheng)")
-                .fixed(Value::Integer(start_profile))
-                .min(1.0)
-                .max(2.0),
-        );
-        let point =
-            |md: &mut ModelDescription, what: &str, values: &[f64], desc: &str| -> Vec<u32> {
-                values
-                    .iter()
-                    .enumerate()
-                    .map(|(k, x)| {
-                        md.add(
-                            Var::real(
-                                &format!("joint[{}].{what}", k + 1),
-                                &format!("{desc} of joint {}", k + 1),
-                            )
-                            .fixed(Value::Real(*x))
-                            .unit("rad"),
-                        )
-                    })
-                    .collect()
-            };
-        let start = point(&mut md, "start", &c.start, "Start angle");
-        let end = point(&mut md, "end", &c.end, "End angle");
-        let start_time = md.add(
-            Var::real("startTime", "Time the motion starts")
-                .fixed(Value::Real(c.start_time))
-                .unit("s"),
-        );
-        let travel_time = md.add(
-            Var::real("travelTime", "Travel time T")
-                .fixed(Value::Real(c.travel_time))
-                .unit("s")
-                .positive(),
-        );
-        Ok(Trajectory {
-            md,
-            profile,
-            start,
-            end,
-            start_time,
-            travel_time,
-            angle,
-            rate,
-            acceleration,
-        })
+        let v = Variables::declare(&mut md, c.joints, c, profile);
+        Ok(Trajectory { md, v })
     }
 }
 
@@ -126,7 +81,7 @@ impl Law for Trajectory {
     }
 
     fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        let t = v.real(self.travel_time);
+        let t = v.real(self.v.travel_time);
         if t.is_nan() || t <= 0.0 {
             return Err(format!("travelTime must be > 0, got {t}"));
         }
@@ -134,24 +89,22 @@ impl Law for Trajectory {
     }
 
     fn outputs(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        let profile = match v.integer(self.profile) {
+        let p = &self.v;
+        let profile = match v.integer(p.profile) {
             PROFILE_CYCLOIDAL => Profile::Cycloidal,
             PROFILE_QUINTIC => Profile::Quintic,
             other => return Err(format!("profile must be 1 or 2, got {other}")),
         };
-        let big_t = v.real(self.travel_time);
-        let tau = (time - v.real(self.start_time)) / big_t;
+        let big_t = v.real(p.travel_time);
+        let tau = (time - v.real(p.start_time)) / big_t;
         let (s, ds, dds) = shape(profile, tau);
         let moving = (0.0..=1.0).contains(&tau);
-        for k in 0..self.angle.len() {
-            let (a, b) = (v.real(self.start[k]), v.real(self.end[k]));
-            v.set_real(self.angle[k], a + (b - a) * s);
+        for k in 0..p.angle.len() {
+            let (a, b) = (v.real(p.start[k]), v.real(p.end[k]));
+            v.set_real(p.angle[k], a + (b - a) * s);
+            v.set_real(p.rate[k], if moving { (b - a) * ds / big_t } else { 0.0 });
             v.set_real(
-                self.rate[k],
-                if moving { (b - a) * ds / big_t } else { 0.0 },
-            );
-            v.set_real(
-                self.acceleration[k],
+                p.acceleration[k],
                 if moving {
                     (b - a) * dds / (big_t * big_t)
                 } else {

@@ -194,7 +194,14 @@ impl<M: FmuModel> Instance<M> {
                 Interface::CoSimulation => Interface::ModelExchange,
                 Interface::ModelExchange => Interface::CoSimulation,
             };
-            if allowed(self.version, other, call).is_empty() {
+            if self.version == Version::Fmi3
+                && self.interface == Interface::CoSimulation
+                && call == Call::EnterEventMode
+            {
+                Err(Fail::error(
+                    "this FMU has no event mode in Co-Simulation (hasEventMode=\"false\")",
+                ))
+            } else if allowed(self.version, other, call).is_empty() {
                 Err(Fail::error(format!(
                     "not supported by this FMU in {:?} ({:?})",
                     self.interface, self.version

@@ -125,6 +125,10 @@ def test_fmi3_calls_time_state_and_refusals():
     with pytest.raises(Exception):
         fmu.doStep(0.75, 0.5)
     assert "past the stop time" in log.lines[-1][1]
+    # no event mode in Co-Simulation: refused, saying so
+    with pytest.raises(Exception):
+        fmu.enterEventMode()
+    assert "no event mode" in log.lines[-1][1]
     # arrays, other types, clocks: refused with a message
     with pytest.raises(Exception):
         fmu.getInt8([vr["joint[1].angle"]])

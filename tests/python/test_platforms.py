@@ -207,3 +207,72 @@ def test_de_luca_pd_loop_is_bit_identical_on_windows(importers, tmp_path):
     last = [float(x) for x in out["linux64"].splitlines()[-1].split(",")]
     assert abs(last[1] - 0.785) < 0.05, last  # joint 1 reached the 45 deg target
     assert out["win64"] == out["linux64"]
+
+
+# --- aarch64-linux (FMI 3.0 archives only: FMI 2.0 has no folder for it) -------------------
+
+QEMU = shutil.which("qemu-aarch64") or "/usr/bin/qemu-aarch64"
+ARM_SYSROOT = "/usr/aarch64-linux-gnu"
+
+
+@pytest.fixture(scope="module")
+def arm_importer(tmp_path_factory):
+    """The same C importer built for aarch64 Linux, run by qemu-user."""
+    d = tmp_path_factory.mktemp("arm-importer")
+    # -ffp-contract=off: GCC fuses a*b+c into one FMA on aarch64 by default, which would change
+    # the importer's own input signal in the last bit (the FMUs are Rust: never contracted).
+    subprocess.run(["aarch64-linux-gnu-gcc", "-O2", "-Wall", "-Werror", "-ffp-contract=off", "-o", d / "importer",
+                    IMPORTER, "-ldl", "-lm"], check=True)
+    return d / "importer"
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_fmi3_archives_carry_aarch64_linux_for_glibc_2_17(name, tmp_path):
+    d = unpack(name, tmp_path, 3)
+    ident = read_model_description(str(d)).coSimulation.modelIdentifier
+    lib = d / "binaries" / "aarch64-linux" / f"{ident}.so"
+    header = subprocess.run(["aarch64-linux-gnu-objdump", "-f", lib], capture_output=True, text=True,
+                            check=True).stdout
+    assert "aarch64" in header
+    symbols = subprocess.run(["aarch64-linux-gnu-objdump", "-T", lib], capture_output=True, text=True,
+                             check=True).stdout
+    versions = {tuple(int(x) for x in v.split(".")) for v in re.findall(r"GLIBC_(\d+(?:\.\d+)+)", symbols)}
+    assert versions and max(versions) <= (2, 17), max(versions)
+    assert not (unpack(name, tmp_path / "fmi2") / "binaries" / "aarch64-linux").exists()
+
+
+def run_arm(importer, plan_lines, path):
+    plan = plan_for(plan_lines, path)
+    r = subprocess.run([QEMU, "-L", ARM_SYSROOT, importer, plan], capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+    return r.stdout
+
+
+def arm_line(f, instance, command="fmu3"):
+    lib = f.dir / "binaries" / "aarch64-linux" / f"{f.ident}.so"
+    return f"{command} {instance} {lib} {f.md.guid} {f.dir / 'resources'}/"
+
+
+def test_fmi3_robustness_subset_on_aarch64(arm_importer, tmp_path):
+    fmus = [Unpacked(n, tmp_path, 3) for n in ALL]
+    out = run_arm(arm_importer, [arm_line(f, f.ident, "robust3") for f in fmus], tmp_path / "plan.txt")
+    assert "FAIL" not in out and out.count("robust3 ") == len(ALL), out
+
+
+@pytest.mark.parametrize("name", ["DeLucaSicilianoArm", "KhorramiZhengArm"])
+def test_open_loop_on_aarch64_equals_x86_64(importers, arm_importer, tmp_path, name):
+    """The FMI 3.0 arm under qemu-aarch64, 2000 steps: the same bits as on x86-64 (the models'
+    functions come from the libm crate; Rust does not contract a*b+c into FMA)."""
+    arm = Unpacked(name, tmp_path, 3)
+    states = [n for n in arm.vr if n.endswith((".angle", ".rate", ".q"))]
+    body = ["init", f"input arm {arm.vr['joint[1].torque']} 0.02 2.0",
+            f"input arm {arm.vr['joint[2].torque']} 0.004 3.0"] + \
+           [f"record arm {arm.vr[s]}" for s in states] + ["run 0.001 2000"]
+    on_arm = run_arm(arm_importer, [arm_line(arm, "arm")] + body, tmp_path / "plan-arm.txt")
+    d, env = importers
+    native = subprocess.run([d / "importer", plan_for([arm.fmu_line("arm", "linux64")] + body,
+                                                      tmp_path / "plan-x86.txt")],
+                            capture_output=True, text=True, timeout=600)
+    assert native.returncode == 0, native.stderr
+    assert len(on_arm.splitlines()) == 2000
+    assert on_arm == native.stdout

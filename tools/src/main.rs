@@ -40,8 +40,13 @@ enum Cmd {
         /// Use the libraries already built instead of running cargo build.
         #[arg(long)]
         no_build: bool,
-        /// Platforms to build and package (linux64, win64), comma separated.
-        #[arg(long, value_delimiter = ',', default_value = "linux64,win64")]
+        /// Platforms to build and package (linux64, win64, aarch64-linux: FMI 3.0 archives
+        /// only), comma separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "linux64,win64,aarch64-linux"
+        )]
         platforms: Vec<package::Platform>,
         /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).
         #[arg(long)]
@@ -56,8 +61,13 @@ enum Cmd {
         /// Output folder.
         #[arg(long, default_value = "target/fmus")]
         out: PathBuf,
-        /// Platforms to build and package (linux64, win64), comma separated.
-        #[arg(long, value_delimiter = ',', default_value = "linux64,win64")]
+        /// Platforms to build and package (linux64, win64, aarch64-linux: FMI 3.0 archives
+        /// only), comma separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "linux64,win64,aarch64-linux"
+        )]
         platforms: Vec<package::Platform>,
         /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).
         #[arg(long)]

@@ -32,6 +32,9 @@ pub enum Platform {
     Win64,
     /// macOS (the FMI 2.0 folder name for 64-bit Darwin): built natively, on a Mac only.
     Darwin64,
+    /// 64-bit ARM Linux (glibc 2.17 and newer): FMI 3.0's `aarch64-linux`; FMI 2.0 has no
+    /// folder for it, so only the FMI 3.0 archives carry it.
+    Aarch64Linux,
 }
 
 impl std::str::FromStr for Platform {
@@ -41,8 +44,9 @@ impl std::str::FromStr for Platform {
             "linux64" => Ok(Platform::Linux64),
             "win64" => Ok(Platform::Win64),
             "darwin64" => Ok(Platform::Darwin64),
+            "aarch64-linux" => Ok(Platform::Aarch64Linux),
             other => Err(format!(
-                "unknown platform '{other}' (linux64, win64, or darwin64 on a Mac)"
+                "unknown platform '{other}' (linux64, win64, aarch64-linux, or darwin64 on a Mac)"
             )),
         }
     }
@@ -52,6 +56,7 @@ const LINUX_TARGET: &str = "x86_64-unknown-linux-gnu";
 /// zig links against this glibc version's symbols, whatever the build machine has.
 const LINUX_GLIBC: &str = "2.17";
 const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
+const ARM_TARGET: &str = "aarch64-unknown-linux-gnu";
 const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
 
 /// The FMI version of an archive. One shared library exports both versions' functions, so
@@ -83,9 +88,12 @@ impl FmiVersion {
 }
 
 impl Platform {
-    /// The folder under `binaries/`: FMI 2.0's platform names or FMI 3.0's platform tuples.
-    pub fn folder(self, version: FmiVersion) -> &'static str {
-        match (version, self) {
+    /// The folder under `binaries/`: FMI 2.0's platform names or FMI 3.0's platform tuples;
+    /// `None` where the version has no name for the platform.
+    pub fn folder(self, version: FmiVersion) -> Option<&'static str> {
+        Some(match (version, self) {
+            (FmiVersion::Fmi2, Platform::Aarch64Linux) => return None,
+            (FmiVersion::Fmi3, Platform::Aarch64Linux) => "aarch64-linux",
             (FmiVersion::Fmi2, Platform::Linux64) => "linux64",
             (FmiVersion::Fmi2, Platform::Win64) => "win64",
             (FmiVersion::Fmi2, Platform::Darwin64) => "darwin64",
@@ -95,7 +103,7 @@ impl Platform {
                 "aarch64-darwin"
             }
             (FmiVersion::Fmi3, Platform::Darwin64) => "x86_64-darwin",
-        }
+        })
     }
 
     /// The shared library cargo writes for `stem`, and the file name it takes in an FMU.
@@ -115,12 +123,16 @@ impl Platform {
             Platform::Darwin64 => target_dir()
                 .join("release")
                 .join(format!("lib{stem}.dylib")),
+            Platform::Aarch64Linux => cross_dir()
+                .join(ARM_TARGET)
+                .join("release")
+                .join(format!("lib{stem}.so")),
         }
     }
 
     fn extension(self) -> &'static str {
         match self {
-            Platform::Linux64 => "so",
+            Platform::Linux64 | Platform::Aarch64Linux => "so",
             Platform::Win64 => "dll",
             Platform::Darwin64 => "dylib",
         }
@@ -139,7 +151,7 @@ pub struct Build {
 impl Default for Build {
     fn default() -> Self {
         Build {
-            platforms: vec![Platform::Linux64, Platform::Win64],
+            platforms: vec![Platform::Linux64, Platform::Win64, Platform::Aarch64Linux],
             native_linux: false,
         }
     }
@@ -317,6 +329,73 @@ fn build_win64(select: &[String]) -> Result<(), String> {
     run_cargo(cmd, "win64")
 }
 
+/// aarch64-linux: Debian's Rust compiling std for the target (`-Z build-std`, as for win64),
+/// linked by cargo-zigbuild against the glibc 2.17 symbols (zig from the venv), with the
+/// target's C headers from Debian's cross compiler for bindgen.
+fn build_aarch64(select: &[String]) -> Result<(), String> {
+    let root = workspace_root();
+    let venv = root.join(".venv").join("bin");
+    let zigbuild = find_program("cargo-zigbuild")
+        .or_else(|| find_program(&venv.join("cargo-zigbuild").to_string_lossy()))
+        .ok_or(
+            "cannot build aarch64-linux: cargo-zigbuild is not installed (tools/setup.sh \
+             installs it into .venv); or leave the platform out with --platforms linux64,win64",
+        )?;
+    if !(Path::new("/usr/lib/rustlib/src/rust/library").is_dir()
+        && Path::new("/usr/bin/cargo").exists())
+    {
+        return Err(
+            "cannot build aarch64-linux: Debian's rustc-web, cargo-web and \
+                    rust-web-src are missing (tools/setup.sh installs them); or leave the \
+                    platform out with --platforms linux64,win64"
+                .into(),
+        );
+    }
+    let headers = Path::new("/usr/aarch64-linux-gnu/include");
+    if !headers.is_dir() {
+        return Err(
+            "cannot build aarch64-linux: the target's C headers are missing \
+                    (Debian: gcc-aarch64-linux-gnu; tools/setup.sh installs it)"
+                .into(),
+        );
+    }
+    // The venv first (cargo-zigbuild finds zig as `python -m ziglang`), then Debian's cargo
+    // and rustc before any other: cargo-zigbuild runs `cargo`.
+    let path = std::env::join_paths([venv, PathBuf::from("/usr/bin")].into_iter().chain(
+        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
+    ))
+    .map_err(|e| format!("PATH: {e}"))?;
+    let mut cmd = Command::new(zigbuild);
+    cmd.current_dir(&root)
+        .env("PATH", path)
+        .env("CARGO", "/usr/bin/cargo")
+        .env("RUSTC", "/usr/bin/rustc")
+        .env("RUSTC_BOOTSTRAP", "1")
+        .env_remove("RUSTUP_TOOLCHAIN")
+        .args(["zigbuild", "--release", "--lib", "--target"])
+        .arg(format!("{ARM_TARGET}.{LINUX_GLIBC}"))
+        .args(["-Z", "build-std=std,panic_unwind", "--target-dir"])
+        .arg(cross_dir())
+        .args(select);
+    let clang = std::fs::read_dir("/usr/lib")
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
+        .filter_map(|e| newest_include(&e.path().join("lib/clang").to_string_lossy(), "include"))
+        .max();
+    let mut args: Vec<String> = clang
+        .map(|i| format!("-I{}", i.display()))
+        .into_iter()
+        .collect();
+    args.push(format!("-I{}", headers.display()));
+    cmd.env(
+        format!("BINDGEN_EXTRA_CLANG_ARGS_{ARM_TARGET}"),
+        args.join(" "),
+    );
+    run_cargo(cmd, "aarch64-linux (glibc 2.17, build-std, cargo-zigbuild)")
+}
+
 /// Builds the release shared libraries the FMUs need, for every platform of `build`.
 pub fn build_libraries(specs: &[FmuSpec], build: &Build) -> Result<(), String> {
     build_selected(&packages(specs), build)
@@ -330,6 +409,7 @@ pub fn build_selected(select: &[String], build: &Build) -> Result<(), String> {
         match p {
             Platform::Linux64 => build_linux64(packages, build.native_linux)?,
             Platform::Win64 => build_win64(packages)?,
+            Platform::Aarch64Linux => build_aarch64(packages)?,
             Platform::Darwin64 if cfg!(target_os = "macos") => build_native(packages, "darwin64")?,
             Platform::Darwin64 => {
                 return Err(
@@ -382,13 +462,13 @@ pub fn write_archive(
     let out = &version.dir(out);
     let mut binaries = Vec::new();
     for p in &build.platforms {
+        let Some(folder) = p.folder(version) else {
+            continue;
+        };
         let lib = p.library(a.library, build.native_linux);
         let bytes = std::fs::read(&lib)
             .map_err(|e| format!("cannot read {} (build it first): {e}", lib.display()))?;
-        binaries.push((
-            format!("binaries/{}/{id}.{}", p.folder(version), p.extension()),
-            bytes,
-        ));
+        binaries.push((format!("binaries/{folder}/{id}.{}", p.extension()), bytes));
     }
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let path = out.join(format!("{id}.fmu"));

@@ -44,34 +44,14 @@ pub(crate) fn unpack(archive: &Path, prefix: &str, what: &str) -> Result<TempDir
     Ok(temp)
 }
 
-/// The C functions a Co-Simulation instance needs; checked at load so that a missing symbol
-/// is a clear error, not a panic in the bindings.
-fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<(), String> {
-    let missing: Vec<&str> = [
-        ("fmi2Instantiate", b.fmi2Instantiate.is_ok()),
-        ("fmi2FreeInstance", b.fmi2FreeInstance.is_ok()),
-        ("fmi2SetupExperiment", b.fmi2SetupExperiment.is_ok()),
-        (
-            "fmi2EnterInitializationMode",
-            b.fmi2EnterInitializationMode.is_ok(),
-        ),
-        (
-            "fmi2ExitInitializationMode",
-            b.fmi2ExitInitializationMode.is_ok(),
-        ),
-        ("fmi2Terminate", b.fmi2Terminate.is_ok()),
-        ("fmi2GetReal", b.fmi2GetReal.is_ok()),
-        ("fmi2SetReal", b.fmi2SetReal.is_ok()),
-        ("fmi2GetInteger", b.fmi2GetInteger.is_ok()),
-        ("fmi2SetInteger", b.fmi2SetInteger.is_ok()),
-        ("fmi2GetBoolean", b.fmi2GetBoolean.is_ok()),
-        ("fmi2SetBoolean", b.fmi2SetBoolean.is_ok()),
-        ("fmi2DoStep", b.fmi2DoStep.is_ok()),
-    ]
-    .into_iter()
-    .filter(|(_, ok)| !ok)
-    .map(|(n, _)| n)
-    .collect();
+/// A clear error naming the functions the library lacks (checked at load, so that a missing
+/// symbol is an error, not a panic in the bindings), from `(name, present)` pairs.
+fn require_symbols(present: &[(&str, bool)], path: &Path) -> Result<(), String> {
+    let missing: Vec<&str> = present
+        .iter()
+        .filter(|(_, ok)| !ok)
+        .map(|(n, _)| *n)
+        .collect();
     if missing.is_empty() {
         Ok(())
     } else {
@@ -83,45 +63,63 @@ fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<(), String> {
     }
 }
 
-/// The FMI 3.0 functions the master calls (both interfaces), checked at load like FMI 2.0's.
+/// The FMI 2.0 functions the master calls.
+fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<(), String> {
+    require_symbols(
+        &[
+            ("fmi2Instantiate", b.fmi2Instantiate.is_ok()),
+            ("fmi2FreeInstance", b.fmi2FreeInstance.is_ok()),
+            ("fmi2SetupExperiment", b.fmi2SetupExperiment.is_ok()),
+            (
+                "fmi2EnterInitializationMode",
+                b.fmi2EnterInitializationMode.is_ok(),
+            ),
+            (
+                "fmi2ExitInitializationMode",
+                b.fmi2ExitInitializationMode.is_ok(),
+            ),
+            ("fmi2Terminate", b.fmi2Terminate.is_ok()),
+            ("fmi2GetReal", b.fmi2GetReal.is_ok()),
+            ("fmi2SetReal", b.fmi2SetReal.is_ok()),
+            ("fmi2GetInteger", b.fmi2GetInteger.is_ok()),
+            ("fmi2SetInteger", b.fmi2SetInteger.is_ok()),
+            ("fmi2GetBoolean", b.fmi2GetBoolean.is_ok()),
+            ("fmi2SetBoolean", b.fmi2SetBoolean.is_ok()),
+            ("fmi2DoStep", b.fmi2DoStep.is_ok()),
+        ],
+        path,
+    )
+}
+
+/// The FMI 3.0 functions the master calls.
 fn check_symbols3(b: &sys3::Fmi3Binding, path: &Path) -> Result<(), String> {
-    let missing: Vec<&str> = [
-        (
-            "fmi3InstantiateCoSimulation",
-            b.fmi3InstantiateCoSimulation.is_ok(),
-        ),
-        ("fmi3FreeInstance", b.fmi3FreeInstance.is_ok()),
-        (
-            "fmi3EnterInitializationMode",
-            b.fmi3EnterInitializationMode.is_ok(),
-        ),
-        (
-            "fmi3ExitInitializationMode",
-            b.fmi3ExitInitializationMode.is_ok(),
-        ),
-        ("fmi3Terminate", b.fmi3Terminate.is_ok()),
-        ("fmi3Reset", b.fmi3Reset.is_ok()),
-        ("fmi3GetFloat64", b.fmi3GetFloat64.is_ok()),
-        ("fmi3SetFloat64", b.fmi3SetFloat64.is_ok()),
-        ("fmi3GetInt32", b.fmi3GetInt32.is_ok()),
-        ("fmi3SetInt32", b.fmi3SetInt32.is_ok()),
-        ("fmi3GetBoolean", b.fmi3GetBoolean.is_ok()),
-        ("fmi3SetBoolean", b.fmi3SetBoolean.is_ok()),
-        ("fmi3DoStep", b.fmi3DoStep.is_ok()),
-    ]
-    .into_iter()
-    .filter(|(_, ok)| !ok)
-    .map(|(n, _)| n)
-    .collect();
-    if missing.is_empty() {
-        Ok(())
-    } else {
-        Err(format!(
-            "{} does not export {}",
-            path.display(),
-            missing.join(", ")
-        ))
-    }
+    require_symbols(
+        &[
+            (
+                "fmi3InstantiateCoSimulation",
+                b.fmi3InstantiateCoSimulation.is_ok(),
+            ),
+            ("fmi3FreeInstance", b.fmi3FreeInstance.is_ok()),
+            (
+                "fmi3EnterInitializationMode",
+                b.fmi3EnterInitializationMode.is_ok(),
+            ),
+            (
+                "fmi3ExitInitializationMode",
+                b.fmi3ExitInitializationMode.is_ok(),
+            ),
+            ("fmi3Terminate", b.fmi3Terminate.is_ok()),
+            ("fmi3Reset", b.fmi3Reset.is_ok()),
+            ("fmi3GetFloat64", b.fmi3GetFloat64.is_ok()),
+            ("fmi3SetFloat64", b.fmi3SetFloat64.is_ok()),
+            ("fmi3GetInt32", b.fmi3GetInt32.is_ok()),
+            ("fmi3SetInt32", b.fmi3SetInt32.is_ok()),
+            ("fmi3GetBoolean", b.fmi3GetBoolean.is_ok()),
+            ("fmi3SetBoolean", b.fmi3SetBoolean.is_ok()),
+            ("fmi3DoStep", b.fmi3DoStep.is_ok()),
+        ],
+        path,
+    )
 }
 
 /// FMI 3.0's logger: the instance environment is the instance's name, so that messages reach

@@ -29,6 +29,40 @@ struct Cli {
     command: Cmd,
 }
 
+/// What to build for: the options `package` and `package-crate` share.
+#[derive(clap::Args)]
+struct BuildArgs {
+    /// Platforms to build and package (linux64, win64, aarch64-linux: FMI 3.0 archives
+    /// only), comma separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "linux64,win64,aarch64-linux"
+    )]
+    platforms: Vec<package::Platform>,
+    /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).
+    #[arg(long)]
+    native_linux: bool,
+}
+
+impl BuildArgs {
+    fn build(self) -> package::Build {
+        package::Build {
+            platforms: self.platforms,
+            native_linux: self.native_linux,
+        }
+    }
+}
+
+/// A relative output folder is taken from the workspace root.
+fn out_dir(out: PathBuf) -> PathBuf {
+    if out.is_relative() {
+        package::workspace_root().join(out)
+    } else {
+        out
+    }
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Build the FMU shared libraries (release), write every .fmu archive, and every paper
@@ -40,17 +74,8 @@ enum Cmd {
         /// Use the libraries already built instead of running cargo build.
         #[arg(long)]
         no_build: bool,
-        /// Platforms to build and package (linux64, win64, aarch64-linux: FMI 3.0 archives
-        /// only), comma separated.
-        #[arg(
-            long,
-            value_delimiter = ',',
-            default_value = "linux64,win64,aarch64-linux"
-        )]
-        platforms: Vec<package::Platform>,
-        /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).
-        #[arg(long)]
-        native_linux: bool,
+        #[command(flatten)]
+        build: BuildArgs,
     },
     /// Package a crate of yours whose cdylib uses fmu_export::export_fmu!: build it (linux64,
     /// win64) and write <out>/<id>.fmu (FMI 2.0) and <out>/fmi3/<id>.fmu (FMI 3.0), the model
@@ -61,17 +86,8 @@ enum Cmd {
         /// Output folder.
         #[arg(long, default_value = "target/fmus")]
         out: PathBuf,
-        /// Platforms to build and package (linux64, win64, aarch64-linux: FMI 3.0 archives
-        /// only), comma separated.
-        #[arg(
-            long,
-            value_delimiter = ',',
-            default_value = "linux64,win64,aarch64-linux"
-        )]
-        platforms: Vec<package::Platform>,
-        /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).
-        #[arg(long)]
-        native_linux: bool,
+        #[command(flatten)]
+        build: BuildArgs,
     },
     /// Regenerate modelDescription/<id>.xml from the variable tables (or, with --check,
     /// fail if a committed file is stale).
@@ -173,39 +189,15 @@ fn run(cli: Cli) -> Result<(), String> {
         Cmd::Package {
             out,
             no_build,
-            platforms,
-            native_linux,
+            build,
         } => {
-            let out = if out.is_relative() {
-                package::workspace_root().join(out)
-            } else {
-                out
-            };
-            let build = package::Build {
-                platforms,
-                native_linux,
-            };
-            for path in package::package_all(&out, &build, no_build)? {
+            for path in package::package_all(&out_dir(out), &build.build(), no_build)? {
                 println!("wrote {}", path.display());
             }
             Ok(())
         }
-        Cmd::PackageCrate {
-            dir,
-            out,
-            platforms,
-            native_linux,
-        } => {
-            let out = if out.is_relative() {
-                package::workspace_root().join(out)
-            } else {
-                out
-            };
-            let build = package::Build {
-                platforms,
-                native_linux,
-            };
-            for path in export::package_crate(&dir, &out, &build)? {
+        Cmd::PackageCrate { dir, out, build } => {
+            for path in export::package_crate(&dir, &out_dir(out), &build.build())? {
                 println!("wrote {}", path.display());
             }
             Ok(())

@@ -221,6 +221,36 @@ fn build_native(select: &[String], what: &str) -> Result<(), String> {
     run_cargo(cmd, what)
 }
 
+/// bindgen (in fmi-sys) parses the FMI headers with libclang; under zigbuild it needs clang's
+/// own headers and the target's C headers spelled out.
+fn bindgen_headers(cmd: &mut Command, target: &str, c_headers: &[&str]) {
+    let clang = std::fs::read_dir("/usr/lib")
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
+        .filter_map(|e| newest_include(&e.path().join("lib/clang").to_string_lossy(), "include"))
+        .max();
+    let args: Vec<String> = clang
+        .map(|i| format!("-I{}", i.display()))
+        .into_iter()
+        .chain(c_headers.iter().map(|h| format!("-I{h}")))
+        .collect();
+    cmd.env(format!("BINDGEN_EXTRA_CLANG_ARGS_{target}"), args.join(" "));
+}
+
+/// cargo-zigbuild (installed with zig into `.venv` by tools/setup.sh), and the venv's `bin`.
+fn cargo_zigbuild(platform: &str, otherwise: &str) -> Result<(PathBuf, PathBuf), String> {
+    let venv = workspace_root().join(".venv").join("bin");
+    let zigbuild = find_program("cargo-zigbuild")
+        .or_else(|| find_program(&venv.join("cargo-zigbuild").to_string_lossy()))
+        .ok_or(format!(
+            "cannot build {platform}: cargo-zigbuild is not installed (tools/setup.sh installs \
+             it and zig into .venv); {otherwise}"
+        ))?;
+    Ok((zigbuild, venv))
+}
+
 /// linux64: cargo-zigbuild with the glibc 2.17 baseline (zig from the `ziglang` wheel; both
 /// installed into `.venv` by tools/setup.sh), or the host's cargo with `native_linux`.
 fn build_linux64(select: &[String], native: bool) -> Result<(), String> {
@@ -228,14 +258,10 @@ fn build_linux64(select: &[String], native: bool) -> Result<(), String> {
     if native {
         return build_native(select, "linux64 (native glibc)");
     }
-    let venv = root.join(".venv").join("bin");
-    let zigbuild = find_program("cargo-zigbuild")
-        .or_else(|| find_program(&venv.join("cargo-zigbuild").to_string_lossy()))
-        .ok_or(
-            "cannot build linux64 for glibc 2.17: cargo-zigbuild is not installed (tools/setup.sh \
-             installs it and zig into .venv); or build against this machine's glibc with \
-             --native-linux",
-        )?;
+    let (zigbuild, venv) = cargo_zigbuild(
+        "linux64 for glibc 2.17",
+        "or build against this machine's glibc with --native-linux",
+    )?;
     // cargo-zigbuild finds zig as `python -m ziglang`: the venv's python first.
     let path = std::env::join_paths(std::iter::once(venv).chain(std::env::split_paths(
         &std::env::var_os("PATH").unwrap_or_default(),
@@ -249,24 +275,10 @@ fn build_linux64(select: &[String], native: bool) -> Result<(), String> {
         .arg("--target-dir")
         .arg(target_dir())
         .args(select);
-    // bindgen (in fmi-sys) parses the FMI headers with libclang; under zigbuild it needs
-    // clang's own headers and the system's C headers spelled out.
-    let clang = std::fs::read_dir("/usr/lib")
-        .into_iter()
-        .flatten()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
-        .filter_map(|e| newest_include(&e.path().join("lib/clang").to_string_lossy(), "include"))
-        .max();
-    let mut args: Vec<String> = clang
-        .map(|i| format!("-I{}", i.display()))
-        .into_iter()
-        .collect();
-    args.push("-I/usr/include/x86_64-linux-gnu".into());
-    args.push("-I/usr/include".into());
-    cmd.env(
-        format!("BINDGEN_EXTRA_CLANG_ARGS_{LINUX_TARGET}"),
-        args.join(" "),
+    bindgen_headers(
+        &mut cmd,
+        LINUX_TARGET,
+        &["/usr/include/x86_64-linux-gnu", "/usr/include"],
     );
     run_cargo(cmd, "linux64 (glibc 2.17, cargo-zigbuild)")
 }
@@ -334,13 +346,10 @@ fn build_win64(select: &[String]) -> Result<(), String> {
 /// target's C headers from Debian's cross compiler for bindgen.
 fn build_aarch64(select: &[String]) -> Result<(), String> {
     let root = workspace_root();
-    let venv = root.join(".venv").join("bin");
-    let zigbuild = find_program("cargo-zigbuild")
-        .or_else(|| find_program(&venv.join("cargo-zigbuild").to_string_lossy()))
-        .ok_or(
-            "cannot build aarch64-linux: cargo-zigbuild is not installed (tools/setup.sh \
-             installs it into .venv); or leave the platform out with --platforms linux64,win64",
-        )?;
+    let (zigbuild, venv) = cargo_zigbuild(
+        "aarch64-linux",
+        "or leave the platform out with --platforms linux64,win64",
+    )?;
     if !(Path::new("/usr/lib/rustlib/src/rust/library").is_dir()
         && Path::new("/usr/bin/cargo").exists())
     {
@@ -377,22 +386,7 @@ fn build_aarch64(select: &[String]) -> Result<(), String> {
         .args(["-Z", "build-std=std,panic_unwind", "--target-dir"])
         .arg(cross_dir())
         .args(select);
-    let clang = std::fs::read_dir("/usr/lib")
-        .into_iter()
-        .flatten()
-        .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().starts_with("llvm-"))
-        .filter_map(|e| newest_include(&e.path().join("lib/clang").to_string_lossy(), "include"))
-        .max();
-    let mut args: Vec<String> = clang
-        .map(|i| format!("-I{}", i.display()))
-        .into_iter()
-        .collect();
-    args.push(format!("-I{}", headers.display()));
-    cmd.env(
-        format!("BINDGEN_EXTRA_CLANG_ARGS_{ARM_TARGET}"),
-        args.join(" "),
-    );
+    bindgen_headers(&mut cmd, ARM_TARGET, &[&headers.to_string_lossy()]);
     run_cargo(cmd, "aarch64-linux (glibc 2.17, build-std, cargo-zigbuild)")
 }
 

@@ -132,6 +132,22 @@ fn index_of(v: &ScalarVariable) -> String {
     (v.value_reference + 1).to_string()
 }
 
+/// name, valueReference, description, causality, variability and initial of a variable: the
+/// same attributes in FMI 2.0 (on ScalarVariable) and 3.0 (on the typed element).
+pub(crate) fn variable_attributes(v: &ScalarVariable) -> Vec<(&'static str, String)> {
+    let mut attrs = vec![
+        ("name", v.name.clone()),
+        ("valueReference", v.value_reference.to_string()),
+        ("description", v.description.clone()),
+        ("causality", causality(v.causality).into()),
+        ("variability", variability(v.variability).into()),
+    ];
+    if let Some(i) = v.initial {
+        attrs.push(("initial", initial(i).into()));
+    }
+    attrs
+}
+
 /// start, unit, displayUnit, min and max of a variable: the same attributes in FMI 2.0 (on the
 /// type element) and 3.0 (on the variable element).
 pub(crate) fn value_attributes(v: &ScalarVariable) -> Vec<(&'static str, String)> {
@@ -282,17 +298,7 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
 
     x.open("ModelVariables", &[]);
     for v in md.variables() {
-        let mut attrs = vec![
-            ("name", v.name.clone()),
-            ("valueReference", v.value_reference.to_string()),
-            ("description", v.description.clone()),
-            ("causality", causality(v.causality).into()),
-            ("variability", variability(v.variability).into()),
-        ];
-        if let Some(i) = v.initial {
-            attrs.push(("initial", initial(i).into()));
-        }
-        x.open("ScalarVariable", &attrs);
+        x.open("ScalarVariable", &variable_attributes(v));
         let mut tattrs = value_attributes(v);
         if let Some(state) = v.derivative_of {
             // FMI 2.0: the 1-based ModelVariables index of the state (value references are

@@ -3,9 +3,7 @@
 //! attributes, the independent variable `time`, value references (not indices) in
 //! `derivative` and ModelStructure, and the interface elements' attribute names.
 
-use crate::xml::{
-    boolean, causality, initial, shared_elements, structure, value_attributes, variability, Xml,
-};
+use crate::xml::{boolean, shared_elements, structure, value_attributes, variable_attributes, Xml};
 use crate::{BaseType, ModelDescription, ScalarVariable, Value};
 use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
@@ -86,16 +84,7 @@ pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
         ],
     );
     for v in md.variables() {
-        let mut attrs = vec![
-            ("name", v.name.clone()),
-            ("valueReference", v.value_reference.to_string()),
-            ("description", v.description.clone()),
-            ("causality", causality(v.causality).into()),
-            ("variability", variability(v.variability).into()),
-        ];
-        if let Some(i) = v.initial {
-            attrs.push(("initial", initial(i).into()));
-        }
+        let mut attrs = variable_attributes(v);
         let mut values = value_attributes(v);
         if let Some(state) = v.derivative_of {
             // FMI 3.0: the state's value reference.

@@ -842,12 +842,10 @@ def run_in_child(fn):
     return rep["outcome"], rep["errors"]
 
 
-def main():
-    f = Fmu(sys.argv[1])
-    tmp = tempfile.mkdtemp()
-    os.environ.setdefault("ROBUSTNESS_STATE_FILE", os.path.join(tmp, f"{f.ident}.state"))
-    report = {"fmu": f.ident, "cases": {}}
-    for name, fn in cases(f):
+def run_cases(ident, named_cases):
+    """Every case in its own child; the report both suites print (robustness3.py too)."""
+    report = {"fmu": ident, "cases": {}}
+    for name, fn in named_cases:
         report["cases"][name] = dict(zip(("outcome", "errors"), run_in_child(fn)))
     outcomes = [c["outcome"] for c in report["cases"].values()]
     report["summary"] = {
@@ -858,6 +856,14 @@ def main():
         "hangs": outcomes.count("hang"),
         "failed": sum(o.startswith("failed") for o in outcomes),
     }
+    return report
+
+
+def main():
+    f = Fmu(sys.argv[1])
+    tmp = tempfile.mkdtemp()
+    os.environ.setdefault("ROBUSTNESS_STATE_FILE", os.path.join(tmp, f"{f.ident}.state"))
+    report = run_cases(f.ident, cases(f))
     shutil.rmtree(tmp, ignore_errors=True)
     print(json.dumps(report))
 

@@ -22,7 +22,7 @@ import xml.etree.ElementTree as ET
 from fmpy import extract
 
 import robustness
-from robustness import run_in_child
+from robustness import run_cases
 
 OK, WARNING, DISCARD, ERROR = 0, 1, 2, 3
 LOG = []
@@ -354,18 +354,7 @@ def cases(f):
 
 def main():
     f = Fmu3(sys.argv[1])
-    report = {"fmu": f.ident, "cases": {}}
-    for name, fn in cases(f):
-        report["cases"][name] = dict(zip(("outcome", "errors"), run_in_child(fn)))
-    outcomes = [c["outcome"] for c in report["cases"].values()]
-    report["summary"] = {
-        "cases": len(outcomes),
-        "errors_returned": sum(c["errors"] for c in report["cases"].values()),
-        "passed": outcomes.count("ok"),
-        "crashes": sum(o.startswith("crash") for o in outcomes),
-        "hangs": outcomes.count("hang"),
-        "failed": sum(o.startswith("failed") for o in outcomes),
-    }
+    report = run_cases(f.ident, cases(f))
     shutil.rmtree(f.dir, ignore_errors=True)
     print(json.dumps(report))
 

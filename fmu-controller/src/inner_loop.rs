@@ -12,7 +12,6 @@ use fmu_export::Values;
 use fmu_plant::config::ArmConfig;
 use fmu_plant::parameters::{ArmParameters, LazyArm};
 use model_description::ModelDescription;
-use nalgebra::DVector;
 
 const SCALING_CONSISTENT: i32 = 1;
 const SCALING_PRINTED: i32 = 2;
@@ -106,7 +105,8 @@ impl Law for InnerLoop {
                     + corr[k]
             })
             .collect();
-        let (mut u, _) = arm.inversion(&DVector::from_vec(th), &DVector::from_vec(w), &a, ws)?;
+        let mut u = vec![0.0; a.len()];
+        arm.inversion_torque(&th, &w, &a, ws, &mut u)?;
         if v.integer(self.v.scaling) == SCALING_PRINTED {
             let rho = arm.links[1].params.mass_per_length / arm.links[0].params.mass_per_length;
             u[0] *= rho;

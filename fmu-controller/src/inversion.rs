@@ -59,6 +59,8 @@ pub struct InversionFeedback {
     kd: Vec<u32>,
     torque: Vec<u32>,
     nominal: LazyArm,
+    /// q, q', a and u of the last evaluation: kept so that an evaluation allocates nothing.
+    buffers: [Vec<f64>; 4],
 }
 
 impl InversionFeedback {
@@ -114,6 +116,7 @@ impl InversionFeedback {
             kd,
             torque,
             nominal,
+            buffers: Default::default(),
         })
     }
 }
@@ -130,26 +133,21 @@ impl Law for InversionFeedback {
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
         let (arm, ws) = self.nominal.get(v)?;
-        let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
-        let (th_r, w_r, a_r) = (
-            read(v, &self.reference.angle),
-            read(v, &self.reference.rate),
-            read(v, &self.reference.acceleration),
-        );
+        let [q, qd, a, u] = &mut self.buffers;
+        let (m, r) = (&self.measured, &self.reference);
+        q.clear();
+        q.extend(m.angle.iter().chain(&self.mode_q).map(|k| v.real(*k)));
+        qd.clear();
+        qd.extend(m.rate.iter().chain(&self.mode_rate).map(|k| v.real(*k)));
         // Eq. 22
-        let a: Vec<f64> = (0..th.len())
-            .map(|k| {
-                a_r[k]
-                    + v.real(self.kd[k]) * (w_r[k] - w[k])
-                    + v.real(self.kp[k]) * (th_r[k] - th[k])
-            })
-            .collect();
-        let q = DVector::from_iterator(arm.ndof(), th.iter().copied().chain(read(v, &self.mode_q)));
-        let qd = DVector::from_iterator(
-            arm.ndof(),
-            w.iter().copied().chain(read(v, &self.mode_rate)),
-        );
-        let (u, _) = arm.inversion(&q, &qd, &a, ws)?;
+        a.clear();
+        a.extend((0..m.angle.len()).map(|k| {
+            v.real(r.acceleration[k])
+                + v.real(self.kd[k]) * (v.real(r.rate[k]) - qd[k])
+                + v.real(self.kp[k]) * (v.real(r.angle[k]) - q[k])
+        }));
+        u.resize(a.len(), 0.0);
+        arm.inversion_torque(q, qd, a, ws, u)?;
         for (r, x) in self.torque.iter().zip(u.iter()) {
             v.set_real(*r, *x);
         }

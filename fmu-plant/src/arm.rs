@@ -10,6 +10,7 @@
 //! `B = sum int J' J dm` and `h = sum int J' (J' q')_dot dm` over all mass, with the integrals
 //! over each link reduced to its precomputed modal integrals.
 
+use crate::dense::{cholesky_in_place, cholesky_solve, dot};
 use crate::math::{cos, sin};
 use crate::modes::{link_modes, LinkModes, TipLoad};
 use nalgebra::{DMatrix, DVector};
@@ -70,12 +71,6 @@ pub struct Link {
     pub modes: Option<LinkModes>,
     /// `diag(factor sqrt(K_jj))`
     damping: DVector<f64>,
-    /// The modal vectors `phi(L)`, `phi'(L)` embedded in q's space (zero outside this link's
-    /// modes), precomputed for the tip's Jacobian.
-    tiphat: DVector<f64>,
-    slopehat: DVector<f64>,
-    /// `int rho phi dx` embedded in q's space: the modal rows of the link's first moment.
-    chat: DVector<f64>,
     /// `EI phi_j''(0)`: the root bending moment per unit modal coordinate.
     root_moment: DVector<f64>,
 }
@@ -118,18 +113,13 @@ pub struct Workspace {
     tip: TipJacobian,
     // Scratch for mass_and_bias and accelerations, so that an evaluation allocates nothing.
     a: DVector<f64>,
-    a_tip: DVector<f64>,
     jo0: DVector<f64>,
     jo1: DVector<f64>,
-    jt0: DVector<f64>,
-    jt1: DVector<f64>,
-    u: DVector<f64>,
     mdel: DVector<f64>,
-    /// Cholesky factor storage (taken and given back on each solve).
+    /// Cholesky factor of B (lower triangle), overwritten on each solve.
     l: DMatrix<f64>,
-    q: DVector<f64>,
-    qd: DVector<f64>,
-    qdd: DVector<f64>,
+    /// Scratch for the inversion's right-hand side.
+    z: DVector<f64>,
     /// The joint torques less friction.
     torque: Vec<f64>,
 }
@@ -151,17 +141,11 @@ impl Workspace {
                 g: (0.0, 0.0),
             },
             a: z(),
-            a_tip: z(),
             jo0: z(),
             jo1: z(),
-            jt0: z(),
-            jt1: z(),
-            u: z(),
             mdel: DVector::zeros(mu),
             l: DMatrix::zeros(n, n),
-            q: z(),
-            qd: z(),
-            qdd: z(),
+            z: z(),
             torque: vec![0.0; arm.joints()],
         }
     }
@@ -249,7 +233,6 @@ impl Arm {
                 check_non_negative(&name("dampingFactor"), lp.damping_factor)?;
             }
         }
-        let total = n + p.links.iter().map(|l| l.modes).sum::<usize>();
         let mut links = Vec::with_capacity(n);
         let mut offset = n;
         for (i, lp) in p.links.iter().enumerate() {
@@ -275,15 +258,6 @@ impl Arm {
                 None => DVector::zeros(0),
             };
             let rho = lp.mass_per_length;
-            let embed = |f: fn(&LinkModes) -> &DVector<f64>| {
-                let mut v = DVector::zeros(total);
-                if let Some(m) = &modes {
-                    v.rows_mut(offset, lp.modes).copy_from(f(m));
-                }
-                v
-            };
-            let (tiphat, slopehat) = (embed(|m| &m.tip), embed(|m| &m.tip_slope));
-            let chat = embed(|m| &m.c);
             let root_moment = match &modes {
                 Some(m) => {
                     DVector::from_iterator(lp.modes, m.shapes.iter().map(|s| lp.ei * s.eval(0.0).2))
@@ -298,9 +272,6 @@ impl Arm {
                 offset,
                 modes,
                 damping,
-                tiphat,
-                slopehat,
-                chat,
                 root_moment,
             });
             offset += lp.modes;
@@ -338,21 +309,50 @@ impl Arm {
 
     /// `B(q)` and `h(q, q')` into `ws.b`, `ws.h`, and the last tip's Jacobian. With gravity,
     /// `h` includes the gravity forces `dV/dq` (`V` the gravitational potential).
+    ///
+    /// Each link's mass (distributed, its tip mass, its hub's rotor, the payload) moves with
+    /// the link's frame: its contribution is `G' M_i G` with `G` the three Jacobian rows of
+    /// the frame (origin tangential and normal, angle) and `M_i` a 3x3 inertia of the link in
+    /// its frame, plus the link's own modal rows, which enter as unit vectors (a block and a
+    /// cross term). One pass over B per link instead of a dozen rank-one updates; plain slice
+    /// loops, because nalgebra's dynamically sized operations cost more than the arithmetic
+    /// on vectors of 4-24 entries (docs/performance.md).
     pub fn mass_and_bias(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &mut Workspace) {
+        self.mass_and_bias_slices(q.as_slice(), qd.as_slice(), ws)
+    }
+
+    /// [`Arm::mass_and_bias`] on slices of `q` and `q'`.
+    pub fn mass_and_bias_slices(&self, q: &[f64], qd: &[f64], ws: &mut Workspace) {
+        // The papers' arms (4 and 6 coordinates; 2 for the rigid nominal of the inner loop)
+        // get a copy of the code with the size a constant, which the compiler unrolls; every
+        // other size runs the same code with the size a variable.
+        match self.ndof {
+            2 => self.mass_and_bias_n(2, q, qd, ws),
+            4 => self.mass_and_bias_n(4, q, qd, ws),
+            6 => self.mass_and_bias_n(6, q, qd, ws),
+            n => self.mass_and_bias_n(n, q, qd, ws),
+        }
+    }
+
+    #[inline(always)]
+    fn mass_and_bias_n(&self, n: usize, q: &[f64], qd: &[f64], ws: &mut Workspace) {
+        let (q, qd) = (&q[..n], &qd[..n]);
         let Workspace {
             b,
             h,
             tip,
             a,
-            a_tip,
             jo0,
             jo1,
-            jt0,
-            jt1,
-            u,
             mdel,
             ..
         } = ws;
+        // Sliced to the size, so that the compiler sees every index in range.
+        let b = &mut b.as_mut_slice()[..n * n]; // column-major; the lower triangle until the end
+        let h = &mut h.as_mut_slice()[..n];
+        let a = &mut a.as_mut_slice()[..n];
+        let jo0 = &mut jo0.as_mut_slice()[..n];
+        let jo1 = &mut jo1.as_mut_slice()[..n];
         b.fill(0.0);
         h.fill(0.0);
         // a: gradient of the current frame's absolute angle with respect to q (constant).
@@ -363,147 +363,178 @@ impl Arm {
         jo0.fill(0.0);
         jo1.fill(0.0);
         let (mut al0, mut al1) = (0.0, 0.0);
-        b.ger(self.hubs[0].inertia, a, a, 1.0);
         let last = self.links.len() - 1;
         for (i, link) in self.links.iter().enumerate() {
-            let om = a.dot(qd);
+            let om = dot(a, qd);
             let om2 = om * om;
             let (m, s1, s2, l) = (link.mass, link.s1, link.s2, link.params.length);
             let mu = link.mode_count();
             let off = link.offset;
+            // What the tip of link i carries: the next hub's mass, or the payload.
+            let (tm, ip) = if i == last {
+                (self.payload.mass, self.payload.inertia)
+            } else {
+                (self.hubs[i + 1].mass, 0.0)
+            };
             // Modal quantities of this link (all zero for a rigid link).
             let (mut cd, mut vd, mut dmd, mut cdd, mut dmdd, mut wl, mut wld, mut sl) =
                 (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-            if let Some(md) = &link.modes {
-                let d = q.rows(off, mu);
-                let dd = qd.rows(off, mu);
-                let mut mdel = mdel.rows_mut(0, mu);
-                mdel.gemv(1.0, &md.mass, &d, 0.0);
-                cd = md.c.dot(&d);
-                vd = md.v.dot(&d);
-                dmd = d.dot(&mdel);
-                cdd = md.c.dot(&dd);
-                dmdd = mdel.dot(&dd);
-                wl = md.tip.dot(&d);
-                wld = md.tip.dot(&dd);
-                sl = md.tip_slope.dot(&d);
-                // B: E' M E
-                let mut blk = b.view_mut((off, off), (mu, mu));
-                blk += &md.mass;
-                // h: E' (c al1 - om^2 M delta)
-                let mut hb = h.rows_mut(off, mu);
-                hb.axpy(al1, &md.c, 1.0);
-                hb.axpy(-om2, &mdel, 1.0);
-            }
-            // Distributed link mass. Local Jacobian rows of the point at abscissa x:
-            //   tangential: jo0 - w(x) a,   normal: jo1 + x a + E' phi(x).
-            // The first link's origin is the fixed base (jo0 = jo1 = 0), and the modal vectors
-            // are nonzero on this link's own rows only: those terms touch a block of B.
-            let moving = i > 0;
-            b.ger(s2 + dmd, a, a, 1.0);
-            if moving {
-                b.ger(m, jo0, jo0, 1.0);
-                b.ger(m, jo1, jo1, 1.0);
-                u.copy_from(jo1);
-                *u *= s1;
-                u.axpy(-cd, jo0, 1.0);
-                b.ger(1.0, u, a, 1.0);
-                b.ger(1.0, a, u, 1.0);
-            }
-            if let Some(md) = &link.modes {
-                // v a' + a v' and (moving links) jo1 c' + c jo1', on this link's rows/columns
-                b.rows_mut(off, mu).ger(1.0, &md.v, a, 1.0);
-                b.columns_mut(off, mu).ger(1.0, a, &md.v, 1.0);
-                if moving {
-                    b.rows_mut(off, mu).ger(1.0, &md.c, jo1, 1.0);
-                    b.columns_mut(off, mu).ger(1.0, jo1, &md.c, 1.0);
+            let modes = match &link.modes {
+                None => None,
+                Some(md) => {
+                    let d = &q[off..off + mu];
+                    let dd = &qd[off..off + mu];
+                    let mdel = &mut mdel.as_mut_slice()[..mu];
+                    let mm = md.mass.as_slice();
+                    for (j, x) in mdel.iter_mut().enumerate() {
+                        *x = dot(&mm[j * mu..(j + 1) * mu], d); // M symmetric: column j = row j
+                    }
+                    let (c, v) = (md.c.as_slice(), md.v.as_slice());
+                    let (phi, dphi) = (md.tip.as_slice(), md.tip_slope.as_slice());
+                    cd = dot(c, d);
+                    vd = dot(v, d);
+                    dmd = dot(d, mdel);
+                    cdd = dot(c, dd);
+                    dmdd = dot(mdel, dd);
+                    wl = dot(phi, d);
+                    wld = dot(phi, dd);
+                    sl = dot(dphi, d);
+                    Some((mm, c, v, phi, dphi, &*mdel))
+                }
+            };
+            // The link's inertia in the basis G = (jo0, jo1, a). A point at abscissa x has
+            // local Jacobian rows jo0 - w(x) a (tangential), jo1 + x a + E' phi(x) (normal);
+            // the tip mass sits at x = L, the rotors turn with a (hub i) and with the tip's
+            // tangent a + E' phi'(L) (payload).
+            let m00 = m + tm;
+            let m11 = m + tm;
+            let m02 = -cd - tm * wl;
+            let m12 = s1 + tm * l;
+            let m22 = self.hubs[i].inertia + s2 + dmd + tm * (wl * wl + l * l) + ip;
+            let (g0, g1, g2) = (&*jo0, &*jo1, &*a);
+            for c in 0..n {
+                let (x0, x1, x2) = (g0[c], g1[c], g2[c]);
+                if x0 == 0.0 && x1 == 0.0 && x2 == 0.0 {
+                    continue; // outside the links proximal to this one
+                }
+                let p0 = m00 * x0 + m02 * x2;
+                let p1 = m11 * x1 + m12 * x2;
+                let p2 = m02 * x0 + m12 * x1 + m22 * x2;
+                let col = &mut b[c * n + c..(c + 1) * n];
+                for (((bb, y0), y1), y2) in col.iter_mut().zip(&g0[c..]).zip(&g1[c..]).zip(&g2[c..])
+                {
+                    *bb += y0 * p0 + y1 * p1 + y2 * p2;
                 }
             }
-            // Velocity-product acceleration of that point, in frame i:
-            //   (al0 - x om^2 - 2 om w'(x), al1 - w(x) om^2)   (w' here the time rate)
+            // Velocity-product accelerations of the point at x in frame i:
+            //   (al0 - x om^2 - 2 om w'(x), al1 - w(x) om^2)   (w' here the time rate),
+            // and of the tip; h = int J' (that) dm, in the same basis.
+            let at0 = al0 - l * om2 - 2.0 * om * wld;
+            let at1 = al1 - wl * om2;
             let f0 = m * al0 - s1 * om2 - 2.0 * om * cdd;
-            let g0 = cd * al0 - om2 * vd - 2.0 * om * dmdd;
             let f1 = m * al1 - om2 * cd;
-            let g1 = s1 * al1 - om2 * vd;
-            h.axpy(f0, jo0, 1.0);
-            h.axpy(f1, jo1, 1.0);
-            h.axpy(g1 - g0, a, 1.0);
-            // Gravity (gx, gy) in frame i: the generalised force is int J' g dm, with the
-            // same first moments as above: -(m jo0 - cd a) gx - (m jo1 + s1 a + E' c) gy.
+            let e2 = (s1 * al1 - om2 * vd) - (cd * al0 - om2 * vd - 2.0 * om * dmdd);
+            let mut h0 = f0 + tm * at0;
+            let mut h1 = f1 + tm * at1;
+            let mut h2 = e2 + tm * (l * at1 - wl * at0);
+            // Gravity (gx, gy) in frame i: the generalised force is -int J' g dm, with the
+            // same first moments as the inertia above.
             let grav = self.gravity.map(|g| {
-                let phi = a.dot(q);
+                let phi = dot(a, q);
                 let (c, s) = (cos(phi), sin(phi));
                 (c * g[0] + s * g[1], c * g[1] - s * g[0])
             });
-            if let Some((gx, gy)) = grav {
-                h.axpy(-m * gx, jo0, 1.0);
-                h.axpy(-m * gy, jo1, 1.0);
-                h.axpy(cd * gx - s1 * gy, a, 1.0);
-                h.axpy(-gy, &link.chat, 1.0);
+            let (gx, gy) = grav.unwrap_or((0.0, 0.0));
+            if grav.is_some() {
+                h0 -= (m + tm) * gx;
+                h1 -= (m + tm) * gy;
+                h2 += (cd + tm * wl) * gx - (s1 + tm * l) * gy;
             }
-
-            // The tip of link i: jt0 = jo0 - w(L) a, jt1 = jo1 + L a + E' phi(L).
-            jt0.copy_from(jo0);
-            jt0.axpy(-wl, a, 1.0);
-            jt1.copy_from(jo1);
-            jt1.axpy(l, a, 1.0);
-            *jt1 += &link.tiphat;
-            let at0 = al0 - l * om2 - 2.0 * om * wld;
-            let at1 = al1 - wl * om2;
-            let tip_mass = if i == last {
-                self.payload.mass
-            } else {
-                self.hubs[i + 1].mass
-            };
-            b.ger(tip_mass, jt0, jt0, 1.0);
-            b.ger(tip_mass, jt1, jt1, 1.0);
-            h.axpy(tip_mass * at0, jt0, 1.0);
-            h.axpy(tip_mass * at1, jt1, 1.0);
-            if let Some((gx, gy)) = grav {
-                h.axpy(-tip_mass * gx, jt0, 1.0);
-                h.axpy(-tip_mass * gy, jt1, 1.0);
+            for (k, hk) in h.iter_mut().enumerate() {
+                *hk += h0 * jo0[k] + h1 * jo1[k] + h2 * a[k];
             }
-            a_tip.copy_from(a);
-            *a_tip += &link.slopehat;
+            if let Some((mm, cv, vv, phi, dphi, mdel)) = modes {
+                // The link's own modal rows: the modal mass block, and their coupling to G
+                // (coefficients on jo1 and a; the modal rows are disjoint from G's support,
+                // which is every proximal coordinate, so these are below the diagonal).
+                for j in 0..mu {
+                    let r = off + j;
+                    let x1 = cv[j] + tm * phi[j];
+                    let x2 = vv[j] + tm * l * phi[j] + ip * dphi[j];
+                    for c in 0..off {
+                        b[c * n + r] += x1 * jo1[c] + x2 * a[c];
+                    }
+                    for k in 0..=j {
+                        b[(off + k) * n + r] +=
+                            mm[k * mu + j] + tm * phi[j] * phi[k] + ip * dphi[j] * dphi[k];
+                    }
+                    h[r] += (al1 - gy) * cv[j] - om2 * mdel[j] + tm * (at1 - gy) * phi[j];
+                }
+            }
             if i == last {
-                b.ger(self.payload.inertia, a_tip, a_tip, 1.0);
-                tip.j0.copy_from(jt0);
-                tip.j1.copy_from(jt1);
+                let (j0, j1) = (
+                    &mut tip.j0.as_mut_slice()[..n],
+                    &mut tip.j1.as_mut_slice()[..n],
+                );
+                for k in 0..n {
+                    j0[k] = jo0[k] - wl * a[k];
+                    j1[k] = jo1[k] + l * a[k];
+                }
+                if let Some((.., phi, _, _)) = modes {
+                    for (x, p) in j1[off..off + mu].iter_mut().zip(phi) {
+                        *x += p;
+                    }
+                }
                 tip.a0 = at0;
                 tip.a1 = at1;
                 tip.slope = sl;
-                tip.g = grav.unwrap_or((0.0, 0.0));
+                tip.g = (gx, gy);
                 break;
             }
-            // Into frame i+1, rotated by theta_{i+1} + w_i'(L_i) from frame i.
-            a.copy_from(a_tip);
-            a[i + 1] += 1.0;
-            b.ger(self.hubs[i + 1].inertia, a, a, 1.0);
+            // Into frame i+1, rotated by theta_{i+1} + w_i'(L_i) from frame i: the tip's
+            // Jacobian rows (jo0 - w(L) a, jo1 + L a + E' phi(L)) rotated, and its angle.
             let delta = q[i + 1] + sl;
             let (c, s) = (cos(delta), sin(delta));
-            jo0.copy_from(jt0);
-            *jo0 *= c;
-            jo0.axpy(s, jt1, 1.0);
-            jo1.copy_from(jt1);
-            *jo1 *= c;
-            jo1.axpy(-s, jt0, 1.0);
-            let (n0, n1) = (c * at0 + s * at1, c * at1 - s * at0);
-            al0 = n0;
-            al1 = n1;
+            for k in 0..n {
+                let t0 = jo0[k] - wl * a[k];
+                let t1 = jo1[k] + l * a[k];
+                jo0[k] = c * t0 + s * t1;
+                jo1[k] = c * t1 - s * t0;
+            }
+            if let Some((.., phi, dphi, _)) = modes {
+                for j in 0..mu {
+                    jo0[off + j] += s * phi[j];
+                    jo1[off + j] += c * phi[j];
+                    a[off + j] += dphi[j];
+                }
+            }
+            a[i + 1] += 1.0;
+            (al0, al1) = (c * at0 + s * at1, c * at1 - s * at0);
+        }
+        // B is symmetric: mirror the lower triangle.
+        for c in 0..n {
+            for r in c + 1..n {
+                b[r * n + c] = b[c * n + r];
+            }
         }
     }
 
     /// Elastic plus damping generalised forces `[0; K delta + D delta']`.
     pub fn elastic_forces(&self, q: &DVector<f64>, qd: &DVector<f64>, out: &mut DVector<f64>) {
+        self.elastic_into(q.as_slice(), qd.as_slice(), out.as_mut_slice());
+    }
+
+    fn elastic_into(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
         out.fill(0.0);
         for link in &self.links {
             if let Some(md) = &link.modes {
-                let mu = link.mode_count();
-                let d = q.rows(link.offset, mu);
-                let dd = qd.rows(link.offset, mu);
-                let mut o = out.rows_mut(link.offset, mu);
-                o.gemv(1.0, &md.stiffness, &d, 0.0);
-                o += link.damping.component_mul(&dd);
+                let (off, mu) = (link.offset, link.mode_count());
+                let k = md.stiffness.as_slice(); // symmetric: column j = row j
+                let d = &q[off..off + mu];
+                let damping = link.damping.as_slice();
+                for j in 0..mu {
+                    out[off + j] = dot(&k[j * mu..(j + 1) * mu], d) + damping[j] * qd[off + j];
+                }
             }
         }
     }
@@ -531,24 +562,32 @@ impl Arm {
         ws: &mut Workspace,
         out: &mut DVector<f64>,
     ) -> Result<(), String> {
-        self.mass_and_bias(q, qd, ws);
-        self.elastic_forces(q, qd, out);
-        *out += &ws.h;
-        out.neg_mut();
-        for (k, tau) in u.iter().enumerate() {
-            out[k] += tau;
+        self.accelerations_slices(q.as_slice(), qd.as_slice(), u, ws, out.as_mut_slice())
+    }
+
+    /// [`Arm::accelerations`] on slices, into `out`, allocating nothing.
+    pub fn accelerations_slices(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        u: &[f64],
+        ws: &mut Workspace,
+        out: &mut [f64],
+    ) -> Result<(), String> {
+        let n = self.ndof;
+        self.mass_and_bias_slices(q, qd, ws);
+        self.elastic_into(q, qd, out);
+        for (k, (o, h)) in out.iter_mut().zip(ws.h.iter()).enumerate() {
+            *o = u.get(k).copied().unwrap_or(0.0) - (*o + h);
         }
-        ws.l.copy_from(&ws.b);
-        let l = std::mem::replace(&mut ws.l, DMatrix::zeros(0, 0));
-        let Some(chol) = l.cholesky() else {
-            ws.l = DMatrix::zeros(self.ndof, self.ndof);
+        let l = ws.l.as_mut_slice();
+        l.copy_from_slice(ws.b.as_slice());
+        if !cholesky_in_place(l, n) {
             return Err(format!(
-                "the inertia matrix B(q) is not positive definite at q = {:?}",
-                q.as_slice()
+                "the inertia matrix B(q) is not positive definite at q = {q:?}"
             ));
-        };
-        chol.solve_mut(out);
-        ws.l = chol.unpack_dirty();
+        }
+        cholesky_solve(l, n, out);
         Ok(())
     }
 
@@ -713,6 +752,49 @@ impl Arm {
         (k, d)
     }
 
+    /// The torque of [`Arm::inversion`] alone, into `u` (one entry per joint), allocating
+    /// nothing: `u = B_tt a + h_t - B_td y` with `B_dd y = h_d + K delta + D delta' + B_td' a`
+    /// (the same law with one solve instead of the Schur complement).
+    pub fn inversion_torque(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        a: &[f64],
+        ws: &mut Workspace,
+        u: &mut [f64],
+    ) -> Result<(), String> {
+        let (n, nj) = (self.ndof, self.joints());
+        let m = n - nj;
+        self.mass_and_bias_slices(q, qd, ws);
+        let b = ws.b.as_slice(); // column-major: B[r, c] = b[c n + r]
+        let z = ws.z.as_mut_slice();
+        self.elastic_into(q, qd, z);
+        for r in nj..n {
+            z[r] += ws.h[r] + (0..nj).map(|k| b[k * n + r] * a[k]).sum::<f64>();
+        }
+        let y = &mut z[nj..];
+        if m > 0 {
+            let l = &mut ws.l.as_mut_slice()[..m * m];
+            for c in 0..m {
+                l[c * m..(c + 1) * m].copy_from_slice(&b[(nj + c) * n + nj..(nj + c + 1) * n]);
+            }
+            if !cholesky_in_place(l, m) {
+                return Err(format!("B_dd is not positive definite at q = {q:?}"));
+            }
+            cholesky_solve(l, m, y);
+        }
+        for (i, ui) in u.iter_mut().enumerate().take(nj) {
+            let btt_a: f64 = (0..nj).map(|k| b[k * n + i] * a[k]).sum();
+            let btd_y: f64 = y
+                .iter()
+                .enumerate()
+                .map(|(r, yr)| b[(nj + r) * n + i] * yr)
+                .sum();
+            *ui = btt_a + ws.h[i] - btd_y;
+        }
+        Ok(())
+    }
+
     /// Joint-space inversion (De Luca & Siciliano Eq. 19, clamped case): the torque that gives
     /// joint accelerations `a` at state `(q, q')`,
     /// `u = (B_tt - B_td B_dd^-1 B_td') a + h_t - B_td B_dd^-1 (h_d + K delta + D delta')`,
@@ -787,11 +869,9 @@ pub struct ArmRhs<'a> {
 impl crate::integrate::Rhs for ArmRhs<'_> {
     fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
         let n = self.arm.ndof();
-        let mut q = std::mem::replace(&mut self.ws.q, DVector::zeros(0));
-        let mut qd = std::mem::replace(&mut self.ws.qd, DVector::zeros(0));
-        let mut qdd = std::mem::replace(&mut self.ws.qdd, DVector::zeros(0));
-        q.copy_from(&y.rows(0, n));
-        qd.copy_from(&y.rows(n, n));
+        let (q, qd) = y.as_slice().split_at(n);
+        let (dq, dqd) = dy.as_mut_slice().split_at_mut(n);
+        dq.copy_from_slice(qd);
         let mut torque = std::mem::take(&mut self.ws.torque);
         let u: &[f64] = if self.friction.is_empty() {
             self.u
@@ -801,10 +881,7 @@ impl crate::integrate::Rhs for ArmRhs<'_> {
             }
             &torque
         };
-        let result = self.arm.accelerations_into(&q, &qd, u, self.ws, &mut qdd);
-        dy.rows_mut(0, n).copy_from(&qd);
-        dy.rows_mut(n, n).copy_from(&qdd);
-        (self.ws.q, self.ws.qd, self.ws.qdd) = (q, qd, qdd);
+        let result = self.arm.accelerations_slices(q, qd, u, self.ws, dqd);
         self.ws.torque = torque;
         result.map_err(|e| format!("at t = {t}: {e}"))
     }

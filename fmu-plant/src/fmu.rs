@@ -4,7 +4,7 @@
 
 use crate::arm::{Arm, ArmRhs, JointFriction, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
-use crate::integrate::{integrate, Method, Rhs, Solver};
+use crate::integrate::{integrate_with, Method, Rhs, Scratch, Solver};
 use crate::parameters::ArmParameters;
 use fmu_export::{FmuModel, InstantiateContext, Values};
 use model_description::{DefaultExperiment, ModelDescription, ScalarVariable as Var, Value};
@@ -362,6 +362,11 @@ pub struct PlantFmu {
     friction: Vec<JointFriction>,
     /// `derived[vr]`: whether `vr` is a derived output.
     derived: Vec<bool>,
+    /// The state and torques of the current step, and the integrator's stages: kept so that
+    /// a step allocates nothing.
+    y: DVector<f64>,
+    u: Vec<f64>,
+    scratch: Scratch,
 }
 
 impl PlantFmu {
@@ -395,6 +400,9 @@ impl PlantFmu {
             derived_stale: false,
             derived,
             friction: Vec::new(),
+            y: DVector::zeros(0),
+            u: Vec::new(),
+            scratch: Scratch::default(),
         }
     }
 
@@ -438,6 +446,13 @@ impl PlantFmu {
 
     /// The state `[q; q']` from the state outputs.
     fn state(&self, v: &Values) -> DVector<f64> {
+        let mut y = DVector::zeros(self.md_state_len());
+        self.read_state(v, &mut y);
+        y
+    }
+
+    /// The state `[q; q']` from the state outputs into `y` (of the state's length).
+    fn read_state(&self, v: &Values, y: &mut DVector<f64>) {
         let vr = &self.vrs;
         let q = vr
             .angle
@@ -447,7 +462,9 @@ impl PlantFmu {
             .rate
             .iter()
             .chain(vr.links.iter().flat_map(|l| &l.mode_rate));
-        DVector::from_iterator(self.md_state_len(), q.chain(qd).map(|r| v.real(*r)))
+        for (x, r) in y.iter_mut().zip(q.chain(qd)) {
+            *x = v.real(*r);
+        }
     }
 
     fn md_state_len(&self) -> usize {
@@ -603,17 +620,27 @@ impl FmuModel for PlantFmu {
             self.build_arm(v)?;
         }
         let solver = self.solver(v)?;
-        let u = self.torques(v);
-        let mut y = self.state(v);
+        let len = self.md_state_len();
+        if self.y.len() != len {
+            self.y = DVector::zeros(len);
+        }
+        let mut y = std::mem::replace(&mut self.y, DVector::zeros(0));
+        self.read_state(v, &mut y);
+        self.u.clear();
+        self.u.extend(self.vrs.torque.iter().map(|r| v.real(*r)));
         let (arm, ws) = self.arm.as_mut().expect("arm built");
         let mut rhs = ArmRhs {
             arm,
             ws,
-            u: &u,
+            u: &self.u,
             friction: &self.friction,
         };
-        integrate(&mut rhs, &mut y, time, h, &solver)?;
-        self.write_state(v, &y);
+        let result = integrate_with(&mut rhs, &mut y, time, h, &solver, &mut self.scratch);
+        if result.is_ok() {
+            self.write_state(v, &y);
+        }
+        self.y = y;
+        result?;
         self.derived_stale = true;
         Ok(())
     }

@@ -61,6 +61,25 @@ fn check_finite(t: f64, y: &DVector<f64>) -> Result<(), String> {
     }
 }
 
+/// Stage vectors an integrator reuses from one call to the next, so that a communication
+/// step allocates nothing (an FMU keeps one; [`integrate`] makes a fresh one).
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    vectors: Vec<DVector<f64>>,
+}
+
+impl Scratch {
+    /// `count` vectors of length `m` (contents unspecified).
+    fn take(&mut self, count: usize, m: usize) -> &mut [DVector<f64>] {
+        if self.vectors.len() < count || self.vectors.iter().any(|v| v.len() != m) {
+            self.vectors = (0..count.max(self.vectors.len()))
+                .map(|_| DVector::zeros(m))
+                .collect();
+        }
+        &mut self.vectors[..count]
+    }
+}
+
 /// Advances `y` from `t0` to `t0 + h`. Returns the number of steps taken.
 pub fn integrate(
     f: &mut impl Rhs,
@@ -68,6 +87,18 @@ pub fn integrate(
     t0: f64,
     h: f64,
     s: &Solver,
+) -> Result<usize, String> {
+    integrate_with(f, y, t0, h, s, &mut Scratch::default())
+}
+
+/// [`integrate`] with the stage vectors kept in `scratch`.
+pub fn integrate_with(
+    f: &mut impl Rhs,
+    y: &mut DVector<f64>,
+    t0: f64,
+    h: f64,
+    s: &Solver,
+    scratch: &mut Scratch,
 ) -> Result<usize, String> {
     if !(s.max_step.is_finite() && s.max_step > 0.0) {
         return Err(format!("solver.maxStep must be > 0, got {}", s.max_step));
@@ -81,39 +112,41 @@ pub fn integrate(
         ));
     }
     match s.method {
-        Method::Rk4 => rk4(f, y, t0, h, needed as usize),
-        Method::Dopri5 => dopri5(f, y, t0, h, s),
+        Method::Rk4 => rk4(f, y, t0, h, needed as usize, scratch),
+        Method::Dopri5 => dopri5(f, y, t0, h, s, scratch),
         Method::Rosenbrock => rosenbrock(f, y, t0, h, s),
     }
 }
 
-fn rk4(f: &mut impl Rhs, y: &mut DVector<f64>, t0: f64, h: f64, n: usize) -> Result<usize, String> {
+fn rk4(
+    f: &mut impl Rhs,
+    y: &mut DVector<f64>,
+    t0: f64,
+    h: f64,
+    n: usize,
+    scratch: &mut Scratch,
+) -> Result<usize, String> {
     let n = n.max(1);
     let dt = h / n as f64;
-    let m = y.len();
-    let (mut k1, mut k2, mut k3, mut k4, mut ys) = (
-        DVector::zeros(m),
-        DVector::zeros(m),
-        DVector::zeros(m),
-        DVector::zeros(m),
-        DVector::zeros(m),
-    );
+    let [k1, k2, k3, k4, ys] = scratch.take(5, y.len()) else {
+        unreachable!("take returns the count asked for")
+    };
     for k in 0..n {
         let t = t0 + k as f64 * dt;
-        f.eval(t, y, &mut k1)?;
+        f.eval(t, y, k1)?;
         ys.copy_from(y);
-        ys.axpy(dt / 2.0, &k1, 1.0);
-        f.eval(t + dt / 2.0, &ys, &mut k2)?;
+        ys.axpy(dt / 2.0, k1, 1.0);
+        f.eval(t + dt / 2.0, ys, k2)?;
         ys.copy_from(y);
-        ys.axpy(dt / 2.0, &k2, 1.0);
-        f.eval(t + dt / 2.0, &ys, &mut k3)?;
+        ys.axpy(dt / 2.0, k2, 1.0);
+        f.eval(t + dt / 2.0, ys, k3)?;
         ys.copy_from(y);
-        ys.axpy(dt, &k3, 1.0);
-        f.eval(t + dt, &ys, &mut k4)?;
-        y.axpy(dt / 6.0, &k1, 1.0);
-        y.axpy(dt / 3.0, &k2, 1.0);
-        y.axpy(dt / 3.0, &k3, 1.0);
-        y.axpy(dt / 6.0, &k4, 1.0);
+        ys.axpy(dt, k3, 1.0);
+        f.eval(t + dt, ys, k4)?;
+        y.axpy(dt / 6.0, k1, 1.0);
+        y.axpy(dt / 3.0, k2, 1.0);
+        y.axpy(dt / 3.0, k3, 1.0);
+        y.axpy(dt / 6.0, k4, 1.0);
         check_finite(t + dt, y)?;
     }
     Ok(n)
@@ -183,6 +216,7 @@ fn dopri5(
     t0: f64,
     h: f64,
     s: &Solver,
+    scratch: &mut Scratch,
 ) -> Result<usize, String> {
     let tol = tolerance(s)?;
     let t_end = t0 + h;
@@ -190,8 +224,10 @@ fn dopri5(
     let mut dt = h.min(s.max_step);
     let mut steps = 0;
     let m = y.len();
-    let mut k: Vec<DVector<f64>> = (0..7).map(|_| DVector::zeros(m)).collect();
-    let (mut ys, mut y_new) = (DVector::zeros(m), DVector::zeros(m));
+    let (k, rest) = scratch.take(9, m).split_at_mut(7);
+    let [ys, y_new] = rest else {
+        unreachable!("take returns the count asked for")
+    };
     f.eval(t, y, &mut k[0])?;
     while t < t_end {
         if steps >= MAX_STEPS_PER_CALL {
@@ -209,10 +245,10 @@ fn dopri5(
                     ys.axpy(dt * A[stage][j], kj, 1.0);
                 }
             }
-            f.eval(t + C[stage] * dt, &ys, &mut k[stage])?;
+            f.eval(t + C[stage] * dt, ys, &mut k[stage])?;
         }
         // The seventh stage is evaluated at the 5th-order solution itself.
-        y_new.copy_from(&ys);
+        y_new.copy_from(ys);
         let mut err = 0.0;
         for i in 0..m {
             let e: f64 = (0..7).map(|j| E[j] * k[j][i]).sum::<f64>() * dt;
@@ -227,7 +263,7 @@ fn dopri5(
         }
         if err <= 1.0 {
             t = if last { t_end } else { t + dt };
-            y.copy_from(&y_new);
+            y.copy_from(y_new);
             k.swap(0, 6); // first-same-as-last
             steps += 1;
         }

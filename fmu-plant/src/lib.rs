@@ -2,6 +2,7 @@
 //!
 //! - [`modes`]: assumed modes of one clamped link (frequency equation, shapes, integrals);
 //! - [`arm`]: the N-link arm's Lagrangian dynamics, kinematics and energies;
+//! - [`dense`]: small dense kernels on slices (the right-hand side's inner loops);
 //! - [`integrate`]: RK4 and Dormand-Prince inside `fmi2DoStep`;
 //! - [`math`]: platform-independent transcendental functions (the same bits on every OS);
 //! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
@@ -10,6 +11,7 @@
 
 pub mod arm;
 pub mod config;
+pub mod dense;
 pub mod fmu;
 pub mod integrate;
 pub mod math;

@@ -353,13 +353,22 @@ fn inversion_torque_produces_the_requested_joint_accelerations() {
                 .map(|x| 3.0 * x)
                 .collect();
             let (u, schur) = arm.inversion(&q, &qd, &a, &mut ws).unwrap();
-            let qdd = arm.accelerations(&q, &qd, u.as_slice(), &mut ws).unwrap();
-            for (k, ak) in a.iter().enumerate() {
-                assert!(
-                    (qdd[k] - ak).abs() < 1e-9 * (1.0 + ak.abs()),
-                    "joint {k}: {} vs {ak}",
-                    qdd[k]
-                );
+            // The allocation-free form (one solve, no Schur complement) gives the same torque.
+            let mut u1 = vec![f64::NAN; arm.joints()];
+            arm.inversion_torque(q.as_slice(), qd.as_slice(), &a, &mut ws, &mut u1)
+                .unwrap();
+            for (uk, u1k) in u.iter().zip(&u1) {
+                assert!((uk - u1k).abs() < 1e-12 * (1.0 + uk.abs()), "{uk} vs {u1k}");
+            }
+            for torque in [u.as_slice(), &u1] {
+                let qdd = arm.accelerations(&q, &qd, torque, &mut ws).unwrap();
+                for (k, ak) in a.iter().enumerate() {
+                    assert!(
+                        (qdd[k] - ak).abs() < 1e-9 * (1.0 + ak.abs()),
+                        "joint {k}: {} vs {ak}",
+                        qdd[k]
+                    );
+                }
             }
             assert!((&schur - schur.transpose()).abs().max() < 1e-12);
         }

@@ -117,6 +117,10 @@ enum Cmd {
         /// Everything once and briefly (for CI): checks the harness, not the speed.
         #[arg(long)]
         short: bool,
+        /// Run only these sections (1 right-hand side, 2 fmi2DoStep, 3 closed loop, 4 cost
+        /// growth); all when omitted.
+        #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=4))]
+        only: Vec<u8>,
     },
     /// Write scenarios/<name>.ssd for every paper figure (or, with --check, fail if stale).
     Scenarios {
@@ -222,7 +226,7 @@ fn run(cli: Cli) -> Result<(), String> {
             temp::remove_on_signal()?;
             reproduce::run(&out, quiet)
         }
-        Cmd::Bench { short } => bench::run(short),
+        Cmd::Bench { short, only } => bench::run(short, &only),
         Cmd::Scenarios { check } => {
             let dir = package::workspace_root().join("scenarios");
             std::fs::create_dir_all(&dir)

@@ -1,0 +1,119 @@
+//! Small dense kernels on slices for the arm's vectors and matrices (4 to a few dozen
+//! entries, column-major). nalgebra's dynamically sized routines spend more instructions on
+//! dimension bookkeeping than on the arithmetic at these sizes (docs/performance.md, callgrind):
+//! the right-hand side, evaluated millions of times, uses these instead.
+
+/// `x . y` over the common length.
+#[inline]
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(a, b)| a * b).sum()
+}
+
+/// Overwrites the lower triangle of the `n x n` column-major `l` (holding a symmetric
+/// matrix's lower triangle) with its Cholesky factor. `false` if the matrix is not positive
+/// definite (or not finite); `l` is then garbage.
+pub fn cholesky_in_place(l: &mut [f64], n: usize) -> bool {
+    // Sizes the arms have run a copy with `n` a constant, which the compiler unrolls.
+    match n {
+        2 => cholesky_n(l, 2),
+        4 => cholesky_n(l, 4),
+        6 => cholesky_n(l, 6),
+        _ => cholesky_n(l, n),
+    }
+}
+
+#[inline(always)]
+fn cholesky_n(l: &mut [f64], n: usize) -> bool {
+    let l = &mut l[..n * n];
+    for j in 0..n {
+        let (done, rest) = l.split_at_mut(j * n);
+        let col = &mut rest[..n];
+        // col[i] -= sum_k<j L_ik L_jk, for i >= j
+        for k in 0..j {
+            let lk = &done[k * n..(k + 1) * n];
+            let ljk = lk[j];
+            if ljk != 0.0 {
+                for (x, y) in col[j..].iter_mut().zip(&lk[j..]) {
+                    *x -= y * ljk;
+                }
+            }
+        }
+        let d = col[j];
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let d = d.sqrt();
+        col[j] = d;
+        for x in &mut col[j + 1..] {
+            *x /= d;
+        }
+    }
+    true
+}
+
+/// Solves `L L' x = b` in place (`x` holds `b` on entry), `L` from [`cholesky_in_place`].
+pub fn cholesky_solve(l: &[f64], n: usize, x: &mut [f64]) {
+    match n {
+        2 => solve_n(l, 2, x),
+        4 => solve_n(l, 4, x),
+        6 => solve_n(l, 6, x),
+        _ => solve_n(l, n, x),
+    }
+}
+
+#[inline(always)]
+fn solve_n(l: &[f64], n: usize, x: &mut [f64]) {
+    let (l, x) = (&l[..n * n], &mut x[..n]);
+    for j in 0..n {
+        let xj = x[j] / l[j * n + j];
+        x[j] = xj;
+        for (xi, lij) in x[j + 1..n].iter_mut().zip(&l[j * n + j + 1..(j + 1) * n]) {
+            *xi -= lij * xj;
+        }
+    }
+    for j in (0..n).rev() {
+        let s = x[j] - dot(&l[j * n + j + 1..(j + 1) * n], &x[j + 1..n]);
+        x[j] = s / l[j * n + j];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::DMatrix;
+
+    /// Against nalgebra's Cholesky on a random SPD matrix: same factor, same solution.
+    #[test]
+    fn cholesky_agrees_with_nalgebra() {
+        for n in [1, 2, 4, 6, 11] {
+            let a = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 3) % 5) as f64 - 2.0);
+            let spd = &a * a.transpose() + DMatrix::identity(n, n) * 0.5;
+            let b: Vec<f64> = (0..n).map(|i| i as f64 - 1.5).collect();
+            let mut l = spd.clone();
+            assert!(cholesky_in_place(l.as_mut_slice(), n));
+            let reference = spd.clone().cholesky().unwrap();
+            let lr = reference.l();
+            for j in 0..n {
+                for i in j..n {
+                    assert!((l[(i, j)] - lr[(i, j)]).abs() < 1e-12, "L[{i},{j}]");
+                }
+            }
+            let mut x = b.clone();
+            cholesky_solve(l.as_slice(), n, &mut x);
+            let xr = reference.solve(&nalgebra::DVector::from_vec(b));
+            for i in 0..n {
+                assert!((x[i] - xr[i]).abs() < 1e-10 * xr.amax().max(1.0));
+            }
+        }
+    }
+
+    #[test]
+    fn cholesky_refuses_indefinite_and_nan() {
+        let mut m = vec![1.0, 2.0, 2.0, 1.0]; // eigenvalues 3, -1
+        assert!(!cholesky_in_place(&mut m, 2));
+        let mut m = vec![f64::NAN, 0.0, 0.0, 1.0];
+        assert!(!cholesky_in_place(&mut m, 2));
+        let mut m = vec![1.0, 0.0, 0.0, 0.0];
+        assert!(!cholesky_in_place(&mut m, 2));
+    }
+}

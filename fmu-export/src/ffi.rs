@@ -8,7 +8,7 @@ use crate::log::Status;
 use crate::snapshot::Snapshot;
 use crate::state_machine::Version;
 use crate::FmuModel;
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
@@ -16,10 +16,11 @@ use std::sync::Mutex;
 /// Addresses of the instances alive in this process (this shared library), with the FMI
 /// version they were created through. `None` when there are none, so that no allocation
 /// outlives the last instance: an importer may unload the library afterwards (found by
-/// valgrind: a map left allocated is lost at dlclose).
-static LIVE: Mutex<Option<HashMap<usize, Version>>> = Mutex::new(None);
+/// valgrind: a map left allocated is lost at dlclose). A B-tree rather than a hash map: this
+/// lookup runs on every call, and SipHash cost more than the search of a few instances.
+static LIVE: Mutex<Option<BTreeMap<usize, Version>>> = Mutex::new(None);
 
-fn live() -> std::sync::MutexGuard<'static, Option<HashMap<usize, Version>>> {
+fn live() -> std::sync::MutexGuard<'static, Option<BTreeMap<usize, Version>>> {
     LIVE.lock().unwrap_or_else(|p| p.into_inner())
 }
 
@@ -34,7 +35,7 @@ pub(crate) fn register<M: FmuModel>(inst: Instance<M>) -> *mut c_void {
     let version = inst.version();
     let ptr = Box::into_raw(Box::new(inst));
     live()
-        .get_or_insert_with(HashMap::new)
+        .get_or_insert_with(BTreeMap::new)
         .insert(ptr as usize, version);
     ptr.cast()
 }
@@ -53,7 +54,7 @@ pub(crate) unsafe fn free<M: FmuModel>(c: *mut c_void, version: Version) {
         let removed = guard.as_mut().is_some_and(|map| {
             map.get(&(c as usize)) == Some(&version) && map.remove(&(c as usize)).is_some()
         });
-        if guard.as_ref().is_some_and(HashMap::is_empty) {
+        if guard.as_ref().is_some_and(BTreeMap::is_empty) {
             *guard = None;
         }
         removed

@@ -6,7 +6,7 @@ use crate::log::{Logger, Status};
 use crate::snapshot::Snapshot;
 use crate::values::Values;
 use crate::{FmuModel, InstantiateContext};
-use model_description::{BaseType, SetPhase, Value};
+use model_description::{BaseType, Causality, SetPhase, Value};
 use std::collections::HashSet;
 use std::ffi::CStr;
 
@@ -74,6 +74,9 @@ pub struct Instance<M: FmuModel> {
     /// them evaluates the right-hand side (looked up per get, so by index).
     derivatives: Vec<u32>,
     is_derivative: Vec<bool>,
+    /// The Real variables a model computes (outputs, locals, calculated parameters): checked
+    /// for finiteness after every update (inputs and parameters are checked when set).
+    computed: Vec<u32>,
     time: f64,
     start_time: f64,
     /// `stopTime` of `fmi2SetupExperiment` when `stopTimeDefined`: no step may pass it.
@@ -135,6 +138,18 @@ impl<M: FmuModel> Instance<M> {
         for d in &derivatives {
             is_derivative[*d as usize] = true;
         }
+        let computed = md
+            .variables()
+            .iter()
+            .filter(|v| {
+                v.base_type == BaseType::Real
+                    && matches!(
+                        v.causality,
+                        Causality::Output | Causality::Local | Causality::CalculatedParameter
+                    )
+            })
+            .map(|v| v.value_reference)
+            .collect();
         Ok(Instance {
             ctx,
             model,
@@ -145,6 +160,7 @@ impl<M: FmuModel> Instance<M> {
             states,
             derivatives,
             is_derivative,
+            computed,
             time: 0.0,
             start_time: 0.0,
             stop_time: None,
@@ -451,18 +467,13 @@ impl<M: FmuModel> Instance<M> {
     }
 
     fn check_outputs_finite(&self) -> Outcome {
-        for (var, value) in self
-            .model
-            .description()
-            .variables()
-            .iter()
-            .zip(self.values.slots())
-        {
-            if let Value::Real(x) = value {
+        for &vr in &self.computed {
+            if let Some(Value::Real(x)) = self.values.slot(vr) {
                 if !x.is_finite() {
+                    let name = &self.model.description().variables()[vr as usize].name;
                     return Err(Fail::error(format!(
-                        "'{}' became {x} at t = {}: the model produced a non-finite value",
-                        var.name, self.time
+                        "'{name}' became {x} at t = {}: the model produced a non-finite value",
+                        self.time
                     )));
                 }
             }

@@ -103,6 +103,68 @@ pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
     vec![y[0], y[1]]
 }
 
+/// Wall time of one child process, which must succeed.
+fn time_process(cmd: &mut std::process::Command) -> Result<f64, String> {
+    let start = Instant::now();
+    let out = cmd
+        .output()
+        .map_err(|e| format!("cannot run {cmd:?}: {e}"))?;
+    let wall = start.elapsed().as_secs_f64();
+    if !out.status.success() {
+        return Err(format!(
+            "{cmd:?} failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        ));
+    }
+    Ok(wall)
+}
+
+/// What a user waits for: the whole `flexarm run` process (start, unpack cache lookup, load,
+/// run, every output written to a CSV) against a whole Python process that imports FMPy
+/// and runs the same loop, alternated so that both see the same machine state.
+fn whole_processes(
+    root: &std::path::Path,
+    scenario: &std::path::Path,
+    python: &std::path::Path,
+    stop: f64,
+    reps: usize,
+) -> Result<(), String> {
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
+    let csv = std::env::temp_dir().join(format!("flexarm-bench-{}.csv", std::process::id()));
+    let (mut ours, mut theirs) = (Vec::new(), Vec::new());
+    for _ in 0..reps {
+        ours.push(time_process(
+            std::process::Command::new(&exe)
+                .arg("run")
+                .arg(scenario)
+                .args(["--stop", &format!("{stop}"), "-q", "-o"])
+                .arg(&csv),
+        )?);
+        if python.exists() {
+            theirs.push(time_process(
+                std::process::Command::new(python)
+                    .current_dir(root.join("tests").join("python"))
+                    .args(["bench_fmpy.py", &format!("{stop}"), "1"]),
+            )?);
+        }
+    }
+    let _ = std::fs::remove_file(&csv);
+    let ours = timings(ours);
+    println!(
+        "  whole process: flexarm run --stop {stop} -q -o out.csv {}",
+        fmt(ours, 1.0, "ms", 1e3)
+    );
+    if !theirs.is_empty() {
+        let theirs = timings(theirs);
+        println!(
+            "  whole process: python bench_fmpy.py {stop} 1 {}   flexarm is {:.1}x faster",
+            fmt(theirs, 1.0, "ms", 1e3),
+            theirs.median / ours.median
+        );
+    }
+    Ok(())
+}
+
 /// Least-squares slope of log(y) against log(x).
 fn slope(points: &[(f64, f64)]) -> f64 {
     let m = points.len() as f64;
@@ -311,6 +373,7 @@ pub fn run(short: bool, only: &[u8]) -> Result<(), String> {
                 "the master ({master_result:?}) and the monolithic loop ({mono_result:?}) disagree"
             ));
         }
+        whole_processes(&root, &scenario, &python, stop, if short { 1 } else { 7 })?;
     }
     if section(4) {
         // 4. Cost growth with modes and links, explicit against implicit.

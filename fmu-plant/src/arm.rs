@@ -363,13 +363,18 @@ impl Arm {
         jo0.fill(0.0);
         jo1.fill(0.0);
         let (mut al0, mut al1) = (0.0, 0.0);
-        let last = self.links.len() - 1;
+        let nj = self.links.len();
+        let last = nj - 1;
         for (i, link) in self.links.iter().enumerate() {
             let om = dot(a, qd);
             let om2 = om * om;
             let (m, s1, s2, l) = (link.mass, link.s1, link.s2, link.params.length);
             let mu = link.mode_count();
             let off = link.offset;
+            // Where G = (jo0, jo1, a) can be nonzero: the joints up to this one and the modes
+            // of the links before it (the frame moves with nothing distal). Loops run over
+            // these two ranges only.
+            let support = [0..i + 1, nj..off];
             // What the tip of link i carries: the next hub's mass, or the payload.
             let (tm, ip) = if i == last {
                 (self.payload.mass, self.payload.inertia)
@@ -412,18 +417,15 @@ impl Arm {
             let m12 = s1 + tm * l;
             let m22 = self.hubs[i].inertia + s2 + dmd + tm * (wl * wl + l * l) + ip;
             let (g0, g1, g2) = (&*jo0, &*jo1, &*a);
-            for c in 0..n {
+            for c in support.clone().into_iter().flatten() {
                 let (x0, x1, x2) = (g0[c], g1[c], g2[c]);
-                if x0 == 0.0 && x1 == 0.0 && x2 == 0.0 {
-                    continue; // outside the links proximal to this one
-                }
                 let p0 = m00 * x0 + m02 * x2;
                 let p1 = m11 * x1 + m12 * x2;
                 let p2 = m02 * x0 + m12 * x1 + m22 * x2;
-                let col = &mut b[c * n + c..(c + 1) * n];
-                for (((bb, y0), y1), y2) in col.iter_mut().zip(&g0[c..]).zip(&g1[c..]).zip(&g2[c..])
-                {
-                    *bb += y0 * p0 + y1 * p1 + y2 * p2;
+                for rows in &support {
+                    for r in rows.start.max(c)..rows.end {
+                        b[c * n + r] += g0[r] * p0 + g1[r] * p1 + g2[r] * p2;
+                    }
                 }
             }
             // Velocity-product accelerations of the point at x in frame i:
@@ -450,8 +452,8 @@ impl Arm {
                 h1 -= (m + tm) * gy;
                 h2 += (cd + tm * wl) * gx - (s1 + tm * l) * gy;
             }
-            for (k, hk) in h.iter_mut().enumerate() {
-                *hk += h0 * jo0[k] + h1 * jo1[k] + h2 * a[k];
+            for k in support.clone().into_iter().flatten() {
+                h[k] += h0 * jo0[k] + h1 * jo1[k] + h2 * a[k];
             }
             if let Some((mm, cv, vv, phi, dphi, mdel)) = modes {
                 // The link's own modal rows: the modal mass block, and their coupling to G
@@ -461,7 +463,7 @@ impl Arm {
                     let r = off + j;
                     let x1 = cv[j] + tm * phi[j];
                     let x2 = vv[j] + tm * l * phi[j] + ip * dphi[j];
-                    for c in 0..off {
+                    for c in support.clone().into_iter().flatten() {
                         b[c * n + r] += x1 * jo1[c] + x2 * a[c];
                     }
                     for k in 0..=j {
@@ -495,7 +497,7 @@ impl Arm {
             // Jacobian rows (jo0 - w(L) a, jo1 + L a + E' phi(L)) rotated, and its angle.
             let delta = q[i + 1] + sl;
             let (c, s) = (cos(delta), sin(delta));
-            for k in 0..n {
+            for k in support.clone().into_iter().flatten() {
                 let t0 = jo0[k] - wl * a[k];
                 let t1 = jo1[k] + l * a[k];
                 jo0[k] = c * t0 + s * t1;

@@ -230,6 +230,9 @@ pub struct System {
     outgoing: Vec<Vec<usize>>,
     /// Last values read for each link's sources.
     cache: Vec<Vec<f64>>,
+    /// Scratch for Integer and Boolean links (the cache holds every value as f64), so that
+    /// the exchange allocates nothing per step.
+    ints: Vec<i32>,
     settings: crate::ssd::Settings,
     parameters: Vec<(usize, String, ParamValue)>,
     coupling: Coupling,
@@ -443,6 +446,7 @@ impl System {
             incoming,
             outgoing,
             cache,
+            ints: Vec::new(),
             settings: desc.settings.clone(),
             parameters,
             coupling,
@@ -511,17 +515,20 @@ impl System {
         for &li in &self.outgoing[comp] {
             let l = &self.links[li];
             let inst = &mut self.components[comp].instance;
+            let ints = &mut self.ints;
             match l.ty {
                 VarType::Real => inst.get_real(&l.src_vrs, &mut self.cache[li])?,
-                VarType::Integer => {
-                    let mut v = vec![0; l.src_vrs.len()];
-                    inst.get_integer(&l.src_vrs, &mut v)?;
-                    self.cache[li] = v.into_iter().map(f64::from).collect();
-                }
-                _ => {
-                    let mut v = vec![0; l.src_vrs.len()];
-                    inst.get_boolean(&l.src_vrs, &mut v)?;
-                    self.cache[li] = v.into_iter().map(f64::from).collect();
+                ty => {
+                    ints.clear();
+                    ints.resize(l.src_vrs.len(), 0);
+                    if ty == VarType::Integer {
+                        inst.get_integer(&l.src_vrs, ints)?;
+                    } else {
+                        inst.get_boolean(&l.src_vrs, ints)?;
+                    }
+                    for (c, v) in self.cache[li].iter_mut().zip(ints.iter()) {
+                        *c = f64::from(*v);
+                    }
                 }
             }
         }
@@ -541,19 +548,19 @@ impl System {
         let l = &self.links[li];
         let inst = &mut self.components[l.dst].instance;
         let vals = &self.cache[li];
+        let ints = &mut self.ints;
         match l.ty {
             VarType::Real => inst.set_real(&l.dst_vrs, vals),
-            VarType::Integer => inst.set_integer(
-                &l.dst_vrs,
-                &vals.iter().map(|x| *x as i32).collect::<Vec<_>>(),
-            ),
-            _ => inst.set_boolean(
-                &l.dst_vrs,
-                &vals
-                    .iter()
-                    .map(|x| i32::from(*x != 0.0))
-                    .collect::<Vec<_>>(),
-            ),
+            VarType::Integer => {
+                ints.clear();
+                ints.extend(vals.iter().map(|x| *x as i32));
+                inst.set_integer(&l.dst_vrs, ints)
+            }
+            _ => {
+                ints.clear();
+                ints.extend(vals.iter().map(|x| i32::from(*x != 0.0)));
+                inst.set_boolean(&l.dst_vrs, ints)
+            }
         }
     }
 

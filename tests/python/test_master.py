@@ -149,6 +149,25 @@ def test_master_runs_a_third_party_fmu(tmp_path, integrator, algorithm):
     assert abs(res["integ.y"][-1] - math.radians(45)) < 1e-6
 
 
+@pytest.mark.parametrize("algorithm", ["jacobi", "gauss-seidel"])
+def test_integer_and_boolean_connections(tmp_path, integrator, algorithm):
+    """Integer and Boolean values cross a connection unchanged (the master keeps every value
+    as a double in its link buffers): i1's step count and sign flag drive i2's inputs, which
+    i2 echoes as direct-feedthrough outputs, so at every recorded row (taken after the inputs
+    are propagated) the echoes equal their sources whatever the algorithm."""
+    system = ssd(tmp_path, [("ref", FMUS / "JointTrajectory.fmu", ""), ("i1", integrator, ""),
+                            ("i2", integrator, "")],
+                 [("ref", "joint[1].rate", "i1", "u"), ("i1", "steps", "i2", "nIn"),
+                  ("i1", "positive", "i2", "bIn")], stop=1.0)
+    r, out = flexarm_run(system, tmp_path, "--output-interval", 0.001, "--algorithm", algorithm)
+    assert r.returncode == 0, r.stderr
+    res = read_csv(out)
+    assert list(res["i1.steps"][:3]) == [0, 1, 2] and res["i1.steps"][-1] == 1000
+    assert np.array_equal(res["i2.nEcho"], res["i1.steps"])
+    assert np.array_equal(res["i2.bEcho"], res["i1.positive"])
+    assert res["i1.positive"][0] == 0 and res["i1.positive"][-1] == 1
+
+
 def test_an_ssp_archive_runs_like_its_ssd(tmp_path):
     archive = tmp_path / "fig4.ssp"
     text = (SCENARIOS / "deluca-fig4.ssd").read_text().replace("../target/fmus/", "resources/")

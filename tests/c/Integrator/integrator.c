@@ -1,7 +1,8 @@
 /* A minimal FMI 2.0 Co-Simulation FMU written independently of flexarm's exporter, used to
  * check that the flexarm master runs FMUs other tools make: x' = k u (exact for inputs held
- * over the step), output y = x, direct-feedthrough output z = k u. Declares its own types so
- * that it needs no FMI headers. */
+ * over the step), output y = x, direct-feedthrough output z = k u; Integer and Boolean
+ * variables for the master's exchange of those types: steps (steps taken), nEcho = nIn,
+ * positive = (y > 0), bEcho = bIn. Declares its own types so that it needs no FMI headers. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,7 +17,7 @@ typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pendi
 typedef void (*Logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
 typedef struct { Logger logger; void *alloc; void *free; void *step; fmi2ComponentEnvironment env; } Callbacks;
 
-typedef struct { double x, u, k, time; const Callbacks *cb; char name[64]; } Model;
+typedef struct { double x, u, k, time; int steps, n_in, b_in; const Callbacks *cb; char name[64]; } Model;
 
 #define GUID "{8c4e810f-3df3-4a00-8276-176fa3c9f000}"
 
@@ -41,7 +42,9 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real tol, fm
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) { (void)c; return fmi2OK; }
 fmi2Status fmi2Terminate(fmi2Component c) { (void)c; return fmi2OK; }
-fmi2Status fmi2Reset(fmi2Component c) { Model *m = c; m->x = 0; m->u = 0; m->k = 1; return fmi2OK; }
+fmi2Status fmi2Reset(fmi2Component c) {
+    Model *m = c; m->x = 0; m->u = 0; m->k = 1; m->steps = 0; m->n_in = 0; m->b_in = 0; return fmi2OK;
+}
 
 static double *slot(Model *m, fmi2ValueReference vr) {
     switch (vr) { case 0: return &m->u; case 1: return &m->x; case 3: return &m->k; default: return NULL; }
@@ -65,15 +68,50 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     }
     return fmi2OK;
 }
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) { (void)c; (void)vr; (void)v; return n ? fmi2Error : fmi2OK; }
+static fmi2Status refuse(Model *m, const char *what) {
+    m->cb->logger(m->cb->env, m->name, fmi2Error, "logStatusError", "%s", what);
+    return fmi2Error;
+}
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
+    Model *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] == 4) v[i] = m->steps;
+        else if (vr[i] == 5 || vr[i] == 6) v[i] = m->n_in;
+        else return refuse(m, "bad Integer vr");
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
+    Model *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != 5) return refuse(m, "cannot set that Integer");
+        m->n_in = v[i];
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
+    Model *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] == 7) v[i] = m->x > 0;
+        else if (vr[i] == 8 || vr[i] == 9) v[i] = m->b_in;
+        else return refuse(m, "bad Boolean vr");
+    }
+    return fmi2OK;
+}
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
+    Model *m = c;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != 8 || (v[i] != 0 && v[i] != 1)) return refuse(m, "cannot set that Boolean");
+        m->b_in = v[i];
+    }
+    return fmi2OK;
+}
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no) {
     (void)no;
     Model *m = c;
     if (h <= 0 || t != t) return fmi2Error;
     m->x += m->k * m->u * h;
+    m->steps += 1;
     m->time = t + h;
     return fmi2OK;
 }

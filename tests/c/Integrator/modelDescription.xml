@@ -19,11 +19,35 @@
     <ScalarVariable name="k" valueReference="3" causality="parameter" variability="fixed" initial="exact">
       <Real start="1"/>
     </ScalarVariable>
+    <ScalarVariable name="steps" valueReference="4" causality="output" variability="discrete" initial="exact"
+        description="Steps taken">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="nIn" valueReference="5" causality="input" variability="discrete">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="nEcho" valueReference="6" causality="output" variability="discrete" description="nIn">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="positive" valueReference="7" causality="output" variability="discrete" initial="exact"
+        description="y > 0">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="bIn" valueReference="8" causality="input" variability="discrete">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="bEcho" valueReference="9" causality="output" variability="discrete" description="bIn">
+      <Boolean/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="2" dependencies=""/>
       <Unknown index="3" dependencies="1"/>
+      <Unknown index="5" dependencies=""/>
+      <Unknown index="7" dependencies="6"/>
+      <Unknown index="8" dependencies=""/>
+      <Unknown index="10" dependencies="9"/>
     </Outputs>
   </ModelStructure>
 </fmiModelDescription>

@@ -8,9 +8,11 @@ use crate::log::Status;
 use crate::snapshot::Snapshot;
 use crate::state_machine::Version;
 use crate::FmuModel;
+use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::ffi::{c_char, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
 /// Addresses of the instances alive in this process (this shared library), with the FMI
@@ -24,19 +26,42 @@ fn live() -> std::sync::MutexGuard<'static, Option<BTreeMap<usize, Version>>> {
     LIVE.lock().unwrap_or_else(|p| p.into_inner())
 }
 
+/// Bumped whenever an instance is registered or freed: a handle this thread found live is
+/// still live while the generation has not moved.
+static GENERATION: AtomicU64 = AtomicU64::new(0);
+
+thread_local! {
+    /// The last handle this thread found live, its version and the generation of that check:
+    /// every call looks its handle up, and the registry's lock cost more than the rest of a
+    /// small call (perf). A `const` cell with no destructor, so nothing outlives `dlclose`.
+    static LAST_LIVE: Cell<(usize, Version, u64)> = const { Cell::new((0, Version::Fmi2, u64::MAX)) };
+}
+
 fn is_live(c: *mut c_void, version: Version) -> bool {
-    live()
+    let generation = GENERATION.load(Ordering::Acquire);
+    let key = (c as usize, version, generation);
+    if LAST_LIVE.with(Cell::get) == key {
+        return true;
+    }
+    let live = live()
         .as_ref()
-        .is_some_and(|map| map.get(&(c as usize)) == Some(&version))
+        .is_some_and(|map| map.get(&(c as usize)) == Some(&version));
+    if live {
+        LAST_LIVE.with(|last| last.set(key));
+    }
+    live
 }
 
 /// Boxes a new instance and registers it; the pointer is the importer's handle.
 pub(crate) fn register<M: FmuModel>(inst: Instance<M>) -> *mut c_void {
     let version = inst.version();
     let ptr = Box::into_raw(Box::new(inst));
-    live()
+    let mut guard = live();
+    guard
         .get_or_insert_with(BTreeMap::new)
         .insert(ptr as usize, version);
+    GENERATION.fetch_add(1, Ordering::Release);
+    drop(guard);
     ptr.cast()
 }
 
@@ -57,6 +82,8 @@ pub(crate) unsafe fn free<M: FmuModel>(c: *mut c_void, version: Version) {
         if guard.as_ref().is_some_and(BTreeMap::is_empty) {
             *guard = None;
         }
+        // Before the memory is freed: no thread's cached check survives this.
+        GENERATION.fetch_add(1, Ordering::Release);
         removed
     };
     if !removed {

@@ -2,6 +2,7 @@
 //! Exchange) and the safe logic behind every entry point. [`crate::fmi2`] and [`crate::fmi3`] turn C arguments
 //! into the Rust ones used here.
 
+use crate::access::{self, Access};
 use crate::log::{Logger, Status};
 use crate::snapshot::Snapshot;
 use crate::values::Values;
@@ -90,6 +91,11 @@ pub struct Instance<M: FmuModel> {
     outputs_stale: bool,
     /// FMU states created by this instance (addresses of boxed snapshots).
     snapshots: HashSet<usize>,
+    /// The table packed for the checks of every get and set.
+    access: Vec<Access>,
+    /// `marks[vr] == stamp`: `vr` already appeared in the current set call.
+    marks: Vec<u32>,
+    stamp: u32,
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -132,6 +138,8 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         let values = Values::from_start(md);
+        let marks = vec![0; md.variables().len()];
+        let access = Access::table(md);
         let states = md.states();
         let derivatives: Vec<u32> = states.iter().map(|(_, d)| *d).collect();
         let mut is_derivative = vec![false; md.variables().len()];
@@ -169,6 +177,9 @@ impl<M: FmuModel> Instance<M> {
             dirty: true,
             outputs_stale: false,
             snapshots: HashSet::new(),
+            access,
+            marks,
+            stamp: 0,
         })
     }
 
@@ -336,6 +347,9 @@ impl<M: FmuModel> Instance<M> {
             Fail::error(format!("re-instantiating failed: {e}"))
         })?;
         self.values = Values::from_start(self.model.description());
+        self.marks = vec![0; self.model.description().variables().len()];
+        self.access = Access::table(self.model.description());
+        self.stamp = 0;
         self.time = 0.0;
         self.start_time = 0.0;
         self.stop_time = None;
@@ -366,8 +380,15 @@ impl<M: FmuModel> Instance<M> {
     /// written.
     pub(crate) fn get(&mut self, vrs: &[u32], want: BaseType) -> Outcome<&Values> {
         self.require(Call::Get)?;
-        for vr in vrs {
-            self.check_vr(*vr, want)?;
+        let known = vrs.iter().all(|vr| {
+            self.access
+                .get(*vr as usize)
+                .is_some_and(|a| a.base_type == want)
+        });
+        if !known {
+            for vr in vrs {
+                self.check_vr(*vr, want)?;
+            }
         }
         self.bring_up_to_date(vrs)?;
         Ok(&self.values)
@@ -389,7 +410,8 @@ impl<M: FmuModel> Instance<M> {
                 .model
                 .update_outputs(&mut self.values, self.time, vrs)
                 .map_err(Fail::error)?;
-            self.check_outputs_finite()?;
+            // No scan of every output here: what a get returns is checked below, on every
+            // get, and that is the only way a value leaves the FMU.
             self.outputs_stale = !fresh;
         }
         if vrs
@@ -425,16 +447,66 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn set(&mut self, vrs: &[u32], value: impl Fn(usize) -> Value) -> Outcome {
         self.require(Call::Set)?;
         let phase = self.set_phase();
-        // Duplicates: a scan for the short arrays of every step, a sorted copy for long ones.
-        let duplicate = if vrs.len() <= 64 {
-            (1..vrs.len())
-                .find(|&k| vrs[..k].contains(&vrs[k]))
-                .map(|k| vrs[k])
+        // Duplicates: each reference marked with this call's stamp, so a second sight is
+        // found in one pass, without allocating.
+        self.next_stamp();
+        // The packed table first (this runs on every set of every step); on any doubt, the
+        // detailed checks below say what is wrong.
+        let mut fine = true;
+        let phase_bit = access::bit(phase);
+        for (k, vr) in vrs.iter().enumerate() {
+            let i = *vr as usize;
+            let admitted = self
+                .access
+                .get(i)
+                .is_some_and(|a| a.admits(&value(k), phase_bit));
+            if !admitted || self.marks[i] == self.stamp {
+                fine = false;
+                break;
+            }
+            self.marks[i] = self.stamp;
+        }
+        if !fine {
+            self.explain_set(vrs, &value, phase)?;
+        }
+        for (k, vr) in vrs.iter().enumerate() {
+            *self.values.slot_mut(*vr).expect("checked") = value(k);
+        }
+        // While stepping only inputs and tunable parameters can change: the outputs that
+        // depend on them directly are recomputed before the next get.
+        if matches!(self.mode, Instantiated | InitializationMode) {
+            self.dirty = true;
         } else {
-            let mut sorted = vrs.to_vec();
-            sorted.sort_unstable();
-            sorted.windows(2).find(|w| w[0] == w[1]).map(|w| w[0])
-        };
+            self.invalidate();
+        }
+        Ok(())
+    }
+
+    fn next_stamp(&mut self) {
+        if self.stamp == u32::MAX {
+            self.marks.fill(0);
+            self.stamp = 0;
+        }
+        self.stamp += 1;
+    }
+
+    /// The first reason, in the order of `vrs`, why a set is refused (Ok if none).
+    fn explain_set(
+        &mut self,
+        vrs: &[u32],
+        value: &impl Fn(usize) -> Value,
+        phase: SetPhase,
+    ) -> Outcome {
+        self.next_stamp();
+        let mut duplicate = None;
+        for vr in vrs {
+            if let Some(mark) = self.marks.get_mut(*vr as usize) {
+                if *mark == self.stamp && duplicate.is_none() {
+                    duplicate = Some(*vr);
+                }
+                *mark = self.stamp;
+            }
+        }
         for (k, vr) in vrs.iter().enumerate() {
             let value = &value(k);
             let var = self.check_vr(*vr, value.base_type())?;
@@ -452,16 +524,6 @@ impl<M: FmuModel> Instance<M> {
             })?;
             check_number(var, value)
                 .map_err(|why| Fail::error(format!("cannot set '{}' to {why}", var.name)))?;
-        }
-        for (k, vr) in vrs.iter().enumerate() {
-            *self.values.slot_mut(*vr).expect("checked") = value(k);
-        }
-        // While stepping only inputs and tunable parameters can change: the outputs that
-        // depend on them directly are recomputed before the next get.
-        if matches!(self.mode, Instantiated | InitializationMode) {
-            self.dirty = true;
-        } else {
-            self.invalidate();
         }
         Ok(())
     }

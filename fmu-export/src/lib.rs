@@ -130,6 +130,7 @@
 //! [`instance`] is the logic behind every call, the same for both versions; [`fmi2`] and
 //! [`fmi3`] are the two C front ends (the only `unsafe`, with the internal `ffi` module).
 //!
+mod access;
 pub mod declare;
 mod ffi;
 pub mod fmi2;

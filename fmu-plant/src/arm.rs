@@ -10,7 +10,7 @@
 //! `B = sum int J' J dm` and `h = sum int J' (J' q')_dot dm` over all mass, with the integrals
 //! over each link reduced to its precomputed modal integrals.
 
-use crate::dense::{cholesky_in_place, cholesky_solve, dot};
+use crate::dense::{dot, ldlt_in_place, ldlt_solve};
 use crate::math::{cos, sin};
 use crate::modes::{link_modes, LinkModes, TipLoad};
 use nalgebra::{DMatrix, DVector};
@@ -116,7 +116,7 @@ pub struct Workspace {
     jo0: DVector<f64>,
     jo1: DVector<f64>,
     mdel: DVector<f64>,
-    /// Cholesky factor of B (lower triangle), overwritten on each solve.
+    /// `L D L'` factors of B (lower triangle), overwritten on each solve.
     l: DMatrix<f64>,
     /// Scratch for the inversion's right-hand side.
     z: DVector<f64>,
@@ -541,7 +541,7 @@ impl Arm {
         }
     }
 
-    /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` (Cholesky: B is symmetric
+    /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` (`L D L'`: B is symmetric
     /// positive definite but poorly conditioned, so no explicit inverse).
     pub fn accelerations(
         &self,
@@ -584,12 +584,12 @@ impl Arm {
         }
         let l = ws.l.as_mut_slice();
         l.copy_from_slice(ws.b.as_slice());
-        if !cholesky_in_place(l, n) {
+        if !ldlt_in_place(l, n) {
             return Err(format!(
                 "the inertia matrix B(q) is not positive definite at q = {q:?}"
             ));
         }
-        cholesky_solve(l, n, out);
+        ldlt_solve(l, n, out);
         Ok(())
     }
 
@@ -780,10 +780,10 @@ impl Arm {
             for c in 0..m {
                 l[c * m..(c + 1) * m].copy_from_slice(&b[(nj + c) * n + nj..(nj + c + 1) * n]);
             }
-            if !cholesky_in_place(l, m) {
+            if !ldlt_in_place(l, m) {
                 return Err(format!("B_dd is not positive definite at q = {q:?}"));
             }
-            cholesky_solve(l, m, y);
+            ldlt_solve(l, m, y);
         }
         for (i, ui) in u.iter_mut().enumerate().take(nj) {
             let btt_a: f64 = (0..nj).map(|k| b[k * n + i] * a[k]).sum();

@@ -362,6 +362,9 @@ pub struct PlantFmu {
     friction: Vec<JointFriction>,
     /// `derived[vr]`: whether `vr` is a derived output.
     derived: Vec<bool>,
+    /// The value references of the state `[q; q']`, in order (joint angles, modal
+    /// coordinates link by link, then their rates).
+    state_vrs: Vec<u32>,
     /// The state and torques of the current step, and the integrator's stages: kept so that
     /// a step allocates nothing.
     y: DVector<f64>,
@@ -373,6 +376,14 @@ impl PlantFmu {
     /// An instance for a configuration, without the FMI machinery (tests, tools).
     pub fn from_config(config: ArmConfig) -> Self {
         let (md, vrs) = table(&config);
+        let state_vrs = vrs
+            .angle
+            .iter()
+            .chain(vrs.links.iter().flat_map(|l| &l.mode_q))
+            .chain(&vrs.rate)
+            .chain(vrs.links.iter().flat_map(|l| &l.mode_rate))
+            .copied()
+            .collect();
         let mut derived = vec![false; md.variables().len()];
         for l in &vrs.links {
             derived[l.tip_x as usize] = true;
@@ -400,6 +411,7 @@ impl PlantFmu {
             derived_stale: false,
             derived,
             friction: Vec::new(),
+            state_vrs,
             y: DVector::zeros(0),
             u: Vec::new(),
             scratch: Scratch::default(),
@@ -453,22 +465,13 @@ impl PlantFmu {
 
     /// The state `[q; q']` from the state outputs into `y` (of the state's length).
     fn read_state(&self, v: &Values, y: &mut DVector<f64>) {
-        let vr = &self.vrs;
-        let q = vr
-            .angle
-            .iter()
-            .chain(vr.links.iter().flat_map(|l| &l.mode_q));
-        let qd = vr
-            .rate
-            .iter()
-            .chain(vr.links.iter().flat_map(|l| &l.mode_rate));
-        for (x, r) in y.iter_mut().zip(q.chain(qd)) {
+        for (x, r) in y.iter_mut().zip(&self.state_vrs) {
             *x = v.real(*r);
         }
     }
 
     fn md_state_len(&self) -> usize {
-        2 * (self.vrs.angle.len() + self.vrs.links.iter().map(|l| l.mode_q.len()).sum::<usize>())
+        self.state_vrs.len()
     }
 
     fn torques(&self, v: &Values) -> Vec<f64> {
@@ -477,16 +480,7 @@ impl PlantFmu {
 
     /// Writes the state `[q; q']` into the state outputs.
     fn write_state(&self, v: &mut Values, y: &DVector<f64>) {
-        let vr = &self.vrs;
-        let qvrs = vr
-            .angle
-            .iter()
-            .chain(vr.links.iter().flat_map(|l| &l.mode_q));
-        let qdvrs = vr
-            .rate
-            .iter()
-            .chain(vr.links.iter().flat_map(|l| &l.mode_rate));
-        for (r, x) in qvrs.chain(qdvrs).zip(y.iter()) {
+        for (r, x) in self.state_vrs.iter().zip(y.iter()) {
             v.set_real(*r, *x);
         }
     }

@@ -362,11 +362,15 @@ fn inversion_torque_produces_the_requested_joint_accelerations() {
             }
             for torque in [u.as_slice(), &u1] {
                 let qdd = arm.accelerations(&q, &qd, torque, &mut ws).unwrap();
+                // To rounding of the solve, whose error scales with the whole solution: the
+                // modal accelerations reach 1e4 at these random states (mixed arm).
+                let tol = 1e-12 * (1.0 + qdd.amax());
                 for (k, ak) in a.iter().enumerate() {
                     assert!(
-                        (qdd[k] - ak).abs() < 1e-9 * (1.0 + ak.abs()),
-                        "joint {k}: {} vs {ak}",
-                        qdd[k]
+                        (qdd[k] - ak).abs() < tol,
+                        "joint {k}: {} vs {ak} (max |qdd| {})",
+                        qdd[k],
+                        qdd.amax()
                     );
                 }
             }

@@ -1,0 +1,62 @@
+//! The variable table packed for the checks every get and set makes: type, in which phases
+//! a variable may be set, and its bounds, per value reference. Built once per instance from
+//! the same table as the detailed checks (`ScalarVariable::settable`, `check_number`), which
+//! still produce the error message when this says no.
+
+use model_description::{BaseType, ModelDescription, SetPhase, Value};
+
+const PHASES: [SetPhase; 4] = [
+    SetPhase::Instantiated,
+    SetPhase::Initialization,
+    SetPhase::Stepping,
+    SetPhase::ContinuousTime,
+];
+
+/// The bit of `phase` in [`Access`]'s mask (computed once per call, not per value).
+pub(crate) fn bit(phase: SetPhase) -> u8 {
+    1 << PHASES.iter().position(|p| *p == phase).unwrap_or(0)
+}
+
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Access {
+    pub base_type: BaseType,
+    /// Bit `k` set: settable in `PHASES[k]`.
+    settable: u8,
+    /// `-inf` / `+inf` where the table has no bound.
+    min: f64,
+    max: f64,
+}
+
+impl Access {
+    pub fn table(md: &ModelDescription) -> Vec<Access> {
+        md.variables()
+            .iter()
+            .map(|v| Access {
+                base_type: v.base_type,
+                settable: PHASES
+                    .iter()
+                    .filter(|p| v.settable(**p).is_ok())
+                    .map(|p| bit(*p))
+                    .fold(0, |a, b| a | b),
+                min: v.min.unwrap_or(f64::NEG_INFINITY),
+                max: v.max.unwrap_or(f64::INFINITY),
+            })
+            .collect()
+    }
+
+    /// Whether `value` may be set in the phase whose [`bit`] is `phase`: right type,
+    /// settable then, finite and within the bounds (the conditions of the detailed checks,
+    /// in one place each way).
+    #[inline]
+    pub fn admits(&self, value: &Value, phase: u8) -> bool {
+        if self.settable & phase == 0 || value.base_type() != self.base_type {
+            return false;
+        }
+        let x = match value {
+            Value::Real(x) => *x,
+            Value::Integer(i) => f64::from(*i),
+            _ => return true,
+        };
+        x.is_finite() && x >= self.min && x <= self.max
+    }
+}

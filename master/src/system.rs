@@ -665,6 +665,16 @@ impl System {
                         .info
                         .variable(var)
                         .ok_or(format!("--output {full}: {inst} has no variable '{var}'"))?;
+                    if !matches!(
+                        v.ty,
+                        VarType::Real | VarType::Integer | VarType::Boolean | VarType::Enumeration
+                    ) {
+                        return Err(format!(
+                            "--output {full}: a {:?} variable cannot be recorded (Real, Integer, \
+                             Boolean and Enumeration ones can)",
+                            v.ty
+                        ));
+                    }
                     record.push((ci, full.clone(), v.vr, v.ty));
                 }
             }
@@ -708,30 +718,66 @@ impl System {
         self.propagate().map_err(init)?;
         let names: Vec<String> = record.iter().map(|r| r.1.clone()).collect();
         rec.begin(&names)?;
-        let mut row = Vec::with_capacity(record.len() + 1);
+        // One get per component and type per sample, into buffers kept for the run: the
+        // recorded variables grouped once (a run that records everything reads dozens).
+        struct Group {
+            component: usize,
+            ty: VarType,
+            vrs: Vec<u32>,
+            columns: Vec<usize>,
+            reals: Vec<f64>,
+            ints: Vec<i32>,
+        }
+        let mut groups: Vec<Group> = Vec::new();
+        for (k, (ci, _, vr, ty)) in record.iter().enumerate() {
+            // FMI 2.0 enumerations are read as Integers.
+            let ty = match ty {
+                VarType::Real => VarType::Real,
+                VarType::Integer | VarType::Enumeration => VarType::Integer,
+                _ => VarType::Boolean,
+            };
+            match groups.iter_mut().find(|g| g.component == *ci && g.ty == ty) {
+                Some(g) => {
+                    g.vrs.push(*vr);
+                    g.columns.push(k + 1);
+                }
+                None => groups.push(Group {
+                    component: *ci,
+                    ty,
+                    vrs: vec![*vr],
+                    columns: vec![k + 1],
+                    reals: Vec::new(),
+                    ints: Vec::new(),
+                }),
+            }
+        }
+        for g in &mut groups {
+            g.reals = vec![0.0; g.vrs.len()];
+            g.ints = vec![0; g.vrs.len()];
+        }
+        let mut row = vec![0.0; record.len() + 1];
         let mut sample = |sys: &mut System, t: f64| -> Result<(), String> {
-            row.clear();
-            row.push(t);
-            for (ci, _, vr, ty) in &record {
-                let inst = &mut sys.components[*ci].instance;
-                let x = match ty {
+            row[0] = t;
+            for g in &mut groups {
+                let inst = &mut sys.components[g.component].instance;
+                match g.ty {
                     VarType::Real => {
-                        let mut v = [0.0];
-                        inst.get_real(&[*vr], &mut v)?;
-                        v[0]
-                    }
-                    VarType::Integer => {
-                        let mut v = [0];
-                        inst.get_integer(&[*vr], &mut v)?;
-                        f64::from(v[0])
+                        inst.get_real(&g.vrs, &mut g.reals)?;
+                        for (c, x) in g.columns.iter().zip(&g.reals) {
+                            row[*c] = *x;
+                        }
                     }
                     _ => {
-                        let mut v = [0];
-                        inst.get_boolean(&[*vr], &mut v)?;
-                        f64::from(v[0])
+                        if g.ty == VarType::Integer {
+                            inst.get_integer(&g.vrs, &mut g.ints)?;
+                        } else {
+                            inst.get_boolean(&g.vrs, &mut g.ints)?;
+                        }
+                        for (c, x) in g.columns.iter().zip(&g.ints) {
+                            row[*c] = f64::from(*x);
+                        }
                     }
-                };
-                row.push(x);
+                }
             }
             rec.row(&row)
         };

@@ -166,6 +166,9 @@ def test_integer_and_boolean_connections(tmp_path, integrator, algorithm):
     assert np.array_equal(res["i2.nEcho"], res["i1.steps"])
     assert np.array_equal(res["i2.bEcho"], res["i1.positive"])
     assert res["i1.positive"][0] == 0 and res["i1.positive"][-1] == 1
+    # Recording is by value type too, and a String cannot be a column.
+    err = failing(tmp_path, system, "--output", "i1.label")
+    assert "a String variable cannot be recorded" in err, err
 
 
 def test_an_ssp_archive_runs_like_its_ssd(tmp_path):

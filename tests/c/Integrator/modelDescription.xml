@@ -39,6 +39,10 @@
     <ScalarVariable name="bEcho" valueReference="9" causality="output" variability="discrete" description="bIn">
       <Boolean/>
     </ScalarVariable>
+    <ScalarVariable name="label" valueReference="10" causality="parameter" variability="fixed" initial="exact"
+        description="A String parameter (never read by the master; it refuses to record it)">
+      <String start="integrator"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -76,7 +76,8 @@ pub struct Instance<M: FmuModel> {
     derivatives: Vec<u32>,
     is_derivative: Vec<bool>,
     /// The Real variables a model computes (outputs, locals, calculated parameters): checked
-    /// for finiteness after every update (inputs and parameters are checked when set).
+    /// for finiteness after initialisation and every step (inputs and parameters are checked
+    /// when set, and every get checks what it returns).
     computed: Vec<u32>,
     time: f64,
     start_time: f64,

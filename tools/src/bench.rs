@@ -258,16 +258,9 @@ pub fn run(short: bool, only: &[u8]) -> Result<(), String> {
         // 2. One fmi2DoStep of each FMU through the C ABI.
         println!("\n2. one fmi2DoStep (1 ms) through the C ABI of the packaged FMU");
         let fmus = root.join("target").join("fmus");
-        for name in [
-            "DeLucaSicilianoArm",
-            "KhorramiZhengArm",
-            "JointTrajectory",
-            "JointPD",
-            "InnerLoop",
-            "TipVelocityFeedback",
-            "InversionFeedback",
-            "InversionFeedforward",
-        ] {
+        // Every shipped FMU, from the catalogue the packager uses.
+        for spec in crate::catalogue::catalogue() {
+            let name = spec.model_identifier();
             let fmu = Fmu::load(&fmus.join(format!("{name}.fmu")))?;
             let mut inst = fmu.instantiate("bench", false)?;
             inst.setup(0.0, None)?;

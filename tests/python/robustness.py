@@ -805,6 +805,17 @@ def cases(f):
             f.lib.fmi2FreeInstance(c)
         for c in cs[:4]:
             expect(f.step(c, 1e-3), ERROR, "a freed instance")
+        # The handle checked last on this thread (the ABI caches that check) is refused
+        # right after its free, and a new instance in between does not revive it.
+        c = f.ready()
+        f.step(c, 0.0)
+        f.lib.fmi2FreeInstance(c)
+        expect(f.step(c, 1e-3), ERROR, "the handle used just before its free")
+        d = f.ready()
+        f.step(d, 0.0)
+        if d != c:
+            expect(f.step(c, 1e-3), ERROR, "a freed handle after a new instantiate")
+        f.lib.fmi2FreeInstance(d)
 
     return out
 

@@ -139,8 +139,8 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         let values = Values::from_start(md);
-        let marks = vec![0; md.variables().len()];
         let access = Access::table(md);
+        let marks = vec![0; access.len()];
         let states = md.states();
         let derivatives: Vec<u32> = states.iter().map(|(_, d)| *d).collect();
         let mut is_derivative = vec![false; md.variables().len()];
@@ -348,8 +348,8 @@ impl<M: FmuModel> Instance<M> {
             Fail::error(format!("re-instantiating failed: {e}"))
         })?;
         self.values = Values::from_start(self.model.description());
-        self.marks = vec![0; self.model.description().variables().len()];
         self.access = Access::table(self.model.description());
+        self.marks = vec![0; self.access.len()];
         self.stamp = 0;
         self.time = 0.0;
         self.start_time = 0.0;

@@ -375,6 +375,7 @@ impl Arm {
             // of the links before it (the frame moves with nothing distal). Loops run over
             // these two ranges only.
             let support = [0..i + 1, nj..off];
+            let proximal = || support.clone().into_iter().flatten();
             // What the tip of link i carries: the next hub's mass, or the payload.
             let (tm, ip) = if i == last {
                 (self.payload.mass, self.payload.inertia)
@@ -417,7 +418,7 @@ impl Arm {
             let m12 = s1 + tm * l;
             let m22 = self.hubs[i].inertia + s2 + dmd + tm * (wl * wl + l * l) + ip;
             let (g0, g1, g2) = (&*jo0, &*jo1, &*a);
-            for c in support.clone().into_iter().flatten() {
+            for c in proximal() {
                 let (x0, x1, x2) = (g0[c], g1[c], g2[c]);
                 let p0 = m00 * x0 + m02 * x2;
                 let p1 = m11 * x1 + m12 * x2;
@@ -452,7 +453,7 @@ impl Arm {
                 h1 -= (m + tm) * gy;
                 h2 += (cd + tm * wl) * gx - (s1 + tm * l) * gy;
             }
-            for k in support.clone().into_iter().flatten() {
+            for k in proximal() {
                 h[k] += h0 * jo0[k] + h1 * jo1[k] + h2 * a[k];
             }
             if let Some((mm, cv, vv, phi, dphi, mdel)) = modes {
@@ -463,7 +464,7 @@ impl Arm {
                     let r = off + j;
                     let x1 = cv[j] + tm * phi[j];
                     let x2 = vv[j] + tm * l * phi[j] + ip * dphi[j];
-                    for c in support.clone().into_iter().flatten() {
+                    for c in proximal() {
                         b[c * n + r] += x1 * jo1[c] + x2 * a[c];
                     }
                     for k in 0..=j {
@@ -497,7 +498,7 @@ impl Arm {
             // Jacobian rows (jo0 - w(L) a, jo1 + L a + E' phi(L)) rotated, and its angle.
             let delta = q[i + 1] + sl;
             let (c, s) = (cos(delta), sin(delta));
-            for k in support.clone().into_iter().flatten() {
+            for k in proximal() {
                 let t0 = jo0[k] - wl * a[k];
                 let t1 = jo1[k] + l * a[k];
                 jo0[k] = c * t0 + s * t1;

@@ -475,7 +475,15 @@ impl PlantFmu {
     }
 
     fn torques(&self, v: &Values) -> Vec<f64> {
-        self.vrs.torque.iter().map(|r| v.real(*r)).collect()
+        let mut u = Vec::new();
+        self.read_torques(v, &mut u);
+        u
+    }
+
+    /// The joint torque inputs into `u` (replacing its contents).
+    fn read_torques(&self, v: &Values, u: &mut Vec<f64>) {
+        u.clear();
+        u.extend(self.vrs.torque.iter().map(|r| v.real(*r)));
     }
 
     /// Writes the state `[q; q']` into the state outputs.
@@ -620,8 +628,9 @@ impl FmuModel for PlantFmu {
         }
         let mut y = std::mem::replace(&mut self.y, DVector::zeros(0));
         self.read_state(v, &mut y);
-        self.u.clear();
-        self.u.extend(self.vrs.torque.iter().map(|r| v.real(*r)));
+        let mut u = std::mem::take(&mut self.u);
+        self.read_torques(v, &mut u);
+        self.u = u;
         let (arm, ws) = self.arm.as_mut().expect("arm built");
         let mut rhs = ArmRhs {
             arm,

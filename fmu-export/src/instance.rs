@@ -324,9 +324,14 @@ impl<M: FmuModel> Instance<M> {
 
     pub(crate) fn exit_initialization_mode(&mut self) -> Outcome {
         self.require(Call::ExitInitializationMode)?;
-        if let Err(e) = self.recompute() {
-            self.mode = Error;
-            return Err(e);
+        // A get during initialisation may already have computed everything from the values
+        // as they are now (importers commonly read the initial outputs before leaving the
+        // mode); the model's initialisation (for the arms: the mode shapes) runs only once.
+        if self.dirty {
+            if let Err(e) = self.recompute() {
+                self.mode = Error;
+                return Err(e);
+            }
         }
         self.mode = match self.interface {
             Interface::CoSimulation => StepComplete,

@@ -29,41 +29,56 @@ impl Values {
         &self.slots
     }
 
+    #[inline]
     pub(crate) fn slot_mut(&mut self, vr: u32) -> Option<&mut Value> {
         self.slots.get_mut(vr as usize)
     }
 
+    #[inline]
     pub(crate) fn slot(&self, vr: u32) -> Option<&Value> {
         self.slots.get(vr as usize)
     }
 
     /// The Real value of `vr`. A wrong reference is a bug in the model, not in the importer's
     /// input (the ABI has already checked those): it panics, and the ABI reports fmi2Error.
+    // `#[inline]`: models in other crates read and write their variables through these on
+    // every step; without it each access is a call into this crate (callgrind).
+    #[inline]
     pub fn real(&self, vr: u32) -> f64 {
         match self.slots[vr as usize] {
             Value::Real(x) => x,
-            ref other => panic!("value reference {vr} is not Real but {other:?}"),
+            ref other => wrong_type(vr, "Real", other),
         }
     }
 
+    #[inline]
     pub fn set_real(&mut self, vr: u32, x: f64) {
         match &mut self.slots[vr as usize] {
             Value::Real(r) => *r = x,
-            other => panic!("value reference {vr} is not Real but {other:?}"),
+            other => wrong_type(vr, "Real", other),
         }
     }
 
+    #[inline]
     pub fn integer(&self, vr: u32) -> i32 {
         match self.slots[vr as usize] {
             Value::Integer(i) => i,
-            ref other => panic!("value reference {vr} is not Integer but {other:?}"),
+            ref other => wrong_type(vr, "Integer", other),
         }
     }
 
+    #[inline]
     pub fn boolean(&self, vr: u32) -> bool {
         match self.slots[vr as usize] {
             Value::Boolean(b) => b,
-            ref other => panic!("value reference {vr} is not Boolean but {other:?}"),
+            ref other => wrong_type(vr, "Boolean", other),
         }
     }
+}
+
+/// Out of line, so that the accessors above stay a compare and a load.
+#[cold]
+#[inline(never)]
+fn wrong_type(vr: u32, want: &str, other: &Value) -> ! {
+    panic!("value reference {vr} is not {want} but {other:?}")
 }

@@ -16,16 +16,44 @@ pub fn dot(x: &[f64], y: &[f64]) -> f64 {
 /// the serial chain of square roots and divisions from one column to the next (perf), and
 /// this has no square root and one division per column.
 pub fn ldlt_in_place(l: &mut [f64], n: usize) -> bool {
-    // Sizes the arms have run a copy with `n` a constant, which the compiler unrolls.
+    // The sizes of the papers' arms (6 and 4 coordinates, 2 for a rigid nominal model).
     match n {
-        2 => ldlt_n(l, 2),
-        4 => ldlt_n(l, 4),
-        6 => ldlt_n(l, 6),
+        2 => ldlt_fixed::<2>(l),
+        4 => ldlt_fixed::<4>(l),
+        6 => ldlt_fixed::<6>(l),
         _ => ldlt_n(l, n),
     }
 }
 
-#[inline(always)]
+/// The sizes the arms have, on arrays: every index is in range by its type, so the
+/// compiler unrolls and vectorises the loops (callgrind at 6x6: about 270 instructions
+/// against 1,450 for the slice loops with `n` a constant).
+// Indices, as in the formulas: both operands of each update are indexed.
+#[allow(clippy::needless_range_loop)]
+#[inline(never)]
+fn ldlt_fixed<const N: usize>(l: &mut [f64]) -> bool {
+    let (cols, _) = l[..N * N].as_chunks_mut::<N>();
+    let a: &mut [[f64; N]; N] = cols.try_into().expect("N columns");
+    let mut ok = true;
+    for j in 0..N {
+        for k in 0..j {
+            let w = a[k][j] * a[k][k];
+            for i in j..N {
+                a[j][i] -= a[k][i] * w;
+            }
+        }
+        let d = a[j][j];
+        // No early return: a branch per column costs more than finishing on garbage.
+        ok &= d > 0.0 && d < f64::INFINITY;
+        let inv = 1.0 / d;
+        for i in j + 1..N {
+            a[j][i] *= inv;
+        }
+    }
+    ok
+}
+
+/// Any size (the same arithmetic in the same order as [`ldlt_fixed`]).
 fn ldlt_n(l: &mut [f64], n: usize) -> bool {
     let l = &mut l[..n * n];
     for j in 0..n {
@@ -56,14 +84,33 @@ fn ldlt_n(l: &mut [f64], n: usize) -> bool {
 /// sweeps), so they overlap instead of forming a chain.
 pub fn ldlt_solve(l: &[f64], n: usize, x: &mut [f64]) {
     match n {
-        2 => solve_n(l, 2, x),
-        4 => solve_n(l, 4, x),
-        6 => solve_n(l, 6, x),
+        2 => solve_fixed::<2>(l, x),
+        4 => solve_fixed::<4>(l, x),
+        6 => solve_fixed::<6>(l, x),
         _ => solve_n(l, n, x),
     }
 }
 
-#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+#[inline(never)]
+fn solve_fixed<const N: usize>(l: &[f64], x: &mut [f64]) {
+    let (cols, _) = l[..N * N].as_chunks::<N>();
+    let a: &[[f64; N]; N] = cols.try_into().expect("N columns");
+    let x: &mut [f64; N] = (&mut x[..N]).try_into().expect("N entries");
+    for j in 0..N {
+        for i in j + 1..N {
+            x[i] -= a[j][i] * x[j];
+        }
+    }
+    for j in 0..N {
+        x[j] /= a[j][j];
+    }
+    for j in (0..N).rev() {
+        let s: f64 = (j + 1..N).map(|i| a[j][i] * x[i]).sum();
+        x[j] -= s;
+    }
+}
+
 fn solve_n(l: &[f64], n: usize, x: &mut [f64]) {
     let (l, x) = (&l[..n * n], &mut x[..n]);
     for j in 0..n {
@@ -113,8 +160,42 @@ mod tests {
         }
     }
 
+    /// The fixed-size copies and the any-size loops are one algorithm: same bits.
+    #[test]
+    fn fixed_sizes_equal_the_general_loops_bit_for_bit() {
+        fn check<const N: usize>() {
+            let a = DMatrix::from_fn(N, N, |i, j| ((i * 5 + j * 11) % 7) as f64 / 3.0 - 1.0);
+            let spd = &a * a.transpose() + DMatrix::identity(N, N) * 0.25;
+            let (mut fixed, mut general) = (spd.clone(), spd);
+            assert!(ldlt_fixed::<N>(fixed.as_mut_slice()));
+            assert!(ldlt_n(general.as_mut_slice(), N));
+            let mut x: Vec<f64> = (0..N).map(|i| 0.3 * i as f64 - 0.7).collect();
+            let mut y = x.clone();
+            solve_fixed::<N>(fixed.as_slice(), &mut x);
+            solve_n(general.as_slice(), N, &mut y);
+            for j in 0..N {
+                for i in j..N {
+                    assert_eq!(
+                        fixed[(i, j)].to_bits(),
+                        general[(i, j)].to_bits(),
+                        "{N}: L[{i},{j}]"
+                    );
+                }
+                assert_eq!(x[j].to_bits(), y[j].to_bits(), "{N}: x[{j}]");
+            }
+        }
+        check::<2>();
+        check::<4>();
+        check::<6>();
+    }
+
     #[test]
     fn ldlt_refuses_indefinite_and_nan() {
+        // Sizes 2 (fixed) and 3 (general).
+        let mut m = vec![1.0, 0.0, 0.0, 0.0, 1.0, 2.0, 0.0, 2.0, 1.0];
+        assert!(!ldlt_in_place(&mut m, 3));
+        let mut m = vec![f64::INFINITY, 0.0, 0.0, 1.0];
+        assert!(!ldlt_in_place(&mut m, 2));
         let mut m = vec![1.0, 2.0, 2.0, 1.0]; // eigenvalues 3, -1
         assert!(!ldlt_in_place(&mut m, 2));
         let mut m = vec![f64::NAN, 0.0, 0.0, 1.0];

@@ -71,12 +71,46 @@ fn frequency_function(lambda: f64, m_hat: f64, j_hat: f64) -> f64 {
     bc_matrix(lambda, m_hat, j_hat).determinant()
 }
 
-/// The first `count` roots of the frequency equation, by scanning for sign changes on a fine
+/// The first `count` roots of the frequency equation, by scanning for sign changes on a
 /// grid and bisecting each bracket to machine precision.
 pub fn frequency_roots(count: usize, m_hat: f64, j_hat: f64) -> Result<Vec<f64>, String> {
+    frequency_roots_scanned(count, m_hat, j_hat, scan_step(m_hat, j_hat)?)
+}
+
+/// The grid of the scan in beta*L: no two roots may fall in one step. Without a tip load
+/// the roots are about pi apart (1.875, 4.694, 7.855); a tip mass M and inertia J bring the
+/// first two together, the closer the heavier the load: measured over M/(rho L) and
+/// J/(rho L^3) from 0 to 1e6, their distance stays above max(1, M/(rho L), J/(rho L^3))^(-1/4)
+/// (0.32 at 100 link masses, 0.032 at 1e6). The step is a quarter of that, at most 0.05.
+/// It was 0.005 for every load, and the scan was half of a run's start-up (callgrind); a
+/// test checks that this grid and one ten times finer find the same roots. Loads beyond
+/// `MAX_TIP_LOAD` are refused rather than scanned for ever finer (or, as the fixed grid
+/// did, with two roots in one step, silently missed).
+fn scan_step(m_hat: f64, j_hat: f64) -> Result<f64, String> {
+    let load = m_hat.max(j_hat);
+    if load > MAX_TIP_LOAD {
+        return Err(format!(
+            "the tip load is {load:e} times the link's mass (or inertia); at most \
+             {MAX_TIP_LOAD:e} is supported (its first two modes would be too close to \
+             resolve)"
+        ));
+    }
+    Ok((0.25 * load.max(1.0).powf(-0.25)).min(0.05))
+}
+
+/// Tip mass over link mass, and tip inertia over `rho L^3`, beyond which the scan's step
+/// (then 1.4e-3) would make the start-up slow.
+const MAX_TIP_LOAD: f64 = 1e9;
+
+fn frequency_roots_scanned(
+    count: usize,
+    m_hat: f64,
+    j_hat: f64,
+    step: f64,
+) -> Result<Vec<f64>, String> {
     // lambda -> 0 is a spurious root of this basis (the four functions become dependent), so
     // the scan starts above it; a first root below 0.02 would need a tip mass ~1e7 link masses.
-    let (start, step) = (0.02, 0.005);
+    let start = 0.02;
     let limit = 10.0 + 4.0 * std::f64::consts::PI * count as f64;
     let mut roots = Vec::with_capacity(count);
     let mut a = start;
@@ -285,6 +319,37 @@ mod tests {
             let expected = textbook(lo.max(0.1), lo + 2.0);
             assert!((r - expected).abs() < 1e-10, "root {k}: {r} vs {expected}");
         }
+    }
+
+    /// The scan's grid finds the same roots (to the rounding of the determinant near a root;
+    /// neighbours are 0.03 apart at least) as a grid ten times finer and the previous
+    /// fixed grid of 0.005, from no tip load to tip masses and inertias far beyond the
+    /// papers' (ratios below 3), through the loads that bring the first two roots closest
+    /// (J/(rho L^3) about 0.6 M/(rho L)).
+    #[test]
+    fn the_scan_finds_the_roots_of_a_finer_one() {
+        for m_hat in [0.0, 0.1, 1.0, 10.0, 100.0, 1e3, 1e4, 1e5, 1e6] {
+            for j_hat in [0.0, 0.01, 1.0, 0.6 * m_hat, m_hat, 100.0, 1e4, 1e6] {
+                let step = scan_step(m_hat, j_hat).unwrap();
+                let roots = frequency_roots(4, m_hat, j_hat).unwrap();
+                for fine_step in [step / 10.0, 0.005] {
+                    let fine = frequency_roots_scanned(4, m_hat, j_hat, fine_step).unwrap();
+                    for (k, (c, f)) in roots.iter().zip(&fine).enumerate() {
+                        assert!(
+                            (c - f).abs() <= 1e-12 * f,
+                            "M/(rho L) = {m_hat}, J/(rho L^3) = {j_hat}, root {k}: {c} vs {f}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn absurd_tip_loads_are_refused_not_scanned_for_ever() {
+        assert!(frequency_roots(2, 2.0 * MAX_TIP_LOAD, 0.0).is_err());
+        assert!(frequency_roots(2, 0.0, 1e300).is_err());
+        assert!(frequency_roots(2, MAX_TIP_LOAD, MAX_TIP_LOAD).is_ok());
     }
 
     #[test]

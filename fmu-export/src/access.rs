@@ -59,4 +59,14 @@ impl Access {
         };
         x.is_finite() && x >= self.min && x <= self.max
     }
+
+    /// [`Access::admits`] for a Real value.
+    #[inline]
+    pub fn admits_real(&self, x: f64, phase: u8) -> bool {
+        self.settable & phase != 0
+            && self.base_type == BaseType::Real
+            && x.is_finite()
+            && x >= self.min
+            && x <= self.max
+    }
 }

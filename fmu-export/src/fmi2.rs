@@ -198,13 +198,7 @@ pub unsafe fn get_real<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2GetReal", |i| {
             let (vrs, out) = (slice(vr, n, "vr[]")?, slice_mut(out, n, "value[]")?);
-            let values = i.get(vrs, BaseType::Real)?;
-            for (o, vr) in out.iter_mut().zip(vrs) {
-                if let Some(Value::Real(x)) = values.slot(*vr) {
-                    *o = *x;
-                }
-            }
-            Ok(())
+            i.get_reals(vrs, out)
         })
     }
 }
@@ -288,7 +282,7 @@ pub unsafe fn set_real<M: FmuModel>(
     unsafe {
         with::<M>(c, "fmi2SetReal", |i| {
             let (vrs, vals) = (slice(vr, n, "vr[]")?, slice(value, n, "value[]")?);
-            i.set(vrs, |k| Value::Real(vals[k]))
+            i.set_reals(vrs, vals)
         })
     }
 }

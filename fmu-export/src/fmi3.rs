@@ -381,13 +381,7 @@ pub unsafe fn get_float64<M: FmuModel>(
                 }
                 return Ok(());
             }
-            let values = i.get(vrs, BaseType::Real)?;
-            for (o, vr) in out.iter_mut().zip(vrs) {
-                if let Some(Value::Real(x)) = values.slot(*vr) {
-                    *o = *x;
-                }
-            }
-            Ok(())
+            i.get_reals(vrs, out)
         })
     }
 }
@@ -500,7 +494,7 @@ pub unsafe fn set_float64<M: FmuModel>(
                 slice(value, n, "values[]")?,
             );
             check_not_time(i, vrs)?;
-            i.set(vrs, |k| Value::Real(vals[k]))
+            i.set_reals(vrs, vals)
         })
     }
 }

@@ -386,6 +386,29 @@ impl<M: FmuModel> Instance<M> {
     /// written.
     pub(crate) fn get(&mut self, vrs: &[u32], want: BaseType) -> Outcome<&Values> {
         self.require(Call::Get)?;
+        self.check_known(vrs, want)?;
+        self.bring_up_to_date(vrs)?;
+        self.check_finite(vrs)?;
+        Ok(&self.values)
+    }
+
+    /// [`Instance::get`] of Real values into `out`: the finiteness check in the pass that
+    /// copies (this runs on every get of every step).
+    pub(crate) fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
+        self.require(Call::Get)?;
+        self.check_known(vrs, BaseType::Real)?;
+        self.bring_up_to_date(vrs)?;
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            let x = self.values.real(*vr);
+            if !x.is_finite() {
+                return Err(self.not_finite(*vr, x));
+            }
+            *o = x;
+        }
+        Ok(())
+    }
+
+    fn check_known(&self, vrs: &[u32], want: BaseType) -> Outcome {
         let known = vrs.iter().all(|vr| {
             self.access
                 .get(*vr as usize)
@@ -396,8 +419,29 @@ impl<M: FmuModel> Instance<M> {
                 self.check_vr(*vr, want)?;
             }
         }
-        self.bring_up_to_date(vrs)?;
-        Ok(&self.values)
+        Ok(())
+    }
+
+    /// After a failed step the values may be what the model left behind: never report OK
+    /// for a value that is not a number (the step's error said why).
+    fn check_finite(&self, vrs: &[u32]) -> Outcome {
+        for vr in vrs {
+            if let Some(Value::Real(x)) = self.values.slot(*vr) {
+                if !x.is_finite() {
+                    return Err(self.not_finite(*vr, *x));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    #[cold]
+    fn not_finite(&self, vr: u32, x: f64) -> Fail {
+        let name = &self.model.description().variables()[vr as usize].name;
+        Fail::error(format!(
+            "'{name}' is {x} (state {:?} at t = {}): no valid value to return",
+            self.mode, self.time
+        ))
     }
 
     /// Computes what a get in the current mode may read: the calculated values during
@@ -428,20 +472,6 @@ impl<M: FmuModel> Instance<M> {
             self.model
                 .derivatives(&mut self.values, self.time)
                 .map_err(Fail::error)?;
-        }
-        // After a failed step the values may be what the model left behind: never report OK
-        // for a value that is not a number (the step's error said why).
-        for vr in vrs {
-            let Some(Value::Real(x)) = self.values.slot(*vr) else {
-                continue;
-            };
-            if !x.is_finite() {
-                let name = &self.model.description().variables()[*vr as usize].name;
-                return Err(Fail::error(format!(
-                    "'{name}' is {x} (state {:?} at t = {}): no valid value to return",
-                    self.mode, self.time
-                )));
-            }
         }
         Ok(())
     }
@@ -478,14 +508,47 @@ impl<M: FmuModel> Instance<M> {
         for (k, vr) in vrs.iter().enumerate() {
             *self.values.slot_mut(*vr).expect("checked") = value(k);
         }
-        // While stepping only inputs and tunable parameters can change: the outputs that
-        // depend on them directly are recomputed before the next get.
+        self.changed();
+        Ok(())
+    }
+
+    /// [`Instance::set`] of Real values: the same checks in one pass over the packed table,
+    /// and the values written in place (the most frequent call of a co-simulation).
+    pub(crate) fn set_reals(&mut self, vrs: &[u32], vals: &[f64]) -> Outcome {
+        self.require(Call::Set)?;
+        let phase = self.set_phase();
+        let phase_bit = access::bit(phase);
+        self.next_stamp();
+        let (access, marks, stamp) = (&self.access, &mut self.marks, self.stamp);
+        let fine = vrs.iter().zip(vals).all(|(vr, x)| {
+            let i = *vr as usize;
+            match access.get(i) {
+                // `marks` has the table's length.
+                Some(a) if a.admits_real(*x, phase_bit) && marks[i] != stamp => {
+                    marks[i] = stamp;
+                    true
+                }
+                _ => false,
+            }
+        });
+        if !fine {
+            self.explain_set(vrs, &|k| Value::Real(vals[k]), phase)?;
+        }
+        for (vr, x) in vrs.iter().zip(vals) {
+            self.values.set_real(*vr, *x);
+        }
+        self.changed();
+        Ok(())
+    }
+
+    /// After a set: while stepping only inputs and tunable parameters can change, and the
+    /// outputs that depend on them directly are recomputed before the next get.
+    fn changed(&mut self) {
         if matches!(self.mode, Instantiated | InitializationMode) {
             self.dirty = true;
         } else {
             self.invalidate();
         }
-        Ok(())
     }
 
     fn next_stamp(&mut self) {
@@ -663,7 +726,9 @@ impl<M: FmuModel> Instance<M> {
         self.require(Call::GetContinuous)?;
         self.check_count(out.len(), "derivatives")?;
         let ders = std::mem::take(&mut self.derivatives);
-        let result = self.bring_up_to_date(&ders);
+        let result = self
+            .bring_up_to_date(&ders)
+            .and_then(|()| self.check_finite(&ders));
         for (d, o) in ders.iter().zip(out) {
             *o = self.values.real(*d);
         }

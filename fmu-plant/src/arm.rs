@@ -11,7 +11,7 @@
 //! over each link reduced to its precomputed modal integrals.
 
 use crate::dense::{dot, ldlt_in_place, ldlt_solve};
-use crate::math::{cos, sin};
+use crate::math::{cos, sin, sincos};
 use crate::modes::{link_modes, LinkModes, TipLoad};
 use nalgebra::{DMatrix, DVector};
 
@@ -443,8 +443,7 @@ impl Arm {
             // Gravity (gx, gy) in frame i: the generalised force is -int J' g dm, with the
             // same first moments as the inertia above.
             let grav = self.gravity.map(|g| {
-                let phi = dot(a, q);
-                let (c, s) = (cos(phi), sin(phi));
+                let (s, c) = sincos(dot(a, q));
                 (c * g[0] + s * g[1], c * g[1] - s * g[0])
             });
             let (gx, gy) = grav.unwrap_or((0.0, 0.0));
@@ -496,8 +495,8 @@ impl Arm {
             }
             // Into frame i+1, rotated by theta_{i+1} + w_i'(L_i) from frame i: the tip's
             // Jacobian rows (jo0 - w(L) a, jo1 + L a + E' phi(L)) rotated, and its angle.
-            let delta = q[i + 1] + sl;
-            let (c, s) = (cos(delta), sin(delta));
+            // One argument reduction for both (the same kernels as `sin` and `cos`).
+            let (s, c) = sincos(q[i + 1] + sl);
             for k in proximal() {
                 let t0 = jo0[k] - wl * a[k];
                 let t1 = jo1[k] + l * a[k];

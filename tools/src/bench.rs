@@ -62,7 +62,9 @@ fn preset(name: &str) -> ArmParams {
 /// The De Luca loop of Eq. 41 with inversion feedback (Eq. 40 gains), written as one Rust
 /// program without FMI: the same algorithm as the co-simulation (torque computed from the
 /// state at each 1 ms point and held, plant integrated by RK4 over the step). Returns the
-/// joint angles at the end.
+/// joint angles at the end. Never inlined, so that a profiler can count it apart
+/// (`valgrind --tool=callgrind --toggle-collect='*monolithic_deluca*'`).
+#[inline(never)]
 pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
     let arm = Arm::new(&preset("DeLucaSicilianoArm")).expect("shipped arm");
     let nominal = Arm::new(&preset("DeLucaSicilianoArm")).expect("shipped arm");
@@ -202,7 +204,7 @@ fn growth_arm(links: usize, modes: usize) -> ArmParams {
     }
 }
 
-pub fn run(short: bool, only: &[u8]) -> Result<(), String> {
+pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), String> {
     let section = |k: u8| only.is_empty() || only.contains(&k);
     let reps = if short { 1 } else { 15 };
     let root = workspace_root();
@@ -279,7 +281,12 @@ pub fn run(short: bool, only: &[u8]) -> Result<(), String> {
     }
     if section(3) {
         // 3. The closed loop of Eq. 41: master, fmpy, monolithic.
-        let stop = if short { 0.5 } else { 8.0 };
+        let stop = loop_stop.unwrap_or(if short { 0.5 } else { 8.0 });
+        if !(stop.is_finite() && stop >= 1e-3) {
+            return Err(format!(
+                "--loop-stop must be at least one step (1e-3 s), got {stop}"
+            ));
+        }
         println!("\n3. De Luca Eq. 41 closed loop with inversion feedback, {stop} s at 1 ms");
         let scenario = root.join("scenarios").join("deluca-fig4.ssd");
         let opts = RunOptions {

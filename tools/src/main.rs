@@ -121,6 +121,10 @@ enum Cmd {
         /// growth); all when omitted.
         #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=4))]
         only: Vec<u8>,
+        /// Simulated seconds of section 3's loop (default 8, 0.5 with --short): a profiler
+        /// counting instructions compares two lengths to separate one step from start-up.
+        #[arg(long)]
+        loop_stop: Option<f64>,
     },
     /// Write scenarios/<name>.ssd for every paper figure (or, with --check, fail if stale).
     Scenarios {
@@ -226,7 +230,11 @@ fn run(cli: Cli) -> Result<(), String> {
             temp::remove_on_signal()?;
             reproduce::run(&out, quiet)
         }
-        Cmd::Bench { short, only } => bench::run(short, &only),
+        Cmd::Bench {
+            short,
+            only,
+            loop_stop,
+        } => bench::run(short, &only, loop_stop),
         Cmd::Scenarios { check } => {
             let dir = package::workspace_root().join("scenarios");
             std::fs::create_dir_all(&dir)

@@ -73,6 +73,10 @@ pub struct Link {
     damping: DVector<f64>,
     /// `EI phi_j''(0)`: the root bending moment per unit modal coordinate.
     root_moment: DVector<f64>,
+    /// Where this link's frame Jacobian G = (jo0, jo1, a) can be nonzero, ascending: the
+    /// joints up to this one and the modes of the links before it (the frame moves with
+    /// nothing distal). `mass_and_bias` runs over these only.
+    support: Vec<usize>,
 }
 
 impl Link {
@@ -273,6 +277,7 @@ impl Arm {
                 modes,
                 damping,
                 root_moment,
+                support: (0..=i).chain(n..offset).collect(),
             });
             offset += lp.modes;
         }
@@ -371,11 +376,7 @@ impl Arm {
             let (m, s1, s2, l) = (link.mass, link.s1, link.s2, link.params.length);
             let mu = link.mode_count();
             let off = link.offset;
-            // Where G = (jo0, jo1, a) can be nonzero: the joints up to this one and the modes
-            // of the links before it (the frame moves with nothing distal). Loops run over
-            // these two ranges only.
-            let support = [0..i + 1, nj..off];
-            let proximal = || support.clone().into_iter().flatten();
+            let support = link.support.as_slice();
             // What the tip of link i carries: the next hub's mass, or the payload.
             let (tm, ip) = if i == last {
                 (self.payload.mass, self.payload.inertia)
@@ -418,15 +419,15 @@ impl Arm {
             let m12 = s1 + tm * l;
             let m22 = self.hubs[i].inertia + s2 + dmd + tm * (wl * wl + l * l) + ip;
             let (g0, g1, g2) = (&*jo0, &*jo1, &*a);
-            for c in proximal() {
+            for (ci, &c) in support.iter().enumerate() {
                 let (x0, x1, x2) = (g0[c], g1[c], g2[c]);
                 let p0 = m00 * x0 + m02 * x2;
                 let p1 = m11 * x1 + m12 * x2;
                 let p2 = m02 * x0 + m12 * x1 + m22 * x2;
-                for rows in &support {
-                    for r in rows.start.max(c)..rows.end {
-                        b[c * n + r] += g0[r] * p0 + g1[r] * p1 + g2[r] * p2;
-                    }
+                let col = &mut b[c * n..(c + 1) * n];
+                // The rows at or below c: the support is ascending.
+                for &r in &support[ci..] {
+                    col[r] += g0[r] * p0 + g1[r] * p1 + g2[r] * p2;
                 }
             }
             // Velocity-product accelerations of the point at x in frame i:
@@ -452,7 +453,7 @@ impl Arm {
                 h1 -= (m + tm) * gy;
                 h2 += (cd + tm * wl) * gx - (s1 + tm * l) * gy;
             }
-            for k in proximal() {
+            for &k in support {
                 h[k] += h0 * jo0[k] + h1 * jo1[k] + h2 * a[k];
             }
             if let Some((mm, cv, vv, phi, dphi, mdel)) = modes {
@@ -463,7 +464,7 @@ impl Arm {
                     let r = off + j;
                     let x1 = cv[j] + tm * phi[j];
                     let x2 = vv[j] + tm * l * phi[j] + ip * dphi[j];
-                    for c in proximal() {
+                    for &c in support {
                         b[c * n + r] += x1 * jo1[c] + x2 * a[c];
                     }
                     for k in 0..=j {
@@ -497,7 +498,7 @@ impl Arm {
             // Jacobian rows (jo0 - w(L) a, jo1 + L a + E' phi(L)) rotated, and its angle.
             // One argument reduction for both (the same kernels as `sin` and `cos`).
             let (s, c) = sincos(q[i + 1] + sl);
-            for k in proximal() {
+            for &k in support {
                 let t0 = jo0[k] - wl * a[k];
                 let t1 = jo1[k] + l * a[k];
                 jo0[k] = c * t0 + s * t1;

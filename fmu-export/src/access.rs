@@ -49,22 +49,23 @@ impl Access {
     /// in one place each way).
     #[inline]
     pub fn admits(&self, value: &Value, phase: u8) -> bool {
-        if self.settable & phase == 0 || value.base_type() != self.base_type {
-            return false;
+        match value {
+            Value::Real(x) => self.admits_number(*x, BaseType::Real, phase),
+            Value::Integer(i) => self.admits_number(f64::from(*i), BaseType::Integer, phase),
+            _ => self.settable & phase != 0 && value.base_type() == self.base_type,
         }
-        let x = match value {
-            Value::Real(x) => *x,
-            Value::Integer(i) => f64::from(*i),
-            _ => return true,
-        };
-        x.is_finite() && x >= self.min && x <= self.max
     }
 
-    /// [`Access::admits`] for a Real value.
+    /// [`Access::admits`] for a Real value, without building a [`Value`].
     #[inline]
     pub fn admits_real(&self, x: f64, phase: u8) -> bool {
+        self.admits_number(x, BaseType::Real, phase)
+    }
+
+    #[inline]
+    fn admits_number(&self, x: f64, ty: BaseType, phase: u8) -> bool {
         self.settable & phase != 0
-            && self.base_type == BaseType::Real
+            && self.base_type == ty
             && x.is_finite()
             && x >= self.min
             && x <= self.max

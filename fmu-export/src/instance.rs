@@ -483,26 +483,8 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn set(&mut self, vrs: &[u32], value: impl Fn(usize) -> Value) -> Outcome {
         self.require(Call::Set)?;
         let phase = self.set_phase();
-        // Duplicates: each reference marked with this call's stamp, so a second sight is
-        // found in one pass, without allocating.
-        self.next_stamp();
-        // The packed table first (this runs on every set of every step); on any doubt, the
-        // detailed checks below say what is wrong.
-        let mut fine = true;
-        let phase_bit = access::bit(phase);
-        for (k, vr) in vrs.iter().enumerate() {
-            let i = *vr as usize;
-            let admitted = self
-                .access
-                .get(i)
-                .is_some_and(|a| a.admits(&value(k), phase_bit));
-            if !admitted || self.marks[i] == self.stamp {
-                fine = false;
-                break;
-            }
-            self.marks[i] = self.stamp;
-        }
-        if !fine {
+        let bit = access::bit(phase);
+        if !self.admits_all(vrs, |k, a| a.admits(&value(k), bit)) {
             self.explain_set(vrs, &value, phase)?;
         }
         for (k, vr) in vrs.iter().enumerate() {
@@ -517,21 +499,8 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn set_reals(&mut self, vrs: &[u32], vals: &[f64]) -> Outcome {
         self.require(Call::Set)?;
         let phase = self.set_phase();
-        let phase_bit = access::bit(phase);
-        self.next_stamp();
-        let (access, marks, stamp) = (&self.access, &mut self.marks, self.stamp);
-        let fine = vrs.iter().zip(vals).all(|(vr, x)| {
-            let i = *vr as usize;
-            match access.get(i) {
-                // `marks` has the table's length.
-                Some(a) if a.admits_real(*x, phase_bit) && marks[i] != stamp => {
-                    marks[i] = stamp;
-                    true
-                }
-                _ => false,
-            }
-        });
-        if !fine {
+        let bit = access::bit(phase);
+        if !self.admits_all(vrs, |k, a| a.admits_real(vals[k], bit)) {
             self.explain_set(vrs, &|k| Value::Real(vals[k]), phase)?;
         }
         for (vr, x) in vrs.iter().zip(vals) {
@@ -539,6 +508,26 @@ impl<M: FmuModel> Instance<M> {
         }
         self.changed();
         Ok(())
+    }
+
+    /// The packed table's verdict on a set (this runs on every set of every step): every
+    /// reference known, `admits(k, access)` for the k-th, and none twice, found in one pass
+    /// by marking each reference with this call's stamp. On `false` the detailed checks say
+    /// what is wrong.
+    fn admits_all(&mut self, vrs: &[u32], admits: impl Fn(usize, &Access) -> bool) -> bool {
+        self.next_stamp();
+        let (access, marks, stamp) = (&self.access, &mut self.marks, self.stamp);
+        vrs.iter().enumerate().all(|(k, vr)| {
+            let i = *vr as usize;
+            match access.get(i) {
+                // `marks` has the table's length.
+                Some(a) if admits(k, a) && marks[i] != stamp => {
+                    marks[i] = stamp;
+                    true
+                }
+                _ => false,
+            }
+        })
     }
 
     /// After a set: while stepping only inputs and tunable parameters can change, and the

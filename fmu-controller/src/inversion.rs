@@ -15,10 +15,10 @@ use crate::Law;
 use fmu_export::Values;
 use fmu_plant::arm::{Arm, Workspace};
 use fmu_plant::config::ArmConfig;
-use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
 use fmu_plant::parameters::{ArmParameters, LazyArm};
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 use nalgebra::{DMatrix, DVector};
+use ode::{integrate, Method, Rhs, Solver};
 
 const NOMINAL: &str = " (the controller's nominal model)";
 
@@ -181,6 +181,7 @@ struct Deflections<'a> {
 }
 
 impl Rhs for Deflections<'_> {
+    type Error = String;
     fn eval(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
         let nj = self.nominal.arm.joints();
         let m = y.len() / 2;
@@ -406,7 +407,10 @@ impl Law for InversionFeedforward {
             tolerance: 1e-6,
         };
         let (mut rhs, mut y) = self.deflections(v)?;
-        integrate(&mut rhs, &mut y, t, h, &solver)?;
+        integrate(&mut rhs, &mut y, t, h, &solver).map_err(|e| match e {
+            ode::Error::MaxStep(v) => format!("solver.maxStep must be > 0, got {v}"),
+            e => e.to_string(),
+        })?;
         drop(rhs);
         for (r, x) in self.delta.iter().chain(&self.delta_rate).zip(y.iter()) {
             v.set_real(*r, *x);

@@ -869,7 +869,8 @@ pub struct ArmRhs<'a> {
     pub friction: &'a [JointFriction],
 }
 
-impl crate::integrate::Rhs for ArmRhs<'_> {
+impl ode::Rhs for ArmRhs<'_> {
+    type Error = String;
     fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
         let n = self.arm.ndof();
         let (q, qd) = y.as_slice().split_at(n);

@@ -4,11 +4,11 @@
 
 use crate::arm::{Arm, ArmRhs, JointFriction, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
-use crate::integrate::{integrate_with, Method, Rhs, Scratch, Solver};
 use crate::parameters::ArmParameters;
 use fmu_export::{FmuModel, InstantiateContext, Values};
 use model_description::{DefaultExperiment, ModelDescription, ScalarVariable as Var, Value};
 use nalgebra::DVector;
+use ode::{integrate_with, Method, Rhs, Scratch, Solver};
 
 /// Value references of one link's variables.
 #[derive(Clone, Debug)]
@@ -349,6 +349,16 @@ pub fn model_description(c: &ArmConfig) -> ModelDescription {
     table(c).0
 }
 
+/// An integration failure in the FMU's own terms: the settings by their variable names.
+fn solver_error(e: ode::Error<String>) -> String {
+    match e {
+        ode::Error::MaxStep(v) => format!("solver.maxStep must be > 0, got {v}"),
+        ode::Error::Tolerance(v) => format!("solver.tolerance must be > 0, got {v}"),
+        ode::Error::TooManySubsteps { .. } => format!("{e} (solver.maxStep, per fmi2DoStep)"),
+        e => e.to_string(),
+    }
+}
+
 /// One instance of an arm FMU.
 pub struct PlantFmu {
     md: ModelDescription,
@@ -643,7 +653,7 @@ impl FmuModel for PlantFmu {
             self.write_state(v, &y);
         }
         self.y = y;
-        result?;
+        result.map_err(solver_error)?;
         self.derived_stale = true;
         Ok(())
     }

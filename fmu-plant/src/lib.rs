@@ -3,7 +3,6 @@
 //! - [`modes`]: assumed modes of one clamped link (frequency equation, shapes, integrals);
 //! - [`arm`]: the N-link arm's Lagrangian dynamics, kinematics and energies;
 //! - [`dense`]: small dense kernels on slices (the right-hand side's inner loops);
-//! - [`integrate`]: RK4 and Dormand-Prince inside `fmi2DoStep`;
 //! - [`math`]: platform-independent transcendental functions (the same bits on every OS);
 //! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
 //! - [`parameters`]: an arm's physical parameters as FMU variables (plant and controllers);
@@ -13,7 +12,6 @@ pub mod arm;
 pub mod config;
 pub mod dense;
 pub mod fmu;
-pub mod integrate;
 pub mod math;
 pub mod modes;
 pub mod parameters;

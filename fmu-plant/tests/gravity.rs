@@ -4,8 +4,8 @@
 
 use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
 use fmu_plant::config::ArmConfig;
-use fmu_plant::integrate::{integrate, Method, Solver};
 use nalgebra::DVector;
+use ode::{integrate, Method, Solver};
 
 const G: f64 = 9.81;
 

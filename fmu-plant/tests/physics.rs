@@ -3,8 +3,8 @@
 
 use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
 use fmu_plant::config::ArmConfig;
-use fmu_plant::integrate::{integrate, Method, Solver};
 use nalgebra::{DMatrix, DVector};
+use ode::{integrate, Method, Solver};
 
 fn preset(name: &str) -> ArmParams {
     ArmConfig::presets()

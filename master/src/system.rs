@@ -14,8 +14,8 @@
 use crate::fmu::{Fmu, Instance};
 use crate::model::VarType;
 use crate::ssd::{ParamValue, SystemDescription};
-use fmu_plant::integrate::{integrate, Method, Rhs, Solver};
 use nalgebra::DVector;
+use ode::{integrate, Method, Rhs, Solver};
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
@@ -950,6 +950,7 @@ struct ContinuousRhs<'a> {
 }
 
 impl Rhs for ContinuousRhs<'_> {
+    type Error = String;
     fn eval(&mut self, t: f64, x: &DVector<f64>, dx: &mut DVector<f64>) -> Result<(), String> {
         self.sys.set_continuous(t, x)?;
         let mut offset = 0;

@@ -9,8 +9,8 @@ use fmu_controller::config::Profile;
 use fmu_controller::trajectory::shape;
 use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
 use fmu_plant::config::ArmConfig;
-use fmu_plant::integrate::{integrate, integrate_with, Method, Rhs, Scratch, Solver};
 use nalgebra::DVector;
+use ode::{integrate, integrate_with, Method, Rhs, Scratch, Solver};
 use std::time::Instant;
 
 /// Median and spread (min, max) of repeated measurements, in seconds.
@@ -418,7 +418,8 @@ pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), Strin
                 let mut steps = 0;
                 let mut t = 0.0;
                 while t < sim - 1e-12 {
-                    steps += integrate(&mut plant, &mut y, t, 1e-2_f64.min(sim), &solver)?;
+                    steps += integrate(&mut plant, &mut y, t, 1e-2_f64.min(sim), &solver)
+                        .map_err(|e| e.to_string())?;
                     t += 1e-2_f64.min(sim);
                 }
                 Ok((y, steps))

@@ -111,6 +111,8 @@ enum Cmd {
         out: PathBuf,
         #[arg(long, short)]
         quiet: bool,
+        #[command(flatten)]
+        build: BuildArgs,
     },
     /// Measure the FMUs and the master against their baselines (docs/performance.md).
     Bench {
@@ -221,14 +223,14 @@ fn run(cli: Cli) -> Result<(), String> {
             });
             generated(files.collect(), check, "model descriptions", "flexarm xml")
         }
-        Cmd::Reproduce { out, quiet } => {
+        Cmd::Reproduce { out, quiet, build } => {
             let out = if out.is_relative() {
                 package::workspace_root().join(out)
             } else {
                 out
             };
             temp::remove_on_signal()?;
-            reproduce::run(&out, quiet)
+            reproduce::run(&out, quiet, &build.build())
         }
         Cmd::Bench {
             short,

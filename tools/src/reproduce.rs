@@ -363,9 +363,9 @@ fn pct(ours: f64, paper: f64) -> String {
     format!("{:+.0} %", 100.0 * (ours / paper - 1.0))
 }
 
-pub fn run(out: &Path, quiet: bool) -> Result<(), String> {
+pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
     let fmus = workspace_root().join("target").join("fmus");
-    package_all(&fmus, &Build::default(), false)?;
+    package_all(&fmus, build, false)?;
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let scen_dir = workspace_root().join("scenarios");
     let opts = RunOptions {

@@ -1,0 +1,128 @@
+//! ROS2, the L-stable 2-stage Rosenbrock method with a finite-difference Jacobian.
+
+use crate::{check_finite, rms, scale, tolerance, Error, Method, Rhs, Solver};
+use crate::{MAX_STEPS_PER_CALL, SUBSTEP_SLACK};
+use nalgebra::{DMatrix, DVector};
+
+/// `J = df/dy` at `(t, y)` by forward differences (n evaluations); `f0 = f(t, y)`.
+fn jacobian<F: Rhs>(
+    f: &mut F,
+    t: f64,
+    y: &DVector<f64>,
+    f0: &DVector<f64>,
+    jac: &mut DMatrix<f64>,
+    yp: &mut DVector<f64>,
+    fp: &mut DVector<f64>,
+) -> Result<(), Error<F::Error>> {
+    yp.copy_from(y);
+    for j in 0..y.len() {
+        let d = f64::EPSILON.sqrt() * y[j].abs().max(1e-3);
+        yp[j] = y[j] + d;
+        f.eval(t, yp, fp)?;
+        for i in 0..y.len() {
+            jac[(i, j)] = (fp[i] - f0[i]) / d;
+        }
+        yp[j] = y[j];
+    }
+    Ok(())
+}
+
+/// ROS2: `W = I - gamma h J`, `W k1 = f(t, y) + gamma h f_t`,
+/// `W k2 = f(t + h, y + h k1) - 2 k1 - gamma h f_t`, `y1 = y + h (3/2 k1 + 1/2 k2)`,
+/// `gamma = 1 + 1/sqrt(2)` (`f_t` by a forward difference); the error is `y1` minus the
+/// first-order `y + h k1`, controlled like Dormand-Prince's (mixed absolute/relative).
+pub(crate) fn rosenbrock<F: Rhs>(
+    f: &mut F,
+    y: &mut DVector<f64>,
+    t0: f64,
+    h: f64,
+    s: &Solver,
+) -> Result<usize, Error<F::Error>> {
+    let tol = tolerance(s)?;
+    let gamma = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+    let m = y.len();
+    let t_end = t0 + h;
+    let (mut t, mut dt, mut steps) = (t0, h.min(s.max_step), 0);
+    let mut jac = DMatrix::zeros(m, m);
+    let (mut f0, mut f1, mut ft, mut yp, mut fp) = (
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+    );
+    if m == 0 {
+        // Nothing to integrate (and nalgebra's LU has no empty solve): one evaluation, for
+        // a right-hand side with side effects, and the interval is done.
+        f.eval(t0, y, &mut f0)?;
+        return Ok(1);
+    }
+    while t < t_end {
+        if steps >= MAX_STEPS_PER_CALL {
+            return Err(Error::StepLimit {
+                method: Method::Rosenbrock,
+                t,
+            });
+        }
+        f.eval(t, y, &mut f0)?;
+        jacobian(f, t, y, &f0, &mut jac, &mut yp, &mut fp)?;
+        let dtime = f64::EPSILON.sqrt() * t.abs().max(1.0);
+        f.eval(t + dtime, y, &mut ft)?;
+        ft -= &f0;
+        ft /= dtime;
+        loop {
+            let last = t + dt >= t_end - SUBSTEP_SLACK * dt;
+            if last {
+                dt = t_end - t;
+            }
+            let w = DMatrix::identity(m, m) - &jac * (gamma * dt);
+            let lu = w.lu();
+            f1.copy_from(&f0);
+            f1.axpy(gamma * dt, &ft, 1.0);
+            let k1 = lu.solve(&f1).ok_or(Error::Singular { t })?;
+            yp.copy_from(y);
+            yp.axpy(dt, &k1, 1.0);
+            f.eval(t + dt, &yp, &mut f1)?;
+            f1.axpy(-2.0, &k1, 1.0);
+            f1.axpy(-gamma * dt, &ft, 1.0);
+            let k2 = lu.solve(&f1).ok_or(Error::Singular { t })?;
+            // y_new = y + dt (1.5 k1 + 0.5 k2); error = y_new - (y + dt k1).
+            let mut err = 0.0;
+            for i in 0..m {
+                let e = dt * 0.5 * (k1[i] + k2[i]);
+                let y_new = y[i] + dt * (1.5 * k1[i] + 0.5 * k2[i]);
+                err += (e / scale(tol, y[i], y_new)).powi(2);
+            }
+            let err = rms(err, m);
+            if !err.is_finite() {
+                return Err(Error::NonFinite {
+                    t,
+                    state: y.as_slice().to_vec(),
+                });
+            }
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 / err.sqrt()).clamp(0.2, 5.0)
+            };
+            if err <= 1.0 {
+                y.axpy(1.5 * dt, &k1, 1.0);
+                y.axpy(0.5 * dt, &k2, 1.0);
+                check_finite(t + dt, y)?;
+                t = if last { t_end } else { t + dt };
+                steps += 1;
+                dt = (dt * factor).min(s.max_step);
+                break;
+            }
+            dt *= factor;
+            if dt < 1e-14 * t.abs().max(1.0) {
+                return Err(Error::StepTooSmall {
+                    method: Method::Rosenbrock,
+                    t,
+                    dt,
+                });
+            }
+        }
+    }
+    Ok(steps)
+}

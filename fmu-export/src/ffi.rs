@@ -6,8 +6,8 @@
 use crate::instance::{Fail, Instance, Outcome};
 use crate::log::Status;
 use crate::snapshot::Snapshot;
-use crate::state_machine::Version;
 use crate::FmuModel;
+use model_description::FmiVersion;
 use std::cell::Cell;
 use std::collections::BTreeMap;
 use std::ffi::{c_char, c_void, CStr};
@@ -20,9 +20,9 @@ use std::sync::Mutex;
 /// outlives the last instance: an importer may unload the library afterwards (found by
 /// valgrind: a map left allocated is lost at dlclose). A B-tree rather than a hash map: this
 /// lookup runs on every call, and SipHash cost more than the search of a few instances.
-static LIVE: Mutex<Option<BTreeMap<usize, Version>>> = Mutex::new(None);
+static LIVE: Mutex<Option<BTreeMap<usize, FmiVersion>>> = Mutex::new(None);
 
-fn live() -> std::sync::MutexGuard<'static, Option<BTreeMap<usize, Version>>> {
+fn live() -> std::sync::MutexGuard<'static, Option<BTreeMap<usize, FmiVersion>>> {
     LIVE.lock().unwrap_or_else(|p| p.into_inner())
 }
 
@@ -34,10 +34,10 @@ thread_local! {
     /// The last handle this thread found live, its version and the generation of that check:
     /// every call looks its handle up, and the registry's lock cost more than the rest of a
     /// small call (perf). A `const` cell with no destructor, so nothing outlives `dlclose`.
-    static LAST_LIVE: Cell<(usize, Version, u64)> = const { Cell::new((0, Version::Fmi2, u64::MAX)) };
+    static LAST_LIVE: Cell<(usize, FmiVersion, u64)> = const { Cell::new((0, FmiVersion::Fmi2, u64::MAX)) };
 }
 
-fn is_live(c: *mut c_void, version: Version) -> bool {
+fn is_live(c: *mut c_void, version: FmiVersion) -> bool {
     let generation = GENERATION.load(Ordering::Acquire);
     let key = (c as usize, version, generation);
     if LAST_LIVE.with(Cell::get) == key {
@@ -70,7 +70,7 @@ pub(crate) fn register<M: FmuModel>(inst: Instance<M>) -> *mut c_void {
 ///
 /// # Safety
 /// `c` must be NULL or a pointer returned by [`register`] (checked against the registry).
-pub(crate) unsafe fn free<M: FmuModel>(c: *mut c_void, version: Version) {
+pub(crate) unsafe fn free<M: FmuModel>(c: *mut c_void, version: FmiVersion) {
     if c.is_null() {
         return;
     }
@@ -114,7 +114,7 @@ pub(crate) fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
 /// `c` must be NULL or a pointer returned by [`register`] (checked against the registry).
 pub(crate) unsafe fn with<M: FmuModel>(
     c: *mut c_void,
-    version: Version,
+    version: FmiVersion,
     func: &str,
     f: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> Status {

@@ -6,9 +6,10 @@
 use crate::ffi::{self, cstr, fmu_state, slice, slice_mut};
 use crate::instance::{Fail, Instance, Outcome};
 use crate::log::{Callback, Logger};
-use crate::state_machine::{Interface, Version};
+use crate::state_machine::Interface;
 use crate::{FmuModel, InstantiateContext};
 use fmi_sys::fmi2 as sys;
+use model_description::FmiVersion;
 use model_description::{BaseType, Value};
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -28,7 +29,7 @@ unsafe fn with<M: FmuModel>(
     f: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi2Status {
     // SAFETY: the contract of this function.
-    unsafe { ffi::with::<M>(c.cast(), Version::Fmi2, func, f) }.fmi2()
+    unsafe { ffi::with::<M>(c.cast(), FmiVersion::Fmi2, func, f) }.fmi2()
 }
 
 pub fn get_types_platform() -> *const c_char {
@@ -106,7 +107,7 @@ pub unsafe fn instantiate<M: FmuModel>(
             guid,
             resource_dir,
         };
-        match Instance::<M>::new(ctx, interface, Version::Fmi2, logger) {
+        match Instance::<M>::new(ctx, interface, FmiVersion::Fmi2, logger) {
             Ok(inst) => ffi::register(inst) as fmi2Component,
             Err((logger, msg)) => fail(logger, msg),
         }
@@ -118,7 +119,7 @@ pub unsafe fn instantiate<M: FmuModel>(
 /// C caller contract of `fmi2FreeInstance`.
 pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
     // SAFETY: the contract of this function.
-    unsafe { ffi::free::<M>(c.cast(), Version::Fmi2) }
+    unsafe { ffi::free::<M>(c.cast(), FmiVersion::Fmi2) }
 }
 
 /// # Safety

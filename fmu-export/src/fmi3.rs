@@ -12,8 +12,9 @@
 use crate::ffi::{self, cstr, fmu_state, slice, slice_mut};
 use crate::instance::{Fail, Instance, Outcome};
 use crate::log::{Callback, Logger};
-use crate::state_machine::{Call, Interface, Version};
+use crate::state_machine::{Call, Interface};
 use crate::{FmuModel, InstantiateContext};
+use model_description::FmiVersion;
 use model_description::{BaseType, Value};
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -37,7 +38,7 @@ unsafe fn with<M: FmuModel>(
     f: impl FnOnce(&mut Instance<M>) -> Outcome,
 ) -> fmi3Status {
     // SAFETY: the contract of this function.
-    unsafe { ffi::with::<M>(c, Version::Fmi3, func, f) }.fmi3()
+    unsafe { ffi::with::<M>(c, FmiVersion::Fmi3, func, f) }.fmi3()
 }
 
 /// Writes `value` through `p` when the importer gave a place for it.
@@ -108,7 +109,7 @@ unsafe fn instantiate<M: FmuModel>(
             guid: token,
             resource_dir,
         };
-        match Instance::<M>::new(ctx, interface, Version::Fmi3, logger) {
+        match Instance::<M>::new(ctx, interface, FmiVersion::Fmi3, logger) {
             Ok(inst) => ffi::register(inst),
             Err((logger, msg)) => fail(logger, msg),
         }
@@ -222,7 +223,7 @@ pub unsafe fn instantiate_scheduled_execution<M: FmuModel>(
 /// C caller contract of `fmi3FreeInstance`.
 pub unsafe fn free_instance<M: FmuModel>(c: fmi3Instance) {
     // SAFETY: the contract of this function.
-    unsafe { ffi::free::<M>(c, Version::Fmi3) }
+    unsafe { ffi::free::<M>(c, FmiVersion::Fmi3) }
 }
 
 /// # Safety

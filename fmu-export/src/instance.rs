@@ -12,7 +12,8 @@ use std::collections::HashSet;
 use std::ffi::CStr;
 
 use crate::state_machine::{allowed, Call};
-pub use crate::state_machine::{Interface, Mode, Version};
+pub use crate::state_machine::{Interface, Mode};
+pub use model_description::FmiVersion;
 use Mode::*;
 
 /// A failed call: the status to return and the message to log.
@@ -67,7 +68,7 @@ pub struct Instance<M: FmuModel> {
     model: M,
     values: Values,
     interface: Interface,
-    version: Version,
+    version: FmiVersion,
     mode: Mode,
     /// `(state, derivative)` value references of the continuous states (Model Exchange).
     states: Vec<(u32, u32)>,
@@ -104,7 +105,7 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn new(
         ctx: InstantiateContext,
         interface: Interface,
-        version: Version,
+        version: FmiVersion,
         logger: Logger,
     ) -> Result<Self, (Logger, String)> {
         let model = match M::instantiate(&ctx) {
@@ -188,7 +189,7 @@ impl<M: FmuModel> Instance<M> {
         self.mode
     }
 
-    pub fn version(&self) -> Version {
+    pub fn version(&self) -> FmiVersion {
         self.version
     }
 
@@ -222,7 +223,7 @@ impl<M: FmuModel> Instance<M> {
                 Interface::CoSimulation => Interface::ModelExchange,
                 Interface::ModelExchange => Interface::CoSimulation,
             };
-            if self.version == Version::Fmi3
+            if self.version == FmiVersion::Fmi3
                 && self.interface == Interface::CoSimulation
                 && call == Call::EnterEventMode
             {

@@ -145,9 +145,10 @@ mod values;
 pub use fmi_sys::fmi2 as sys;
 pub use instance::Instance;
 pub use log::{Category, Logger, Status};
+pub use model_description::FmiVersion;
 pub use model_description::{ModelDescription, ScalarVariable, Value};
 pub use snapshot::Snapshot;
-pub use state_machine::{Interface, Mode, Version};
+pub use state_machine::{Interface, Mode};
 pub use uri::resource_dir_from_uri;
 pub use values::Values;
 

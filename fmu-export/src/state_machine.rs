@@ -2,12 +2,7 @@
 //! (Co-Simulation, standard section 4.2.4; Model Exchange, section 3.2.3). The logic that
 //! checks them is written once, in [`crate::instance`].
 
-/// The FMI version an instance was created through: its C front end and its call table.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Version {
-    Fmi2,
-    Fmi3,
-}
+use model_description::FmiVersion;
 
 /// The interface an instance was created for (`fmuType` of `fmi2Instantiate`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -144,8 +139,8 @@ fn model_exchange(call: Call) -> &'static [Mode] {
 /// (`fmi3DoStep` returns the last successful time), and Co-Simulation has no event mode
 /// (`hasEventMode="false"`, so `fmi3EnterEventMode` is refused there). StepComplete stands
 /// for FMI 3.0's Step Mode.
-pub fn allowed(version: Version, interface: Interface, call: Call) -> &'static [Mode] {
-    if version == Version::Fmi3 {
+pub fn allowed(version: FmiVersion, interface: Interface, call: Call) -> &'static [Mode] {
+    if version == FmiVersion::Fmi3 {
         match (call, interface) {
             (Call::SetupExperiment | Call::GetStatus, _) => return &[],
             (Call::EnterEventMode, Interface::CoSimulation) => return &[],
@@ -165,13 +160,15 @@ mod tests {
     #[test]
     fn each_interface_refuses_the_others_calls() {
         for call in [Call::SetTime, Call::GetContinuous, Call::EnterEventMode] {
-            assert!(allowed(Version::Fmi2, Interface::CoSimulation, call).is_empty());
+            assert!(allowed(FmiVersion::Fmi2, Interface::CoSimulation, call).is_empty());
         }
-        assert!(allowed(Version::Fmi2, Interface::ModelExchange, Call::DoStep).is_empty());
+        assert!(allowed(FmiVersion::Fmi2, Interface::ModelExchange, Call::DoStep).is_empty());
         // ... and no state of one interface appears in the other's table.
         for call in [Call::Get, Call::Set, Call::Terminate] {
-            assert!(!allowed(Version::Fmi2, Interface::CoSimulation, call).contains(&EventMode));
-            assert!(!allowed(Version::Fmi2, Interface::ModelExchange, call).contains(&StepComplete));
+            assert!(!allowed(FmiVersion::Fmi2, Interface::CoSimulation, call).contains(&EventMode));
+            assert!(
+                !allowed(FmiVersion::Fmi2, Interface::ModelExchange, call).contains(&StepComplete)
+            );
         }
     }
 }

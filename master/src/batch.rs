@@ -358,7 +358,7 @@ pub fn run_batch(
     metrics: &[Metric],
     out: &Path,
     trajectories: Option<&Path>,
-) -> Result<BatchSummary, String> {
+) -> crate::Result<BatchSummary> {
     let file =
         std::fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut w = std::io::BufWriter::new(file);
@@ -401,6 +401,7 @@ pub fn run_batch(
                 .iter()
                 .map(|m| m.evaluate(&r))
                 .collect::<Result<Vec<f64>, String>>()
+                .map_err(crate::Error::from)
         });
         summary.cases += 1;
         let row: Vec<String> = match outcome {
@@ -415,6 +416,7 @@ pub fn run_batch(
             Err(e) => {
                 summary.failed += 1;
                 // One line per case: the FMU's log lines joined.
+                let e = e.to_string();
                 let e = e.lines().map(str::trim).collect::<Vec<_>>().join(" ");
                 [case.id.clone(), "error".into(), e]
                     .into_iter()

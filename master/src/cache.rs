@@ -10,6 +10,7 @@
 //! Where: `$FLEXARM_CACHE_DIR`, else `$XDG_CACHE_HOME/flexarm/fmus`, else
 //! `~/.cache/flexarm/fmus`; `FLEXARM_CACHE_DIR=off` unpacks every run into a temporary folder.
 
+use crate::error::Result;
 use crate::temp::TempDir;
 use std::path::{Path, PathBuf};
 
@@ -44,7 +45,7 @@ fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
 }
 
 /// The unpacked folder of `archive` in the cache `root`, unpacking it first if needed.
-pub fn unpacked_in(root: &Path, archive: &Path) -> Result<PathBuf, String> {
+pub fn unpacked_in(root: &Path, archive: &Path) -> Result<PathBuf> {
     let ctx = |e: std::io::Error| format!("FMU cache {}: {e}", root.display());
     std::fs::create_dir_all(root.join("index")).map_err(ctx)?;
     let canonical = archive
@@ -80,7 +81,7 @@ pub fn unpacked_in(root: &Path, archive: &Path) -> Result<PathBuf, String> {
         if let Err(e) = tmp.persist(&dir) {
             // Another process put the same content there first: use theirs.
             if !dir.is_dir() {
-                return Err(ctx(e));
+                return Err(ctx(e).into());
             }
         }
     }

@@ -5,11 +5,13 @@
 //! `Float64` units in FMI 3.0; docs/master.md). [`Instance`] offers one set of calls for both
 //! versions: the version-specific part is which C function each one calls.
 
+use crate::error::{Error, Result, Status};
 use crate::log::{drain, Message};
-use crate::model::{FmiVersion, ModelInfo};
 use crate::temp::TempDir;
 use fmi_sys::fmi2 as sys;
 use fmi_sys::fmi3 as sys3;
+use model_description::read::ModelInfo;
+use model_description::FmiVersion;
 use std::ffi::{c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -26,13 +28,15 @@ enum Binding {
 pub struct Fmu {
     pub path: PathBuf,
     pub info: ModelInfo,
+    /// The name of the binary: the Co-Simulation model identifier, else Model Exchange's.
+    pub model_identifier: String,
     dir: PathBuf,
     _temp: Option<TempDir>,
     binding: Arc<Binding>,
 }
 
 /// Unpacks a zip archive (an `.fmu` or `.ssp`) into a new temporary folder.
-pub(crate) fn unpack(archive: &Path, prefix: &str, what: &str) -> Result<TempDir, String> {
+pub(crate) fn unpack(archive: &Path, prefix: &str, what: &str) -> Result<TempDir> {
     let file = std::fs::File::open(archive)
         .map_err(|e| format!("cannot open {}: {e}", archive.display()))?;
     let mut zip = zip::ZipArchive::new(file)
@@ -46,7 +50,7 @@ pub(crate) fn unpack(archive: &Path, prefix: &str, what: &str) -> Result<TempDir
 
 /// A clear error naming the functions the library lacks (checked at load, so that a missing
 /// symbol is an error, not a panic in the bindings), from `(name, present)` pairs.
-fn require_symbols(present: &[(&str, bool)], path: &Path) -> Result<(), String> {
+fn require_symbols(present: &[(&str, bool)], path: &Path) -> Result<()> {
     let missing: Vec<&str> = present
         .iter()
         .filter(|(_, ok)| !ok)
@@ -55,16 +59,12 @@ fn require_symbols(present: &[(&str, bool)], path: &Path) -> Result<(), String> 
     if missing.is_empty() {
         Ok(())
     } else {
-        Err(format!(
-            "{} does not export {}",
-            path.display(),
-            missing.join(", ")
-        ))
+        Err(format!("{} does not export {}", path.display(), missing.join(", ")).into())
     }
 }
 
 /// The FMI 2.0 functions the master calls.
-fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<(), String> {
+fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<()> {
     require_symbols(
         &[
             ("fmi2Instantiate", b.fmi2Instantiate.is_ok()),
@@ -92,7 +92,7 @@ fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<(), String> {
 }
 
 /// The FMI 3.0 functions the master calls.
-fn check_symbols3(b: &sys3::Fmi3Binding, path: &Path) -> Result<(), String> {
+fn check_symbols3(b: &sys3::Fmi3Binding, path: &Path) -> Result<()> {
     require_symbols(
         &[
             (
@@ -163,10 +163,15 @@ unsafe extern "C" fn log3(
 }
 
 impl Fmu {
+    /// The number of continuous states (Model Exchange).
+    pub fn state_count(&self) -> usize {
+        self.info.states().len()
+    }
+
     /// Loads an `.fmu` archive or an unpacked FMU folder.
-    pub fn load(path: &Path) -> Result<Fmu, String> {
+    pub fn load(path: &Path) -> Result<Fmu> {
         if !path.exists() {
-            return Err(format!("FMU {} does not exist", path.display()));
+            return Err(format!("FMU {} does not exist", path.display()).into());
         }
         let (dir, temp) = if path.is_dir() {
             (path.to_path_buf(), None)
@@ -179,7 +184,21 @@ impl Fmu {
         let xml_path = dir.join("modelDescription.xml");
         let xml = std::fs::read_to_string(&xml_path)
             .map_err(|e| format!("{}: cannot read modelDescription.xml: {e}", path.display()))?;
-        let info = ModelInfo::parse(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        let info = ModelInfo::parse(&xml).map_err(|source| Error::ModelDescription {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        // One binary serves both interfaces in the FMUs this master runs (checked when a Model
+        // Exchange instance is made): the Co-Simulation one, else the Model Exchange one.
+        let model_identifier = info
+            .co_simulation
+            .as_ref()
+            .or(info.model_exchange.as_ref())
+            .map(|i| i.model_identifier.clone())
+            .ok_or(format!(
+                "{}: the model description declares neither Co-Simulation nor Model Exchange",
+                path.display()
+            ))?;
         let (folder, ext) = match info.fmi_version {
             FmiVersion::Fmi2 => ("linux64", "so"),
             FmiVersion::Fmi3 => ("x86_64-linux", "so"),
@@ -187,13 +206,14 @@ impl Fmu {
         let lib = dir
             .join("binaries")
             .join(folder)
-            .join(format!("{}.{ext}", info.model_identifier));
+            .join(format!("{model_identifier}.{ext}"));
         if !lib.exists() {
             return Err(format!(
                 "{}: no binary for this platform ({} is missing)",
                 path.display(),
                 lib.display()
-            ));
+            )
+            .into());
         }
         let load_error = |e: &dyn std::fmt::Display| {
             format!("{}: cannot load {}: {e}", path.display(), lib.display())
@@ -215,6 +235,7 @@ impl Fmu {
         Ok(Fmu {
             path: path.to_path_buf(),
             info,
+            model_identifier,
             dir,
             _temp: temp,
             binding: Arc::new(binding),
@@ -247,29 +268,34 @@ impl Fmu {
     }
 
     /// A Co-Simulation instance.
-    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance, String> {
+    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance> {
+        if self.info.co_simulation.is_none() {
+            return Err(format!(
+                "{} does not implement Co-Simulation (no <CoSimulation> in its model \
+                 description): run it with --coupling continuous",
+                self.path.display()
+            )
+            .into());
+        }
         self.instantiate_as(name, logging_on, false)
     }
 
     /// A Model Exchange instance (the FMU's ME binary must be its CS binary, as in every FMU
     /// that serves both from one library).
-    pub fn instantiate_model_exchange(
-        &self,
-        name: &str,
-        logging_on: bool,
-    ) -> Result<Instance, String> {
+    pub fn instantiate_model_exchange(&self, name: &str, logging_on: bool) -> Result<Instance> {
         let me = self.info.model_exchange.as_ref().ok_or(format!(
             "{} does not implement Model Exchange (no <ModelExchange> in its model description)",
             self.path.display()
         ))?;
-        if me.model_identifier != self.info.model_identifier {
+        if me.model_identifier != self.model_identifier {
             return Err(format!(
                 "{}: its Model Exchange binary ({}) is not its Co-Simulation binary ({}); \
                  such FMUs run with Co-Simulation coupling only",
                 self.path.display(),
                 me.model_identifier,
-                self.info.model_identifier
-            ));
+                self.model_identifier
+            )
+            .into());
         }
         self.instantiate_as(name, logging_on, true)
     }
@@ -279,7 +305,7 @@ impl Fmu {
         name: &str,
         logging_on: bool,
         model_exchange: bool,
-    ) -> Result<Instance, String> {
+    ) -> Result<Instance> {
         let cname =
             CString::new(name).map_err(|_| format!("instance name '{name}' contains NUL"))?;
         let guid =
@@ -363,7 +389,8 @@ impl Fmu {
                 "{func} of {name} ({}) failed{}",
                 self.path.display(),
                 log_tail(name)
-            ));
+            )
+            .into());
         }
         Ok(Instance {
             c,
@@ -456,32 +483,21 @@ impl Instance {
 
     /// OK and Warning pass; anything else is an error with the instance's recent log. The
     /// status numbers are the same in FMI 2.0 and 3.0 (3.0 has no Pending).
-    fn check(&self, what: &str, status: u32) -> Result<(), String> {
-        let prefix = match self.fmi_version() {
-            FmiVersion::Fmi2 => "fmi2",
-            FmiVersion::Fmi3 => "fmi3",
-        };
-        match status {
-            sys::fmi2Status_fmi2OK | sys::fmi2Status_fmi2Warning => Ok(()),
-            s => {
-                let name = match s {
-                    sys::fmi2Status_fmi2Discard => "Discard",
-                    sys::fmi2Status_fmi2Error => "Error",
-                    sys::fmi2Status_fmi2Fatal => "Fatal",
-                    sys::fmi2Status_fmi2Pending => "Pending",
-                    _ => " an unknown status",
-                };
-                Err(format!(
-                    "{what} of {} returned {prefix}{name}{}",
-                    self.name,
-                    log_tail(&self.name)
-                ))
-            }
+    fn check(&self, what: &str, status: u32) -> Result<()> {
+        match Status::from_code(status) {
+            None => Ok(()),
+            Some(status) => Err(Error::Call {
+                function: what.to_string(),
+                instance: self.name.clone(),
+                status,
+                prefix: self.fmi_version().prefix(),
+                log: log_tail(&self.name),
+            }),
         }
     }
 
     /// `fmi2SetupExperiment`; with FMI 3.0 the times are kept for fmi3EnterInitializationMode.
-    pub fn setup(&mut self, start: f64, stop: Option<f64>) -> Result<(), String> {
+    pub fn setup(&mut self, start: f64, stop: Option<f64>) -> Result<()> {
         self.experiment = (start, stop);
         match &*self.binding {
             Binding::Fmi2(b) => {
@@ -502,7 +518,7 @@ impl Instance {
         }
     }
 
-    pub fn enter_initialization(&mut self) -> Result<(), String> {
+    pub fn enter_initialization(&mut self) -> Result<()> {
         let (start, stop) = self.experiment;
         call!(self,
             "fmi2EnterInitializationMode" => |b| b.fmi2EnterInitializationMode(self.c),
@@ -510,34 +526,34 @@ impl Instance {
                 self.c, false, 0.0, start, stop.is_some(), stop.unwrap_or(0.0)))
     }
 
-    pub fn exit_initialization(&mut self) -> Result<(), String> {
+    pub fn exit_initialization(&mut self) -> Result<()> {
         call!(self,
             "fmi2ExitInitializationMode" => |b| b.fmi2ExitInitializationMode(self.c),
             "fmi3ExitInitializationMode" => |b| b.fmi3ExitInitializationMode(self.c))
     }
 
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<(), String> {
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
         let n = vrs.len().min(values.len());
         call!(self,
             "fmi2SetReal" => |b| b.fmi2SetReal(self.c, vrs.as_ptr(), n, values.as_ptr()),
             "fmi3SetFloat64" => |b| b.fmi3SetFloat64(self.c, vrs.as_ptr(), n, values.as_ptr(), n))
     }
 
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), String> {
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<()> {
         let n = vrs.len().min(out.len());
         call!(self,
             "fmi2GetReal" => |b| b.fmi2GetReal(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
             "fmi3GetFloat64" => |b| b.fmi3GetFloat64(self.c, vrs.as_ptr(), n, out.as_mut_ptr(), n))
     }
 
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), String> {
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         let n = vrs.len().min(values.len());
         call!(self,
             "fmi2SetInteger" => |b| b.fmi2SetInteger(self.c, vrs.as_ptr(), n, values.as_ptr()),
             "fmi3SetInt32" => |b| b.fmi3SetInt32(self.c, vrs.as_ptr(), n, values.as_ptr(), n))
     }
 
-    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), String> {
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<()> {
         let n = vrs.len().min(out.len());
         call!(self,
             "fmi2GetInteger" => |b| b.fmi2GetInteger(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
@@ -545,7 +561,7 @@ impl Instance {
     }
 
     /// Booleans as FMI 2.0's `int`s (FMI 3.0's `bool`s converted here).
-    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<(), String> {
+    pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         let n = vrs.len().min(values.len());
         let bools: Vec<bool> = values.iter().map(|v| *v != 0).collect();
         call!(self,
@@ -553,7 +569,7 @@ impl Instance {
             "fmi3SetBoolean" => |b| b.fmi3SetBoolean(self.c, vrs.as_ptr(), n, bools.as_ptr(), n))
     }
 
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), String> {
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<()> {
         let n = vrs.len().min(out.len());
         let mut bools = vec![false; n];
         call!(self,
@@ -567,24 +583,40 @@ impl Instance {
         Ok(())
     }
 
-    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
         let r = call!(self,
             "fmi2DoStep" => |b| b.fmi2DoStep(self.c, t, h, 1),
             "fmi3DoStep" => |b| b.fmi3DoStep(self.c, t, h, true, &mut event, &mut terminate, &mut early, &mut last));
         // The context is formatted only on failure: this runs every step.
-        r.map_err(|e| e.replacen("DoStep", &format!("DoStep(t = {t}, h = {h})"), 1))?;
+        r.map_err(|e| match e {
+            Error::Call {
+                function,
+                instance,
+                status,
+                prefix,
+                log,
+            } => Error::Call {
+                function: format!("{function}(t = {t}, h = {h})"),
+                instance,
+                status,
+                prefix,
+                log,
+            },
+            e => e,
+        })?;
         if terminate || early {
             return Err(format!(
                 "fmi3DoStep(t = {t}, h = {h}) of {} asked to terminate or returned early at \
                  {last}: this master runs FMUs to the end of each step",
                 self.name
-            ));
+            )
+            .into());
         }
         Ok(())
     }
 
-    pub fn reset(&mut self) -> Result<(), String> {
+    pub fn reset(&mut self) -> Result<()> {
         call!(self,
             "fmi2Reset" => |b| b.fmi2Reset(self.c),
             "fmi3Reset" => |b| b.fmi3Reset(self.c))
@@ -592,25 +624,25 @@ impl Instance {
 
     // --- Model Exchange ---
 
-    pub fn set_time(&mut self, t: f64) -> Result<(), String> {
+    pub fn set_time(&mut self, t: f64) -> Result<()> {
         call!(self,
             "fmi2SetTime" => |b| b.fmi2SetTime(self.c, t),
             "fmi3SetTime" => |b| b.fmi3SetTime(self.c, t))
     }
 
-    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<()> {
         call!(self,
             "fmi2SetContinuousStates" => |b| b.fmi2SetContinuousStates(self.c, x.as_ptr(), x.len()),
             "fmi3SetContinuousStates" => |b| b.fmi3SetContinuousStates(self.c, x.as_ptr(), x.len()))
     }
 
-    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<(), String> {
+    pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Result<()> {
         call!(self,
             "fmi2GetContinuousStates" => |b| b.fmi2GetContinuousStates(self.c, x.as_mut_ptr(), x.len()),
             "fmi3GetContinuousStates" => |b| b.fmi3GetContinuousStates(self.c, x.as_mut_ptr(), x.len()))
     }
 
-    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<(), String> {
+    pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<()> {
         call!(self,
             "fmi2GetDerivatives" => |b| b.fmi2GetDerivatives(self.c, dx.as_mut_ptr(), dx.len()),
             "fmi3GetContinuousStateDerivatives" => |b| b.fmi3GetContinuousStateDerivatives(
@@ -620,7 +652,7 @@ impl Instance {
     /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`; returns whether the FMU needs
     /// another event iteration, and refuses FMUs that request events this master does not
     /// handle.
-    pub fn new_discrete_states(&mut self) -> Result<bool, String> {
+    pub fn new_discrete_states(&mut self) -> Result<bool> {
         let mut info = sys::fmi2EventInfo {
             newDiscreteStatesNeeded: 0,
             terminateSimulation: 0,
@@ -648,19 +680,20 @@ impl Instance {
                 "{} asks for time events or termination: continuous coupling handles FMUs \
                  without events only",
                 self.name
-            ));
+            )
+            .into());
         }
         Ok(needed)
     }
 
-    pub fn enter_continuous_time_mode(&mut self) -> Result<(), String> {
+    pub fn enter_continuous_time_mode(&mut self) -> Result<()> {
         call!(self,
             "fmi2EnterContinuousTimeMode" => |b| b.fmi2EnterContinuousTimeMode(self.c),
             "fmi3EnterContinuousTimeMode" => |b| b.fmi3EnterContinuousTimeMode(self.c))
     }
 
     /// `fmi2/3CompletedIntegratorStep`; an FMU that asks for an event is refused.
-    pub fn completed_integrator_step(&mut self) -> Result<(), String> {
+    pub fn completed_integrator_step(&mut self) -> Result<()> {
         let (mut event, mut stop) = (0, 0);
         let (mut event3, mut stop3) = (false, false);
         call!(self,
@@ -671,12 +704,13 @@ impl Instance {
                 "{} asks for an event or termination after an integrator step: continuous \
                  coupling handles FMUs without events only",
                 self.name
-            ));
+            )
+            .into());
         }
         Ok(())
     }
 
-    pub fn terminate(&mut self) -> Result<(), String> {
+    pub fn terminate(&mut self) -> Result<()> {
         call!(self,
             "fmi2Terminate" => |b| b.fmi2Terminate(self.c),
             "fmi3Terminate" => |b| b.fmi3Terminate(self.c))

@@ -2,6 +2,7 @@
 //! their parameter values, connections, the default experiment, and the master settings in a
 //! flexarm annotation that other tools ignore.
 
+use crate::error::Result;
 use crate::fmu::unpack;
 use crate::temp::TempDir;
 use std::path::{Path, PathBuf};
@@ -80,26 +81,27 @@ fn child<'a, 'i>(
     children(n, name).next()
 }
 
-fn need<'a>(n: roxmltree::Node<'a, '_>, attr: &str, what: &str) -> Result<&'a str, String> {
+fn need<'a>(n: roxmltree::Node<'a, '_>, attr: &str, what: &str) -> Result<&'a str> {
     n.attribute(attr).ok_or_else(|| {
         format!(
             "{what} (line {}) has no '{attr}'",
             n.document().text_pos_at(n.range().start).row
         )
+        .into()
     })
 }
 
-fn number(s: Option<&str>, what: &str) -> Result<Option<f64>, String> {
+fn number(s: Option<&str>, what: &str) -> Result<Option<f64>> {
     s.map(|v| {
         v.trim()
             .parse::<f64>()
-            .map_err(|_| format!("{what} '{v}' is not a number"))
+            .map_err(|_| format!("{what} '{v}' is not a number").into())
     })
     .transpose()
 }
 
 /// Parameter values of an `ssv:ParameterSet` element.
-fn parameter_set(set: roxmltree::Node) -> Result<Vec<(String, ParamValue)>, String> {
+fn parameter_set(set: roxmltree::Node) -> Result<Vec<(String, ParamValue)>> {
     let mut out = Vec::new();
     for params in children(set, "Parameters") {
         for p in children(params, "Parameter") {
@@ -138,7 +140,7 @@ fn parameter_set(set: roxmltree::Node) -> Result<Vec<(String, ParamValue)>, Stri
 
 impl SystemDescription {
     /// Parses an `.ssd`; `base` is the folder external `.ssv` sources are relative to.
-    pub fn parse(xml: &str, base: &Path) -> Result<Self, String> {
+    pub fn parse(xml: &str, base: &Path) -> Result<Self> {
         let doc =
             roxmltree::Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
         let root = doc.root_element();
@@ -154,12 +156,12 @@ impl SystemDescription {
                     "System" => {
                         return Err("nested systems are not supported; flatten the system".into())
                     }
-                    other => return Err(format!("element type '{other}' is not supported")),
+                    other => return Err(format!("element type '{other}' is not supported").into()),
                 }
                 let name = need(e, "name", "ssd:Component")?.to_string();
                 if let Some(t) = e.attribute("type") {
                     if t != "application/x-fmu-sharedlibrary" {
-                        return Err(format!("component '{name}' has type '{t}'; only FMUs (application/x-fmu-sharedlibrary) run here"));
+                        return Err(format!("component '{name}' has type '{t}'; only FMUs (application/x-fmu-sharedlibrary) run here").into());
                     }
                 }
                 let source = need(e, "source", "ssd:Component")?.to_string();
@@ -261,7 +263,7 @@ impl SystemDescription {
     /// folder component sources are relative to; for an `.ssp`, the temporary folder it was
     /// unpacked into, which must outlive the system built from it. Inside an archive every
     /// source must stay inside the archive.
-    pub fn read(path: &Path) -> Result<(Self, PathBuf, Option<TempDir>), String> {
+    pub fn read(path: &Path) -> Result<(Self, PathBuf, Option<TempDir>)> {
         let is_ssp = path.extension().is_some_and(|e| e == "ssp");
         if is_ssp {
             let dir = unpack(path, "flexarm-ssp-", "an .ssp")?;
@@ -289,7 +291,7 @@ impl SystemDescription {
 
     /// An archive is self-contained: a component source that is absolute, climbs out with
     /// `..` or resolves (through links) outside `root` is refused.
-    fn check_sources_inside(&self, root: &Path) -> Result<(), String> {
+    fn check_sources_inside(&self, root: &Path) -> Result<()> {
         let root = root
             .canonicalize()
             .map_err(|e| format!("{}: {e}", root.display()))?;
@@ -310,7 +312,8 @@ impl SystemDescription {
                     "component '{}': source '{}' is outside the archive; an .ssp must contain \
                      its FMUs (e.g. resources/{}.fmu)",
                     c.name, c.source, c.name
-                ));
+                )
+                .into());
             }
         }
         Ok(())
@@ -483,18 +486,21 @@ mod tests {
         let xml = sample().to_xml();
         assert!(SystemDescription::parse("<a/>", Path::new("."))
             .unwrap_err()
+            .to_string()
             .contains("SystemStructureDescription"));
         assert!(SystemDescription::parse(
             &xml.replace("source=\"fmus/A.fmu\"", ""),
             Path::new(".")
         )
         .unwrap_err()
+        .to_string()
         .contains("source"));
         assert!(SystemDescription::parse(
             &xml.replace("value=\"0.25\"", "value=\"x\""),
             Path::new(".")
         )
         .unwrap_err()
+        .to_string()
         .contains("'k'"));
         assert!(SystemDescription::parse(&xml[..xml.len() / 2], Path::new(".")).is_err());
     }

@@ -3,6 +3,7 @@
 //! (PID namespaces); each folder is removed when dropped, on error paths too, and, once
 //! [`remove_on_signal`] is installed, on SIGINT, SIGTERM and SIGHUP.
 
+use crate::error::Result;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
@@ -17,12 +18,12 @@ pub struct TempDir(tempfile::TempDir);
 
 impl TempDir {
     /// A new empty folder `<system temp>/<prefix>XXXXXX`.
-    pub fn new(prefix: &str) -> Result<TempDir, String> {
+    pub fn new(prefix: &str) -> Result<TempDir> {
         Self::new_in(&std::env::temp_dir(), prefix)
     }
 
     /// A new empty folder `<parent>/<prefix>XXXXXX`.
-    pub fn new_in(parent: &Path, prefix: &str) -> Result<TempDir, String> {
+    pub fn new_in(parent: &Path, prefix: &str) -> Result<TempDir> {
         let dir = tempfile::Builder::new()
             .prefix(prefix)
             .tempdir_in(parent)
@@ -56,7 +57,7 @@ impl Drop for TempDir {
 
 /// Makes SIGINT, SIGTERM and SIGHUP remove every live temporary folder before the process
 /// exits with status 130. For programs (the CLI); a library must not take the signals.
-pub fn remove_on_signal() -> Result<(), String> {
+pub fn remove_on_signal() -> Result<()> {
     ctrlc::set_handler(|| {
         for dir in live().drain(..) {
             let _ = std::fs::remove_dir_all(&dir);
@@ -64,5 +65,5 @@ pub fn remove_on_signal() -> Result<(), String> {
         eprintln!("\nflexarm: interrupted; temporary files removed");
         std::process::exit(130);
     })
-    .map_err(|e| format!("cannot install the signal handler: {e}"))
+    .map_err(|e| format!("cannot install the signal handler: {e}").into())
 }

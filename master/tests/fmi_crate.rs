@@ -104,7 +104,7 @@ fn run_master(name: &str, inputs: &[u32], outputs: &[u32]) -> Vec<Vec<f64>> {
     let mut inst = f.instantiate("master", false).expect("instantiate");
     inst.setup(0.0, None).expect("setup");
     for (p, v) in parameters(name) {
-        let vr = f.info.variable(p).expect("parameter").vr;
+        let vr = f.info.variable(p).expect("parameter").value_reference;
         inst.set_real(&[vr], &[v]).expect("set parameter");
     }
     inst.enter_initialization().expect("enter");
@@ -206,7 +206,11 @@ fn run_fmi_crate_fmi3(name: &str, inputs: &[u32], outputs: &[u32]) -> Vec<Vec<f6
         .expect("enter init");
     let reference = Fmu::load(&fmu(name)).expect("the FMI 2.0 archive");
     for (p, v) in parameters(name) {
-        let vr = reference.info.variable(p).expect("parameter").vr;
+        let vr = reference
+            .info
+            .variable(p)
+            .expect("parameter")
+            .value_reference;
         inst.set_float64(&[vr], &[v]).expect("set parameter");
     }
     inst.exit_initialization_mode().expect("exit init");

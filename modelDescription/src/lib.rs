@@ -1,97 +1,21 @@
-//! The FMI 2.0 variable table of one FMU and the `modelDescription.xml` derived from it.
+//! The FMI vocabulary (versions, causality, variability, initial, base types), the variable
+//! table of one FMU and the FMI 2.0 / 3.0 `modelDescription.xml` derived from it, and (feature
+//! `read`) a tolerant reader of any vendor's FMI 2.0 / 3.0 model descriptions.
 //!
 //! One table per FMU is the single source of truth: the XML, the get/set dispatch of the
-//! slave ABI (`fmu-export`), the generated documentation and the tests all read it.
+//! export layer (`fmu-export`), the generated documentation and the tests all read it.
 
+#![forbid(unsafe_code)]
+
+#[cfg(feature = "read")]
+pub mod read;
 mod units;
+mod vocabulary;
 mod xml;
 mod xml3;
 
 pub use units::{display_unit, unit_definition, BaseUnit};
-
-/// `causality` attribute of a ScalarVariable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Causality {
-    Parameter,
-    CalculatedParameter,
-    Input,
-    Output,
-    Local,
-}
-
-/// `variability` attribute of a ScalarVariable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variability {
-    Constant,
-    Fixed,
-    Tunable,
-    Discrete,
-    Continuous,
-}
-
-/// `initial` attribute of a ScalarVariable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Initial {
-    Exact,
-    Approx,
-    Calculated,
-}
-
-/// The FMI 2.0 base type of a variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BaseType {
-    Real,
-    Integer,
-    Boolean,
-    String,
-}
-
-/// A value of one of the FMI base types (start values, stored values).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Value {
-    Real(f64),
-    Integer(i32),
-    Boolean(bool),
-    String(String),
-}
-
-impl From<f64> for Value {
-    fn from(x: f64) -> Self {
-        Value::Real(x)
-    }
-}
-
-impl From<i32> for Value {
-    fn from(x: i32) -> Self {
-        Value::Integer(x)
-    }
-}
-
-impl From<bool> for Value {
-    fn from(x: bool) -> Self {
-        Value::Boolean(x)
-    }
-}
-
-impl Value {
-    pub fn base_type(&self) -> BaseType {
-        match self {
-            Value::Real(_) => BaseType::Real,
-            Value::Integer(_) => BaseType::Integer,
-            Value::Boolean(_) => BaseType::Boolean,
-            Value::String(_) => BaseType::String,
-        }
-    }
-    /// The zero of a base type, used for variables without a start value.
-    pub fn zero(t: BaseType) -> Value {
-        match t {
-            BaseType::Real => Value::Real(0.0),
-            BaseType::Integer => Value::Integer(0),
-            BaseType::Boolean => Value::Boolean(false),
-            BaseType::String => Value::String(String::new()),
-        }
-    }
-}
+pub use vocabulary::{BaseType, Causality, FmiVersion, Initial, UnknownName, Value, Variability};
 
 /// One row of the variable table.
 #[derive(Clone, Debug)]
@@ -403,6 +327,15 @@ impl ModelDescription {
             if !names.insert(v.name.as_str()) {
                 return Err(ctx("duplicate name"));
             }
+            if matches!(
+                v.causality,
+                Causality::Independent | Causality::StructuralParameter
+            ) {
+                return Err(ctx(
+                    "a table has no independent variable (FMI 3.0's writer adds time) and no \
+                     structural parameters (no configuration mode)",
+                ));
+            }
             if let Some(s) = &v.start {
                 if s.base_type() != v.base_type {
                     return Err(ctx("start value has the wrong type"));
@@ -521,6 +454,14 @@ impl ModelDescription {
     /// FMI 2.0 GUID: both identify the variable table the binary serves.
     pub fn to_xml3(&self) -> String {
         xml3::write(self, &self.guid())
+    }
+
+    /// The `modelDescription.xml` of `version`.
+    pub fn to_xml_of(&self, version: FmiVersion) -> String {
+        match version {
+            FmiVersion::Fmi2 => self.to_xml(),
+            FmiVersion::Fmi3 => self.to_xml3(),
+        }
     }
 
     /// The value reference of FMI 3.0's independent variable `time`: the first after the

@@ -2,7 +2,7 @@
 
 use crate::{
     display_unit, BaseType, Causality, Initial, ModelDescription, ScalarVariable, Value,
-    Variability, LOG_CATEGORIES,
+    LOG_CATEGORIES,
 };
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
@@ -17,34 +17,6 @@ pub(crate) fn boolean(b: bool) -> &'static str {
         "true"
     } else {
         "false"
-    }
-}
-
-pub(crate) fn causality(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-pub(crate) fn variability(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-pub(crate) fn initial(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Approx => "approx",
-        Initial::Calculated => "calculated",
     }
 }
 
@@ -139,11 +111,11 @@ pub(crate) fn variable_attributes(v: &ScalarVariable) -> Vec<(&'static str, Stri
         ("name", v.name.clone()),
         ("valueReference", v.value_reference.to_string()),
         ("description", v.description.clone()),
-        ("causality", causality(v.causality).into()),
-        ("variability", variability(v.variability).into()),
+        ("causality", v.causality.as_str().into()),
+        ("variability", v.variability.as_str().into()),
     ];
     if let Some(i) = v.initial {
-        attrs.push(("initial", initial(i).into()));
+        attrs.push(("initial", i.as_str().into()));
     }
     attrs
 }
@@ -305,13 +277,7 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
             // dense, so it is the reference + 1).
             tattrs.push(("derivative", (state + 1).to_string()));
         }
-        let tag = match v.base_type {
-            BaseType::Real => "Real",
-            BaseType::Integer => "Integer",
-            BaseType::Boolean => "Boolean",
-            BaseType::String => "String",
-        };
-        x.empty(tag, &tattrs);
+        x.empty(v.base_type.fmi2_name(), &tattrs);
         x.close("ScalarVariable");
     }
     x.close("ModelVariables");
@@ -395,9 +361,9 @@ pub(crate) fn html(md: &ModelDescription) -> String {
         let cells = [
             v.name.clone(),
             v.value_reference.to_string(),
-            causality(v.causality).into(),
-            variability(v.variability).into(),
-            v.initial.map(initial).unwrap_or("").into(),
+            v.causality.as_str().into(),
+            v.variability.as_str().into(),
+            v.initial.map_or("", Initial::as_str).into(),
             format!("{:?}", v.base_type),
             v.start.as_ref().map(value_text).unwrap_or_default(),
             v.unit.unwrap_or("").into(),

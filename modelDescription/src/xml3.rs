@@ -91,17 +91,9 @@ pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
             values.push(("derivative", state.to_string()));
         }
         match v.base_type {
-            BaseType::Real => {
+            BaseType::Real | BaseType::Integer | BaseType::Boolean => {
                 attrs.extend(values);
-                x.empty("Float64", &attrs);
-            }
-            BaseType::Integer => {
-                attrs.extend(values);
-                x.empty("Int32", &attrs);
-            }
-            BaseType::Boolean => {
-                attrs.extend(values);
-                x.empty("Boolean", &attrs);
+                x.empty(v.base_type.fmi3_name(), &attrs);
             }
             BaseType::String => {
                 // The start value of a String is a child element in FMI 3.0.

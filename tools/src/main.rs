@@ -217,7 +217,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 package::FmiVersion::ALL.map(|v| {
                     (
                         package::committed_xml_path(&spec, v),
-                        v.xml(&spec.description),
+                        spec.description.to_xml_of(v),
                     )
                 })
             });

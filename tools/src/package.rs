@@ -2,6 +2,7 @@
 
 use crate::catalogue::FmuSpec;
 use flexarm_master::SystemDescription;
+pub use model_description::FmiVersion;
 use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -59,31 +60,14 @@ const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
 const ARM_TARGET: &str = "aarch64-unknown-linux-gnu";
 const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
 
-/// The FMI version of an archive. One shared library exports both versions' functions, so
-/// the two archives of an FMU differ in their modelDescription.xml and folder names only.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FmiVersion {
-    Fmi2,
-    Fmi3,
-}
-
-impl FmiVersion {
-    pub const ALL: [FmiVersion; 2] = [FmiVersion::Fmi2, FmiVersion::Fmi3];
-
-    /// Where the archives of this version go, under the FMU folder (FMI 2.0 at its top, as
-    /// every scenario expects).
-    pub fn dir(self, out: &Path) -> PathBuf {
-        match self {
-            FmiVersion::Fmi2 => out.to_path_buf(),
-            FmiVersion::Fmi3 => out.join("fmi3"),
-        }
-    }
-
-    pub fn xml(self, md: &model_description::ModelDescription) -> String {
-        match self {
-            FmiVersion::Fmi2 => md.to_xml(),
-            FmiVersion::Fmi3 => md.to_xml3(),
-        }
+/// Where the archives of `version` go, under the FMU folder (FMI 2.0 at its top, as every
+/// scenario expects; FMI 3.0 in `fmi3/`). One shared library exports both versions'
+/// functions, so the two archives of an FMU differ in their modelDescription.xml and folder
+/// names only.
+pub fn version_dir(version: FmiVersion, out: &Path) -> PathBuf {
+    match version {
+        FmiVersion::Fmi2 => out.to_path_buf(),
+        FmiVersion::Fmi3 => out.join("fmi3"),
     }
 }
 
@@ -428,7 +412,7 @@ pub fn write_fmu(
     let archive = Archive {
         id: spec.model_identifier(),
         library: spec.library,
-        xml: version.xml(&spec.description),
+        xml: spec.description.to_xml_of(version),
         html: spec.description.to_html(),
         resources: &spec.resources,
     };
@@ -445,7 +429,7 @@ pub struct Archive<'a> {
     pub resources: &'a [(String, Vec<u8>)],
 }
 
-/// Writes one archive into `version.dir(out)` with the library built for every platform.
+/// Writes one archive into `version_dir(version, out)` with the library built for every platform.
 pub fn write_archive(
     a: &Archive,
     out: &Path,
@@ -453,7 +437,7 @@ pub fn write_archive(
     version: FmiVersion,
 ) -> Result<PathBuf, String> {
     let id = a.id;
-    let out = &version.dir(out);
+    let out = &version_dir(version, out);
     let mut binaries = Vec::new();
     for p in &build.platforms {
         let Some(folder) = p.folder(version) else {
@@ -590,7 +574,6 @@ pub fn write_ssp(
 
 /// The committed copy of an FMU's model description (FMI 3.0's in `modelDescription/fmi3/`).
 pub fn committed_xml_path(spec: &FmuSpec, version: FmiVersion) -> PathBuf {
-    version
-        .dir(&workspace_root().join("modelDescription"))
+    version_dir(version, &workspace_root().join("modelDescription"))
         .join(format!("{}.xml", spec.model_identifier()))
 }

@@ -205,7 +205,7 @@ fn figure(s: &Scenario, r: &Results, path: &Path) -> Result<(), String> {
 
 fn run_one(path: &Path, opts: &RunOptions) -> Result<Results, String> {
     let mut sys = System::from_file(path)?;
-    sys.run(opts)
+    Ok(sys.run(opts)?)
 }
 
 /// Continuous-time poles of a sampled signal by Prony's method: a least-squares

@@ -1,0 +1,353 @@
+//! A system of connected FMU instances and the run that drives it, one file per concern:
+//! [`build`](self) (loading, wiring, evaluation order), the experiment, what is recorded, and
+//! one loop per coupling (`cosim`, `continuous`).
+//!
+//! Connections are checked when the system is built (component and variable exist, output to
+//! input, same type, one source per input). The evaluation order follows the direct
+//! feedthrough of each FMU's ModelStructure: a component whose outputs depend directly on an
+//! input comes after that input's source; a cycle of such dependencies is an algebraic loop and
+//! is refused.
+
+mod build;
+mod continuous;
+mod cosim;
+mod experiment;
+mod record;
+
+pub use record::{CsvWriter, Recorder, Results, DEFAULT_MAX_ROWS};
+
+use crate::error::Result;
+use crate::fmu::{Fmu, Instance};
+use crate::ssd::ParamValue;
+use experiment::Experiment;
+use model_description::BaseType;
+use record::Sampler;
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Algorithm {
+    GaussSeidel,
+    Jacobi,
+}
+
+impl std::str::FromStr for Algorithm {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "gauss-seidel" | "gs" => Ok(Algorithm::GaussSeidel),
+            "jacobi" => Ok(Algorithm::Jacobi),
+            _ => Err(format!("unknown algorithm '{s}' (gauss-seidel or jacobi)")),
+        }
+    }
+}
+
+/// How the FMUs are coupled (fixed when the system is built: it decides how they are
+/// instantiated).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Coupling {
+    /// Co-Simulation: inputs held over each communication step (Jacobi or Gauss-Seidel).
+    #[default]
+    CoSimulation,
+    /// Model Exchange: the master integrates every FMU's states as one ODE, propagating
+    /// outputs to inputs at every stage of its integrator.
+    Continuous,
+}
+
+impl std::str::FromStr for Coupling {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "co-simulation" | "cs" => Ok(Coupling::CoSimulation),
+            "continuous" | "me" => Ok(Coupling::Continuous),
+            _ => Err(format!(
+                "unknown coupling '{s}' (co-simulation or continuous)"
+            )),
+        }
+    }
+}
+
+/// Run settings; `None` falls back to the system description, then the first FMU's
+/// DefaultExperiment.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    pub start: Option<f64>,
+    pub stop: Option<f64>,
+    pub step: Option<f64>,
+    pub output_interval: Option<f64>,
+    pub algorithm: Option<Algorithm>,
+    /// `instance.variable = value` applied after the description's parameters.
+    pub overrides: Vec<(String, ParamValue)>,
+    /// Record only these `instance.variable` (default: every output of every component).
+    pub outputs: Option<Vec<String>>,
+    pub quiet: bool,
+    /// Refuse a run that would record more rows (default [`DEFAULT_MAX_ROWS`]).
+    pub max_rows: Option<usize>,
+    /// Continuous coupling: adaptive Dormand-Prince with this tolerance (relative and
+    /// absolute) and steps of at most the communication step; `None`: fixed-step RK4 at the
+    /// communication step.
+    pub tolerance: Option<f64>,
+}
+
+/// Values of one base type moved along connections from one component to another.
+#[derive(Clone, Debug)]
+struct Link {
+    src: usize,
+    dst: usize,
+    ty: BaseType,
+    src_vrs: Vec<u32>,
+    dst_vrs: Vec<u32>,
+}
+
+struct Component {
+    name: String,
+    fmu: Arc<Fmu>,
+    instance: Instance,
+}
+
+pub struct System {
+    name: String,
+    components: Vec<Component>,
+    /// Component index by name.
+    by_name: HashMap<String, usize>,
+    links: Vec<Link>,
+    /// Evaluation order (indices into `components`), and each component's place in it.
+    order: Vec<usize>,
+    rank: Vec<usize>,
+    /// Links into each component.
+    incoming: Vec<Vec<usize>>,
+    /// Links out of each component.
+    outgoing: Vec<Vec<usize>>,
+    /// Last values read for each link's sources.
+    cache: Vec<Vec<f64>>,
+    /// Scratch for Integer and Boolean links (the cache holds every value as f64), so that
+    /// the exchange allocates nothing per step.
+    ints: Vec<i32>,
+    settings: crate::ssd::Settings,
+    parameters: Vec<(usize, String, ParamValue)>,
+    coupling: Coupling,
+    /// Continuous states of each component (continuous coupling).
+    state_counts: Vec<usize>,
+    /// The unpacked `.ssp` the FMUs came from, removed with the system.
+    _unpacked: Option<crate::temp::TempDir>,
+}
+
+impl System {
+    /// Back to the state right after instantiation, for the next run (a batch's next case):
+    /// every instance reset with `fmi2Reset`, or instantiated anew if the FMU refuses, and
+    /// the values carried along connections cleared.
+    pub fn reset(&mut self) -> Result<()> {
+        for c in &mut self.components {
+            if c.instance.reset().is_err() {
+                c.instance = match self.coupling {
+                    Coupling::CoSimulation => c.fmu.instantiate(&c.name, false)?,
+                    Coupling::Continuous => c.fmu.instantiate_model_exchange(&c.name, false)?,
+                };
+            }
+        }
+        for v in &mut self.cache {
+            v.fill(0.0);
+        }
+        Ok(())
+    }
+
+    fn set_value(&mut self, comp: usize, var: &str, v: &ParamValue) -> Result<()> {
+        let c = &mut self.components[comp];
+        let info = &c.fmu.info;
+        let var = info
+            .variable(var)
+            .ok_or(format!("{} has no variable '{var}'", c.name))?;
+        let vr = [var.value_reference];
+        match (var.base_type, v) {
+            (Some(BaseType::Real), ParamValue::Real(x)) => c.instance.set_real(&vr, &[*x]),
+            (Some(BaseType::Real), ParamValue::Integer(i)) => {
+                c.instance.set_real(&vr, &[f64::from(*i)])
+            }
+            (Some(BaseType::Integer), ParamValue::Integer(i)) => c.instance.set_integer(&vr, &[*i]),
+            (Some(BaseType::Boolean), ParamValue::Boolean(b)) => {
+                c.instance.set_boolean(&vr, &[i32::from(*b)])
+            }
+            (_, v) => Err(format!(
+                "{}.{}: cannot set a {} variable to {v:?}",
+                c.name, var.name, var.type_name
+            )
+            .into()),
+        }
+    }
+
+    /// Reads the sources of every link leaving `comp` into the cache.
+    fn read_outputs(&mut self, comp: usize) -> Result<()> {
+        for &li in &self.outgoing[comp] {
+            let l = &self.links[li];
+            let inst = &mut self.components[comp].instance;
+            let ints = &mut self.ints;
+            match l.ty {
+                BaseType::Real => inst.get_real(&l.src_vrs, &mut self.cache[li])?,
+                ty => {
+                    ints.clear();
+                    ints.resize(l.src_vrs.len(), 0);
+                    if ty == BaseType::Integer {
+                        inst.get_integer(&l.src_vrs, ints)?;
+                    } else {
+                        inst.get_boolean(&l.src_vrs, ints)?;
+                    }
+                    for (c, v) in self.cache[li].iter_mut().zip(ints.iter()) {
+                        *c = f64::from(*v);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Sets every input of `comp` from the cache.
+    fn write_inputs(&mut self, comp: usize) -> Result<()> {
+        for k in 0..self.incoming[comp].len() {
+            self.write_link(self.incoming[comp][k])?;
+        }
+        Ok(())
+    }
+
+    /// Sets the inputs one link drives from the cache.
+    fn write_link(&mut self, li: usize) -> Result<()> {
+        let l = &self.links[li];
+        let inst = &mut self.components[l.dst].instance;
+        let vals = &self.cache[li];
+        let ints = &mut self.ints;
+        match l.ty {
+            BaseType::Real => inst.set_real(&l.dst_vrs, vals),
+            BaseType::Integer => {
+                ints.clear();
+                ints.extend(vals.iter().map(|x| *x as i32));
+                inst.set_integer(&l.dst_vrs, ints)
+            }
+            _ => {
+                ints.clear();
+                ints.extend(vals.iter().map(|x| i32::from(*x != 0.0)));
+                inst.set_boolean(&l.dst_vrs, ints)
+            }
+        }
+    }
+
+    fn propagate(&mut self) -> Result<()> {
+        for k in 0..self.order.len() {
+            let c = self.order[k];
+            self.write_inputs(c)?;
+            self.read_outputs(c)?;
+        }
+        Ok(())
+    }
+
+    /// Runs the co-simulation and returns the recorded results.
+    pub fn run(&mut self, o: &RunOptions) -> Result<Results> {
+        let mut r = Results::default();
+        self.run_into(o, &mut r)?;
+        Ok(r)
+    }
+
+    /// The index of the component named `name`.
+    fn component(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
+    }
+
+    /// The description's parameters and the run's overrides, set before initialisation.
+    fn apply_parameters(&mut self, o: &RunOptions) -> Result<()> {
+        let params = self.parameters.clone();
+        for (c, name, v) in &params {
+            self.set_value(*c, name, v)
+                .map_err(|e| e.context(format!("parameter of {}", self.components[*c].name)))?;
+        }
+        for (full, v) in &o.overrides {
+            let (inst, var) = full
+                .split_once('.')
+                .ok_or(format!("override '{full}' is not instance.variable"))?;
+            let ci = self
+                .component(inst)
+                .ok_or(format!("override {full}: no component '{inst}'"))?;
+            self.set_value(ci, var, v)?;
+        }
+        Ok(())
+    }
+
+    /// Initialisation of every instance, with the connected values propagated in
+    /// initialisation mode and after it.
+    fn initialize(&mut self, x: &Experiment) -> Result<()> {
+        let init = |e: crate::Error| e.context("during initialisation");
+        for c in &mut self.components {
+            c.instance.setup(x.start, Some(x.stop)).map_err(init)?;
+            c.instance.enter_initialization().map_err(init)?;
+        }
+        self.propagate().map_err(init)?;
+        for c in &mut self.components {
+            c.instance.exit_initialization().map_err(init)?;
+        }
+        self.propagate().map_err(init)
+    }
+
+    /// Runs the system, handing every recorded row to `rec` as it is taken.
+    pub fn run_into(&mut self, o: &RunOptions, rec: &mut dyn Recorder) -> Result<()> {
+        let first = self.components.first().map(|c| &c.fmu.info);
+        let x = Experiment::resolve(o, &self.settings, first)?;
+        let mut sampler = Sampler::new(self, o.outputs.as_deref())?;
+        self.apply_parameters(o)?;
+        self.initialize(&x)?;
+        rec.begin(&sampler.names)?;
+        sampler.sample(self, x.start, rec)?;
+        let mut progress = Progress::new(o.quiet);
+        match self.coupling {
+            Coupling::CoSimulation => self.co_simulate(&x, &mut sampler, rec, &mut progress)?,
+            Coupling::Continuous => {
+                self.integrate(&x, o.tolerance, &mut sampler, rec, &mut progress)?
+            }
+        }
+        progress.done(&self.name);
+        for c in &mut self.components {
+            c.instance.terminate()?;
+        }
+        rec.finish()
+    }
+}
+
+/// The progress line of a long run (on stderr, after a second).
+struct Progress {
+    quiet: bool,
+    wall: Instant,
+    last_report: f64,
+}
+
+impl Progress {
+    fn new(quiet: bool) -> Progress {
+        Progress {
+            quiet,
+            wall: Instant::now(),
+            last_report: 0.0,
+        }
+    }
+
+    /// After step `k` of `x`, reached time `t`.
+    fn step(&mut self, name: &str, x: &Experiment, k: usize, t: f64) {
+        if self.quiet {
+            return;
+        }
+        let elapsed = self.wall.elapsed().as_secs_f64();
+        if elapsed > 1.0 && elapsed - self.last_report > 0.5 {
+            self.last_report = elapsed;
+            eprint!(
+                "\r{name}: t = {t:.3} / {} s ({:.0}%)",
+                x.stop,
+                100.0 * (k + 1) as f64 / x.steps as f64
+            );
+        }
+    }
+
+    fn done(&self, name: &str) {
+        if !self.quiet && self.last_report > 0.0 {
+            eprintln!(
+                "\r{name}: done in {:.1} s{:20}",
+                self.wall.elapsed().as_secs_f64(),
+                ""
+            );
+        }
+    }
+}

@@ -589,21 +589,11 @@ impl Instance {
             "fmi2DoStep" => |b| b.fmi2DoStep(self.c, t, h, 1),
             "fmi3DoStep" => |b| b.fmi3DoStep(self.c, t, h, true, &mut event, &mut terminate, &mut early, &mut last));
         // The context is formatted only on failure: this runs every step.
-        r.map_err(|e| match e {
-            Error::Call {
-                function,
-                instance,
-                status,
-                prefix,
-                log,
-            } => Error::Call {
-                function: format!("{function}(t = {t}, h = {h})"),
-                instance,
-                status,
-                prefix,
-                log,
-            },
-            e => e,
+        r.map_err(|mut e| {
+            if let Error::Call { function, .. } = &mut e {
+                function.push_str(&format!("(t = {t}, h = {h})"));
+            }
+            e
         })?;
         if terminate || early {
             return Err(format!(

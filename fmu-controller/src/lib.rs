@@ -98,7 +98,7 @@ pub struct ControllerFmu {
 }
 
 impl FmuModel for ControllerFmu {
-    fn instantiate(ctx: &InstantiateContext) -> Result<Self, String> {
+    fn instantiate(ctx: &InstantiateContext) -> fmu_export::Result<Self> {
         let (config, arm) = match &ctx.resource_dir {
             Some(dir) => config::read_resources(dir)?,
             None => config::builtin_with_guid(&ctx.guid)?,
@@ -112,8 +112,8 @@ impl FmuModel for ControllerFmu {
         self.law.description()
     }
 
-    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        self.law.initialize(v, time)
+    fn initialize(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
+        self.law.initialize(v, time).map_err(Into::into)
     }
 
     fn update_outputs(
@@ -121,26 +121,26 @@ impl FmuModel for ControllerFmu {
         v: &mut Values,
         time: f64,
         _requested: &[u32],
-    ) -> Result<bool, String> {
+    ) -> fmu_export::Result<bool> {
         self.law.outputs(v, time)?;
         Ok(true)
     }
 
     /// Advances the law's state only: its outputs at `time + h` depend on the inputs the
     /// importer sets next, so they are computed when read.
-    fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
-        self.law.advance(v, time, h)
+    fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> fmu_export::Result {
+        self.law.advance(v, time, h).map_err(Into::into)
     }
 
-    fn derivatives(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        self.law.derivatives(v, time)
+    fn derivatives(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
+        self.law.derivatives(v, time).map_err(Into::into)
     }
 
     fn internal_state(&self) -> Vec<f64> {
         self.law.internal_state()
     }
 
-    fn restore(&mut self, v: &Values, internal: &[f64]) -> Result<(), String> {
-        self.law.restored(v, internal)
+    fn restore(&mut self, v: &Values, internal: &[f64]) -> fmu_export::Result {
+        self.law.restored(v, internal).map_err(Into::into)
     }
 }

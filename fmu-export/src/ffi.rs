@@ -3,7 +3,7 @@
 //! dereferenced), pointer and array checks, and `catch_unwind` around every call, so that no
 //! panic crosses the C ABI.
 
-use crate::instance::{Fail, Instance, Outcome};
+use crate::instance::{Error, Instance, Outcome};
 use crate::log::Status;
 use crate::snapshot::Snapshot;
 use crate::FmuModel;
@@ -127,7 +127,7 @@ pub(crate) unsafe fn with<M: FmuModel>(
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
         Ok(Ok(())) => Status::Ok,
-        Ok(Err(Fail { status, message })) => {
+        Ok(Err(Error { status, message })) => {
             inst.logger.log(status, &format!("{func}: {message}"));
             status
         }
@@ -151,10 +151,10 @@ pub(crate) unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Outcome<
         return Ok(&[]);
     }
     if p.is_null() {
-        return Err(Fail::error(format!("{what} is NULL but its length is {n}")));
+        return Err(Error::new(format!("{what} is NULL but its length is {n}")));
     }
     if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(Fail::error(format!("{what} length {n} is impossible")));
+        return Err(Error::new(format!("{what} length {n} is impossible")));
     }
     // SAFETY: the importer promises n valid elements.
     Ok(unsafe { std::slice::from_raw_parts(p, n) })
@@ -167,10 +167,10 @@ pub(crate) unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Outcom
         return Ok(&mut []);
     }
     if p.is_null() {
-        return Err(Fail::error(format!("{what} is NULL but its length is {n}")));
+        return Err(Error::new(format!("{what} is NULL but its length is {n}")));
     }
     if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(Fail::error(format!("{what} length {n} is impossible")));
+        return Err(Error::new(format!("{what} length {n} is impossible")));
     }
     // SAFETY: the importer promises n writable elements.
     Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
@@ -187,7 +187,7 @@ pub(crate) unsafe fn cstr<'a>(s: *const c_char) -> Option<&'a CStr> {
 /// are both `void*`): a state is a boxed [`Snapshot`] registered with its instance.
 pub(crate) mod fmu_state {
     use super::{slice, slice_mut};
-    use crate::instance::{Fail, Instance, Outcome};
+    use crate::instance::{Error, Instance, Outcome};
     use crate::snapshot::Snapshot;
     use crate::FmuModel;
     use std::ffi::c_void;
@@ -196,7 +196,7 @@ pub(crate) mod fmu_state {
     /// `state` must be NULL or point to a writable state handle.
     pub(crate) unsafe fn get<M: FmuModel>(i: &mut Instance<M>, state: *mut *mut c_void) -> Outcome {
         if state.is_null() {
-            return Err(Fail::error("FMUstate pointer is NULL"));
+            return Err(Error::new("FMUstate pointer is NULL"));
         }
         // SAFETY: checked for NULL; registered states are boxed snapshots.
         unsafe {
@@ -207,7 +207,7 @@ pub(crate) mod fmu_state {
             } else if i.owns_state(existing as usize) {
                 i.get_state(Some(&mut *(existing as *mut Snapshot)))?;
             } else {
-                return Err(Fail::error(
+                return Err(Error::new(
                     "*FMUstate is neither NULL nor a state of this instance",
                 ));
             }
@@ -217,7 +217,7 @@ pub(crate) mod fmu_state {
 
     pub(crate) fn set<M: FmuModel>(i: &mut Instance<M>, state: *mut c_void) -> Outcome {
         if state.is_null() || !i.owns_state(state as usize) {
-            return Err(Fail::error(
+            return Err(Error::new(
                 "FMUstate is NULL or was not created by this instance",
             ));
         }
@@ -238,7 +238,7 @@ pub(crate) mod fmu_state {
                 return Ok(()); // the standard: a NULL state is ignored
             }
             if !i.release_state(*state as usize) {
-                return Err(Fail::error("FMUstate was not created by this instance"));
+                return Err(Error::new("FMUstate was not created by this instance"));
             }
             drop(Box::from_raw(*state as *mut Snapshot));
             *state = std::ptr::null_mut();
@@ -254,7 +254,7 @@ pub(crate) mod fmu_state {
         size: *mut usize,
     ) -> Outcome {
         if size.is_null() || state.is_null() || !i.owns_state(state as usize) {
-            return Err(Fail::error(
+            return Err(Error::new(
                 "size is NULL, or FMUstate is NULL or not of this instance",
             ));
         }
@@ -272,14 +272,14 @@ pub(crate) mod fmu_state {
         size: usize,
     ) -> Outcome {
         if state.is_null() || !i.owns_state(state as usize) {
-            return Err(Fail::error(
+            return Err(Error::new(
                 "FMUstate is NULL or was not created by this instance",
             ));
         }
         // SAFETY: checked; registered states are boxed snapshots.
         let bytes = i.serialize(unsafe { &*(state as *const Snapshot) })?;
         if size < bytes.len() {
-            return Err(Fail::error(format!(
+            return Err(Error::new(format!(
                 "buffer of {size} bytes is smaller than the {} needed",
                 bytes.len()
             )));
@@ -299,7 +299,7 @@ pub(crate) mod fmu_state {
         state: *mut *mut c_void,
     ) -> Outcome {
         if state.is_null() {
-            return Err(Fail::error("FMUstate pointer is NULL"));
+            return Err(Error::new("FMUstate pointer is NULL"));
         }
         // SAFETY: the importer's promises; checked for NULL.
         unsafe {
@@ -311,7 +311,7 @@ pub(crate) mod fmu_state {
             } else if i.owns_state(existing as usize) {
                 *(existing as *mut Snapshot) = snap;
             } else {
-                return Err(Fail::error(
+                return Err(Error::new(
                     "*FMUstate is neither NULL nor a state of this instance",
                 ));
             }

@@ -16,29 +16,37 @@ pub use crate::state_machine::{Interface, Mode};
 pub use model_description::FmiVersion;
 use Mode::*;
 
-/// A failed call: the status to return and the message to log.
-#[derive(Debug)]
-pub struct Fail {
-    pub status: Status,
-    pub message: String,
+pub use crate::error::Error;
+
+/// The arrays of Model Exchange an importer reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StateArray {
+    ContinuousStates,
+    Derivatives,
+    Nominals,
+    EventIndicators,
 }
 
-impl Fail {
-    pub fn error(message: impl Into<String>) -> Self {
-        Fail {
-            status: Status::Error,
-            message: message.into(),
-        }
-    }
-    pub fn discard(message: impl Into<String>) -> Self {
-        Fail {
-            status: Status::Discard,
-            message: message.into(),
-        }
-    }
+/// What `completedIntegratorStep` tells the importer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepEvent {
+    pub enter_event_mode: bool,
+    pub terminate_simulation: bool,
 }
 
-pub type Outcome<T = ()> = Result<T, Fail>;
+/// What the event iteration tells the importer (`fmi2EventInfo`, the outputs of
+/// `fmi3UpdateDiscreteStates`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_changed: bool,
+    pub values_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
+/// What a call of the ABI returns.
+pub type Outcome<T = ()> = Result<T, Error>;
 
 /// A Real or Integer value is finite and inside the variable's declared [min, max]; the error
 /// reads "<value>: <why>".
@@ -110,7 +118,7 @@ impl<M: FmuModel> Instance<M> {
     ) -> Result<Self, (Logger, String)> {
         let model = match M::instantiate(&ctx) {
             Ok(m) => m,
-            Err(e) => return Err((logger, e)),
+            Err(e) => return Err((logger, e.message)),
         };
         let md = model.description();
         if let Err(e) = md.validate() {
@@ -211,7 +219,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub(crate) fn enter_error(&mut self) {
-        self.mode = Error;
+        self.mode = Mode::Error;
     }
 
     pub(crate) fn require(&self, call: Call) -> Outcome {
@@ -227,22 +235,22 @@ impl<M: FmuModel> Instance<M> {
                 && self.interface == Interface::CoSimulation
                 && call == Call::EnterEventMode
             {
-                Err(Fail::error(
+                Err(Error::new(
                     "this FMU has no event mode in Co-Simulation (hasEventMode=\"false\")",
                 ))
             } else if allowed(self.version, other, call).is_empty() {
-                Err(Fail::error(format!(
+                Err(Error::new(format!(
                     "not supported by this FMU in {:?} ({:?})",
                     self.interface, self.version
                 )))
             } else {
-                Err(Fail::error(format!(
+                Err(Error::new(format!(
                     "not a function of {other:?}: this instance was instantiated for {:?}",
                     self.interface
                 )))
             }
         } else {
-            Err(Fail::error(format!(
+            Err(Error::new(format!(
                 "not allowed in state {:?} (allowed in: {states:?})",
                 self.mode
             )))
@@ -270,7 +278,7 @@ impl<M: FmuModel> Instance<M> {
         self.require(Call::Any)?;
         self.logger
             .set_debug_logging(on, categories)
-            .map_err(Fail::error)
+            .map_err(Error::from)
     }
 
     pub(crate) fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
@@ -292,11 +300,11 @@ impl<M: FmuModel> Instance<M> {
 
     fn set_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {
         if !start.is_finite() {
-            return Err(Fail::error(format!("startTime {start} is not finite")));
+            return Err(Error::new(format!("startTime {start} is not finite")));
         }
         if let Some(stop) = stop {
             if stop.is_nan() || stop < start {
-                return Err(Fail::error(format!(
+                return Err(Error::new(format!(
                     "stopTime {stop} is before startTime {start}"
                 )));
             }
@@ -307,7 +315,7 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    pub(crate) fn enter_initialization_mode(&mut self) -> Outcome {
+    pub fn enter_initialization_mode(&mut self) -> Outcome {
         self.require(Call::EnterInitializationMode)?;
         self.mode = InitializationMode;
         Ok(())
@@ -315,22 +323,20 @@ impl<M: FmuModel> Instance<M> {
 
     /// Runs the model's initialisation; a failure is the model's (invalid parameters).
     fn recompute(&mut self) -> Outcome {
-        self.model
-            .initialize(&mut self.values, self.time)
-            .map_err(Fail::error)?;
+        self.model.initialize(&mut self.values, self.time)?;
         self.check_outputs_finite()?;
         self.dirty = false;
         Ok(())
     }
 
-    pub(crate) fn exit_initialization_mode(&mut self) -> Outcome {
+    pub fn exit_initialization_mode(&mut self) -> Outcome {
         self.require(Call::ExitInitializationMode)?;
         // A get during initialisation may already have computed everything from the values
         // as they are now (importers commonly read the initial outputs before leaving the
         // mode); the model's initialisation (for the arms: the mode shapes) runs only once.
         if self.dirty {
             if let Err(e) = self.recompute() {
-                self.mode = Error;
+                self.mode = Mode::Error;
                 return Err(e);
             }
         }
@@ -341,17 +347,17 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    pub(crate) fn terminate(&mut self) -> Outcome {
+    pub fn terminate(&mut self) -> Outcome {
         self.require(Call::Terminate)?;
         self.mode = Terminated;
         Ok(())
     }
 
-    pub(crate) fn reset(&mut self) -> Outcome {
+    pub fn reset(&mut self) -> Outcome {
         self.require(Call::Any)?;
         self.model = M::instantiate(&self.ctx).map_err(|e| {
-            self.mode = Error;
-            Fail::error(format!("re-instantiating failed: {e}"))
+            self.mode = Mode::Error;
+            Error::new(format!("re-instantiating failed: {e}"))
         })?;
         self.values = Values::from_start(self.model.description());
         self.access = Access::table(self.model.description());
@@ -369,13 +375,13 @@ impl<M: FmuModel> Instance<M> {
     fn check_vr(&self, vr: u32, want: BaseType) -> Outcome<&model_description::ScalarVariable> {
         let md = self.model.description();
         let var = md.variable(vr).ok_or_else(|| {
-            Fail::error(format!(
+            Error::new(format!(
                 "unknown value reference {vr} (this FMU has 0..{})",
                 md.variables().len()
             ))
         })?;
         if var.base_type != want {
-            return Err(Fail::error(format!(
+            return Err(Error::new(format!(
                 "value reference {vr} ('{}') is {:?}, not {want:?}",
                 var.name, var.base_type
             )));
@@ -397,6 +403,12 @@ impl<M: FmuModel> Instance<M> {
     /// copies (this runs on every get of every step).
     pub(crate) fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
         self.require(Call::Get)?;
+        if !self.all_known(vrs, BaseType::Real) && self.version == FmiVersion::Fmi3 {
+            let time_vr = self.description().independent_reference();
+            if vrs.contains(&time_vr) {
+                return self.get_reals_with_time(vrs, out, time_vr);
+            }
+        }
         self.check_known(vrs, BaseType::Real)?;
         self.bring_up_to_date(vrs)?;
         for (o, vr) in out.iter_mut().zip(vrs) {
@@ -409,13 +421,45 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    fn check_known(&self, vrs: &[u32], want: BaseType) -> Outcome {
-        let known = vrs.iter().all(|vr| {
+    /// FMI 3.0's independent variable `time` among the references of a get (a rare
+    /// request, so the others are collected here).
+    #[cold]
+    fn get_reals_with_time(&mut self, vrs: &[u32], out: &mut [f64], time_vr: u32) -> Outcome {
+        let others: Vec<u32> = vrs.iter().copied().filter(|v| *v != time_vr).collect();
+        let time = self.time;
+        let values = self.get(&others, BaseType::Real)?;
+        for (o, vr) in out.iter_mut().zip(vrs) {
+            *o = match values.slot(*vr) {
+                Some(Value::Real(x)) => *x,
+                _ => time,
+            };
+        }
+        Ok(())
+    }
+
+    /// A set must not target FMI 3.0's independent variable.
+    pub(crate) fn check_not_time(&self, vrs: &[u32]) -> Outcome {
+        if self.version == FmiVersion::Fmi3
+            && vrs.contains(&self.description().independent_reference())
+        {
+            return Err(Error::new(
+                "'time' is the independent variable: it is set by fmi3SetTime (Model Exchange) \
+                 or advanced by fmi3DoStep (Co-Simulation), never by a set",
+            ));
+        }
+        Ok(())
+    }
+
+    fn all_known(&self, vrs: &[u32], want: BaseType) -> bool {
+        vrs.iter().all(|vr| {
             self.access
                 .get(*vr as usize)
                 .is_some_and(|a| a.base_type == want)
-        });
-        if !known {
+        })
+    }
+
+    fn check_known(&self, vrs: &[u32], want: BaseType) -> Outcome {
+        if !self.all_known(vrs, want) {
             for vr in vrs {
                 self.check_vr(*vr, want)?;
             }
@@ -437,9 +481,9 @@ impl<M: FmuModel> Instance<M> {
     }
 
     #[cold]
-    fn not_finite(&self, vr: u32, x: f64) -> Fail {
+    fn not_finite(&self, vr: u32, x: f64) -> Error {
         let name = &self.model.description().variables()[vr as usize].name;
-        Fail::error(format!(
+        Error::new(format!(
             "'{name}' is {x} (state {:?} at t = {}): no valid value to return",
             self.mode, self.time
         ))
@@ -459,8 +503,7 @@ impl<M: FmuModel> Instance<M> {
         if after_init && self.outputs_stale {
             let fresh = self
                 .model
-                .update_outputs(&mut self.values, self.time, vrs)
-                .map_err(Fail::error)?;
+                .update_outputs(&mut self.values, self.time, vrs)?;
             // No scan of every output here: what a get returns is checked below, on every
             // get, and that is the only way a value leaves the FMU.
             self.outputs_stale = !fresh;
@@ -470,9 +513,7 @@ impl<M: FmuModel> Instance<M> {
             .any(|vr| self.is_derivative.get(*vr as usize) == Some(&true))
         {
             // A get of der(x) in Model Exchange (or Co-Simulation: the same equations).
-            self.model
-                .derivatives(&mut self.values, self.time)
-                .map_err(Fail::error)?;
+            self.model.derivatives(&mut self.values, self.time)?;
         }
         Ok(())
     }
@@ -570,19 +611,19 @@ impl<M: FmuModel> Instance<M> {
             let value = &value(k);
             let var = self.check_vr(*vr, value.base_type())?;
             if duplicate == Some(*vr) {
-                return Err(Fail::error(format!(
+                return Err(Error::new(format!(
                     "value reference {vr} ('{}') appears twice in one call",
                     var.name
                 )));
             }
             var.settable(phase).map_err(|why| {
-                Fail::error(format!(
+                Error::new(format!(
                     "cannot set '{}' in state {:?}: {why}",
                     var.name, self.mode
                 ))
             })?;
             check_number(var, value)
-                .map_err(|why| Fail::error(format!("cannot set '{}' to {why}", var.name)))?;
+                .map_err(|why| Error::new(format!("cannot set '{}' to {why}", var.name)))?;
         }
         Ok(())
     }
@@ -592,7 +633,7 @@ impl<M: FmuModel> Instance<M> {
             if let Some(Value::Real(x)) = self.values.slot(vr) {
                 if !x.is_finite() {
                     let name = &self.model.description().variables()[vr as usize].name;
-                    return Err(Fail::error(format!(
+                    return Err(Error::new(format!(
                         "'{name}' became {x} at t = {}: the model produced a non-finite value",
                         self.time
                     )));
@@ -602,22 +643,22 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Outcome {
+    pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
         self.require(Call::DoStep)?;
         if !t.is_finite() {
-            return Err(Fail::error(format!(
+            return Err(Error::new(format!(
                 "currentCommunicationPoint {t} is not finite"
             )));
         }
         if !(h.is_finite() && h > 0.0) {
-            return Err(Fail::error(format!(
+            return Err(Error::new(format!(
                 "communicationStepSize must be finite and > 0, got {h}"
             )));
         }
         // The importer's clock and ours may differ by accumulated rounding only.
         let tol = 1e-8 * self.time.abs().max(1.0);
         if (t - self.time).abs() > tol {
-            return Err(Fail::error(format!(
+            return Err(Error::new(format!(
                 "currentCommunicationPoint {t} does not match the FMU's time {}",
                 self.time
             )));
@@ -626,7 +667,7 @@ impl<M: FmuModel> Instance<M> {
             // Rounding of t + h (an importer's accumulated clock) is not a step past the end.
             let slack = 1e-9 * h + 4.0 * f64::EPSILON * stop.abs().max(1.0);
             if t + h > stop + slack {
-                return Err(Fail::error(format!(
+                return Err(Error::new(format!(
                     "a step from {t} by {h} s ends at {} s, past the stop time {stop} s given \
                      in fmi2SetupExperiment",
                     t + h
@@ -634,13 +675,19 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         if let Err(e) = self.model.do_step(&mut self.values, t, h) {
-            self.mode = Error;
-            return Err(Fail::error(e));
+            // Discard: the step was not done, the instance can be asked why (FMI 2.0's
+            // StepFailed); anything else leaves it in the error state.
+            self.mode = if e.status == Status::Discard {
+                StepFailed
+            } else {
+                Mode::Error
+            };
+            return Err(e);
         }
         self.time = t + h;
         self.outputs_stale = true;
         if let Err(e) = self.check_outputs_finite() {
-            self.mode = Error;
+            self.mode = Mode::Error;
             return Err(e);
         }
         Ok(())
@@ -651,9 +698,9 @@ impl<M: FmuModel> Instance<M> {
         Ok(self.time)
     }
 
-    pub(crate) fn status_query(&self) -> Outcome {
+    pub fn status_query(&self) -> Outcome {
         self.require(Call::GetStatus)?;
-        Err(Fail::discard(
+        Err(Error::discard(
             "fmi2DoStep is synchronous in this FMU: there is never a pending step to ask about",
         ))
     }
@@ -664,7 +711,7 @@ impl<M: FmuModel> Instance<M> {
         if n == self.states.len() {
             Ok(())
         } else {
-            Err(Fail::error(format!(
+            Err(Error::new(format!(
                 "{n} {what} passed, this FMU has {} continuous states",
                 self.states.len()
             )))
@@ -674,7 +721,7 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn set_time(&mut self, t: f64) -> Outcome {
         self.require(Call::SetTime)?;
         if !t.is_finite() {
-            return Err(Fail::error(format!("time {t} is not finite")));
+            return Err(Error::new(format!("time {t} is not finite")));
         }
         self.time = t;
         self.invalidate();
@@ -685,7 +732,7 @@ impl<M: FmuModel> Instance<M> {
         self.require(Call::SetContinuousStates)?;
         self.check_count(x.len(), "states")?;
         if let Some(k) = x.iter().position(|v| !v.is_finite()) {
-            return Err(Fail::error(format!(
+            return Err(Error::new(format!(
                 "state {k} ('{}') is {}: not finite; the states are unchanged",
                 self.model.description().variables()[self.states[k].0 as usize].name,
                 x[k]
@@ -698,7 +745,17 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    pub(crate) fn get_continuous_states(&mut self, out: &mut [f64]) -> Outcome {
+    /// One of the arrays of Model Exchange.
+    pub(crate) fn get_array(&mut self, what: StateArray, out: &mut [f64]) -> Outcome {
+        match what {
+            StateArray::ContinuousStates => self.get_continuous_states(out),
+            StateArray::Derivatives => self.get_derivatives(out),
+            StateArray::Nominals => self.get_nominals(out),
+            StateArray::EventIndicators => self.get_event_indicators(out.len()),
+        }
+    }
+
+    fn get_continuous_states(&mut self, out: &mut [f64]) -> Outcome {
         self.require(Call::GetContinuous)?;
         self.check_count(out.len(), "states")?;
         if self.mode == InitializationMode && self.dirty {
@@ -712,7 +769,7 @@ impl<M: FmuModel> Instance<M> {
 
     /// `fmi2GetDerivatives`: the model's right-hand side at the current time, states and
     /// inputs (the same one its Co-Simulation step integrates).
-    pub(crate) fn get_derivatives(&mut self, out: &mut [f64]) -> Outcome {
+    fn get_derivatives(&mut self, out: &mut [f64]) -> Outcome {
         self.require(Call::GetContinuous)?;
         self.check_count(out.len(), "derivatives")?;
         let ders = std::mem::take(&mut self.derivatives);
@@ -727,8 +784,8 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    pub(crate) fn get_nominals(&mut self, out: &mut [f64]) -> Outcome {
-        self.require(Call::GetContinuous)?;
+    fn get_nominals(&mut self, out: &mut [f64]) -> Outcome {
+        self.require(Call::GetNominals)?;
         self.check_count(out.len(), "nominals")?;
         // No nominal attributes are declared: 1.0 each (never 0: CVode's absolute
         // tolerance is nominal x reltol).
@@ -736,37 +793,46 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    pub(crate) fn get_event_indicators(&mut self, n: usize) -> Outcome {
+    fn get_event_indicators(&mut self, n: usize) -> Outcome {
         self.require(Call::GetContinuous)?;
         if n != 0 {
-            return Err(Fail::error(format!(
+            return Err(Error::new(format!(
                 "{n} event indicators asked for; this FMU has none (numberOfEventIndicators=0)"
             )));
         }
         Ok(())
     }
 
-    pub(crate) fn enter_event_mode(&mut self) -> Outcome {
+    pub fn enter_event_mode(&mut self) -> Outcome {
         self.require(Call::EnterEventMode)?;
         self.mode = EventMode;
         Ok(())
     }
 
-    /// `fmi2NewDiscreteStates`: there are none; the ABI reports every flag false.
-    pub(crate) fn new_discrete_states(&mut self) -> Outcome {
-        self.require(Call::NewDiscreteStates)
+    /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`: there are none, so every flag is
+    /// false and the importer's event iteration ends at once (FMPy loops until it does).
+    pub(crate) fn new_discrete_states(&mut self) -> Outcome<EventInfo> {
+        self.require(Call::NewDiscreteStates)?;
+        Ok(EventInfo::default())
     }
 
-    pub(crate) fn enter_continuous_time_mode(&mut self) -> Outcome {
+    /// Whether the FMU asked to end the simulation (FMI 2.0's `fmi2Terminated` status).
+    pub fn terminated(&self) -> bool {
+        false
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Outcome {
         self.require(Call::EnterContinuousTimeMode)?;
         self.mode = ContinuousTimeMode;
         Ok(())
     }
 
     /// `fmi2CompletedIntegratorStep`: nothing happens at steps (no events, no discrete
-    /// states); the ABI reports no event and no termination.
-    pub(crate) fn completed_integrator_step(&mut self) -> Outcome {
-        self.require(Call::CompletedIntegratorStep)
+    /// states): no event and no termination (an importer must not loop into event mode,
+    /// OMSimulator #1319).
+    pub(crate) fn completed_integrator_step(&mut self) -> Outcome<StepEvent> {
+        self.require(Call::CompletedIntegratorStep)?;
+        Ok(StepEvent::default())
     }
 
     // --- FMU state ---------------------------------------------------------------------
@@ -814,17 +880,17 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn set_state(&mut self, s: &Snapshot) -> Outcome {
         self.require(Call::Any)?;
         if s.guid != self.guid || s.values.len() != self.values.slots().len() {
-            return Err(Fail::error("FMU state belongs to another FMU"));
+            return Err(Error::new("FMU state belongs to another FMU"));
         }
         self.check_state(s).map_err(|e| {
-            Fail::error(format!(
+            Error::new(format!(
                 "refusing the FMU state: {e}; the instance is unchanged"
             ))
         })?;
         let values = Values::from_slots(s.values.clone());
         self.model
             .restore(&values, &s.internal)
-            .map_err(|e| Fail::error(format!("restoring the FMU state failed: {e}")))?;
+            .map_err(|e| Error::new(format!("restoring the FMU state failed: {e}")))?;
         self.values = values;
         self.time = s.time;
         self.dirty = self.mode == InitializationMode;
@@ -865,9 +931,9 @@ impl<M: FmuModel> Instance<M> {
     pub(crate) fn deserialize(&self, bytes: &[u8]) -> Outcome<Snapshot> {
         self.require(Call::Any)?;
         let s = Snapshot::from_bytes(bytes, &self.guid, self.model.description())
-            .map_err(Fail::error)?;
+            .map_err(Error::from)?;
         self.check_state(&s)
-            .map_err(|e| Fail::error(format!("refusing the serialised FMU state: {e}")))?;
+            .map_err(|e| Error::new(format!("refusing the serialised FMU state: {e}")))?;
         Ok(s)
     }
 
@@ -876,3 +942,6 @@ impl<M: FmuModel> Instance<M> {
         self.snapshots.drain().collect()
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -31,7 +31,7 @@
 //! }
 //!
 //! impl FmuModel for Lag {
-//!     fn instantiate(_ctx: &InstantiateContext) -> Result<Self, String> {
+//!     fn instantiate(_ctx: &InstantiateContext) -> fmu_export::Result<Self> {
 //!         let mut md = ModelDescription::new("Lag", "Lag", "A first-order lag");
 //!         let v = Vars::declare(&mut md);
 //!         Ok(Lag { md, v })
@@ -39,28 +39,28 @@
 //!     fn description(&self) -> &ModelDescription {
 //!         &self.md
 //!     }
-//!     fn initialize(&mut self, _values: &mut Values, _time: f64) -> Result<(), String> {
+//!     fn initialize(&mut self, _values: &mut Values, _time: f64) -> fmu_export::Result {
 //!         Ok(())
 //!     }
-//!     fn derivatives(&mut self, x: &mut Values, _time: f64) -> Result<(), String> {
+//!     fn derivatives(&mut self, x: &mut Values, _time: f64) -> fmu_export::Result {
 //!         let (u, t, y) = (x.real(self.v.u), x.real(self.v.t), x.real(self.v.y));
 //!         x.set_real(self.v.dy, (u - y) / t);
 //!         Ok(())
 //!     }
-//!     fn do_step(&mut self, x: &mut Values, _time: f64, h: f64) -> Result<(), String> {
+//!     fn do_step(&mut self, x: &mut Values, _time: f64, h: f64) -> fmu_export::Result {
 //!         // The input is held over the step: the exact solution.
 //!         let (u, t, y) = (x.real(self.v.u), x.real(self.v.t), x.real(self.v.y));
 //!         x.set_real(self.v.y, u + (y - u) * (-h / t).exp());
 //!         Ok(())
 //!     }
-//!     fn restore(&mut self, _values: &Values, _internal: &[f64]) -> Result<(), String> {
+//!     fn restore(&mut self, _values: &Values, _internal: &[f64]) -> fmu_export::Result {
 //!         Ok(())
 //!     }
 //! }
 //!
 //! fmu_export::export_fmu!(Lag);
 //! # fn main() {
-//! #     let md = Lag::describe().unwrap();
+//! #     let md = Lag::describe(None).unwrap();
 //! #     assert!(md.validate().is_ok() && md.to_xml3().contains("fmiVersion=\"3.0\""));
 //! # }
 //! ```
@@ -130,8 +130,11 @@
 //! [`instance`] is the logic behind every call, the same for both versions; [`fmi2`] and
 //! [`fmi3`] are the two C front ends (the only `unsafe`, with the internal `ffi` module).
 //!
+#[doc(hidden)]
+pub mod abi;
 mod access;
 pub mod declare;
+mod error;
 mod ffi;
 pub mod fmi2;
 pub mod fmi3;
@@ -142,19 +145,20 @@ pub mod state_machine;
 mod uri;
 mod values;
 
+pub use error::{Error, Result};
 pub use fmi_sys::fmi2 as sys;
 pub use instance::Instance;
 pub use log::{Category, Logger, Status};
 pub use model_description::FmiVersion;
-pub use model_description::{ModelDescription, ScalarVariable, Value};
+pub use model_description::{BaseType, ModelDescription, ScalarVariable, Value};
 pub use snapshot::Snapshot;
 pub use state_machine::{Interface, Mode};
 pub use uri::resource_dir_from_uri;
 pub use values::Values;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-/// What `fmi2Instantiate` hands the model.
+/// What `fmi2Instantiate` / `fmi3Instantiate*` hand the model.
 #[derive(Debug, Clone)]
 pub struct InstantiateContext {
     pub instance_name: String,
@@ -169,7 +173,7 @@ pub struct InstantiateContext {
 pub trait FmuModel: Send + Sized + 'static {
     /// Builds the model: reads its configuration (from `resources/` when given) and its
     /// variable table. The ABI then checks the table's GUID against the importer's.
-    fn instantiate(ctx: &InstantiateContext) -> Result<Self, String>;
+    fn instantiate(ctx: &InstantiateContext) -> Result<Self>;
 
     /// The variable table this instance serves.
     fn description(&self) -> &ModelDescription;
@@ -177,7 +181,7 @@ pub trait FmuModel: Send + Sized + 'static {
     /// Computes every calculated variable (outputs, calculated parameters) from the current
     /// parameters and start values, validating the parameters. Called in initialization mode
     /// before values are read, and at `fmi2ExitInitializationMode`; `time` is the start time.
-    fn initialize(&mut self, values: &mut Values, time: f64) -> Result<(), String>;
+    fn initialize(&mut self, values: &mut Values, time: f64) -> Result;
 
     /// Brings outputs up to date before the importer reads `requested`, after inputs or
     /// tunable parameters changed or a step was taken (`do_step` may leave outputs to this, so
@@ -189,19 +193,19 @@ pub trait FmuModel: Send + Sized + 'static {
         _values: &mut Values,
         _time: f64,
         _requested: &[u32],
-    ) -> Result<bool, String> {
+    ) -> Result<bool> {
         Ok(true)
     }
 
     /// Advances from `time` to `time + h` with the inputs in `values` held constant, and writes
     /// the outputs at `time + h` into `values` (or leaves them to [`FmuModel::update_outputs`]).
-    fn do_step(&mut self, values: &mut Values, time: f64, h: f64) -> Result<(), String>;
+    fn do_step(&mut self, values: &mut Values, time: f64, h: f64) -> Result;
 
     /// Writes the time derivatives of the continuous states (the variables the table's
     /// derivative variables name) into those derivative variables, from the current states,
     /// inputs and parameters at `time`: the right-hand side of Model Exchange, which a
     /// Co-Simulation `do_step` should integrate too. Models without states keep the default.
-    fn derivatives(&mut self, _values: &mut Values, _time: f64) -> Result<(), String> {
+    fn derivatives(&mut self, _values: &mut Values, _time: f64) -> Result {
         Ok(())
     }
 
@@ -216,73 +220,40 @@ pub trait FmuModel: Send + Sized + 'static {
 
     /// Restores the model from variable values and internal state taken by
     /// [`FmuModel::internal_state`] of the same FMU.
-    fn restore(&mut self, values: &Values, internal: &[f64]) -> Result<(), String>;
+    fn restore(&mut self, values: &Values, internal: &[f64]) -> Result;
 
-    /// The variable table of the FMU as packaged (what `flexarm package-crate` writes into
-    /// `modelDescription.xml`). The default is the table of an instance made without
-    /// resources; a model configured by its `resources/` overrides it.
-    fn describe() -> Result<ModelDescription, String> {
+    /// The variable table of the FMU as packaged with the files of `resources` (what `flexarm
+    /// package` and `package-crate` write into `modelDescription.xml`; `None`: no resources).
+    /// The default is the table of an instance made with them.
+    fn describe(resources: Option<&Path>) -> Result<ModelDescription> {
         let ctx = InstantiateContext {
             instance_name: "describe".into(),
             guid: String::new(),
-            resource_dir: None,
+            resource_dir: resources.map(Path::to_path_buf),
         };
         Ok(Self::instantiate(&ctx)?.description().clone())
     }
 }
 
-/// What `fmu_export_describe` returns: the FMI 2.0 XML, the FMI 3.0 XML or the HTML
-/// documentation of [`FmuModel::describe`]'s table; NULL (after printing why to stderr) if the
-/// model cannot describe itself. Called by the packager, never by an importer.
-#[doc(hidden)]
-pub fn describe_text<M: FmuModel>(what: u32) -> *mut std::ffi::c_char {
-    let text = std::panic::catch_unwind(|| -> Result<String, String> {
-        let md = M::describe()?;
-        md.validate()?;
-        match what {
-            2 => Ok(md.to_xml()),
-            3 => Ok(md.to_xml3()),
-            0 => Ok(md.to_html()),
-            other => Err(format!("fmu_export_describe: unknown request {other}")),
-        }
-    });
-    match text {
-        Ok(Ok(t)) => std::ffi::CString::new(t).map_or(std::ptr::null_mut(), |c| c.into_raw()),
-        Ok(Err(e)) => {
-            eprintln!("the model cannot describe itself: {e}");
-            std::ptr::null_mut()
-        }
-        Err(_) => {
-            eprintln!("the model panicked while describing itself");
-            std::ptr::null_mut()
-        }
-    }
-}
-
-/// Frees a string of [`describe_text`].
-///
-/// # Safety
-/// `p` must be NULL or a pointer returned by [`describe_text`], freed once.
-#[doc(hidden)]
-pub unsafe fn free_describe_text(p: *mut std::ffi::c_char) {
-    if !p.is_null() {
-        // SAFETY: the contract of this function.
-        drop(unsafe { std::ffi::CString::from_raw(p) });
-    }
-}
-
-/// Everything an FMU crate exports: the FMI 2.0 and FMI 3.0 entry points of `$model`
-/// ([`export_fmi2!`], [`export_fmi3!`]) and the `fmu_export_describe` query that
-/// `flexarm package-crate` uses to write the model description. Use it once, in the `cdylib`.
+/// Everything an FMU crate exports: the FMI 2.0 and FMI 3.0 entry points of `$model` and the
+/// `fmu_export_describe` query with which `flexarm package-crate` writes the model description
+/// from the binary's own table ([`abi::describe_text`]). Use it once, in the `cdylib`.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
-        $crate::export_fmi2!($model);
-        $crate::export_fmi3!($model);
-        /// The packager's query (see `fmu_export::describe_text`); not an FMI function.
+        $crate::__export_fmi2_functions!($model);
+        $crate::__export_fmi3_functions!($model);
+        /// The packager's query (see `fmu_export::abi::describe_text`); not an FMI function.
+        ///
+        /// # Safety
+        /// `resources` must be NULL or a NUL-terminated path.
         #[no_mangle]
-        pub extern "C" fn fmu_export_describe(what: u32) -> *mut std::ffi::c_char {
-            $crate::describe_text::<$model>(what)
+        pub unsafe extern "C" fn fmu_export_describe(
+            what: u32,
+            resources: *const std::ffi::c_char,
+        ) -> *mut std::ffi::c_char {
+            // SAFETY: the contract of this function.
+            unsafe { $crate::abi::describe_text::<$model>(what, resources) }
         }
         /// Frees a string of `fmu_export_describe`.
         ///
@@ -291,26 +262,7 @@ macro_rules! export_fmu {
         #[no_mangle]
         pub unsafe extern "C" fn fmu_export_free(p: *mut std::ffi::c_char) {
             // SAFETY: the contract of this function.
-            unsafe { $crate::free_describe_text(p) }
+            unsafe { $crate::abi::free_describe_text(p) }
         }
-    };
-}
-
-/// Emits every FMI 3.0 entry point (`fmi3InstantiateCoSimulation`, `fmi3DoStep`, ...) for
-/// `$model`, beside the FMI 2.0 ones of [`export_fmi2!`] in the same `cdylib`: the names
-/// differ, so one binary serves an FMI 2.0 and an FMI 3.0 archive.
-#[macro_export]
-macro_rules! export_fmi3 {
-    ($model:ty) => {
-        $crate::__export_fmi3_functions!($model);
-    };
-}
-
-/// Emits every FMI 2.0 entry point (`fmi2Instantiate`, `fmi2DoStep`, ...) for `$model`.
-/// Use it once, in the `cdylib` crate of one FMU binary.
-#[macro_export]
-macro_rules! export_fmi2 {
-    ($model:ty) => {
-        $crate::__export_fmi2_functions!($model);
     };
 }

@@ -17,6 +17,11 @@ pub enum Status {
 }
 
 impl Status {
+    /// The status code, the same number in FMI 2.0 and FMI 3.0.
+    pub fn code(self) -> u32 {
+        self.fmi2()
+    }
+
     pub fn fmi2(self) -> fmi2::fmi2Status {
         match self {
             Status::Ok => fmi2::fmi2Status_fmi2OK,
@@ -176,5 +181,17 @@ impl Logger {
 
     pub fn info(&self, message: &str) {
         self.log(Status::Ok, message);
+    }
+}
+
+#[cfg(test)]
+impl Logger {
+    /// A logger without an importer's callback (the crate's own unit tests).
+    pub(crate) fn silent(name: &str) -> Self {
+        Logger::new(
+            Callback::Fmi2(None, std::ptr::null_mut()),
+            CString::new(name).expect("no NUL"),
+            false,
+        )
     }
 }

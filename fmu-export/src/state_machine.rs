@@ -45,9 +45,10 @@ pub enum Call {
     GetStatus,
     SetTime,
     SetContinuousStates,
-    /// fmi2GetContinuousStates, fmi2GetDerivatives, fmi2GetNominalsOfContinuousStates,
-    /// fmi2GetEventIndicators.
+    /// fmi2GetContinuousStates, fmi2GetDerivatives, fmi2GetEventIndicators.
     GetContinuous,
+    /// fmi2GetNominalsOfContinuousStates (allowed from Instantiated on, FMI 2.0 section 3.2.3).
+    GetNominals,
     EnterEventMode,
     NewDiscreteStates,
     EnterContinuousTimeMode,
@@ -87,6 +88,7 @@ fn co_simulation(call: Call) -> &'static [Mode] {
         Call::SetTime
         | Call::SetContinuousStates
         | Call::GetContinuous
+        | Call::GetNominals
         | Call::EnterEventMode
         | Call::NewDiscreteStates
         | Call::EnterContinuousTimeMode
@@ -118,6 +120,14 @@ fn model_exchange(call: Call) -> &'static [Mode] {
         ],
         Call::SetTime | Call::SetContinuousStates => &[EventMode, ContinuousTimeMode],
         Call::GetContinuous => &[
+            InitializationMode,
+            EventMode,
+            ContinuousTimeMode,
+            Terminated,
+            Error,
+        ],
+        Call::GetNominals => &[
+            Instantiated,
             InitializationMode,
             EventMode,
             ContinuousTimeMode,

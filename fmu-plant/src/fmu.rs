@@ -540,7 +540,7 @@ impl PlantFmu {
 }
 
 impl FmuModel for PlantFmu {
-    fn instantiate(ctx: &InstantiateContext) -> Result<Self, String> {
+    fn instantiate(ctx: &InstantiateContext) -> fmu_export::Result<Self> {
         let config = match &ctx.resource_dir {
             Some(dir) => {
                 let path = dir.join(RESOURCE_FILE);
@@ -567,7 +567,7 @@ impl FmuModel for PlantFmu {
         &self.md
     }
 
-    fn initialize(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
+    fn initialize(&mut self, v: &mut Values, _time: f64) -> fmu_export::Result {
         self.build_arm(v)?;
         let (arm, _) = self.arm.as_ref().expect("just built");
         for (lv, freqs) in self.vrs.links.iter().zip(arm.frequencies()) {
@@ -578,7 +578,7 @@ impl FmuModel for PlantFmu {
         self.solver(v)?;
         let y = self.state(v);
         self.write_state(v, &y);
-        self.write_derived(v)
+        Ok(self.write_derived(v)?)
     }
 
     fn update_outputs(
@@ -586,7 +586,7 @@ impl FmuModel for PlantFmu {
         v: &mut Values,
         _time: f64,
         requested: &[u32],
-    ) -> Result<bool, String> {
+    ) -> fmu_export::Result<bool> {
         if self.derived_stale
             && requested
                 .iter()
@@ -606,7 +606,7 @@ impl FmuModel for PlantFmu {
 
     /// `[q'; q'']` from the state outputs and the torque: the right-hand side `do_step`
     /// integrates, evaluated once.
-    fn derivatives(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+    fn derivatives(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
         if self.arm.is_none() {
             self.build_arm(v)?;
         }
@@ -627,7 +627,7 @@ impl FmuModel for PlantFmu {
         Ok(())
     }
 
-    fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> fmu_export::Result {
         if self.arm.is_none() {
             self.build_arm(v)?;
         }
@@ -658,7 +658,7 @@ impl FmuModel for PlantFmu {
         Ok(())
     }
 
-    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> Result<(), String> {
+    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> fmu_export::Result {
         // The whole state lives in the variables; the arm is rebuilt from the restored
         // parameters when next needed.
         self.arm = None;

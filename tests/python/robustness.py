@@ -437,6 +437,15 @@ def cases(f):
                     return run
                 out.append((f"{prefix}forbidden_{call}_in_{state}", make()))
 
+    @add("me_nominals_right_after_instantiation")
+    def _():
+        # FMI 2.0 section 3.2.3: the nominals may be read from the Instantiated state on.
+        c = me_in_state(f, "instantiated")
+        nom = (C.c_double * max(f.nx, 1))()
+        expect(f.call("fmi2GetNominalsOfContinuousStates", c, nom, f.nx), OK, "nominals when instantiated")
+        assert all(nom[k] > 0 for k in range(f.nx)), "nominals are positive"
+        f.lib.fmi2FreeInstance(c)
+
     @add("me_sequence_and_event_flags")
     def _():
         c = me_in_state(f, "eventMode")

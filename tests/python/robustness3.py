@@ -278,9 +278,10 @@ def cases(f):
         expect(f.step(c, 0.0, 0.02), ERROR, "past stopTime")
         logged("stop time")
         expect(f.step(c, 0.0, 1e-3), OK, "a good step after the refusals")
-        e = B()
         status = f.call("fmi3DoStep", c, 1e-3, 1e-3, False, None, None, None, None)
-        expect(status, OK, "NULL out-flags are tolerated")
+        expect(status, ERROR, "NULL out-flags are refused")
+        logged("NULL")
+        expect(f.step(c, 1e-3, 1e-3), OK, "the refused step was not taken: the time is unchanged")
         f.lib.fmi3FreeInstance(c)
 
     @add("FMU state: NULL, foreign, corrupted bytes")
@@ -338,6 +339,19 @@ def cases(f):
             x[0] = 0.0
             expect(f.call("fmi3SetContinuousStates", c, x, f.nx), OK, "good states")
             expect(f.call("fmi3GetContinuousStateDerivatives", c, x, f.nx), OK, "derivatives")
+            e, t = B(), B()
+            expect(f.call("fmi3CompletedIntegratorStep", c, True, None, C.byref(t)), ERROR,
+                   "completedIntegratorStep with a NULL flag")
+            expect(f.call("fmi3CompletedIntegratorStep", c, True, C.byref(e), C.byref(t)), OK,
+                   "completedIntegratorStep")
+            expect(f.call("fmi3EnterEventMode", c), OK, "event mode")
+            flags = [B() for _ in range(5)]
+            nt = D()
+            expect(f.call("fmi3UpdateDiscreteStates", c, *[C.byref(x) for x in flags[:4]], None,
+                          C.byref(nt)), ERROR, "updateDiscreteStates with a NULL flag")
+            logged("NULL")
+            expect(f.call("fmi3UpdateDiscreteStates", c, *[C.byref(x) for x in flags], C.byref(nt)),
+                   OK, "updateDiscreteStates")
             f.lib.fmi3FreeInstance(c)
 
     @add("reset, double free")

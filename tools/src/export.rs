@@ -80,15 +80,20 @@ fn crate_info(dir: &Path) -> Result<CrateInfo, String> {
     })
 }
 
-/// The three texts the library's `fmu_export_describe` gives: FMI 2.0 XML, FMI 3.0 XML, HTML.
-fn describe(library: &Path) -> Result<[String; 3], String> {
+/// The three texts the library's `fmu_export_describe` gives for the resources folder
+/// `resources`: FMI 2.0 XML, FMI 3.0 XML, HTML.
+fn describe(library: &Path, resources: Option<&Path>) -> Result<[String; 3], String> {
+    let resources = resources
+        .map(|p| std::ffi::CString::new(p.to_string_lossy().as_bytes()))
+        .transpose()
+        .map_err(|_| "the resources path contains NUL".to_string())?;
     // SAFETY: loading the user's library runs its initialisers: an FMU is trusted code; the
     // two symbols have the signatures `export_fmu!` gives them (checked by name only: a
     // library without them was not made with `export_fmu!`).
     unsafe {
         let lib = libloading::Library::new(library)
             .map_err(|e| format!("cannot load {}: {e}", library.display()))?;
-        let query: libloading::Symbol<unsafe extern "C" fn(u32) -> *mut c_char> =
+        let query: libloading::Symbol<unsafe extern "C" fn(u32, *const c_char) -> *mut c_char> =
             lib.get(b"fmu_export_describe").map_err(|_| {
                 format!(
                     "{} has no fmu_export_describe: its crate must call \
@@ -101,7 +106,10 @@ fn describe(library: &Path) -> Result<[String; 3], String> {
             .map_err(|_| format!("{} has no fmu_export_free", library.display()))?;
         let mut texts = [String::new(), String::new(), String::new()];
         for (slot, what) in texts.iter_mut().zip([2u32, 3, 0]) {
-            let p = query(what);
+            let p = query(
+                what,
+                resources.as_ref().map_or(std::ptr::null(), |r| r.as_ptr()),
+            );
             if p.is_null() {
                 return Err(format!(
                     "{}: the model could not describe itself (its message is above)",
@@ -157,9 +165,11 @@ pub fn package_crate(dir: &Path, out: &Path, build: &Build) -> Result<Vec<PathBu
     // The table comes from the Linux library (this machine's): every platform's binary is
     // built from the same source.
     let host = Platform::Linux64.library(&info.library, build.native_linux);
-    let [xml2, xml3, html] = describe(&host)?;
+    let crate_dir = info.manifest.parent().unwrap_or(dir);
+    let res_dir = crate_dir.join("resources");
+    let [xml2, xml3, html] = describe(&host, res_dir.is_dir().then_some(res_dir.as_path()))?;
     let id = model_identifier(&xml2)?;
-    let res = resources(info.manifest.parent().unwrap_or(dir))?;
+    let res = resources(crate_dir)?;
     let mut written = Vec::new();
     for (version, xml) in [(FmiVersion::Fmi2, xml2), (FmiVersion::Fmi3, xml3)] {
         let archive = Archive {

@@ -69,7 +69,7 @@ impl DcMotor {
 }
 
 impl FmuModel for DcMotor {
-    fn instantiate(_ctx: &InstantiateContext) -> Result<Self, String> {
+    fn instantiate(_ctx: &InstantiateContext) -> fmu_export::Result<Self> {
         let (md, v) = Self::table();
         Ok(DcMotor { md, v })
     }
@@ -78,7 +78,7 @@ impl FmuModel for DcMotor {
         &self.md
     }
 
-    fn initialize(&mut self, values: &mut Values, _time: f64) -> Result<(), String> {
+    fn initialize(&mut self, values: &mut Values, _time: f64) -> fmu_export::Result {
         self.write_torque(values);
         Ok(())
     }
@@ -88,20 +88,20 @@ impl FmuModel for DcMotor {
         values: &mut Values,
         _time: f64,
         _requested: &[u32],
-    ) -> Result<bool, String> {
+    ) -> fmu_export::Result<bool> {
         // The current limit is tunable: the torque follows it without a step.
         self.write_torque(values);
         Ok(true)
     }
 
-    fn derivatives(&mut self, values: &mut Values, _time: f64) -> Result<(), String> {
+    fn derivatives(&mut self, values: &mut Values, _time: f64) -> fmu_export::Result {
         let (i_inf, rate) = self.lag(values);
         let i = values.real(self.v.current);
         values.set_real(self.v.der_current, rate * (i_inf - i));
         Ok(())
     }
 
-    fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> fmu_export::Result {
         let (i_inf, rate) = self.lag(values);
         let i = values.real(self.v.current);
         values.set_real(self.v.current, i_inf + (i - i_inf) * (-rate * h).exp());
@@ -109,7 +109,7 @@ impl FmuModel for DcMotor {
         Ok(())
     }
 
-    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> Result<(), String> {
+    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> fmu_export::Result {
         Ok(())
     }
 }

@@ -1,7 +1,5 @@
-//! The plant FMU binary: every `fmi2*` entry point for [`fmu_plant::PlantFmu`]. One shared
-//! library serves all arm FMUs; which arm an instance is comes from its `resources/arm.json`.
+//! The plant FMU binary: every FMI 2.0 and 3.0 entry point for [`fmu_plant::PlantFmu`], and
+//! the packager's describe hook. One shared library serves all arm FMUs; which arm an
+//! instance is comes from its `resources/arm.json`.
 
-use fmu_plant::PlantFmu;
-
-fmu_export::export_fmi2!(PlantFmu);
-fmu_export::export_fmi3!(PlantFmu);
+fmu_export::export_fmu!(fmu_plant::PlantFmu);

@@ -10,43 +10,63 @@
 //!   of that instant with no deflection (docs/controllers.md).
 
 use crate::config::{per_joint, FeedforwardConfig, FeedforwardGains, InversionConfig};
-use crate::signals::{gains, read, torques, Measured, Reference};
+use crate::signals::{read, Measured, Reference};
 use crate::Law;
 use fmu_export::Values;
 use fmu_plant::arm::{Arm, Workspace};
 use fmu_plant::config::ArmConfig;
 use fmu_plant::parameters::{ArmParameters, LazyArm};
-use model_description::{ModelDescription, ScalarVariable as Var, Value};
+use model_description::{ModelDescription, ScalarVariable as Var};
 use nalgebra::{DMatrix, DVector};
 use ode::{integrate, Method, Rhs, Solver};
 
 const NOMINAL: &str = " (the controller's nominal model)";
 
-/// Per-link modal variables `link[i].mode[j].<suffix>`.
+/// Per-link modal variables `link[i].mode[j].<suffix>`, link by link.
 fn modal(
-    md: &mut ModelDescription,
     arm: &ArmConfig,
     suffix: &str,
     unit: &'static str,
     make: impl Fn(Var) -> Var,
     desc: &str,
-) -> Vec<u32> {
+) -> Vec<Var> {
     let mut out = Vec::new();
     for (k, l) in arm.links.iter().enumerate() {
         for j in 1..=l.modes {
             let i = k + 1;
-            out.push(
-                md.add(
-                    make(Var::real(
-                        &format!("link[{i}].mode[{j}].{suffix}"),
-                        &format!("{desc} {j} of link {i}"),
-                    ))
-                    .unit(unit),
-                ),
+            let v = Var::real(
+                &format!("link[{i}].mode[{j}].{suffix}"),
+                &format!("{desc} {j} of link {i}"),
             );
+            out.push(make(v).unit(unit));
         }
     }
     out
+}
+
+fmu_export::variables! {
+    /// InversionFeedback's variables: the measured full state and the reference in, the
+    /// torque out, the gains of Eq. 22 and the nominal arm.
+    struct FeedbackVars(c: &InversionConfig, arm: &ArmConfig) {
+        measured: Measured = |md| Measured::declare(md, arm.links.len()),
+        mode_q: Vec<u32> = modal(arm, "q", "m", |v| v.input(0.0), "Measured modal coordinate"),
+        mode_rate: Vec<u32> = modal(
+            arm, "rate", "m/s", |v| v.input(0.0), "Measured rate of modal coordinate",
+        ),
+        reference: Reference = |md| Reference::declare(md, arm.links.len(), true),
+        torque[arm.links.len()] = |i| real(
+            &format!("joint[{i}].torque"),
+            &format!("Inversion-feedback torque for joint {i}"),
+        )
+        .output([measured.all(), mode_q.clone(), mode_rate.clone(), reference.all()].concat())
+        .unit("N.m"),
+        kp[arm.links.len()] = |i| real(&format!("joint[{i}].kp"), &format!("Proportional gain K_P (Eq. 22) of joint {i}"))
+            .tunable(c.kp[i - 1]).unit("1/s2"),
+        kd[arm.links.len()] = |i| real(&format!("joint[{i}].kd"), &format!("Derivative gain K_D (Eq. 22) of joint {i}"))
+            .tunable(c.kd[i - 1]).unit("1/s"),
+        params: ArmParameters = |md| ArmParameters::declare(md, arm, true, NOMINAL),
+        gravity: (u32, u32) = |md| params.declare_gravity(md, NOMINAL),
+    }
 }
 
 pub struct InversionFeedback {
@@ -72,39 +92,17 @@ impl InversionFeedback {
         let n = arm.links.len();
         per_joint("kp", &c.kp, n)?;
         per_joint("kd", &c.kd, n)?;
-        let measured = Measured::declare(&mut md, n);
-        let mode_q = modal(
-            &mut md,
-            arm,
-            "q",
-            "m",
-            |v| v.input(Value::Real(0.0)),
-            "Measured modal coordinate",
-        );
-        let mode_rate = modal(
-            &mut md,
-            arm,
-            "rate",
-            "m/s",
-            |v| v.input(Value::Real(0.0)),
-            "Measured rate of modal coordinate",
-        );
-        let reference = Reference::declare(&mut md, n, true);
-        let mut inputs = measured.all();
-        inputs.extend(&mode_q);
-        inputs.extend(&mode_rate);
-        inputs.extend(reference.all());
-        let torque = torques(&mut md, n, &inputs, "Inversion-feedback torque");
-        let kp = gains(
-            &mut md,
-            "kp",
-            "1/s2",
-            &c.kp,
-            "Proportional gain K_P (Eq. 22)",
-        );
-        let kd = gains(&mut md, "kd", "1/s", &c.kd, "Derivative gain K_D (Eq. 22)");
-        let mut params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
-        params.declare_gravity(&mut md, NOMINAL);
+        let FeedbackVars {
+            measured,
+            mode_q,
+            mode_rate,
+            reference,
+            torque,
+            kp,
+            kd,
+            params,
+            ..
+        } = FeedbackVars::declare(&mut md, c, arm);
         let nominal = LazyArm::new(params);
         Ok(InversionFeedback {
             md,
@@ -217,6 +215,76 @@ pub struct InversionFeedforward {
     theta0: Vec<f64>,
 }
 
+/// `der(x)` of Eq. 43's state `[delta; delta']`: the deflection rates, and the deflection
+/// accelerations, which depend on the whole state and the reference acceleration.
+fn deflection_derivatives(
+    md: &mut ModelDescription,
+    delta: &[u32],
+    delta_rate: &[u32],
+    acceleration_ref: &[u32],
+) -> Vec<u32> {
+    let states: Vec<u32> = delta.iter().chain(delta_rate).copied().collect();
+    let deps: Vec<u32> = states.iter().chain(acceleration_ref).copied().collect();
+    let mut der = Vec::with_capacity(states.len());
+    for (k, &state) in states.iter().enumerate() {
+        let (depends, unit) = if k < delta.len() {
+            (vec![delta_rate[k]], "m/s")
+        } else {
+            (deps.clone(), "m/s2")
+        };
+        let name = md.variable(state).expect("declared").name.clone();
+        let v = Var::real(
+            &format!("der({name})"),
+            &format!("Time derivative of {name}"),
+        )
+        .derivative_of(state, depends)
+        .unit(unit);
+        der.push(md.add(v));
+    }
+    der
+}
+
+fmu_export::variables! {
+    /// InversionFeedforward's variables: joint measurements and the reference in, the torque
+    /// out, the nominal deflections of Eq. 43 (its states), the gains and the nominal arm.
+    struct FeedforwardVars(c: &FeedforwardConfig, arm: &ArmConfig, gains_start: i32) {
+        measured: Measured = |md| Measured::declare(md, arm.links.len()),
+        reference: Reference = |md| Reference::declare(md, arm.links.len(), true),
+        torque[arm.links.len()] = |i| real(
+            &format!("joint[{i}].torque"),
+            &format!("Inversion-feedforward torque for joint {i}"),
+        )
+        .output([measured.all(), reference.all()].concat())
+        .unit("N.m"),
+        delta: Vec<u32> = modal(
+            arm, "qDesired", "m", |v| v.state_output(0.0),
+            "Nominal modal coordinate (Eq. 43); start value = initial deflection",
+        ),
+        delta_rate: Vec<u32> = modal(
+            arm, "rateDesired", "m/s", |v| v.state_output(0.0),
+            "Rate of the nominal modal coordinate",
+        ),
+        // Torque gains with gains = 1 (N.m/rad, N.m.s/rad), acceleration gains with gains = 2.
+        kp[arm.links.len()] = |i| real(
+            &format!("joint[{i}].kp"),
+            &format!("Proportional gain K_P (N.m/rad with gains=1, 1/s2 with gains=2) of joint {i}"),
+        ).tunable(c.kp[i - 1]),
+        kd[arm.links.len()] = |i| real(
+            &format!("joint[{i}].kd"),
+            &format!("Derivative gain K_D (N.m.s/rad with gains=1, 1/s with gains=2) of joint {i}"),
+        ).tunable(c.kd[i - 1]),
+        gains = integer("gains", "1 = constant K_P, K_D (Eq. 37); 2 = K_P(t), K_D(t) of Eqs. 35-36")
+            .fixed(gains_start).min(1.0).max(2.0),
+        max_step = real("solver.maxStep", "Largest RK4 step integrating the nominal deflections (Eq. 43)")
+            .tunable(1e-3).unit("s").positive(),
+        arm_params: ArmParameters = |md| ArmParameters::declare(md, arm, true, NOMINAL),
+        // Model Exchange: Eq. 43's deflections are the continuous states, declared last so
+        // that the references above stay as they were.
+        der: Vec<u32> = |md| deflection_derivatives(md, &delta, &delta_rate, &reference.acceleration),
+        gravity: (u32, u32) = |md| arm_params.declare_gravity(md, NOMINAL),
+    }
+}
+
 impl InversionFeedforward {
     pub fn new(
         mut md: ModelDescription,
@@ -226,91 +294,24 @@ impl InversionFeedforward {
         let n = arm.links.len();
         per_joint("kp", &c.kp, n)?;
         per_joint("kd", &c.kd, n)?;
-        let measured = Measured::declare(&mut md, n);
-        let reference = Reference::declare(&mut md, n, true);
-        let mut inputs = measured.all();
-        inputs.extend(reference.all());
-        let torque = torques(&mut md, n, &inputs, "Inversion-feedforward torque");
-        let delta = modal(
-            &mut md,
-            arm,
-            "qDesired",
-            "m",
-            |v| v.state_output(0.0),
-            "Nominal modal coordinate (Eq. 43); start value = initial deflection",
-        );
-        let delta_rate = modal(
-            &mut md,
-            arm,
-            "rateDesired",
-            "m/s",
-            |v| v.state_output(0.0),
-            "Rate of the nominal modal coordinate",
-        );
-        // Torque gains with gains = 1 (N.m/rad, N.m.s/rad), acceleration gains with gains = 2.
-        let kp = gains(
-            &mut md,
-            "kp",
-            "",
-            &c.kp,
-            "Proportional gain K_P (N.m/rad with gains=1, 1/s2 with gains=2)",
-        );
-        let kd = gains(
-            &mut md,
-            "kd",
-            "",
-            &c.kd,
-            "Derivative gain K_D (N.m.s/rad with gains=1, 1/s with gains=2)",
-        );
         let start = match c.gains {
             FeedforwardGains::Constant => GAINS_CONSTANT,
             FeedforwardGains::Scheduled => GAINS_SCHEDULED,
         };
-        let gains_vr = md.add(
-            Var::integer(
-                "gains",
-                "1 = constant K_P, K_D (Eq. 37); 2 = K_P(t), K_D(t) of Eqs. 35-36",
-            )
-            .fixed(Value::Integer(start))
-            .min(1.0)
-            .max(2.0),
-        );
-        let max_step = md.add(
-            Var::real(
-                "solver.maxStep",
-                "Largest RK4 step integrating the nominal deflections (Eq. 43)",
-            )
-            .tunable(Value::Real(1e-3))
-            .unit("s")
-            .positive(),
-        );
-        let mut arm_params = ArmParameters::declare(&mut md, arm, true, NOMINAL);
-        // Model Exchange: Eq. 43's deflections are the continuous states, declared last so
-        // that the references above stay as they were.
-        let states: Vec<u32> = delta.iter().chain(&delta_rate).copied().collect();
-        let mut deps = states.clone();
-        deps.extend(&reference.acceleration);
-        let mut der = Vec::with_capacity(states.len());
-        for (k, &state) in states.iter().enumerate() {
-            let m = delta.len();
-            let (depends, unit) = if k < m {
-                (vec![delta_rate[k]], "m/s")
-            } else {
-                (deps.clone(), "m/s2")
-            };
-            let name = md.variable(state).expect("declared").name.clone();
-            der.push(
-                md.add(
-                    Var::real(
-                        &format!("der({name})"),
-                        &format!("Time derivative of {name}"),
-                    )
-                    .derivative_of(state, depends)
-                    .unit(unit),
-                ),
-            );
-        }
-        arm_params.declare_gravity(&mut md, NOMINAL);
+        let FeedforwardVars {
+            measured,
+            reference,
+            torque,
+            delta,
+            delta_rate,
+            kp,
+            kd,
+            gains: gains_vr,
+            max_step,
+            arm_params,
+            der,
+            ..
+        } = FeedforwardVars::declare(&mut md, c, arm, start);
         Ok(InversionFeedforward {
             der,
             md,

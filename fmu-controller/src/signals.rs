@@ -1,8 +1,7 @@
-//! Variables the controller FMUs share, declared once: measured joint states, joint references,
-//! torque outputs and per-joint gains.
+//! Variables the controller FMUs share, declared once: measured joint states and joint
+//! references.
 
 use fmu_export::Values;
-use model_description::{ModelDescription, ScalarVariable as Var, Value};
 
 /// Reads several Real variables.
 pub fn read(v: &Values, vrs: &[u32]) -> Vec<f64> {
@@ -52,51 +51,4 @@ impl Reference {
             .copied()
             .collect()
     }
-}
-
-/// Outputs `joint[i].torque`, each depending directly on `depends_on`.
-pub fn torques(
-    md: &mut ModelDescription,
-    joints: usize,
-    depends_on: &[u32],
-    desc: &str,
-) -> Vec<u32> {
-    (1..=joints)
-        .map(|i| {
-            md.add(
-                Var::real(
-                    &format!("joint[{i}].torque"),
-                    &format!("{desc} for joint {i}"),
-                )
-                .output(depends_on.to_vec())
-                .unit("N.m"),
-            )
-        })
-        .collect()
-}
-
-/// Tunable per-joint gains `joint[i].<name>` with start values `values`.
-pub fn gains(
-    md: &mut ModelDescription,
-    name: &str,
-    unit: &'static str,
-    values: &[f64],
-    desc: &str,
-) -> Vec<u32> {
-    values
-        .iter()
-        .enumerate()
-        .map(|(k, g)| {
-            let i = k + 1;
-            let mut var = Var::real(
-                &format!("joint[{i}].{name}"),
-                &format!("{desc} of joint {i}"),
-            )
-            .tunable(Value::Real(*g));
-            if !unit.is_empty() {
-                var = var.unit(unit);
-            }
-            md.add(var)
-        })
-        .collect()
 }

@@ -180,7 +180,8 @@ impl ArmParameters {
     /// (the direction of the gravity vector in the base frame, from its x axis; default -90
     /// deg: a vertical plane with y up). Separate from [`ArmParameters::declare`] so that each
     /// FMU can append them after its existing variables, keeping their value references.
-    pub fn declare_gravity(&mut self, md: &mut ModelDescription, what: &str) {
+    /// Returns their references.
+    pub fn declare_gravity(&mut self, md: &mut ModelDescription, what: &str) -> (u32, u32) {
         let magnitude = md.add(
             Var::real(
                 "gravity",
@@ -199,6 +200,7 @@ impl ArmParameters {
             .unit("rad"),
         );
         self.gravity = Some((magnitude, direction));
+        (magnitude, direction)
     }
 
     /// The arm the current parameter values describe.

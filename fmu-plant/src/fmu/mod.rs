@@ -1,0 +1,368 @@
+//! The plant FMU: the variable table of an arm configuration and the [`FmuModel`] that serves
+//! it. The same table function generates `modelDescription.xml` (via `flexarm package`) and
+//! drives the binary's get/set, so the two cannot drift apart.
+
+use crate::arm::{Arm, ArmRhs, JointFriction, Workspace};
+use crate::config::{ArmConfig, RESOURCE_FILE};
+use fmu_export::{FmuModel, InstantiateContext, Values};
+use model_description::ModelDescription;
+use nalgebra::DVector;
+use ode::{integrate_with, Method, Rhs, Scratch, Solver};
+
+mod variables;
+
+use variables::{table, Vrs, METHOD_DOPRI5, METHOD_RK4, METHOD_ROSENBROCK};
+
+/// Value references of one link's variables, gathered from the table's entries.
+#[derive(Clone, Debug)]
+struct LinkVrs {
+    mode_q: Vec<u32>,
+    mode_rate: Vec<u32>,
+    frequency: Vec<u32>,
+    tip_x: u32,
+    tip_y: u32,
+    deflection: Option<(u32, u32)>,
+    root_moment: Option<u32>,
+}
+
+impl LinkVrs {
+    fn all(vrs: &Vrs) -> Vec<LinkVrs> {
+        (0..vrs.tips.len())
+            .map(|k| LinkVrs {
+                mode_q: vrs.modes[k].0.clone(),
+                mode_rate: vrs.modes[k].1.clone(),
+                frequency: vrs.frequency[k].clone(),
+                tip_x: vrs.tips[k].0,
+                tip_y: vrs.tips[k].1,
+                deflection: vrs.tips[k].2,
+                root_moment: vrs.root_moment[k],
+            })
+            .collect()
+    }
+}
+
+/// The variable table of an arm configuration (for `flexarm package` and the tests).
+pub fn model_description(c: &ArmConfig) -> ModelDescription {
+    table(c).0
+}
+
+/// An integration failure in the FMU's own terms: the settings by their variable names.
+fn solver_error(e: ode::Error<String>) -> String {
+    match e {
+        ode::Error::MaxStep(v) => format!("solver.maxStep must be > 0, got {v}"),
+        ode::Error::Tolerance(v) => format!("solver.tolerance must be > 0, got {v}"),
+        ode::Error::TooManySubsteps { .. } => format!("{e} (solver.maxStep, per fmi2DoStep)"),
+        e => e.to_string(),
+    }
+}
+
+/// One instance of an arm FMU.
+pub struct PlantFmu {
+    md: ModelDescription,
+    vrs: Vrs,
+    links: Vec<LinkVrs>,
+    /// Built from the parameter values at initialisation (and after a state restore).
+    arm: Option<(Arm, Workspace)>,
+    /// The derived outputs are computed lazily, when one of them is read, from the current
+    /// state and torque.
+    derived_stale: bool,
+    /// Joint friction from the parameters (empty when there is none: the papers' arms).
+    friction: Vec<JointFriction>,
+    /// `derived[vr]`: whether `vr` is a derived output.
+    derived: Vec<bool>,
+    /// The value references of the state `[q; q']`, in order (joint angles, modal
+    /// coordinates link by link, then their rates).
+    state_vrs: Vec<u32>,
+    /// The state and torques of the current step, and the integrator's stages: kept so that
+    /// a step allocates nothing.
+    y: DVector<f64>,
+    u: Vec<f64>,
+    scratch: Scratch,
+}
+
+impl PlantFmu {
+    /// An instance for a configuration, without the FMI machinery (tests, tools).
+    pub fn from_config(config: ArmConfig) -> Self {
+        let (md, vrs) = table(&config);
+        let links = LinkVrs::all(&vrs);
+        let state_vrs = vrs
+            .angle
+            .iter()
+            .chain(links.iter().flat_map(|l| &l.mode_q))
+            .chain(&vrs.rate)
+            .chain(links.iter().flat_map(|l| &l.mode_rate))
+            .copied()
+            .collect();
+        let mut derived = vec![false; md.variables().len()];
+        for l in &links {
+            derived[l.tip_x as usize] = true;
+            derived[l.tip_y as usize] = true;
+            if let Some((d, dr)) = l.deflection {
+                derived[d as usize] = true;
+                derived[dr as usize] = true;
+            }
+            if let Some(m) = l.root_moment {
+                derived[m as usize] = true;
+            }
+        }
+        for r in [
+            vrs.acc_tangential,
+            vrs.acc_normal,
+            vrs.kinetic,
+            vrs.potential,
+        ] {
+            derived[r as usize] = true;
+        }
+        PlantFmu {
+            md,
+            vrs,
+            links,
+            arm: None,
+            derived_stale: false,
+            derived,
+            friction: Vec::new(),
+            state_vrs,
+            y: DVector::zeros(0),
+            u: Vec::new(),
+            scratch: Scratch::default(),
+        }
+    }
+
+    fn solver(&self, v: &Values) -> Result<Solver, String> {
+        let method = match v.integer(self.vrs.method) {
+            METHOD_RK4 => Method::Rk4,
+            METHOD_DOPRI5 => Method::Dopri5,
+            METHOD_ROSENBROCK => Method::Rosenbrock,
+            other => {
+                return Err(format!(
+                "solver.method must be 1 (RK4), 2 (Dormand-Prince) or 3 (Rosenbrock), got {other}"
+            ))
+            }
+        };
+        Ok(Solver {
+            method,
+            max_step: v.real(self.vrs.max_step),
+            tolerance: v.real(self.vrs.tolerance),
+        })
+    }
+
+    fn build_arm(&mut self, v: &Values) -> Result<(), String> {
+        self.arm = Some(self.vrs.arm.build(v)?);
+        let friction: Vec<JointFriction> = self
+            .vrs
+            .friction
+            .iter()
+            .map(|&(viscous, coulomb, velocity)| JointFriction {
+                viscous: v.real(viscous),
+                coulomb: v.real(coulomb),
+                velocity_scale: v.real(velocity),
+            })
+            .collect();
+        // None at all keeps the frictionless arm's arithmetic exactly as it was.
+        let any = friction
+            .iter()
+            .any(|f| f.viscous != 0.0 || f.coulomb != 0.0);
+        self.friction = if any { friction } else { Vec::new() };
+        Ok(())
+    }
+
+    /// The state `[q; q']` from the state outputs.
+    fn state(&self, v: &Values) -> DVector<f64> {
+        let mut y = DVector::zeros(self.md_state_len());
+        self.read_state(v, &mut y);
+        y
+    }
+
+    /// The state `[q; q']` from the state outputs into `y` (of the state's length).
+    fn read_state(&self, v: &Values, y: &mut DVector<f64>) {
+        for (x, r) in y.iter_mut().zip(&self.state_vrs) {
+            *x = v.real(*r);
+        }
+    }
+
+    fn md_state_len(&self) -> usize {
+        self.state_vrs.len()
+    }
+
+    fn torques(&self, v: &Values) -> Vec<f64> {
+        let mut u = Vec::new();
+        self.read_torques(v, &mut u);
+        u
+    }
+
+    /// The joint torque inputs into `u` (replacing its contents).
+    fn read_torques(&self, v: &Values, u: &mut Vec<f64>) {
+        u.clear();
+        u.extend(self.vrs.torque.iter().map(|r| v.real(*r)));
+    }
+
+    /// Writes the state `[q; q']` into the state outputs.
+    fn write_state(&self, v: &mut Values, y: &DVector<f64>) {
+        for (r, x) in self.state_vrs.iter().zip(y.iter()) {
+            v.set_real(*r, *x);
+        }
+    }
+
+    /// Writes the outputs derived from the state and the torque (tips, deflections,
+    /// accelerometer, energies).
+    fn write_derived(&mut self, v: &mut Values) -> Result<(), String> {
+        let y = self.state(v);
+        let u = self.torques(v);
+        let u = u.as_slice();
+        let (arm, ws) = self.arm.as_mut().expect("arm built before outputs");
+        let n = arm.ndof();
+        let q = y.rows(0, n).into_owned();
+        let qd = y.rows(n, n).into_owned();
+        let qdd = arm.accelerations(&q, &qd, u, ws)?;
+        let (at, an) = arm.tip_acceleration(&qdd, ws);
+        let (ek, ep) = arm.energies(&q, &qd, ws);
+        let kin = arm.kinematics(&q, &qd);
+        let moments = arm.root_moments(&q);
+        let vr = &self.vrs;
+        for (k, l) in self.links.iter().enumerate() {
+            v.set_real(l.tip_x, kin.tips[k].0);
+            v.set_real(l.tip_y, kin.tips[k].1);
+            if let Some((d, dr)) = l.deflection {
+                v.set_real(d, kin.deflection[k].0);
+                v.set_real(dr, kin.deflection[k].1);
+            }
+            if let Some(m) = l.root_moment {
+                v.set_real(m, moments[k]);
+            }
+        }
+        v.set_real(vr.acc_tangential, at);
+        v.set_real(vr.acc_normal, an);
+        v.set_real(vr.kinetic, ek);
+        v.set_real(vr.potential, ep);
+        self.derived_stale = false;
+        Ok(())
+    }
+}
+
+impl FmuModel for PlantFmu {
+    fn instantiate(ctx: &InstantiateContext) -> fmu_export::Result<Self> {
+        let config = match &ctx.resource_dir {
+            Some(dir) => {
+                let path = dir.join(RESOURCE_FILE);
+                let text = std::fs::read_to_string(&path).map_err(|e| {
+                    format!("cannot read the arm configuration {}: {e}", path.display())
+                })?;
+                ArmConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?
+            }
+            // No resources: a built-in arm whose description has the importer's GUID.
+            None => ArmConfig::presets()
+                .into_iter()
+                .find(|c| model_description(c).guid() == ctx.guid)
+                .ok_or_else(|| {
+                    format!(
+                        "no fmuResourceLocation given and no built-in arm has GUID {}",
+                        ctx.guid
+                    )
+                })?,
+        };
+        Ok(PlantFmu::from_config(config))
+    }
+
+    fn description(&self) -> &ModelDescription {
+        &self.md
+    }
+
+    fn initialize(&mut self, v: &mut Values, _time: f64) -> fmu_export::Result {
+        self.build_arm(v)?;
+        let (arm, _) = self.arm.as_ref().expect("just built");
+        for (lv, freqs) in self.links.iter().zip(arm.frequencies()) {
+            for (r, f) in lv.frequency.iter().zip(freqs) {
+                v.set_real(*r, f);
+            }
+        }
+        self.solver(v)?;
+        let y = self.state(v);
+        self.write_state(v, &y);
+        Ok(self.write_derived(v)?)
+    }
+
+    fn update_outputs(
+        &mut self,
+        v: &mut Values,
+        _time: f64,
+        requested: &[u32],
+    ) -> fmu_export::Result<bool> {
+        if self.derived_stale
+            && requested
+                .iter()
+                .any(|r| self.derived.get(*r as usize) == Some(&true))
+        {
+            if self.arm.is_none() {
+                self.build_arm(v)?;
+            }
+            self.write_derived(v)?;
+        }
+        Ok(!self.derived_stale)
+    }
+
+    fn invalidate(&mut self) {
+        self.derived_stale = true;
+    }
+
+    /// `[q'; q'']` from the state outputs and the torque: the right-hand side `do_step`
+    /// integrates, evaluated once.
+    fn derivatives(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
+        if self.arm.is_none() {
+            self.build_arm(v)?;
+        }
+        let u = self.torques(v);
+        let y = self.state(v);
+        let mut dy = DVector::zeros(y.len());
+        let (arm, ws) = self.arm.as_mut().expect("arm built");
+        ArmRhs {
+            arm,
+            ws,
+            u: &u,
+            friction: &self.friction,
+        }
+        .eval(time, &y, &mut dy)?;
+        for (r, x) in self.vrs.der.iter().zip(dy.iter()) {
+            v.set_real(*r, *x);
+        }
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> fmu_export::Result {
+        if self.arm.is_none() {
+            self.build_arm(v)?;
+        }
+        let solver = self.solver(v)?;
+        let len = self.md_state_len();
+        if self.y.len() != len {
+            self.y = DVector::zeros(len);
+        }
+        let mut y = std::mem::replace(&mut self.y, DVector::zeros(0));
+        self.read_state(v, &mut y);
+        let mut u = std::mem::take(&mut self.u);
+        self.read_torques(v, &mut u);
+        self.u = u;
+        let (arm, ws) = self.arm.as_mut().expect("arm built");
+        let mut rhs = ArmRhs {
+            arm,
+            ws,
+            u: &self.u,
+            friction: &self.friction,
+        };
+        let result = integrate_with(&mut rhs, &mut y, time, h, &solver, &mut self.scratch);
+        if result.is_ok() {
+            self.write_state(v, &y);
+        }
+        self.y = y;
+        result.map_err(solver_error)?;
+        self.derived_stale = true;
+        Ok(())
+    }
+
+    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> fmu_export::Result {
+        // The whole state lives in the variables; the arm is rebuilt from the restored
+        // parameters when next needed.
+        self.arm = None;
+        self.derived_stale = true;
+        Ok(())
+    }
+}

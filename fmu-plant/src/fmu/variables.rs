@@ -1,0 +1,159 @@
+//! The variable table of an arm FMU, declared once with `fmu_export::variables!`: the XML,
+//! the get/set dispatch and the documentation derive from it. Entries are in value-reference
+//! order; what later rounds added (derivatives, friction, gravity, strain gauges) comes after
+//! what was there, so that old references stay as they were.
+
+use crate::config::ArmConfig;
+use crate::parameters::ArmParameters;
+use model_description::{DefaultExperiment, ModelDescription, ScalarVariable};
+
+/// `solver.method` values.
+pub(super) const METHOD_RK4: i32 = 1;
+pub(super) const METHOD_DOPRI5: i32 = 2;
+pub(super) const METHOD_ROSENBROCK: i32 = 3;
+
+/// `der(x)` of every state `x` of the state vector `[q; q']` (joint angles, modal coordinates
+/// link by link, then their rates), in its order: `q'` depends on the rates, `q''` on every
+/// state and the torques.
+fn derivatives(
+    md: &mut ModelDescription,
+    (q, qd): (&[u32], &[u32]),
+    torque: &[u32],
+    joints: usize,
+) -> Vec<u32> {
+    let mut all: Vec<u32> = q.iter().chain(qd).copied().collect();
+    let states = all.clone();
+    all.extend(torque);
+    let mut der = Vec::with_capacity(states.len());
+    for (k, &state) in states.iter().enumerate() {
+        let (first, k) = (k < q.len(), k % q.len());
+        let name = md.variable(state).expect("declared").name.clone();
+        let unit = match (first, k < joints) {
+            (true, true) => "rad/s",
+            (true, false) => "m/s",
+            (false, true) => "rad/s2",
+            (false, false) => "m/s2",
+        };
+        let deps = if first { vec![qd[k]] } else { all.clone() };
+        let v = ScalarVariable::real(
+            &format!("der({name})"),
+            &format!("Time derivative of {name}"),
+        )
+        .derivative_of(state, deps)
+        .unit(unit);
+        der.push(md.add(v));
+    }
+    der
+}
+
+/// A tip's x, y and, for a flexible link, its deflection and deflection rate.
+pub(super) type Tip = (u32, u32, Option<(u32, u32)>);
+
+fn modes_of(c: &ArmConfig, i: usize) -> usize {
+    c.links[i - 1].modes
+}
+
+fmu_export::variables! {
+    /// Value references of every variable of an arm FMU.
+    pub(super) struct Vrs(c: &ArmConfig) {
+        torque[c.links.len()] = |i| real(
+            &format!("joint[{i}].torque"),
+            &format!("Torque of the motor at joint {i}, held over each step"),
+        ).input(0.0).unit("N.m"),
+        angle[c.links.len()] = |i| real(
+            &format!("joint[{i}].angle"),
+            &format!("Angle of joint {i}; its start value is the initial state"),
+        ).state_output(0.0).unit("rad"),
+        rate[c.links.len()] = |i| real(
+            &format!("joint[{i}].rate"),
+            &format!("Angular rate of joint {i}; its start value is the initial state"),
+        ).state_output(0.0).unit("rad/s"),
+        /// Per link: its modal coordinates and their rates.
+        modes: Vec<(Vec<u32>, Vec<u32>)>[c.links.len()] = |i| (
+            (1..=modes_of(c, i)).map(|j| real(
+                &format!("link[{i}].mode[{j}].q"),
+                &format!("Modal coordinate {j} of link {i} (shape normalised to the link mass)"),
+            ).state_output(0.0).unit("m")).collect::<Vec<_>>(),
+            (1..=modes_of(c, i)).map(|j| real(
+                &format!("link[{i}].mode[{j}].rate"),
+                &format!("Rate of modal coordinate {j} of link {i}"),
+            ).state_output(0.0).unit("m/s")).collect::<Vec<_>>(),
+        ),
+        /// Per link: tip x, y and, for a flexible link, the tip deflection and its rate.
+        tips: Vec<Tip>[c.links.len()] = |i| (
+            real(&format!("link[{i}].tip.x"), &format!("x of the tip of link {i} in the base frame"))
+                .output(vec![]).unit("m"),
+            real(&format!("link[{i}].tip.y"), &format!("y of the tip of link {i} in the base frame"))
+                .output(vec![]).unit("m"),
+            (modes_of(c, i) > 0).then(|| (
+                real(&format!("link[{i}].tip.deflection"), &format!("Tip deflection w(L) of link {i} in its own frame"))
+                    .output(vec![]).unit("m"),
+                real(&format!("link[{i}].tip.deflectionRate"), &format!("Rate of the tip deflection of link {i}: the tip velocity relative to the link's base frame"))
+                    .output(vec![]).unit("m/s"),
+            )),
+        ),
+        // The accelerometer reads the acceleration at the current state with the current
+        // torque: it depends directly on the torque inputs (in both interfaces).
+        acc_tangential = real(
+            "tip.acceleration.tangential",
+            "Acceleration of the last tip along the tip tangent, less gravity's component: what an accelerometer there reads",
+        ).output(torque.clone()).unit("m/s2"),
+        acc_normal = real(
+            "tip.acceleration.normal",
+            "Acceleration of the last tip normal to the tip tangent, less gravity's component",
+        ).output(torque.clone()).unit("m/s2"),
+        kinetic = real("energy.kinetic", "Kinetic energy of the arm").output(vec![]).unit("J"),
+        potential = real(
+            "energy.potential",
+            "Potential energy: elastic energy of the links plus, with gravity, the gravitational energy (zero with every mass at the base)",
+        ).output(vec![]).unit("J"),
+        arm: ArmParameters = |md| ArmParameters::declare(md, c, true, ""),
+        max_step = real("solver.maxStep", "Largest integrator step inside fmi2DoStep")
+            .tunable(1e-3).unit("s").positive(),
+        tolerance = real("solver.tolerance", "Relative and absolute error tolerance of the adaptive integrator")
+            .tunable(1e-6).positive(),
+        method = integer(
+            "solver.method",
+            "Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock (ROS2, finite-difference Jacobian) for stiff arms",
+        ).tunable(Value::Integer(METHOD_RK4)).min(1.0).max(3.0),
+        frequency: Vec<Vec<u32>>[c.links.len()] = |i| (1..=modes_of(c, i)).map(|j| real(
+            &format!("link[{i}].mode[{j}].frequency"),
+            &format!("Natural frequency of mode {j} of link {i} (clamped at its base)"),
+        ).calculated_parameter().unit("Hz")).collect::<Vec<_>>(),
+        /// Model Exchange: `der(x)` of the state vector `[q; q']`, in its order.
+        der: Vec<u32> = |md| {
+            let q: Vec<u32> = angle.iter().chain(modes.iter().flat_map(|m| &m.0)).copied().collect();
+            let qd: Vec<u32> = rate.iter().chain(modes.iter().flat_map(|m| &m.1)).copied().collect();
+            derivatives(md, (&q, &qd), &torque, c.links.len())
+        },
+        /// Joint friction (off by default: the papers' arms have none): viscous, Coulomb,
+        /// and the rate scale of the smoothed Coulomb friction.
+        friction: Vec<(u32, u32, u32)>[c.links.len()] = |i| (
+            real(&format!("joint[{i}].viscousFriction"), &format!("Viscous friction b of joint {i}: torque -b theta'"))
+                .fixed(0.0).unit("N.m.s/rad").min(0.0),
+            real(&format!("joint[{i}].coulombFriction"), &format!("Coulomb friction F_c of joint {i}: torque -F_c tanh(theta' / frictionVelocity)"))
+                .fixed(0.0).unit("N.m").min(0.0),
+            real(&format!("joint[{i}].frictionVelocity"), &format!("Rate scale v_s of joint {i}'s smoothed Coulomb friction (tanh)"))
+                .fixed(1e-3).unit("rad/s").positive(),
+        ),
+        gravity: (u32, u32) = |md| arm.declare_gravity(md, ""),
+        /// The strain gauge at the clamp of each flexible link.
+        root_moment: Vec<Option<u32>>[c.links.len()] = |i| (modes_of(c, i) > 0).then(|| real(
+            &format!("link[{i}].root.bendingMoment"),
+            &format!("Bending moment EI w''(0) at the clamp of link {i}, as a strain gauge there measures (positive when the link bends towards its frame's +y)"),
+        ).output(vec![]).unit("N.m")),
+    }
+}
+
+/// The variable table of the arm `c`, with its references.
+pub(super) fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
+    let mut md = ModelDescription::new(&c.model_identifier, &c.model_identifier, &c.description);
+    md.default_experiment = c.default_experiment.map(|e| DefaultExperiment {
+        start_time: 0.0,
+        stop_time: e.stop_time,
+        step_size: e.step_size,
+        tolerance: None,
+    });
+    let vrs = Vrs::declare(&mut md, c);
+    (md, vrs)
+}

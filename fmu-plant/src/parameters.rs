@@ -11,13 +11,55 @@ use model_description::{ModelDescription, ScalarVariable as Var, Value};
 pub const SHAPES_CLAMPED_FREE: i32 = 1;
 pub const SHAPES_CLAMPED_MASS: i32 = 2;
 
-#[derive(Clone, Debug)]
-struct LinkVrs {
-    length: u32,
-    mass_per_length: u32,
-    ei: Option<u32>,
-    damping_factor: Option<u32>,
-    mode_shapes: Option<u32>,
+/// A link's length, mass per length and, when flexible, its EI, damping factor and mode
+/// shapes.
+type LinkRefs = (u32, u32, Option<(u32, u32, u32)>);
+
+fn shapes_start(l: &crate::config::LinkConfig) -> i32 {
+    match l.mode_shapes {
+        ShapesConfig::ClampedFree => SHAPES_CLAMPED_FREE,
+        ShapesConfig::ClampedMass => SHAPES_CLAMPED_MASS,
+    }
+}
+
+fmu_export::variables! {
+    /// The parameters of an arm: with `flexible = false` its rigid version (a nominal model
+    /// for rigid-body control laws), only lengths, masses and inertias. `what` ends every
+    /// description (e.g. " (the controller's nominal model)").
+    #[derive(Clone, Debug)]
+    struct Refs(config: &ArmConfig, flexible: bool, what: &str) {
+        links: Vec<LinkRefs>[config.links.len()] = |i| {
+            let l = &config.links[i - 1];
+            (
+                real(&format!("link[{i}].length"), &format!("Length of link {i}{what}"))
+                    .fixed(l.length).unit("m").positive(),
+                real(&format!("link[{i}].massPerLength"), &format!("Mass per unit length of link {i}{what}"))
+                    .fixed(l.mass_per_length).unit("kg/m").positive(),
+                (flexible && l.modes > 0).then(|| (
+                    real(&format!("link[{i}].EI"), &format!("Flexural rigidity of link {i}{what}"))
+                        .fixed(l.ei.unwrap_or(0.0)).unit("N.m2").positive(),
+                    real(
+                        &format!("link[{i}].dampingFactor"),
+                        &format!("Modal damping of link {i}{what}: D_jj = dampingFactor * sqrt(K_jj)"),
+                    ).fixed(l.damping_factor).min(0.0),
+                    integer(
+                        &format!("link[{i}].modeShapes"),
+                        &format!("Assumed modes of link {i}{what}: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)"),
+                    ).fixed(shapes_start(l)).min(1.0).max(2.0),
+                )),
+            )
+        },
+        hub_mass[config.links.len()] = |i| real(&format!("hub[{i}].mass"), &format!("Mass of the hub at joint {i}{what}"))
+            .fixed(config.hubs[i - 1].mass).unit("kg").min(0.0),
+        hub_inertia[config.links.len()] = |i| real(
+            &format!("hub[{i}].inertia"),
+            &format!("Rotor inertia of the hub at joint {i}, turning with link {i}{what}"),
+        ).fixed(config.hubs[i - 1].inertia).unit("kg.m2").min(0.0),
+        payload_mass = real("payload.mass", &format!("Payload mass at the last tip{what}"))
+            .fixed(config.payload.mass).unit("kg").min(0.0),
+        payload_inertia = real("payload.inertia", &format!("Payload inertia about its centre, at the last tip{what}"))
+            .fixed(config.payload.inertia).unit("kg.m2").min(0.0),
+    }
 }
 
 /// Value references of an arm's parameters in one FMU's table.
@@ -26,11 +68,7 @@ pub struct ArmParameters {
     config: ArmConfig,
     /// false: the links are taken rigid (modes, EI and damping not declared).
     flexible: bool,
-    links: Vec<LinkVrs>,
-    hub_mass: Vec<u32>,
-    hub_inertia: Vec<u32>,
-    payload_mass: u32,
-    payload_inertia: u32,
+    refs: Refs,
     /// `gravity` and `gravityDirection`, when declared (see [`ArmParameters::declare_gravity`]).
     gravity: Option<(u32, u32)>,
 }
@@ -49,129 +87,10 @@ impl ArmParameters {
         flexible: bool,
         what: &str,
     ) -> Self {
-        let mut links = Vec::new();
-        for (k, l) in config.links.iter().enumerate() {
-            let i = k + 1;
-            let length = md.add(
-                Var::real(
-                    &format!("link[{i}].length"),
-                    &format!("Length of link {i}{what}"),
-                )
-                .fixed(real(l.length))
-                .unit("m")
-                .positive(),
-            );
-            let mass_per_length = md.add(
-                Var::real(
-                    &format!("link[{i}].massPerLength"),
-                    &format!("Mass per unit length of link {i}{what}"),
-                )
-                .fixed(real(l.mass_per_length))
-                .unit("kg/m")
-                .positive(),
-            );
-            let has_modes = flexible && l.modes > 0;
-            let ei = has_modes.then(|| {
-                md.add(
-                    Var::real(
-                        &format!("link[{i}].EI"),
-                        &format!("Flexural rigidity of link {i}{what}"),
-                    )
-                    .fixed(real(l.ei.unwrap_or(0.0)))
-                    .unit("N.m2")
-                    .positive(),
-                )
-            });
-            let damping_factor = has_modes.then(|| {
-                md.add(
-                    Var::real(
-                        &format!("link[{i}].dampingFactor"),
-                        &format!(
-                            "Modal damping of link {i}{what}: D_jj = dampingFactor * sqrt(K_jj)"
-                        ),
-                    )
-                    .fixed(real(l.damping_factor))
-                    .min(0.0),
-                )
-            });
-            let mode_shapes = has_modes.then(|| {
-                let start = match l.mode_shapes {
-                    ShapesConfig::ClampedFree => SHAPES_CLAMPED_FREE,
-                    ShapesConfig::ClampedMass => SHAPES_CLAMPED_MASS,
-                };
-                md.add(
-                    Var::integer(
-                        &format!("link[{i}].modeShapes"),
-                        &format!("Assumed modes of link {i}{what}: 1 = clamped-free, 2 = clamped-mass (tip loaded by everything distal)"),
-                    )
-                    .fixed(Value::Integer(start))
-                    .min(1.0)
-                    .max(2.0),
-                )
-            });
-            links.push(LinkVrs {
-                length,
-                mass_per_length,
-                ei,
-                damping_factor,
-                mode_shapes,
-            });
-        }
-        let n = config.links.len();
-        let hub_mass = (1..=n)
-            .map(|i| {
-                md.add(
-                    Var::real(
-                        &format!("hub[{i}].mass"),
-                        &format!("Mass of the hub at joint {i}{what}"),
-                    )
-                    .fixed(real(config.hubs[i - 1].mass))
-                    .unit("kg")
-                    .min(0.0),
-                )
-            })
-            .collect();
-        let hub_inertia = (1..=n)
-            .map(|i| {
-                md.add(
-                    Var::real(
-                        &format!("hub[{i}].inertia"),
-                        &format!(
-                            "Rotor inertia of the hub at joint {i}, turning with link {i}{what}"
-                        ),
-                    )
-                    .fixed(real(config.hubs[i - 1].inertia))
-                    .unit("kg.m2")
-                    .min(0.0),
-                )
-            })
-            .collect();
-        let payload_mass = md.add(
-            Var::real(
-                "payload.mass",
-                &format!("Payload mass at the last tip{what}"),
-            )
-            .fixed(real(config.payload.mass))
-            .unit("kg")
-            .min(0.0),
-        );
-        let payload_inertia = md.add(
-            Var::real(
-                "payload.inertia",
-                &format!("Payload inertia about its centre, at the last tip{what}"),
-            )
-            .fixed(real(config.payload.inertia))
-            .unit("kg.m2")
-            .min(0.0),
-        );
         ArmParameters {
             config: config.clone(),
             flexible,
-            links,
-            hub_mass,
-            hub_inertia,
-            payload_mass,
-            payload_inertia,
+            refs: Refs::declare(md, config, flexible, what),
             gravity: None,
         }
     }
@@ -206,20 +125,16 @@ impl ArmParameters {
     /// The arm the current parameter values describe.
     pub fn read(&self, v: &Values) -> Result<ArmParams, String> {
         let mut p = self.config.params();
-        for (lp, lv) in p.links.iter_mut().zip(&self.links) {
-            lp.length = v.real(lv.length);
-            lp.mass_per_length = v.real(lv.mass_per_length);
+        for (lp, &(length, mass_per_length, modal)) in p.links.iter_mut().zip(&self.refs.links) {
+            lp.length = v.real(length);
+            lp.mass_per_length = v.real(mass_per_length);
             if !self.flexible {
                 lp.modes = 0;
             }
-            if let Some(vr) = lv.ei {
-                lp.ei = v.real(vr);
-            }
-            if let Some(vr) = lv.damping_factor {
-                lp.damping_factor = v.real(vr);
-            }
-            if let Some(vr) = lv.mode_shapes {
-                lp.shapes = match v.integer(vr) {
+            if let Some((ei, damping_factor, mode_shapes)) = modal {
+                lp.ei = v.real(ei);
+                lp.damping_factor = v.real(damping_factor);
+                lp.shapes = match v.integer(mode_shapes) {
                     SHAPES_CLAMPED_FREE => ModeShapes::ClampedFree,
                     SHAPES_CLAMPED_MASS => ModeShapes::ClampedMass,
                     other => return Err(format!("modeShapes must be 1 or 2, got {other}")),
@@ -228,13 +143,13 @@ impl ArmParameters {
         }
         for (k, h) in p.hubs.iter_mut().enumerate() {
             *h = Body {
-                mass: v.real(self.hub_mass[k]),
-                inertia: v.real(self.hub_inertia[k]),
+                mass: v.real(self.refs.hub_mass[k]),
+                inertia: v.real(self.refs.hub_inertia[k]),
             };
         }
         p.payload = Body {
-            mass: v.real(self.payload_mass),
-            inertia: v.real(self.payload_inertia),
+            mass: v.real(self.refs.payload_mass),
+            inertia: v.real(self.refs.payload_inertia),
         };
         if let Some((magnitude, direction)) = self.gravity {
             let (g, dir) = (v.real(magnitude), v.real(direction));

@@ -340,7 +340,7 @@ impl InversionFeedforward {
         }
         let mut q = DVector::zeros(arm.ndof());
         q.rows_mut(0, nj).copy_from_slice(&self.theta0);
-        arm.mass_and_bias(&q, &DVector::zeros(arm.ndof()), &mut ws);
+        arm.mass_and_bias(q.as_slice(), DVector::zeros(arm.ndof()).as_slice(), &mut ws);
         let b_dd = ws.b.view((nj, nj), (m, m)).diagonal();
         let b_td = ws.b.view((0, nj), (nj, m)).into_owned();
         let (k, d) = arm.stiffness_and_damping();

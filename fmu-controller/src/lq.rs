@@ -96,14 +96,14 @@ pub fn linearise(
     q.rows_mut(0, nj).copy_from_slice(theta_f);
     let zero = DVector::zeros(n);
     let mut ws = Workspace::new(&arm);
-    arm.mass_and_bias(&q, &zero, &mut ws);
+    arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws);
     let m = ws.b.clone();
     let chol = m.cholesky().ok_or("B(q_f) is not positive definite")?;
     let (k, d) = arm.stiffness_and_damping();
     // Inner-loop inertia D(theta_f) of the rigid nominal model.
     let mut rws = Workspace::new(&rigid);
     let qr = DVector::from_column_slice(theta_f);
-    rigid.mass_and_bias(&qr, &DVector::zeros(nj), &mut rws);
+    rigid.mass_and_bias(qr.as_slice(), DVector::zeros(nj).as_slice(), &mut rws);
     let mut dn = rws.b.clone();
     if scaling == Scaling::Printed {
         if nj != 2 {

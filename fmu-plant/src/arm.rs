@@ -322,12 +322,7 @@ impl Arm {
     /// cross term). One pass over B per link instead of a dozen rank-one updates; plain slice
     /// loops, because nalgebra's dynamically sized operations cost more than the arithmetic
     /// on vectors of 4-24 entries (docs/performance.md).
-    pub fn mass_and_bias(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &mut Workspace) {
-        self.mass_and_bias_slices(q.as_slice(), qd.as_slice(), ws)
-    }
-
-    /// [`Arm::mass_and_bias`] on slices of `q` and `q'`.
-    pub fn mass_and_bias_slices(&self, q: &[f64], qd: &[f64], ws: &mut Workspace) {
+    pub fn mass_and_bias(&self, q: &[f64], qd: &[f64], ws: &mut Workspace) {
         // The papers' arms (4 and 6 coordinates; 2 for the rigid nominal of the inner loop)
         // get a copy of the code with the size a constant, which the compiler unrolls; every
         // other size runs the same code with the size a variable.
@@ -353,168 +348,55 @@ impl Arm {
             ..
         } = ws;
         // Sliced to the size, so that the compiler sees every index in range.
-        let b = &mut b.as_mut_slice()[..n * n]; // column-major; the lower triangle until the end
-        let h = &mut h.as_mut_slice()[..n];
-        let a = &mut a.as_mut_slice()[..n];
-        let jo0 = &mut jo0.as_mut_slice()[..n];
-        let jo1 = &mut jo1.as_mut_slice()[..n];
-        b.fill(0.0);
-        h.fill(0.0);
+        let mut f = Frame {
+            b: &mut b.as_mut_slice()[..n * n], // column-major; the lower triangle until the end
+            h: &mut h.as_mut_slice()[..n],
+            a: &mut a.as_mut_slice()[..n],
+            jo0: &mut jo0.as_mut_slice()[..n],
+            jo1: &mut jo1.as_mut_slice()[..n],
+            n,
+            al0: 0.0,
+            al1: 0.0,
+        };
+        f.b.fill(0.0);
+        f.h.fill(0.0);
         // a: gradient of the current frame's absolute angle with respect to q (constant).
-        a.fill(0.0);
-        a[0] = 1.0;
+        f.a.fill(0.0);
+        f.a[0] = 1.0;
         // Jacobian rows of the frame origin, and its velocity-product acceleration, both
         // expressed in the current frame.
-        jo0.fill(0.0);
-        jo1.fill(0.0);
-        let (mut al0, mut al1) = (0.0, 0.0);
-        let nj = self.links.len();
-        let last = nj - 1;
+        f.jo0.fill(0.0);
+        f.jo1.fill(0.0);
+        let last = self.links.len() - 1;
         for (i, link) in self.links.iter().enumerate() {
-            let om = dot(a, qd);
-            let om2 = om * om;
-            let (m, s1, s2, l) = (link.mass, link.s1, link.s2, link.params.length);
-            let mu = link.mode_count();
-            let off = link.offset;
-            let support = link.support.as_slice();
+            let om = dot(f.a, qd);
             // What the tip of link i carries: the next hub's mass, or the payload.
             let (tm, ip) = if i == last {
                 (self.payload.mass, self.payload.inertia)
             } else {
                 (self.hubs[i + 1].mass, 0.0)
             };
-            // Modal quantities of this link (all zero for a rigid link).
-            let (mut cd, mut vd, mut dmd, mut cdd, mut dmdd, mut wl, mut wld, mut sl) =
-                (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-            let modes = match &link.modes {
-                None => None,
-                Some(md) => {
-                    let d = &q[off..off + mu];
-                    let dd = &qd[off..off + mu];
-                    let mdel = &mut mdel.as_mut_slice()[..mu];
-                    let mm = md.mass.as_slice();
-                    for (j, x) in mdel.iter_mut().enumerate() {
-                        *x = dot(&mm[j * mu..(j + 1) * mu], d); // M symmetric: column j = row j
-                    }
-                    let (c, v) = (md.c.as_slice(), md.v.as_slice());
-                    let (phi, dphi) = (md.tip.as_slice(), md.tip_slope.as_slice());
-                    cd = dot(c, d);
-                    vd = dot(v, d);
-                    dmd = dot(d, mdel);
-                    cdd = dot(c, dd);
-                    dmdd = dot(mdel, dd);
-                    wl = dot(phi, d);
-                    wld = dot(phi, dd);
-                    sl = dot(dphi, d);
-                    Some((mm, c, v, phi, dphi, &*mdel))
-                }
-            };
-            // The link's inertia in the basis G = (jo0, jo1, a). A point at abscissa x has
-            // local Jacobian rows jo0 - w(x) a (tangential), jo1 + x a + E' phi(x) (normal);
-            // the tip mass sits at x = L, the rotors turn with a (hub i) and with the tip's
-            // tangent a + E' phi'(L) (payload).
-            let m00 = m + tm;
-            let m11 = m + tm;
-            let m02 = -cd - tm * wl;
-            let m12 = s1 + tm * l;
-            let m22 = self.hubs[i].inertia + s2 + dmd + tm * (wl * wl + l * l) + ip;
-            let (g0, g1, g2) = (&*jo0, &*jo1, &*a);
-            for (ci, &c) in support.iter().enumerate() {
-                let (x0, x1, x2) = (g0[c], g1[c], g2[c]);
-                let p0 = m00 * x0 + m02 * x2;
-                let p1 = m11 * x1 + m12 * x2;
-                let p2 = m02 * x0 + m12 * x1 + m22 * x2;
-                let col = &mut b[c * n..(c + 1) * n];
-                // The rows at or below c: the support is ascending.
-                for &r in &support[ci..] {
-                    col[r] += g0[r] * p0 + g1[r] * p1 + g2[r] * p2;
-                }
-            }
-            // Velocity-product accelerations of the point at x in frame i:
-            //   (al0 - x om^2 - 2 om w'(x), al1 - w(x) om^2)   (w' here the time rate),
-            // and of the tip; h = int J' (that) dm, in the same basis.
-            let at0 = al0 - l * om2 - 2.0 * om * wld;
-            let at1 = al1 - wl * om2;
-            let f0 = m * al0 - s1 * om2 - 2.0 * om * cdd;
-            let f1 = m * al1 - om2 * cd;
-            let e2 = (s1 * al1 - om2 * vd) - (cd * al0 - om2 * vd - 2.0 * om * dmdd);
-            let mut h0 = f0 + tm * at0;
-            let mut h1 = f1 + tm * at1;
-            let mut h2 = e2 + tm * (l * at1 - wl * at0);
-            // Gravity (gx, gy) in frame i: the generalised force is -int J' g dm, with the
-            // same first moments as the inertia above.
-            let grav = self.gravity.map(|g| {
-                let (s, c) = sincos(dot(a, q));
+            let (sums, modes) = modal_sums(link, q, qd, mdel.as_mut_slice());
+            f.add_inertia(link, self.hubs[i].inertia, (tm, ip), &sums);
+            let g = self.gravity.map(|g| {
+                let (s, c) = sincos(dot(f.a, q));
                 (c * g[0] + s * g[1], c * g[1] - s * g[0])
             });
-            let (gx, gy) = grav.unwrap_or((0.0, 0.0));
-            if grav.is_some() {
-                h0 -= (m + tm) * gx;
-                h1 -= (m + tm) * gy;
-                h2 += (cd + tm * wl) * gx - (s1 + tm * l) * gy;
-            }
-            for &k in support {
-                h[k] += h0 * jo0[k] + h1 * jo1[k] + h2 * a[k];
-            }
-            if let Some((mm, cv, vv, phi, dphi, mdel)) = modes {
-                // The link's own modal rows: the modal mass block, and their coupling to G
-                // (coefficients on jo1 and a; the modal rows are disjoint from G's support,
-                // which is every proximal coordinate, so these are below the diagonal).
-                for j in 0..mu {
-                    let r = off + j;
-                    let x1 = cv[j] + tm * phi[j];
-                    let x2 = vv[j] + tm * l * phi[j] + ip * dphi[j];
-                    for &c in support {
-                        b[c * n + r] += x1 * jo1[c] + x2 * a[c];
-                    }
-                    for k in 0..=j {
-                        b[(off + k) * n + r] +=
-                            mm[k * mu + j] + tm * phi[j] * phi[k] + ip * dphi[j] * dphi[k];
-                    }
-                    h[r] += (al1 - gy) * cv[j] - om2 * mdel[j] + tm * (at1 - gy) * phi[j];
-                }
+            let (at0, at1) = f.add_bias(link, om, tm, &sums, g);
+            if let Some(m) = &modes {
+                f.add_modal_rows(link, (tm, ip), om, (at1, g.map_or(0.0, |g| g.1)), m);
             }
             if i == last {
-                let (j0, j1) = (
-                    &mut tip.j0.as_mut_slice()[..n],
-                    &mut tip.j1.as_mut_slice()[..n],
-                );
-                for k in 0..n {
-                    j0[k] = jo0[k] - wl * a[k];
-                    j1[k] = jo1[k] + l * a[k];
-                }
-                if let Some((.., phi, _, _)) = modes {
-                    for (x, p) in j1[off..off + mu].iter_mut().zip(phi) {
-                        *x += p;
-                    }
-                }
-                tip.a0 = at0;
-                tip.a1 = at1;
-                tip.slope = sl;
-                tip.g = (gx, gy);
+                f.tip(link, tip, sums.wl, modes.as_ref().map(|m| m.phi));
+                (tip.a0, tip.a1, tip.slope) = (at0, at1, sums.sl);
+                tip.g = g.unwrap_or((0.0, 0.0));
                 break;
             }
-            // Into frame i+1, rotated by theta_{i+1} + w_i'(L_i) from frame i: the tip's
-            // Jacobian rows (jo0 - w(L) a, jo1 + L a + E' phi(L)) rotated, and its angle.
-            // One argument reduction for both (the same kernels as `sin` and `cos`).
-            let (s, c) = sincos(q[i + 1] + sl);
-            for &k in support {
-                let t0 = jo0[k] - wl * a[k];
-                let t1 = jo1[k] + l * a[k];
-                jo0[k] = c * t0 + s * t1;
-                jo1[k] = c * t1 - s * t0;
-            }
-            if let Some((.., phi, dphi, _)) = modes {
-                for j in 0..mu {
-                    jo0[off + j] += s * phi[j];
-                    jo1[off + j] += c * phi[j];
-                    a[off + j] += dphi[j];
-                }
-            }
-            a[i + 1] += 1.0;
-            (al0, al1) = (c * at0 + s * at1, c * at1 - s * at0);
+            f.next_frame(link, q[i + 1] + sums.sl, &sums, modes.as_ref(), (at0, at1));
+            f.a[i + 1] += 1.0;
         }
         // B is symmetric: mirror the lower triangle.
+        let b = f.b;
         for c in 0..n {
             for r in c + 1..n {
                 b[r * n + c] = b[c * n + r];
@@ -542,34 +424,10 @@ impl Arm {
         }
     }
 
-    /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` (`L D L'`: B is symmetric
-    /// positive definite but poorly conditioned, so no explicit inverse).
+    /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` into `out` (`L D L'`: B is
+    /// symmetric positive definite but poorly conditioned, so no explicit inverse), allocating
+    /// nothing.
     pub fn accelerations(
-        &self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        u: &[f64],
-        ws: &mut Workspace,
-    ) -> Result<DVector<f64>, String> {
-        let mut out = DVector::zeros(self.ndof);
-        self.accelerations_into(q, qd, u, ws, &mut out)?;
-        Ok(out)
-    }
-
-    /// [`Arm::accelerations`] into `out`, allocating nothing.
-    pub fn accelerations_into(
-        &self,
-        q: &DVector<f64>,
-        qd: &DVector<f64>,
-        u: &[f64],
-        ws: &mut Workspace,
-        out: &mut DVector<f64>,
-    ) -> Result<(), String> {
-        self.accelerations_slices(q.as_slice(), qd.as_slice(), u, ws, out.as_mut_slice())
-    }
-
-    /// [`Arm::accelerations`] on slices, into `out`, allocating nothing.
-    pub fn accelerations_slices(
         &self,
         q: &[f64],
         qd: &[f64],
@@ -578,7 +436,7 @@ impl Arm {
         out: &mut [f64],
     ) -> Result<(), String> {
         let n = self.ndof;
-        self.mass_and_bias_slices(q, qd, ws);
+        self.mass_and_bias(q, qd, ws);
         self.elastic_into(q, qd, out);
         for (k, (o, h)) in out.iter_mut().zip(ws.h.iter()).enumerate() {
             *o = u.get(k).copied().unwrap_or(0.0) - (*o + h);
@@ -768,7 +626,7 @@ impl Arm {
     ) -> Result<(), String> {
         let (n, nj) = (self.ndof, self.joints());
         let m = n - nj;
-        self.mass_and_bias_slices(q, qd, ws);
+        self.mass_and_bias(q, qd, ws);
         let b = ws.b.as_slice(); // column-major: B[r, c] = b[c n + r]
         let z = ws.z.as_mut_slice();
         self.elastic_into(q, qd, z);
@@ -812,7 +670,7 @@ impl Arm {
     ) -> Result<(DVector<f64>, DMatrix<f64>), String> {
         let nj = self.joints();
         let m = self.ndof - nj;
-        self.mass_and_bias(q, qd, ws);
+        self.mass_and_bias(q.as_slice(), qd.as_slice(), ws);
         let a = DVector::from_column_slice(a);
         let b = &ws.b;
         let btt = b.view((0, 0), (nj, nj)).into_owned();
@@ -885,8 +743,233 @@ impl ode::Rhs for ArmRhs<'_> {
             }
             &torque
         };
-        let result = self.arm.accelerations_slices(q, qd, u, self.ws, dqd);
+        let result = self.arm.accelerations(q, qd, u, self.ws, dqd);
         self.ws.torque = torque;
         result.map_err(|e| format!("at t = {t}: {e}"))
+    }
+}
+
+/// The modal sums of one link at `(q, q')` (all zero for a rigid link): `c'd`, `v'd`,
+/// `d'Md`, `c'd'`, `(Md)'d'`, the tip deflection `w(L)`, its rate and the tip slope.
+#[derive(Clone, Copy, Default)]
+struct ModalSums {
+    cd: f64,
+    vd: f64,
+    dmd: f64,
+    cdd: f64,
+    dmdd: f64,
+    wl: f64,
+    wld: f64,
+    sl: f64,
+}
+
+/// A flexible link's modal integrals and `M delta`, as `mass_and_bias` reads them.
+struct ModalRefs<'a> {
+    mm: &'a [f64],
+    c: &'a [f64],
+    v: &'a [f64],
+    phi: &'a [f64],
+    dphi: &'a [f64],
+    mdel: &'a [f64],
+}
+
+#[inline(always)]
+fn modal_sums<'a>(
+    link: &'a Link,
+    q: &[f64],
+    qd: &[f64],
+    mdel: &'a mut [f64],
+) -> (ModalSums, Option<ModalRefs<'a>>) {
+    let Some(md) = &link.modes else {
+        return (ModalSums::default(), None);
+    };
+    let (off, mu) = (link.offset, link.mode_count());
+    let d = &q[off..off + mu];
+    let dd = &qd[off..off + mu];
+    let mdel = &mut mdel[..mu];
+    let mm = md.mass.as_slice();
+    for (j, x) in mdel.iter_mut().enumerate() {
+        *x = dot(&mm[j * mu..(j + 1) * mu], d); // M symmetric: column j = row j
+    }
+    let (c, v) = (md.c.as_slice(), md.v.as_slice());
+    let (phi, dphi) = (md.tip.as_slice(), md.tip_slope.as_slice());
+    let sums = ModalSums {
+        cd: dot(c, d),
+        vd: dot(v, d),
+        dmd: dot(d, mdel),
+        cdd: dot(c, dd),
+        dmdd: dot(mdel, dd),
+        wl: dot(phi, d),
+        wld: dot(phi, dd),
+        sl: dot(dphi, d),
+    };
+    let refs = ModalRefs {
+        mm,
+        c,
+        v,
+        phi,
+        dphi,
+        mdel: &*mdel,
+    };
+    (sums, Some(refs))
+}
+
+/// The frame of the current link while `mass_and_bias` walks the chain: `B` and `h` being
+/// summed, the frame's Jacobian rows `G = (jo0, jo1, a)` and its velocity-product
+/// acceleration `(al0, al1)`, all in the frame's own axes.
+struct Frame<'w> {
+    b: &'w mut [f64],
+    h: &'w mut [f64],
+    a: &'w mut [f64],
+    jo0: &'w mut [f64],
+    jo1: &'w mut [f64],
+    n: usize,
+    al0: f64,
+    al1: f64,
+}
+
+impl Frame<'_> {
+    /// The link's inertia in the basis G: a point at abscissa x has local Jacobian rows
+    /// jo0 - w(x) a (tangential), jo1 + x a + E' phi(x) (normal); the tip mass `tm` sits at
+    /// x = L, the rotors turn with a (hub i, inertia `hub`) and with the tip's tangent
+    /// a + E' phi'(L) (payload, `ip`). Adds `G' M_i G` over the link's support.
+    #[inline(always)]
+    fn add_inertia(&mut self, link: &Link, hub: f64, (tm, ip): (f64, f64), s: &ModalSums) {
+        let (m, s1, s2, l) = (link.mass, link.s1, link.s2, link.params.length);
+        let m00 = m + tm;
+        let m11 = m + tm;
+        let m02 = -s.cd - tm * s.wl;
+        let m12 = s1 + tm * l;
+        let m22 = hub + s2 + s.dmd + tm * (s.wl * s.wl + l * l) + ip;
+        let (g0, g1, g2, n) = (&*self.jo0, &*self.jo1, &*self.a, self.n);
+        let support = link.support.as_slice();
+        for (ci, &c) in support.iter().enumerate() {
+            let (x0, x1, x2) = (g0[c], g1[c], g2[c]);
+            let p0 = m00 * x0 + m02 * x2;
+            let p1 = m11 * x1 + m12 * x2;
+            let p2 = m02 * x0 + m12 * x1 + m22 * x2;
+            let col = &mut self.b[c * n..(c + 1) * n];
+            // The rows at or below c: the support is ascending.
+            for &r in &support[ci..] {
+                col[r] += g0[r] * p0 + g1[r] * p1 + g2[r] * p2;
+            }
+        }
+    }
+
+    /// Velocity-product accelerations of the point at x in frame i:
+    ///   (al0 - x om^2 - 2 om w'(x), al1 - w(x) om^2)   (w' here the time rate),
+    /// and of the tip, which it returns; h = int J' (that) dm, in the same basis. Gravity
+    /// `g` = (gx, gy) in frame i: the generalised force is -int J' g dm, with the same first
+    /// moments as the inertia.
+    #[inline(always)]
+    fn add_bias(
+        &mut self,
+        link: &Link,
+        om: f64,
+        tm: f64,
+        s: &ModalSums,
+        g: Option<(f64, f64)>,
+    ) -> (f64, f64) {
+        let (m, s1, l) = (link.mass, link.s1, link.params.length);
+        let om2 = om * om;
+        let (al0, al1) = (self.al0, self.al1);
+        let at0 = al0 - l * om2 - 2.0 * om * s.wld;
+        let at1 = al1 - s.wl * om2;
+        let f0 = m * al0 - s1 * om2 - 2.0 * om * s.cdd;
+        let f1 = m * al1 - om2 * s.cd;
+        let e2 = (s1 * al1 - om2 * s.vd) - (s.cd * al0 - om2 * s.vd - 2.0 * om * s.dmdd);
+        let mut h0 = f0 + tm * at0;
+        let mut h1 = f1 + tm * at1;
+        let mut h2 = e2 + tm * (l * at1 - s.wl * at0);
+        if let Some((gx, gy)) = g {
+            h0 -= (m + tm) * gx;
+            h1 -= (m + tm) * gy;
+            h2 += (s.cd + tm * s.wl) * gx - (s1 + tm * l) * gy;
+        }
+        for &k in &link.support {
+            self.h[k] += h0 * self.jo0[k] + h1 * self.jo1[k] + h2 * self.a[k];
+        }
+        (at0, at1)
+    }
+
+    /// The link's own modal rows: the modal mass block, and their coupling to G
+    /// (coefficients on jo1 and a; the modal rows are disjoint from G's support, which is
+    /// every proximal coordinate, so these are below the diagonal). `at1` is the tip's normal
+    /// velocity-product acceleration, `gy` gravity's normal component.
+    #[inline(always)]
+    fn add_modal_rows(
+        &mut self,
+        link: &Link,
+        (tm, ip): (f64, f64),
+        om: f64,
+        (at1, gy): (f64, f64),
+        m: &ModalRefs,
+    ) {
+        let (off, mu, n, l) = (link.offset, link.mode_count(), self.n, link.params.length);
+        let om2 = om * om;
+        for j in 0..mu {
+            let r = off + j;
+            let x1 = m.c[j] + tm * m.phi[j];
+            let x2 = m.v[j] + tm * l * m.phi[j] + ip * m.dphi[j];
+            for &c in &link.support {
+                self.b[c * n + r] += x1 * self.jo1[c] + x2 * self.a[c];
+            }
+            for k in 0..=j {
+                self.b[(off + k) * n + r] +=
+                    m.mm[k * mu + j] + tm * m.phi[j] * m.phi[k] + ip * m.dphi[j] * m.dphi[k];
+            }
+            self.h[r] += (self.al1 - gy) * m.c[j] - om2 * m.mdel[j] + tm * (at1 - gy) * m.phi[j];
+        }
+    }
+
+    /// The last link's tip: its Jacobian rows `(jo0 - w(L) a, jo1 + L a + E' phi(L))`.
+    #[inline(always)]
+    fn tip(&self, link: &Link, tip: &mut TipJacobian, wl: f64, phi: Option<&[f64]>) {
+        let (n, l, off) = (self.n, link.params.length, link.offset);
+        let (j0, j1) = (
+            &mut tip.j0.as_mut_slice()[..n],
+            &mut tip.j1.as_mut_slice()[..n],
+        );
+        for k in 0..n {
+            j0[k] = self.jo0[k] - wl * self.a[k];
+            j1[k] = self.jo1[k] + l * self.a[k];
+        }
+        if let Some(phi) = phi {
+            for (x, p) in j1[off..off + phi.len()].iter_mut().zip(phi) {
+                *x += p;
+            }
+        }
+    }
+
+    /// Into frame i+1, rotated by `angle` = theta_{i+1} + w_i'(L_i) from frame i: the tip's
+    /// Jacobian rows (jo0 - w(L) a, jo1 + L a + E' phi(L)) rotated, its angle's gradient, and
+    /// its velocity-product acceleration `(at0, at1)`. One argument reduction for both (the
+    /// same kernels as `sin` and `cos`).
+    #[inline(always)]
+    fn next_frame(
+        &mut self,
+        link: &Link,
+        angle: f64,
+        s: &ModalSums,
+        modes: Option<&ModalRefs>,
+        (at0, at1): (f64, f64),
+    ) {
+        let (sn, c) = sincos(angle);
+        let l = link.params.length;
+        for &k in &link.support {
+            let t0 = self.jo0[k] - s.wl * self.a[k];
+            let t1 = self.jo1[k] + l * self.a[k];
+            self.jo0[k] = c * t0 + sn * t1;
+            self.jo1[k] = c * t1 - sn * t0;
+        }
+        if let Some(m) = modes {
+            let off = link.offset;
+            for j in 0..m.phi.len() {
+                self.jo0[off + j] += sn * m.phi[j];
+                self.jo1[off + j] += c * m.phi[j];
+                self.a[off + j] += m.dphi[j];
+            }
+        }
+        (self.al0, self.al1) = (c * at0 + sn * at1, c * at1 - sn * at0);
     }
 }

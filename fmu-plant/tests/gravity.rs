@@ -92,7 +92,7 @@ fn gravity_forces_are_the_gradient_of_the_potential() {
         let zero = DVector::zeros(n);
         for seed in 1..6 {
             let q = configuration(&arm, seed);
-            arm.mass_and_bias(&q, &zero, &mut ws);
+            arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws);
             let eps = 1e-6;
             let grad = DVector::from_fn(n, |k, _| {
                 let (mut qp, mut qm) = (q.clone(), q.clone());
@@ -123,7 +123,7 @@ fn energy_is_conserved_with_gravity() {
         let energy = |y: &DVector<f64>| {
             let (q, qd) = (y.rows(0, n).into_owned(), y.rows(n, n).into_owned());
             let mut ws = Workspace::new(&arm);
-            arm.mass_and_bias(&q, &qd, &mut ws);
+            arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
             let (t, v) = arm.energies(&q, &qd, &ws);
             (t, v)
         };
@@ -167,7 +167,7 @@ fn static_equilibrium(arm: &Arm, theta: &[f64]) -> (DVector<f64>, Vec<f64>) {
     let mut q = DVector::zeros(n);
     q.rows_mut(0, nj).copy_from_slice(theta);
     for _ in 0..100 {
-        arm.mass_and_bias(&q, &zero, &mut ws);
+        arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws);
         let next = -chol.solve(&ws.h.rows(nj, n - nj).into_owned());
         let change = (&next - q.rows(nj, n - nj)).abs().max();
         q.rows_mut(nj, n - nj).copy_from(&next);
@@ -175,7 +175,7 @@ fn static_equilibrium(arm: &Arm, theta: &[f64]) -> (DVector<f64>, Vec<f64>) {
             break;
         }
     }
-    arm.mass_and_bias(&q, &zero, &mut ws);
+    arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws);
     let residual = ws.h.rows(nj, n - nj) + k.view((nj, nj), (n - nj, n - nj)) * q.rows(nj, n - nj);
     assert!(residual.abs().max() < 1e-12, "not converged: {residual}");
     (q, ws.h.rows(0, nj).iter().copied().collect())

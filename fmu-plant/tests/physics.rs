@@ -99,7 +99,7 @@ fn energy_and_momentum(arm: &Arm, y: &DVector<f64>) -> (f64, f64) {
     let q = y.rows(0, n).into_owned();
     let qd = y.rows(n, n).into_owned();
     let mut ws = Workspace::new(arm);
-    arm.mass_and_bias(&q, &qd, &mut ws);
+    arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
     let (t, v) = arm.energies(&q, &qd, &ws);
     // theta_1 turns the whole arm about the base, so dT/dtheta_1' is the angular momentum.
     (t + v, (&ws.b * &qd)[0])
@@ -112,7 +112,7 @@ fn inertia_matrix_is_symmetric_positive_definite() {
         let mut ws = Workspace::new(&arm);
         for seed in 0..20 {
             let (q, qd) = state(&arm, seed);
-            arm.mass_and_bias(&q, &qd, &mut ws);
+            arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
             let b = &ws.b;
             assert!((b - b.transpose()).abs().max() < 1e-14 * b.abs().max());
             let eig = b.clone().symmetric_eigen().eigenvalues;
@@ -131,7 +131,7 @@ fn velocity_terms_are_the_christoffel_terms_of_b() {
         let mut ws = Workspace::new(&arm);
         let zero = DVector::zeros(n);
         let b_at = |q: &DVector<f64>, ws: &mut Workspace| {
-            arm.mass_and_bias(q, &zero, ws);
+            arm.mass_and_bias(q.as_slice(), zero.as_slice(), ws);
             ws.b.clone()
         };
         for seed in 0..5 {
@@ -154,7 +154,7 @@ fn velocity_terms_are_the_christoffel_terms_of_b() {
                     }
                 }
             }
-            arm.mass_and_bias(&q, &qd, &mut ws);
+            arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
             let err = (&ws.h - &expected).abs().max();
             assert!(
                 err < 1e-7 * (1.0 + expected.abs().max()),
@@ -222,7 +222,7 @@ fn rigid_flexible_inertia_matches_khorrami_appendix() {
     let mut ws = Workspace::new(&arm);
     for seed in 0..10 {
         let (q, qd) = state(&arm, 200 + seed);
-        arm.mass_and_bias(&q, &qd, &mut ws);
+        arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
         let (c2, s2) = (q[1].cos(), q[1].sin());
         let eta = q.rows(2, pm);
         let sum_eta_phi: f64 = (0..pm).map(|j| eta[j] * one_phi[j]).sum();
@@ -274,7 +274,7 @@ fn rigid_limit_is_the_textbook_two_link_arm() {
     let (jh1, jh2, jp) = (p.hubs[0].inertia, p.hubs[1].inertia, p.payload.inertia);
     for seed in 0..10 {
         let (q, qd) = state(&arm, 300 + seed);
-        arm.mass_and_bias(&q, &qd, &mut ws);
+        arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
         let c2 = q[1].cos();
         // link 2 (centre at l2/2, inertia m2 l2^2/12) plus payload at l2 from joint 2
         let a = m2 * l2 * l2 / 3.0 + mp * l2 * l2 + jh2 + jp;
@@ -361,7 +361,15 @@ fn inversion_torque_produces_the_requested_joint_accelerations() {
                 assert!((uk - u1k).abs() < 1e-12 * (1.0 + uk.abs()), "{uk} vs {u1k}");
             }
             for torque in [u.as_slice(), &u1] {
-                let qdd = arm.accelerations(&q, &qd, torque, &mut ws).unwrap();
+                let mut qdd = DVector::zeros(arm.ndof());
+                arm.accelerations(
+                    q.as_slice(),
+                    qd.as_slice(),
+                    torque,
+                    &mut ws,
+                    qdd.as_mut_slice(),
+                )
+                .unwrap();
                 // To rounding of the solve, whose error scales with the whole solution: the
                 // modal accelerations reach 1e4 at these random states (mixed arm).
                 let tol = 1e-12 * (1.0 + qdd.amax());

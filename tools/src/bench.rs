@@ -260,9 +260,13 @@ pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), Strin
         // 2. One fmi2DoStep of each FMU through the C ABI.
         println!("\n2. one fmi2DoStep (1 ms) through the C ABI of the packaged FMU");
         let fmus = root.join("target").join("fmus");
-        // Every shipped FMU, from the catalogue the packager uses.
-        for spec in crate::catalogue::catalogue() {
-            let name = spec.model_identifier();
+        // Every shipped FMU, as its committed model description names it.
+        for info in crate::package::committed_models()? {
+            let name = &info
+                .co_simulation
+                .as_ref()
+                .ok_or("no Co-Simulation")?
+                .model_identifier;
             let fmu = Fmu::load(&fmus.join(format!("{name}.fmu")))?;
             let mut inst = fmu.instantiate("bench", false)?;
             inst.setup(0.0, None)?;

@@ -2,9 +2,7 @@
 
 mod animate;
 mod bench;
-mod catalogue;
 mod design;
-mod export;
 mod package;
 mod plot;
 mod reproduce;
@@ -207,19 +205,31 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Cmd::PackageCrate { dir, out, build } => {
-            for path in export::package_crate(&dir, &out_dir(out), &build.build())? {
+            for path in package::package_crate(&dir, &out_dir(out), &build.build())? {
                 println!("wrote {}", path.display());
             }
             Ok(())
         }
         Cmd::Xml { check } => {
-            let files = catalogue::catalogue().into_iter().flat_map(|spec| {
-                package::FmiVersion::ALL.map(|v| {
+            let fmus = package::describe_native(&package::catalogue::shipped()?)?;
+            let files = fmus.iter().flat_map(|fmu| {
+                let d = &fmu.described;
+                [
                     (
-                        package::committed_xml_path(&spec, v),
-                        spec.description.to_xml_of(v),
-                    )
-                })
+                        package::committed_xml_path(
+                            fmu.model_identifier(),
+                            package::FmiVersion::Fmi2,
+                        ),
+                        d.xml2.clone(),
+                    ),
+                    (
+                        package::committed_xml_path(
+                            fmu.model_identifier(),
+                            package::FmiVersion::Fmi3,
+                        ),
+                        d.xml3.clone(),
+                    ),
+                ]
             });
             generated(files.collect(), check, "model descriptions", "flexarm xml")
         }

@@ -2,11 +2,11 @@
 //! `flexarm scenarios` (and checked for staleness by the tests). The master runs the files,
 //! so they are also what OMSimulator, libcosim or FMPy would run.
 
-use crate::catalogue::catalogue;
 use crate::design;
 use flexarm_master::ssd::{Component, Connection, Connector, Settings};
 use flexarm_master::{ParamValue, SystemDescription};
-use model_description::{BaseType, Causality, ModelDescription};
+use model_description::read::ModelInfo;
+use model_description::Causality;
 
 /// Where the scenarios find the packaged FMUs, relative to `scenarios/`.
 const FMU_DIR: &str = "../target/fmus";
@@ -28,7 +28,8 @@ pub enum Paper {
 type Declared = (String, String, Vec<(String, ParamValue)>);
 
 struct Builder {
-    mds: Vec<ModelDescription>,
+    /// The shipped FMUs' committed model descriptions (kept up to date by `flexarm xml`).
+    mds: Vec<ModelInfo>,
     components: Vec<Declared>,
     connections: Vec<Connection>,
 }
@@ -40,7 +41,7 @@ fn deg(x: f64) -> f64 {
 impl Builder {
     fn new() -> Self {
         Builder {
-            mds: catalogue().into_iter().map(|s| s.description).collect(),
+            mds: crate::package::committed_models().expect("the committed model descriptions read"),
             components: Vec::new(),
             connections: Vec::new(),
         }
@@ -68,7 +69,7 @@ impl Builder {
         self
     }
 
-    fn md(&self, component: &str) -> &ModelDescription {
+    fn md(&self, component: &str) -> &ModelInfo {
         let fmu = &self
             .components
             .iter()
@@ -77,7 +78,11 @@ impl Builder {
             .1;
         self.mds
             .iter()
-            .find(|m| &m.model_identifier == fmu)
+            .find(|m| {
+                m.co_simulation
+                    .as_ref()
+                    .is_some_and(|cs| &cs.model_identifier == fmu)
+            })
             .expect("shipped FMU")
     }
 
@@ -91,14 +96,14 @@ impl Builder {
     ) -> &mut Self {
         let outs: Vec<String> = self
             .md(from)
-            .variables()
+            .variables
             .iter()
             .filter(|v| v.causality == Causality::Output)
             .map(|v| v.name.clone())
             .collect();
         let ins: Vec<String> = self
             .md(to)
-            .variables()
+            .variables
             .iter()
             .filter(|v| v.causality == Causality::Input)
             .map(|v| v.name.clone())
@@ -128,7 +133,7 @@ impl Builder {
                     }
                 }
                 let connectors = md
-                    .variables()
+                    .variables
                     .iter()
                     .filter(|v| used.contains(&v.name.as_str()))
                     .map(|v| Connector {
@@ -140,13 +145,10 @@ impl Builder {
                             _ => "parameter",
                         }
                         .into(),
-                        ty: match v.base_type {
-                            BaseType::Real => "Real",
-                            BaseType::Integer => "Integer",
-                            BaseType::Boolean => "Boolean",
-                            BaseType::String => "String",
-                        }
-                        .into(),
+                        ty: v
+                            .base_type
+                            .map_or(v.type_name.as_str(), |t| t.fmi2_name())
+                            .into(),
                     })
                     .collect();
                 Component {

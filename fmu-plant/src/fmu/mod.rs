@@ -213,7 +213,8 @@ impl PlantFmu {
         let n = arm.ndof();
         let q = y.rows(0, n).into_owned();
         let qd = y.rows(n, n).into_owned();
-        let qdd = arm.accelerations(&q, &qd, u, ws)?;
+        let mut qdd = DVector::zeros(n);
+        arm.accelerations(q.as_slice(), qd.as_slice(), u, ws, qdd.as_mut_slice())?;
         let (at, an) = arm.tip_acceleration(&qdd, ws);
         let (ek, ep) = arm.energies(&q, &qd, ws);
         let kin = arm.kinematics(&q, &qd);

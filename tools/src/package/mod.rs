@@ -1,6 +1,16 @@
-//! `flexarm package`: build the shared libraries and write finished `.fmu` archives.
+//! The packager: FMU crates (ours from the catalogue `fmus.json`, or a user's) built for every
+//! platform, described by their own built library for their resources, and written as FMI 2.0
+//! and FMI 3.0 archives; the paper scenarios as self-contained `.ssp` bundles.
+//!
+//! - [`catalogue`]: what to package (crate + resources);
+//! - [`crates`]: cargo's description of a crate, and the built library's own table;
+//! - this module: the build routes per platform, the archives.
 
-use crate::catalogue::FmuSpec;
+pub mod catalogue;
+pub mod crates;
+
+use catalogue::Entry;
+use crates::{describe, CrateInfo, Described};
 use flexarm_master::SystemDescription;
 pub use model_description::FmiVersion;
 use std::fs::File;
@@ -147,14 +157,32 @@ fn cross_dir() -> PathBuf {
     target_dir().join("cross")
 }
 
-/// The cargo arguments that select what to build: `-p` for each package of ours.
-fn packages(specs: &[FmuSpec]) -> Vec<String> {
-    let mut packages: Vec<&str> = specs.iter().map(|s| s.package).collect();
-    packages.sort_unstable();
-    packages.dedup();
-    packages
+/// The cargo arguments that build `crates`, one selection per workspace:
+/// `--manifest-path <workspace>/Cargo.toml -p <package>...`.
+fn selections(crates: &[&CrateInfo]) -> Vec<Vec<String>> {
+    let mut roots: Vec<&PathBuf> = crates.iter().map(|c| &c.workspace_root).collect();
+    roots.sort();
+    roots.dedup();
+    roots
         .into_iter()
-        .flat_map(|p| ["-p".to_string(), p.to_string()])
+        .map(|root| {
+            let mut packages: Vec<&str> = crates
+                .iter()
+                .filter(|c| &c.workspace_root == root)
+                .map(|c| c.package.as_str())
+                .collect();
+            packages.sort_unstable();
+            packages.dedup();
+            let manifest = root.join("Cargo.toml").to_string_lossy().into_owned();
+            ["--manifest-path".to_string(), manifest]
+                .into_iter()
+                .chain(
+                    packages
+                        .into_iter()
+                        .flat_map(|p| ["-p".to_string(), p.to_string()]),
+                )
+                .collect()
+        })
         .collect()
 }
 
@@ -374,9 +402,12 @@ fn build_aarch64(select: &[String]) -> Result<(), String> {
     run_cargo(cmd, "aarch64-linux (glibc 2.17, build-std, cargo-zigbuild)")
 }
 
-/// Builds the release shared libraries the FMUs need, for every platform of `build`.
-pub fn build_libraries(specs: &[FmuSpec], build: &Build) -> Result<(), String> {
-    build_selected(&packages(specs), build)
+/// Builds the release shared libraries of `crates` for every platform of `build`.
+pub fn build_crates(crates: &[&CrateInfo], build: &Build) -> Result<(), String> {
+    for select in selections(crates) {
+        build_selected(&select, build)?;
+    }
+    Ok(())
 }
 
 /// Builds what the cargo arguments `select` name (`-p ...`, or `--manifest-path ...` for a
@@ -399,24 +430,6 @@ pub fn build_selected(select: &[String], build: &Build) -> Result<(), String> {
         }
     }
     Ok(())
-}
-
-/// Writes `<out>/<modelIdentifier>.fmu` (FMI 2.0) or `<out>/fmi3/<modelIdentifier>.fmu`
-/// (FMI 3.0) for one FMU, with a binary for every platform.
-pub fn write_fmu(
-    spec: &FmuSpec,
-    out: &Path,
-    build: &Build,
-    version: FmiVersion,
-) -> Result<PathBuf, String> {
-    let archive = Archive {
-        id: spec.model_identifier(),
-        library: spec.library,
-        xml: spec.description.to_xml_of(version),
-        html: spec.description.to_html(),
-        resources: &spec.resources,
-    };
-    write_archive(&archive, out, build, version)
 }
 
 /// The contents of one `.fmu` besides its binaries.
@@ -472,19 +485,129 @@ pub fn write_archive(
     Ok(path)
 }
 
-/// Builds (unless `no_build`) and writes every FMU into `out`, and every paper scenario as a
-/// self-contained `.ssp` into the sibling folder `ssp/`; returns the files written.
-pub fn package_all(out: &Path, build: &Build, no_build: bool) -> Result<Vec<PathBuf>, String> {
-    let specs = crate::catalogue::catalogue();
-    if !no_build {
-        build_libraries(&specs, build)?;
+/// One FMU to package: what to package, its crate, and its built library's description.
+pub struct Fmu {
+    pub entry: Entry,
+    pub crate_info: CrateInfo,
+    pub described: Described,
+}
+
+impl Fmu {
+    pub fn model_identifier(&self) -> &str {
+        self.described.model_identifier()
     }
+}
+
+/// The crates of `entries`, asked of cargo once per crate folder.
+fn crate_infos(entries: &[Entry]) -> Result<Vec<CrateInfo>, String> {
+    let mut known: Vec<(PathBuf, CrateInfo)> = Vec::new();
+    entries
+        .iter()
+        .map(|e| {
+            if let Some((_, c)) = known.iter().find(|(d, _)| d == &e.crate_dir) {
+                return Ok(c.clone());
+            }
+            let c = CrateInfo::of(&e.crate_dir)?;
+            known.push((e.crate_dir.clone(), c.clone()));
+            Ok(c)
+        })
+        .collect()
+}
+
+/// Builds (unless `no_build`) the crates of `entries` and describes each FMU with the library
+/// `host(crate)` (this machine's build: every platform's binary is built from the same source).
+fn built(
+    entries: &[Entry],
+    build: impl FnOnce(&[&CrateInfo]) -> Result<(), String>,
+    host: impl Fn(&CrateInfo) -> PathBuf,
+) -> Result<Vec<Fmu>, String> {
+    let infos = crate_infos(entries)?;
+    build(&infos.iter().collect::<Vec<_>>())?;
+    entries
+        .iter()
+        .zip(infos)
+        .map(|(entry, crate_info)| {
+            let staged = entry.stage()?;
+            let described = describe(&host(&crate_info), Some(staged.path()))?;
+            Ok(Fmu {
+                entry: entry.clone(),
+                crate_info,
+                described,
+            })
+        })
+        .collect()
+}
+
+/// The FMUs of `entries`, built for `build`'s platforms and described.
+pub fn build_and_describe(
+    entries: &[Entry],
+    build: &Build,
+    no_build: bool,
+) -> Result<Vec<Fmu>, String> {
+    built(
+        entries,
+        |crates| {
+            if no_build {
+                Ok(())
+            } else {
+                build_crates(crates, build)
+            }
+        },
+        |c| Platform::Linux64.library(&c.library, build.native_linux),
+    )
+}
+
+/// The FMUs of `entries` described by this machine's native build (`flexarm xml`: no cross
+/// toolchain needed).
+pub fn describe_native(entries: &[Entry]) -> Result<Vec<Fmu>, String> {
+    built(
+        entries,
+        |crates| {
+            for select in selections(crates) {
+                build_native(&select, "native")?;
+            }
+            Ok(())
+        },
+        |c| Platform::Linux64.library(&c.library, true),
+    )
+}
+
+/// Writes `<out>/<id>.fmu` (FMI 2.0) and `<out>/fmi3/<id>.fmu` (FMI 3.0) of every FMU.
+pub fn write_fmus(fmus: &[Fmu], out: &Path, build: &Build) -> Result<Vec<PathBuf>, String> {
     let mut written = Vec::new();
-    for spec in &specs {
+    for fmu in fmus {
+        let resources = fmu.entry.read_resources()?;
         for version in FmiVersion::ALL {
-            written.push(write_fmu(spec, out, build, version)?);
+            let d = &fmu.described;
+            let archive = Archive {
+                id: fmu.model_identifier(),
+                library: &fmu.crate_info.library,
+                xml: match version {
+                    FmiVersion::Fmi2 => d.xml2.clone(),
+                    FmiVersion::Fmi3 => d.xml3.clone(),
+                },
+                html: d.html.clone(),
+                resources: &resources,
+            };
+            written.push(write_archive(&archive, out, build, version)?);
         }
     }
+    Ok(written)
+}
+
+/// `flexarm package-crate DIR`: any crate whose `cdylib` uses `fmu_export::export_fmu!`, its
+/// `resources/` folder included, the same way as ours.
+pub fn package_crate(dir: &Path, out: &Path, build: &Build) -> Result<Vec<PathBuf>, String> {
+    let fmus = build_and_describe(&[catalogue::of_crate(dir)?], build, false)?;
+    write_fmus(&fmus, out, build)
+}
+
+/// Builds (unless `no_build`) and writes every shipped FMU into `out`, and every paper
+/// scenario as a self-contained `.ssp` into the sibling folder `ssp/`; returns the files
+/// written.
+pub fn package_all(out: &Path, build: &Build, no_build: bool) -> Result<Vec<PathBuf>, String> {
+    let fmus = build_and_describe(&catalogue::shipped()?, build, no_build)?;
+    let mut written = write_fmus(&fmus, out, build)?;
     let ssp_dir = out.with_file_name("ssp");
     for s in crate::scenarios::all() {
         written.push(write_ssp(s.name, &s.system, out, &ssp_dir)?);
@@ -573,7 +696,27 @@ pub fn write_ssp(
 }
 
 /// The committed copy of an FMU's model description (FMI 3.0's in `modelDescription/fmi3/`).
-pub fn committed_xml_path(spec: &FmuSpec, version: FmiVersion) -> PathBuf {
+pub fn committed_xml_path(model_identifier: &str, version: FmiVersion) -> PathBuf {
     version_dir(version, &workspace_root().join("modelDescription"))
-        .join(format!("{}.xml", spec.model_identifier()))
+        .join(format!("{model_identifier}.xml"))
+}
+
+/// The committed FMI 2.0 model descriptions, read (what the scenarios are wired from).
+pub fn committed_models() -> Result<Vec<model_description::read::ModelInfo>, String> {
+    let dir = workspace_root().join("modelDescription");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "xml"))
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            model_description::read::ModelInfo::parse(&text)
+                .map_err(|e| format!("{}: {e}", p.display()))
+        })
+        .collect()
 }

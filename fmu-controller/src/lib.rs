@@ -1,5 +1,6 @@
-//! Controllers and reference trajectories of the two papers, each served as its own FMI 2.0
-//! Co-Simulation FMU by one shared library, and the outer-loop output-feedback LQ design.
+//! Controllers and reference trajectories of the two papers, each served as its own FMU (FMI
+//! 2.0 and 3.0, Co-Simulation and Model Exchange) by one shared library, and the outer-loop
+//! output-feedback LQ design.
 //!
 //! - [`trajectory`]: `JointTrajectory` (De Luca Eq. 38, Khorrami's quintic);
 //! - [`pd`](crate::pd): `JointPD`;
@@ -11,6 +12,8 @@
 //!
 //! Model-based laws evaluate their nominal arm through `fmu_plant::arm`: the equations exist
 //! once, shared with the plant.
+
+#![forbid(unsafe_code)]
 
 pub mod config;
 pub mod inner_loop;

@@ -300,87 +300,87 @@ pub unsafe fn completed_integrator_step<M: FmuModel, B: From<bool>>(
     }
 }
 
-/// The FMU state functions (`fmi2FMUstate` and `fmi3FMUState` are both `void*`).
+/// An FMU state function and its arguments (`fmi2FMUstate` and `fmi3FMUState` are both
+/// `void*`; the importer's pointers are checked by [`fmu_state`]).
+pub enum StateCall {
+    Get(*mut *mut c_void),
+    Set(*mut c_void),
+    Free(*mut *mut c_void),
+    Size(*mut c_void, *mut usize),
+    Serialize(*mut c_void, *mut u8, usize),
+    Deserialize(*const u8, usize, *mut *mut c_void),
+}
+
+/// `fmi*GetFMUstate`, `...Set...`, `...Free...`, `...SerializedFMUstateSize`,
+/// `...SerializeFMUstate`, `...DeSerializeFMUstate`.
 ///
 /// # Safety
-/// As [`call`]; `state` NULL or writable.
-pub unsafe fn get_fmu_state<M: FmuModel>(
-    c: Handle,
-    v: FmiVersion,
-    func: &str,
-    state: *mut *mut c_void,
-) -> u32 {
-    // SAFETY: the contract of this function.
-    unsafe { call::<M>(c, v, func, |i| fmu_state::get(i, state)) }
-}
-
-/// # Safety
-/// As [`call`].
-pub unsafe fn set_fmu_state<M: FmuModel>(
-    c: Handle,
-    v: FmiVersion,
-    func: &str,
-    state: *mut c_void,
-) -> u32 {
-    // SAFETY: the contract of this function.
-    unsafe { call::<M>(c, v, func, |i| fmu_state::set(i, state)) }
-}
-
-/// # Safety
-/// As [`call`]; `state` NULL or writable.
-pub unsafe fn free_fmu_state<M: FmuModel>(
-    c: Handle,
-    v: FmiVersion,
-    func: &str,
-    state: *mut *mut c_void,
-) -> u32 {
-    // SAFETY: the contract of this function.
-    unsafe { call::<M>(c, v, func, |i| fmu_state::free(i, state)) }
-}
-
-/// # Safety
-/// As [`call`]; `size` NULL or writable.
-pub unsafe fn serialized_fmu_state_size<M: FmuModel>(
-    c: Handle,
-    v: FmiVersion,
-    func: &str,
-    state: *mut c_void,
-    size: *mut usize,
-) -> u32 {
-    // SAFETY: the contract of this function.
-    unsafe { call::<M>(c, v, func, |i| fmu_state::size(i, state, size)) }
-}
-
-/// # Safety
-/// As [`call`]; `out` points to `size` writable bytes when not NULL.
-pub unsafe fn serialize_fmu_state<M: FmuModel>(
-    c: Handle,
-    v: FmiVersion,
-    func: &str,
-    state: *mut c_void,
-    out: *mut u8,
-    size: usize,
-) -> u32 {
-    // SAFETY: the contract of this function.
-    unsafe { call::<M>(c, v, func, |i| fmu_state::serialize(i, state, out, size)) }
-}
-
-/// # Safety
-/// As [`call`]; `bytes` points to `size` bytes when not NULL; `state` NULL or writable.
-pub unsafe fn deserialize_fmu_state<M: FmuModel>(
-    c: Handle,
-    v: FmiVersion,
-    func: &str,
-    bytes: *const u8,
-    size: usize,
-    state: *mut *mut c_void,
-) -> u32 {
+/// As [`call`]; the pointers of `what` NULL or valid as the FMI function's contract says.
+pub unsafe fn fmu_state<M: FmuModel>(c: Handle, v: FmiVersion, func: &str, what: StateCall) -> u32 {
     // SAFETY: the contract of this function.
     unsafe {
-        call::<M>(c, v, func, |i| {
-            fmu_state::deserialize(i, bytes, size, state)
+        call::<M>(c, v, func, |i| match what {
+            StateCall::Get(s) => fmu_state::get(i, s),
+            StateCall::Set(s) => fmu_state::set(i, s),
+            StateCall::Free(s) => fmu_state::free(i, s),
+            StateCall::Size(s, size) => fmu_state::size(i, s, size),
+            StateCall::Serialize(s, out, size) => fmu_state::serialize(i, s, out, size),
+            StateCall::Deserialize(bytes, size, s) => fmu_state::deserialize(i, bytes, size, s),
         })
     }
+}
+
+/// The functions whose C signature has the same shape in FMI 2.0 and 3.0 (the version's
+/// names and types given): lifecycle calls without arguments, FMU state, and Model
+/// Exchange's time, states and arrays. Each checked against the standard's function type.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi_shared {
+    (
+        $v:ident, $c:ty, $status:ty, $real:ty, $boolean:ty, $state:ty, $byte:ty;
+        simple: [$($sname:ident $sty:ident $method:ident),* $(,)?];
+        arrays: [$($aname:ident $aty:ident $what:ident),* $(,)?];
+        $st:ident $stty:ident, $sc:ident $scty:ident, $ci:ident $city:ident, $fi:ident $fity:ident;
+        $gs:ident $gsty:ident, $ss:ident $ssty:ident, $fs:ident $fsty:ident,
+        $zs:ident $zsty:ident, $es:ident $esty:ident, $ds:ident $dsty:ident
+    ) => {
+        $($crate::__fmi_fn!($v, $sname, $sty, (c: $c) -> $status {
+            unsafe { $crate::abi::simple::<M>(c, V, stringify!($sname), $crate::Instance::<M>::$method) }
+        });)*
+        $($crate::__fmi_fn!($v, $aname, $aty, (c: $c, x: *mut $real, n: usize) -> $status {
+            unsafe { $crate::abi::get_array::<M>(c, V, stringify!($aname), $crate::instance::StateArray::$what, x, n) }
+        });)*
+        $crate::__fmi_fn!($v, $st, $stty, (c: $c, t: $real) -> $status {
+            unsafe { $crate::abi::set_time::<M>(c, V, stringify!($st), t) }
+        });
+        $crate::__fmi_fn!($v, $sc, $scty, (c: $c, x: *const $real, n: usize) -> $status {
+            unsafe { $crate::abi::set_continuous_states::<M>(c, V, stringify!($sc), x, n) }
+        });
+        $crate::__fmi_fn!($v, $ci, $city, (c: $c, _no_set_prior: $boolean, event: *mut $boolean, terminate: *mut $boolean) -> $status {
+            unsafe { $crate::abi::completed_integrator_step::<M, $boolean>(c, V, stringify!($ci), event, terminate) }
+        });
+        $crate::__fmi_fn!($v, $fi, $fity, (c: $c) -> () {
+            unsafe { $crate::abi::free_instance::<M>(c, V) }
+        });
+        $crate::__fmi_fn!($v, $gs, $gsty, (c: $c, s: *mut $state) -> $status {
+            unsafe { $crate::abi::fmu_state::<M>(c, V, stringify!($gs), $crate::abi::StateCall::Get(s)) }
+        });
+        $crate::__fmi_fn!($v, $ss, $ssty, (c: $c, s: $state) -> $status {
+            unsafe { $crate::abi::fmu_state::<M>(c, V, stringify!($ss), $crate::abi::StateCall::Set(s)) }
+        });
+        $crate::__fmi_fn!($v, $fs, $fsty, (c: $c, s: *mut $state) -> $status {
+            unsafe { $crate::abi::fmu_state::<M>(c, V, stringify!($fs), $crate::abi::StateCall::Free(s)) }
+        });
+        $crate::__fmi_fn!($v, $zs, $zsty, (c: $c, s: $state, size: *mut usize) -> $status {
+            unsafe { $crate::abi::fmu_state::<M>(c, V, stringify!($zs), $crate::abi::StateCall::Size(s, size)) }
+        });
+        $crate::__fmi_fn!($v, $es, $esty, (c: $c, s: $state, out: *mut $byte, size: usize) -> $status {
+            unsafe { $crate::abi::fmu_state::<M>(c, V, stringify!($es), $crate::abi::StateCall::Serialize(s, out.cast(), size)) }
+        });
+        $crate::__fmi_fn!($v, $ds, $dsty, (c: $c, bytes: *const $byte, size: usize, s: *mut $state) -> $status {
+            unsafe { $crate::abi::fmu_state::<M>(c, V, stringify!($ds), $crate::abi::StateCall::Deserialize(bytes.cast(), size, s)) }
+        });
+    };
 }
 
 /// Frees an instance made through `version`.

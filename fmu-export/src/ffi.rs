@@ -4,14 +4,17 @@
 //! panic crosses the C ABI.
 
 use crate::instance::{Error, Instance, Outcome};
+use crate::log::Logger;
 use crate::log::Status;
 use crate::snapshot::Snapshot;
-use crate::FmuModel;
+use crate::state_machine::Interface;
+use crate::{FmuModel, InstantiateContext};
 use model_description::FmiVersion;
 use std::cell::Cell;
 use std::collections::BTreeMap;
-use std::ffi::{c_char, c_void, CStr};
+use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
@@ -98,6 +101,60 @@ pub(crate) unsafe fn free<M: FmuModel>(c: *mut c_void, version: FmiVersion) {
         }
         drop(inst);
     }));
+}
+
+/// What an instantiate function was asked, read from its C arguments by its front end.
+pub(crate) struct Request<'a> {
+    /// The C function, for messages.
+    pub func: &'a str,
+    /// The interface, or why the request is refused before anything else.
+    pub interface: Result<Interface, String>,
+    pub name: Option<&'a CStr>,
+    /// The GUID / instantiation token, and what the version calls it.
+    pub token: (Option<&'a CStr>, &'static str),
+    /// The resources folder (None: not given), or why the location is unusable.
+    pub resources: Result<Option<PathBuf>, String>,
+    pub version: FmiVersion,
+}
+
+/// The logger's name for an instance: its name, or a placeholder when the importer gave none.
+pub(crate) fn logger_name(name: Option<&CStr>) -> CString {
+    name.map(CStr::to_owned)
+        .unwrap_or_else(|| c"<NULL instance name>".to_owned())
+}
+
+/// Makes and registers the instance a request asks for, or logs why not through `logger` and
+/// returns NULL (both versions' instantiate functions, after their own argument handling).
+pub(crate) fn instantiate<M: FmuModel>(logger: Logger, r: Request) -> *mut c_void {
+    let fail = |logger: Logger, msg: String| {
+        logger.error(&format!("{}: {msg}", r.func));
+        std::ptr::null_mut()
+    };
+    let interface = match r.interface {
+        Ok(i) => i,
+        Err(why) => return fail(logger, why),
+    };
+    let name = match r.name.map(|n| n.to_string_lossy().into_owned()) {
+        Some(n) if !n.trim().is_empty() => n,
+        _ => return fail(logger, "instanceName is NULL or empty".into()),
+    };
+    let guid = match r.token.0 {
+        Some(g) => g.to_string_lossy().into_owned(),
+        None => return fail(logger, format!("{} is NULL", r.token.1)),
+    };
+    let resource_dir = match r.resources {
+        Ok(d) => d,
+        Err(e) => return fail(logger, e),
+    };
+    let ctx = InstantiateContext {
+        instance_name: name,
+        guid,
+        resource_dir,
+    };
+    match Instance::<M>::new(ctx, interface, r.version, logger) {
+        Ok(inst) => register(inst),
+        Err((logger, msg)) => fail(logger, msg),
+    }
 }
 
 pub(crate) fn panic_text(p: &(dyn std::any::Any + Send)) -> String {

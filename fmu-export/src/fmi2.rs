@@ -9,9 +9,8 @@ use crate::ffi::{self, cstr};
 use crate::instance::{Error, Instance};
 use crate::log::{Callback, Logger};
 use crate::state_machine::Interface;
-use crate::{FmuModel, InstantiateContext};
+use crate::FmuModel;
 use model_description::FmiVersion;
-use std::ffi::CStr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi2 as sys;
@@ -42,57 +41,34 @@ pub unsafe fn instantiate<M: FmuModel>(
         return std::ptr::null_mut();
     }
     let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: C strings from the importer.
+        // SAFETY (all three): C strings from the importer.
         let name = unsafe { cstr(instance_name) };
-        let logger_name = name
-            .map(CStr::to_owned)
-            .unwrap_or_else(|| c"<NULL instance name>".to_owned());
         let logger = Logger::new(
             Callback::Fmi2(cb.logger, cb.componentEnvironment),
-            logger_name,
+            ffi::logger_name(name),
             logging_on != 0,
         );
-        let fail = |logger: Logger, msg: String| {
-            logger.error(&format!("fmi2Instantiate: {msg}"));
-            std::ptr::null_mut()
-        };
-        let name = match name.map(|n| n.to_string_lossy().into_owned()) {
-            Some(n) if !n.is_empty() => n,
-            _ => return fail(logger, "instanceName is NULL or empty".into()),
-        };
         #[allow(non_upper_case_globals)]
         let interface = match fmu_type {
-            sys::fmi2Type_fmi2ModelExchange => Interface::ModelExchange,
-            sys::fmi2Type_fmi2CoSimulation => Interface::CoSimulation,
-            other => {
-                return fail(
-                    logger,
-                    format!("fmuType {other} is neither Model Exchange (0) nor Co-Simulation (1)"),
-                )
-            }
+            sys::fmi2Type_fmi2ModelExchange => Ok(Interface::ModelExchange),
+            sys::fmi2Type_fmi2CoSimulation => Ok(Interface::CoSimulation),
+            other => Err(format!(
+                "fmuType {other} is neither Model Exchange (0) nor Co-Simulation (1)"
+            )),
         };
-        // SAFETY: C string from the importer.
-        let guid = match unsafe { cstr(guid) } {
-            Some(g) => g.to_string_lossy().into_owned(),
-            None => return fail(logger, "fmuGUID is NULL".into()),
+        let resources = match unsafe { cstr(resource_location) } {
+            None => Ok(None),
+            Some(uri) => crate::uri::resource_dir_from_uri(&uri.to_string_lossy()).map(Some),
         };
-        // SAFETY: C string from the importer.
-        let resource_dir = match unsafe { cstr(resource_location) } {
-            None => None,
-            Some(uri) => match crate::uri::resource_dir_from_uri(&uri.to_string_lossy()) {
-                Ok(d) => Some(d),
-                Err(e) => return fail(logger, e),
-            },
+        let request = ffi::Request {
+            func: "fmi2Instantiate",
+            interface,
+            name,
+            token: (unsafe { cstr(guid) }, "fmuGUID"),
+            resources,
+            version: V,
         };
-        let ctx = InstantiateContext {
-            instance_name: name,
-            guid,
-            resource_dir,
-        };
-        match Instance::<M>::new(ctx, interface, V, logger) {
-            Ok(inst) => ffi::register(inst) as fmi2Component,
-            Err((logger, msg)) => fail(logger, msg),
-        }
+        ffi::instantiate::<M>(logger, request)
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -210,24 +186,31 @@ macro_rules! __export_fmi2_functions {
             $crate::__fmi_fn!(fmi2, fmi2Instantiate, fmi2InstantiateTYPE, (name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String, f: *const fmi2CallbackFunctions, _visible: fmi2Boolean, logging: fmi2Boolean) -> fmi2Component {
                 unsafe { fmi2::instantiate::<M>(name, ty, guid, res, f, logging) }
             });
-            $crate::__fmi_fn!(fmi2, fmi2FreeInstance, fmi2FreeInstanceTYPE, (c: fmi2Component) -> () {
-                unsafe { abi::free_instance::<M>(c, V) }
-            });
             $crate::__fmi_fn!(fmi2, fmi2SetupExperiment, fmi2SetupExperimentTYPE, (c: fmi2Component, _tol_defined: fmi2Boolean, _tol: fmi2Real, t0: fmi2Real, stop_defined: fmi2Boolean, t1: fmi2Real) -> fmi2Status {
                 unsafe { fmi2::setup_experiment::<M>(c, t0, stop_defined, t1) }
             });
-            $crate::__fmi_fn!(fmi2, fmi2EnterInitializationMode, fmi2EnterInitializationModeTYPE, (c: fmi2Component) -> fmi2Status {
-                unsafe { abi::simple::<M>(c, V, "fmi2EnterInitializationMode", I::enter_initialization_mode) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2ExitInitializationMode, fmi2ExitInitializationModeTYPE, (c: fmi2Component) -> fmi2Status {
-                unsafe { abi::simple::<M>(c, V, "fmi2ExitInitializationMode", I::exit_initialization_mode) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2Terminate, fmi2TerminateTYPE, (c: fmi2Component) -> fmi2Status {
-                unsafe { abi::simple::<M>(c, V, "fmi2Terminate", I::terminate) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2Reset, fmi2ResetTYPE, (c: fmi2Component) -> fmi2Status {
-                unsafe { abi::simple::<M>(c, V, "fmi2Reset", I::reset) }
-            });
+
+            $crate::__fmi_shared!(fmi2, fmi2Component, fmi2Status, fmi2Real, fmi2Boolean, fmi2FMUstate, fmi2Byte;
+                simple: [
+                    fmi2EnterInitializationMode fmi2EnterInitializationModeTYPE enter_initialization_mode,
+                    fmi2ExitInitializationMode fmi2ExitInitializationModeTYPE exit_initialization_mode,
+                    fmi2Terminate fmi2TerminateTYPE terminate,
+                    fmi2Reset fmi2ResetTYPE reset,
+                    fmi2EnterEventMode fmi2EnterEventModeTYPE enter_event_mode,
+                    fmi2EnterContinuousTimeMode fmi2EnterContinuousTimeModeTYPE enter_continuous_time_mode,
+                ];
+                arrays: [
+                    fmi2GetDerivatives fmi2GetDerivativesTYPE Derivatives,
+                    fmi2GetEventIndicators fmi2GetEventIndicatorsTYPE EventIndicators,
+                    fmi2GetContinuousStates fmi2GetContinuousStatesTYPE ContinuousStates,
+                    fmi2GetNominalsOfContinuousStates fmi2GetNominalsOfContinuousStatesTYPE Nominals,
+                ];
+                fmi2SetTime fmi2SetTimeTYPE, fmi2SetContinuousStates fmi2SetContinuousStatesTYPE,
+                fmi2CompletedIntegratorStep fmi2CompletedIntegratorStepTYPE, fmi2FreeInstance fmi2FreeInstanceTYPE;
+                fmi2GetFMUstate fmi2GetFMUstateTYPE, fmi2SetFMUstate fmi2SetFMUstateTYPE,
+                fmi2FreeFMUstate fmi2FreeFMUstateTYPE, fmi2SerializedFMUstateSize fmi2SerializedFMUstateSizeTYPE,
+                fmi2SerializeFMUstate fmi2SerializeFMUstateTYPE, fmi2DeSerializeFMUstate fmi2DeSerializeFMUstateTYPE
+            );
 
             $crate::__fmi_fn!(fmi2, fmi2GetReal, fmi2GetRealTYPE, (c: fmi2Component, vr: Vr, n: usize, v: *mut fmi2Real) -> fmi2Status {
                 unsafe { abi::get_reals::<M>(c, V, "fmi2GetReal", vr, n, v, n) }
@@ -256,24 +239,6 @@ macro_rules! __export_fmi2_functions {
                 unsafe { abi::set_strings::<M>(c, V, "fmi2SetString", vr, n, v) }
             });
 
-            $crate::__fmi_fn!(fmi2, fmi2GetFMUstate, fmi2GetFMUstateTYPE, (c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
-                unsafe { abi::get_fmu_state::<M>(c, V, "fmi2GetFMUstate", s) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2SetFMUstate, fmi2SetFMUstateTYPE, (c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
-                unsafe { abi::set_fmu_state::<M>(c, V, "fmi2SetFMUstate", s) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2FreeFMUstate, fmi2FreeFMUstateTYPE, (c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
-                unsafe { abi::free_fmu_state::<M>(c, V, "fmi2FreeFMUstate", s) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2SerializedFMUstateSize, fmi2SerializedFMUstateSizeTYPE, (c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-                unsafe { abi::serialized_fmu_state_size::<M>(c, V, "fmi2SerializedFMUstateSize", s, size) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2SerializeFMUstate, fmi2SerializeFMUstateTYPE, (c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status {
-                unsafe { abi::serialize_fmu_state::<M>(c, V, "fmi2SerializeFMUstate", s, b.cast(), size) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2DeSerializeFMUstate, fmi2DeSerializeFMUstateTYPE, (c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status {
-                unsafe { abi::deserialize_fmu_state::<M>(c, V, "fmi2DeSerializeFMUstate", b.cast(), size, s) }
-            });
             $crate::__fmi_fn!(fmi2, fmi2GetDirectionalDerivative, fmi2GetDirectionalDerivativeTYPE, (c: fmi2Component, _u: Vr, _nu: usize, _k: Vr, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status {
                 unsafe { abi::unsupported::<M>(c, V, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false") }
             });
@@ -309,36 +274,8 @@ macro_rules! __export_fmi2_functions {
                 unsafe { call::<M>(c, V, "fmi2GetStringStatus", |i| i.status_query()) }
             });
 
-            // Model Exchange.
-            $crate::__fmi_fn!(fmi2, fmi2EnterEventMode, fmi2EnterEventModeTYPE, (c: fmi2Component) -> fmi2Status {
-                unsafe { abi::simple::<M>(c, V, "fmi2EnterEventMode", I::enter_event_mode) }
-            });
             $crate::__fmi_fn!(fmi2, fmi2NewDiscreteStates, fmi2NewDiscreteStatesTYPE, (c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
                 unsafe { fmi2::new_discrete_states::<M>(c, info) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2EnterContinuousTimeMode, fmi2EnterContinuousTimeModeTYPE, (c: fmi2Component) -> fmi2Status {
-                unsafe { abi::simple::<M>(c, V, "fmi2EnterContinuousTimeMode", I::enter_continuous_time_mode) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2CompletedIntegratorStep, fmi2CompletedIntegratorStepTYPE, (c: fmi2Component, _no_set_prior: fmi2Boolean, event: *mut fmi2Boolean, terminate: *mut fmi2Boolean) -> fmi2Status {
-                unsafe { abi::completed_integrator_step::<M, fmi2Boolean>(c, V, "fmi2CompletedIntegratorStep", event, terminate) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2SetTime, fmi2SetTimeTYPE, (c: fmi2Component, t: fmi2Real) -> fmi2Status {
-                unsafe { abi::set_time::<M>(c, V, "fmi2SetTime", t) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2SetContinuousStates, fmi2SetContinuousStatesTYPE, (c: fmi2Component, x: *const fmi2Real, n: usize) -> fmi2Status {
-                unsafe { abi::set_continuous_states::<M>(c, V, "fmi2SetContinuousStates", x, n) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2GetDerivatives, fmi2GetDerivativesTYPE, (c: fmi2Component, x: *mut fmi2Real, n: usize) -> fmi2Status {
-                unsafe { abi::get_array::<M>(c, V, "fmi2GetDerivatives", StateArray::Derivatives, x, n) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2GetEventIndicators, fmi2GetEventIndicatorsTYPE, (c: fmi2Component, z: *mut fmi2Real, n: usize) -> fmi2Status {
-                unsafe { abi::get_array::<M>(c, V, "fmi2GetEventIndicators", StateArray::EventIndicators, z, n) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2GetContinuousStates, fmi2GetContinuousStatesTYPE, (c: fmi2Component, x: *mut fmi2Real, n: usize) -> fmi2Status {
-                unsafe { abi::get_array::<M>(c, V, "fmi2GetContinuousStates", StateArray::ContinuousStates, x, n) }
-            });
-            $crate::__fmi_fn!(fmi2, fmi2GetNominalsOfContinuousStates, fmi2GetNominalsOfContinuousStatesTYPE, (c: fmi2Component, x: *mut fmi2Real, n: usize) -> fmi2Status {
-                unsafe { abi::get_array::<M>(c, V, "fmi2GetNominalsOfContinuousStates", StateArray::Nominals, x, n) }
             });
         }
     };

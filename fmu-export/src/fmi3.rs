@@ -15,9 +15,8 @@ use crate::ffi::{self, cstr, slice};
 use crate::instance::{Error, Instance, Outcome};
 use crate::log::{Callback, Logger};
 use crate::state_machine::{Call, Interface};
-use crate::{FmuModel, InstantiateContext};
+use crate::FmuModel;
 use model_description::FmiVersion;
-use std::ffi::CStr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
@@ -56,46 +55,26 @@ unsafe fn instantiate<M: FmuModel>(
     refuse: Option<String>,
 ) -> fmi3Instance {
     let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: C strings from the importer.
+        // SAFETY (all three): C strings from the importer.
         let name = unsafe { cstr(instance_name) };
-        let logger_name = name
-            .map(CStr::to_owned)
-            .unwrap_or_else(|| c"<NULL instance name>".to_owned());
         let logger = Logger::new(
             Callback::Fmi3(log_message, environment),
-            logger_name,
+            ffi::logger_name(name),
             logging_on,
         );
-        let fail = |logger: Logger, msg: String| {
-            logger.error(&format!("{func}: {msg}"));
-            std::ptr::null_mut()
-        };
-        if let Some(why) = refuse {
-            return fail(logger, why);
-        }
-        let name = match name.map(|n| n.to_string_lossy().into_owned()) {
-            Some(n) if !n.trim().is_empty() => n,
-            _ => return fail(logger, "instanceName is NULL or empty".into()),
-        };
-        // SAFETY: C string from the importer.
-        let token = match unsafe { cstr(token) } {
-            Some(g) => g.to_string_lossy().into_owned(),
-            None => return fail(logger, "instantiationToken is NULL".into()),
-        };
         // FMI 3.0 passes a file system path (not a URI), with a trailing separator.
-        // SAFETY: C string from the importer.
-        let resource_dir = unsafe { cstr(resource_path) }
+        let resources = unsafe { cstr(resource_path) }
             .map(|p| PathBuf::from(p.to_string_lossy().into_owned()))
             .filter(|p| !p.as_os_str().is_empty());
-        let ctx = InstantiateContext {
-            instance_name: name,
-            guid: token,
-            resource_dir,
+        let request = ffi::Request {
+            func,
+            interface: refuse.map_or(Ok(interface), Err),
+            name,
+            token: (unsafe { cstr(token) }, "instantiationToken"),
+            resources: Ok(resources),
+            version: V,
         };
-        match Instance::<M>::new(ctx, interface, V, logger) {
-            Ok(inst) => ffi::register(inst),
-            Err((logger, msg)) => fail(logger, msg),
-        }
+        ffi::instantiate::<M>(logger, request)
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -406,24 +385,30 @@ macro_rules! __export_fmi3_functions {
             $crate::__fmi_fn!(fmi3, fmi3InstantiateScheduledExecution, fmi3InstantiateScheduledExecutionTYPE, (name: fmi3String, token: fmi3String, res: fmi3String, _visible: fmi3Boolean, logging: fmi3Boolean, env: fmi3InstanceEnvironment, log: fmi3LogMessageCallback, _clock: fmi3ClockUpdateCallback, _lock: fmi3LockPreemptionCallback, _unlock: fmi3UnlockPreemptionCallback) -> fmi3Instance {
                 unsafe { fmi3::instantiate_scheduled_execution::<M>((name, token, res), logging, env, log) }
             });
-            $crate::__fmi_fn!(fmi3, fmi3FreeInstance, fmi3FreeInstanceTYPE, (c: fmi3Instance) -> () {
-                unsafe { abi::free_instance::<M>(c, V) }
-            });
             $crate::__fmi_fn!(fmi3, fmi3EnterInitializationMode, fmi3EnterInitializationModeTYPE, (c: fmi3Instance, _tol_def: fmi3Boolean, _tol: fmi3Float64, start: fmi3Float64, stop_def: fmi3Boolean, stop: fmi3Float64) -> fmi3Status {
                 unsafe { fmi3::enter_initialization_mode::<M>(c, start, stop_def, stop) }
             });
-            $crate::__fmi_fn!(fmi3, fmi3ExitInitializationMode, fmi3ExitInitializationModeTYPE, (c: fmi3Instance) -> fmi3Status {
-                unsafe { abi::simple::<M>(c, V, "fmi3ExitInitializationMode", I::exit_initialization_mode) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3EnterEventMode, fmi3EnterEventModeTYPE, (c: fmi3Instance) -> fmi3Status {
-                unsafe { abi::simple::<M>(c, V, "fmi3EnterEventMode", I::enter_event_mode) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3Terminate, fmi3TerminateTYPE, (c: fmi3Instance) -> fmi3Status {
-                unsafe { abi::simple::<M>(c, V, "fmi3Terminate", I::terminate) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3Reset, fmi3ResetTYPE, (c: fmi3Instance) -> fmi3Status {
-                unsafe { abi::simple::<M>(c, V, "fmi3Reset", I::reset) }
-            });
+
+            $crate::__fmi_shared!(fmi3, fmi3Instance, fmi3Status, fmi3Float64, fmi3Boolean, fmi3FMUState, fmi3Byte;
+                simple: [
+                    fmi3ExitInitializationMode fmi3ExitInitializationModeTYPE exit_initialization_mode,
+                    fmi3Terminate fmi3TerminateTYPE terminate,
+                    fmi3Reset fmi3ResetTYPE reset,
+                    fmi3EnterEventMode fmi3EnterEventModeTYPE enter_event_mode,
+                    fmi3EnterContinuousTimeMode fmi3EnterContinuousTimeModeTYPE enter_continuous_time_mode,
+                ];
+                arrays: [
+                    fmi3GetContinuousStateDerivatives fmi3GetContinuousStateDerivativesTYPE Derivatives,
+                    fmi3GetEventIndicators fmi3GetEventIndicatorsTYPE EventIndicators,
+                    fmi3GetContinuousStates fmi3GetContinuousStatesTYPE ContinuousStates,
+                    fmi3GetNominalsOfContinuousStates fmi3GetNominalsOfContinuousStatesTYPE Nominals,
+                ];
+                fmi3SetTime fmi3SetTimeTYPE, fmi3SetContinuousStates fmi3SetContinuousStatesTYPE,
+                fmi3CompletedIntegratorStep fmi3CompletedIntegratorStepTYPE, fmi3FreeInstance fmi3FreeInstanceTYPE;
+                fmi3GetFMUState fmi3GetFMUStateTYPE, fmi3SetFMUState fmi3SetFMUStateTYPE,
+                fmi3FreeFMUState fmi3FreeFMUStateTYPE, fmi3SerializedFMUStateSize fmi3SerializedFMUStateSizeTYPE,
+                fmi3SerializeFMUState fmi3SerializeFMUStateTYPE, fmi3DeserializeFMUState fmi3DeserializeFMUStateTYPE
+            );
 
             $crate::__fmi_fn!(fmi3, fmi3GetFloat64, fmi3GetFloat64TYPE, (c: fmi3Instance, vr: Vr, n: usize, v: *mut fmi3Float64, nv: usize) -> fmi3Status {
                 unsafe { abi::get_reals::<M>(c, V, "fmi3GetFloat64", vr, n, v, nv) }
@@ -482,54 +467,12 @@ macro_rules! __export_fmi3_functions {
             $crate::__fmi3_refused!(fmi3EnterStepMode, fmi3EnterStepModeTYPE, (), "Co-Simulation without event mode: the FMU is in Step Mode from fmi3ExitInitializationMode on");
             $crate::__fmi3_refused!(fmi3GetOutputDerivatives, fmi3GetOutputDerivativesTYPE, (vr: Vr, n: usize, o: *const fmi3Int32, v: *mut fmi3Float64, nv: usize), "output derivatives are not provided (maxOutputDerivativeOrder=\"0\")");
 
-            $crate::__fmi_fn!(fmi3, fmi3GetFMUState, fmi3GetFMUStateTYPE, (c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
-                unsafe { abi::get_fmu_state::<M>(c, V, "fmi3GetFMUState", s) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3SetFMUState, fmi3SetFMUStateTYPE, (c: fmi3Instance, s: fmi3FMUState) -> fmi3Status {
-                unsafe { abi::set_fmu_state::<M>(c, V, "fmi3SetFMUState", s) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3FreeFMUState, fmi3FreeFMUStateTYPE, (c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status {
-                unsafe { abi::free_fmu_state::<M>(c, V, "fmi3FreeFMUState", s) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3SerializedFMUStateSize, fmi3SerializedFMUStateSizeTYPE, (c: fmi3Instance, s: fmi3FMUState, size: *mut usize) -> fmi3Status {
-                unsafe { abi::serialized_fmu_state_size::<M>(c, V, "fmi3SerializedFMUStateSize", s, size) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3SerializeFMUState, fmi3SerializeFMUStateTYPE, (c: fmi3Instance, s: fmi3FMUState, out: *mut fmi3Byte, size: usize) -> fmi3Status {
-                unsafe { abi::serialize_fmu_state::<M>(c, V, "fmi3SerializeFMUState", s, out, size) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3DeserializeFMUState, fmi3DeserializeFMUStateTYPE, (c: fmi3Instance, bytes: *const fmi3Byte, size: usize, s: *mut fmi3FMUState) -> fmi3Status {
-                unsafe { abi::deserialize_fmu_state::<M>(c, V, "fmi3DeserializeFMUState", bytes, size, s) }
-            });
 
             $crate::__fmi_fn!(fmi3, fmi3DoStep, fmi3DoStepTYPE, (c: fmi3Instance, t: fmi3Float64, h: fmi3Float64, _no_set: fmi3Boolean, event: *mut fmi3Boolean, term: *mut fmi3Boolean, early: *mut fmi3Boolean, last: *mut fmi3Float64) -> fmi3Status {
                 unsafe { fmi3::do_step::<M>(c, (t, h), event, term, early, last) }
             });
-            $crate::__fmi_fn!(fmi3, fmi3EnterContinuousTimeMode, fmi3EnterContinuousTimeModeTYPE, (c: fmi3Instance) -> fmi3Status {
-                unsafe { abi::simple::<M>(c, V, "fmi3EnterContinuousTimeMode", I::enter_continuous_time_mode) }
-            });
             $crate::__fmi_fn!(fmi3, fmi3UpdateDiscreteStates, fmi3UpdateDiscreteStatesTYPE, (c: fmi3Instance, a: *mut fmi3Boolean, b: *mut fmi3Boolean, d: *mut fmi3Boolean, e: *mut fmi3Boolean, f: *mut fmi3Boolean, t: *mut fmi3Float64) -> fmi3Status {
                 unsafe { fmi3::update_discrete_states::<M>(c, [a, b, d, e, f], t) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3CompletedIntegratorStep, fmi3CompletedIntegratorStepTYPE, (c: fmi3Instance, _no_set: fmi3Boolean, event: *mut fmi3Boolean, term: *mut fmi3Boolean) -> fmi3Status {
-                unsafe { abi::completed_integrator_step::<M, fmi3Boolean>(c, V, "fmi3CompletedIntegratorStep", event, term) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3SetTime, fmi3SetTimeTYPE, (c: fmi3Instance, t: fmi3Float64) -> fmi3Status {
-                unsafe { abi::set_time::<M>(c, V, "fmi3SetTime", t) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3SetContinuousStates, fmi3SetContinuousStatesTYPE, (c: fmi3Instance, x: *const fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { abi::set_continuous_states::<M>(c, V, "fmi3SetContinuousStates", x, n) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3GetContinuousStateDerivatives, fmi3GetContinuousStateDerivativesTYPE, (c: fmi3Instance, x: *mut fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { abi::get_array::<M>(c, V, "fmi3GetContinuousStateDerivatives", StateArray::Derivatives, x, n) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3GetEventIndicators, fmi3GetEventIndicatorsTYPE, (c: fmi3Instance, z: *mut fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { abi::get_array::<M>(c, V, "fmi3GetEventIndicators", StateArray::EventIndicators, z, n) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3GetContinuousStates, fmi3GetContinuousStatesTYPE, (c: fmi3Instance, x: *mut fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { abi::get_array::<M>(c, V, "fmi3GetContinuousStates", StateArray::ContinuousStates, x, n) }
-            });
-            $crate::__fmi_fn!(fmi3, fmi3GetNominalsOfContinuousStates, fmi3GetNominalsOfContinuousStatesTYPE, (c: fmi3Instance, x: *mut fmi3Float64, n: usize) -> fmi3Status {
-                unsafe { abi::get_array::<M>(c, V, "fmi3GetNominalsOfContinuousStates", StateArray::Nominals, x, n) }
             });
             $crate::__fmi_fn!(fmi3, fmi3GetNumberOfEventIndicators, fmi3GetNumberOfEventIndicatorsTYPE, (c: fmi3Instance, n: *mut usize) -> fmi3Status {
                 unsafe { fmi3::get_number::<M>(c, "fmi3GetNumberOfEventIndicators", false, n) }

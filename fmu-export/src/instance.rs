@@ -1,6 +1,6 @@
-//! One FMU instance: the FMI 2.0 state machine of its interface (Co-Simulation or Model
-//! Exchange) and the safe logic behind every entry point. [`crate::fmi2`] and [`crate::fmi3`] turn C arguments
-//! into the Rust ones used here.
+//! One FMU instance: the state machine of its FMI version and interface (Co-Simulation or
+//! Model Exchange) and the safe logic behind every entry point. [`crate::abi`],
+//! [`crate::fmi2`] and [`crate::fmi3`] turn C arguments into the Rust ones used here.
 
 use crate::access::{self, Access};
 use crate::log::{Logger, Status};

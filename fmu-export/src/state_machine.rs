@@ -1,6 +1,7 @@
-//! The FMI 2.0 state machines: which call is allowed in which state, one table per interface
-//! (Co-Simulation, standard section 4.2.4; Model Exchange, section 3.2.3). The logic that
-//! checks them is written once, in [`crate::instance`].
+//! The state machines of FMI 2.0 and FMI 3.0: which call is allowed in which state, one table
+//! per interface (FMI 2.0 Co-Simulation, section 4.2.4; Model Exchange, section 3.2.3), and
+//! what FMI 3.0 changes in them ([`allowed`]). The logic that checks them is written once, in
+//! [`crate::instance`].
 
 use model_description::FmiVersion;
 
@@ -97,8 +98,9 @@ fn co_simulation(call: Call) -> &'static [Mode] {
 }
 
 /// Model Exchange: the states each call is allowed in. Lenient where importers are known to
-/// differ from the letter of the table (shared/EXPORT-NOTES.md): states, derivatives and
-/// nominals can be read in initialization mode, states set in event mode.
+/// differ from the letter of the table (they read states before leaving initialisation):
+/// states, derivatives and nominals can be read in initialization mode, states set in event
+/// mode.
 fn model_exchange(call: Call) -> &'static [Mode] {
     match call {
         Call::Any => ANY,

@@ -1,4 +1,5 @@
-//! Lightweight planar robot arms with flexible links, and the plant FMU that simulates them.
+//! Lightweight planar robot arms with flexible links, and the plant FMU that simulates them
+//! (its integrators, RK4, Dormand-Prince and Rosenbrock, are the `ode` crate's).
 //!
 //! - [`modes`]: assumed modes of one clamped link (frequency equation, shapes, integrals);
 //! - [`arm`]: the N-link arm's Lagrangian dynamics, kinematics and energies;
@@ -7,6 +8,8 @@
 //! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
 //! - [`parameters`]: an arm's physical parameters as FMU variables (plant and controllers);
 //! - [`fmu`]: the variable table and the [`fmu_export::FmuModel`] implementation.
+
+#![forbid(unsafe_code)]
 
 pub mod arm;
 pub mod config;

@@ -1,4 +1,4 @@
-//! Gravity in the arm model (issue 17): the gravity forces are the gradient of the
+//! Gravity in the arm model: the gravity forces are the gradient of the
 //! gravitational potential, energy is conserved with gravity, and the static deflection and
 //! root bending moment under gravity are the cantilever's of beam theory.
 

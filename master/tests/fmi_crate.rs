@@ -1,4 +1,4 @@
-//! Every packaged FMU imported by the `fmi` crate (fmi-rs, the design card's FMI library), a
+//! Every packaged FMU imported by the `fmi` crate (fmi-rs, the Rust FMI library), a
 //! second importer independent of our master: its schema parser reads our model descriptions,
 //! its bindings instantiate, initialise and step every FMU; the arms driven by a torque agree
 //! bit for bit with the same calls made through our master's importer. Needs the packaged FMUs

@@ -205,7 +205,7 @@ pub struct DefaultExperiment {
     pub tolerance: Option<f64>,
 }
 
-/// Capability flags we declare (see DESIGN.md section 3). Only flags that the slave ABI
+/// Capability flags we declare (docs/fmi.md). Only flags that the export layer
 /// implements truthfully are offered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Capabilities {

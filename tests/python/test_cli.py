@@ -1,4 +1,4 @@
-"""`flexarm run` on bad input and on the ways a run can end (issue 9): temporary folders
+"""`flexarm run` on bad input and on the ways a run can end: temporary folders
 unique and always removed, no abort on absurd options, SSD connectors checked against the
 FMUs, archive sources confined to the archive, and clear messages."""
 

@@ -1,4 +1,4 @@
-"""Gravity, joint friction and the root strain gauges (issue 17) in FMPy, against the packaged
+"""Gravity, joint friction and the root strain gauges in FMPy, against the packaged
 FMUs: static deflection and root moment under gravity against beam theory (the equilibrium
 found here by Newton's method on the Model Exchange derivatives), energy with gravity, and the
 defaults leaving the papers' horizontal arms exactly as they were."""

@@ -2,7 +2,7 @@
 passes. libcosim keeps time in integer nanoseconds and converts each point to seconds,
 OMSimulator accumulates t + h: both hand the FMU steps like 0.0010000000000000009 where 1 ms
 was meant. Before the sub-step count took rounding into account, such a step cost a second RK4
-sub-step and the closed loop drifted (issue 9)."""
+sub-step and the closed loop drifted."""
 
 import math
 

@@ -204,10 +204,20 @@ fn growth_arm(links: usize, modes: usize) -> ArmParams {
     }
 }
 
+/// The bench's settings for every section.
+struct Bench {
+    short: bool,
+    reps: usize,
+    root: std::path::PathBuf,
+}
+
 pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), String> {
     let section = |k: u8| only.is_empty() || only.contains(&k);
-    let reps = if short { 1 } else { 15 };
-    let root = workspace_root();
+    let b = Bench {
+        short,
+        reps: if short { 1 } else { 15 },
+        root: workspace_root(),
+    };
     println!(
         "flexarm bench ({}), {} cores",
         if short { "short" } else { "full" },
@@ -215,245 +225,272 @@ pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), Strin
             .map(|n| n.get())
             .unwrap_or(1)
     );
-
     if section(1) {
-        // 1. Plant right-hand side and one RK4 step.
-        println!("\n1. plant right-hand side and one RK4 step (1 ms)");
-        for name in ["DeLucaSicilianoArm", "KhorramiZhengArm"] {
-            let arm = Arm::new(&preset(name))?;
-            let n = arm.ndof();
+        right_hand_side(&b)?;
+    }
+    if section(2) {
+        do_steps(&b)?;
+    }
+    if section(3) {
+        closed_loop(&b, loop_stop)?;
+    }
+    if section(4) {
+        cost_growth(&b)?;
+    }
+    Ok(())
+}
+
+/// 1. The plant's right-hand side and one RK4 step.
+fn right_hand_side(b: &Bench) -> Result<(), String> {
+    let (short, reps) = (b.short, b.reps);
+    // 1. Plant right-hand side and one RK4 step.
+    println!("\n1. plant right-hand side and one RK4 step (1 ms)");
+    for name in ["DeLucaSicilianoArm", "KhorramiZhengArm"] {
+        let arm = Arm::new(&preset(name))?;
+        let n = arm.ndof();
+        let mut ws = Workspace::new(&arm);
+        let torque = [0.01, 0.002];
+        let mut plant = ArmRhs {
+            arm: &arm,
+            ws: &mut ws,
+            u: &torque,
+            friction: &[],
+        };
+        let mut y = DVector::from_fn(2 * n, |i, _| 0.01 * (i as f64 + 1.0));
+        let mut dy = DVector::zeros(2 * n);
+        let calls = if short { 1000 } else { 20000 };
+        let rhs = measure(reps, || {
+            for _ in 0..calls {
+                plant.eval(0.0, &y, &mut dy).expect("rhs");
+                std::hint::black_box(&dy);
+            }
+        });
+        let solver = Solver {
+            method: Method::Rk4,
+            max_step: 1e-3,
+            tolerance: 1e-6,
+        };
+        let step = measure(reps, || {
+            for k in 0..calls {
+                integrate(&mut plant, &mut y, k as f64 * 1e-3, 1e-3, &solver).expect("step");
+            }
+        });
+        println!(
+            "  {name:<22} rhs {}   rk4 step {}",
+            fmt(rhs, calls as f64, "us", 1e6),
+            fmt(step, calls as f64, "us", 1e6)
+        );
+    }
+    Ok(())
+}
+
+/// 2. One fmi2DoStep of each FMU through the C ABI.
+fn do_steps(b: &Bench) -> Result<(), String> {
+    let (short, reps, root) = (b.short, b.reps, &b.root);
+    // 2. One fmi2DoStep of each FMU through the C ABI.
+    println!("\n2. one fmi2DoStep (1 ms) through the C ABI of the packaged FMU");
+    let fmus = root.join("target").join("fmus");
+    // Every shipped FMU, as its committed model description names it.
+    for info in crate::package::committed_models()? {
+        let name = &info
+            .co_simulation
+            .as_ref()
+            .ok_or("no Co-Simulation")?
+            .model_identifier;
+        let fmu = Fmu::load(&fmus.join(format!("{name}.fmu")))?;
+        let mut inst = fmu.instantiate("bench", false)?;
+        inst.setup(0.0, None)?;
+        inst.enter_initialization()?;
+        inst.exit_initialization()?;
+        let calls = if short { 200 } else { 5000 };
+        let mut t = 0.0;
+        let timing = measure(reps, || {
+            for _ in 0..calls {
+                inst.do_step(t, 1e-3).expect("step");
+                t += 1e-3;
+            }
+        });
+        println!("  {name:<22} {}", fmt(timing, calls as f64, "us", 1e6));
+    }
+    Ok(())
+}
+
+/// 3. The closed loop of Eq. 41: master, FMPy, monolithic.
+fn closed_loop(b: &Bench, loop_stop: Option<f64>) -> Result<(), String> {
+    let (short, reps, root) = (b.short, b.reps, &b.root);
+    // 3. The closed loop of Eq. 41: master, fmpy, monolithic.
+    let stop = loop_stop.unwrap_or(if short { 0.5 } else { 8.0 });
+    if !(stop.is_finite() && stop >= 1e-3) {
+        return Err(format!(
+            "--loop-stop must be at least one step (1e-3 s), got {stop}"
+        ));
+    }
+    println!("\n3. De Luca Eq. 41 closed loop with inversion feedback, {stop} s at 1 ms");
+    let scenario = root.join("scenarios").join("deluca-fig4.ssd");
+    let opts = RunOptions {
+        stop: Some(stop),
+        step: Some(1e-3),
+        output_interval: Some(stop),
+        outputs: Some(vec![
+            "arm.joint[1].angle".into(),
+            "arm.joint[2].angle".into(),
+        ]),
+        quiet: true,
+        ..Default::default()
+    };
+    // Loading the FMUs (unzip, dlopen, instantiate) is timed apart from the run. The floor and
+    // the master alternate, so that both see the same machine state (this 2-core machine's
+    // speed drifts by tens of percent between runs).
+    let (mut master_result, mut mono_result) = (Vec::new(), Vec::new());
+    let (mut load, mut runs, mut floor) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..reps {
+        let s = Instant::now();
+        mono_result = monolithic_deluca(stop, 1e-3);
+        floor.push(s.elapsed().as_secs_f64());
+        let s = Instant::now();
+        let mut sys = System::from_file(&scenario)?;
+        load.push(s.elapsed().as_secs_f64());
+        let s = Instant::now();
+        let r = sys.run(&opts)?;
+        runs.push(s.elapsed().as_secs_f64());
+        master_result = r.rows.last().ok_or("no rows")?[1..].to_vec();
+    }
+    let (load, master, mono) = (timings(load), timings(runs), timings(floor));
+    let python = root.join(".venv").join("bin").join("python");
+    let fmpy = if python.exists() {
+        let out = std::process::Command::new(&python)
+            .current_dir(root.join("tests").join("python"))
+            .args([
+                "bench_fmpy.py",
+                &format!("{stop}"),
+                &format!("{}", if short { 1 } else { 5 }),
+            ])
+            .output()
+            .map_err(|e| format!("cannot run the fmpy baseline: {e}"))?;
+        let text = String::from_utf8_lossy(&out.stdout);
+        let v: Vec<f64> = text
+            .split_whitespace()
+            .filter_map(|x| x.parse().ok())
+            .collect();
+        (v.len() == 3).then(|| Timing {
+            median: v[0],
+            min: v[1],
+            max: v[2],
+        })
+    } else {
+        None
+    };
+    let same = master_result
+        .iter()
+        .zip(&mono_result)
+        .all(|(a, b)| (a - b).abs() < 1e-12);
+    println!("  monolithic Rust (floor) {}", fmt(mono, 1.0, "ms", 1e3));
+    println!(
+        "  flexarm master, run     {}   overhead over the floor {:+.1} %",
+        fmt(master, 1.0, "ms", 1e3),
+        100.0 * (master.median / mono.median - 1.0)
+    );
+    println!(
+        "  flexarm master, loading the 3 FMUs {}",
+        fmt(load, 1.0, "ms", 1e3)
+    );
+    match fmpy {
+        Some(f) => println!(
+            "  fmpy scripted loop      {}   master is {:.1}x faster",
+            fmt(f, 1.0, "ms", 1e3),
+            f.median / master.median
+        ),
+        None => println!("  fmpy scripted loop      not run (no .venv; run tools/setup.sh)"),
+    }
+    println!(
+        "  real-time factor of the master: {:.0}x; master and floor agree: {same}",
+        stop / master.median
+    );
+    if !same {
+        return Err(format!(
+            "the master ({master_result:?}) and the monolithic loop ({mono_result:?}) disagree"
+        ));
+    }
+    whole_processes(root, &scenario, &python, stop, if short { 1 } else { 7 })?;
+    Ok(())
+}
+
+/// 4. Cost growth with modes and links, explicit against implicit.
+fn cost_growth(b: &Bench) -> Result<(), String> {
+    let short = b.short;
+    // 4. Cost growth with modes and links, explicit against implicit.
+    println!(
+    "\n4. cost growth (plant only, 0.01 N.m on joint 1, tol 1e-6): Dormand-Prince (explicit) vs Rosenbrock ROS2 (implicit); error = max |y - y_ref| at the end, y_ref Dormand-Prince at 1e-10"
+);
+    println!(
+        "  {:>5} {:>5} {:>4} {:>13} {:>16} {:>10} {:>16} {:>10} {:>10}",
+        "links",
+        "modes",
+        "dof",
+        "top mode [Hz]",
+        "DP5 per sim. s",
+        "DP5 error",
+        "ROS2 per sim. s",
+        "ROS2 error",
+        "ROS2 steps"
+    );
+    let sim = if short { 0.05 } else { 1.0 };
+    let mut dp_points = Vec::new();
+    let mut ros_points = Vec::new();
+    for (links, modes) in [(2, 1), (2, 2), (2, 4), (2, 8), (4, 2), (8, 2)] {
+        let arm = Arm::new(&growth_arm(links, modes))?;
+        let n = arm.ndof();
+        let top = arm.frequencies().concat().into_iter().fold(0.0, f64::max);
+        let mut u = vec![0.0; links];
+        u[0] = 0.01;
+        let run = |method: Method, tolerance: f64| -> Result<(DVector<f64>, usize), String> {
             let mut ws = Workspace::new(&arm);
-            let torque = [0.01, 0.002];
             let mut plant = ArmRhs {
                 arm: &arm,
                 ws: &mut ws,
-                u: &torque,
+                u: &u,
                 friction: &[],
             };
-            let mut y = DVector::from_fn(2 * n, |i, _| 0.01 * (i as f64 + 1.0));
-            let mut dy = DVector::zeros(2 * n);
-            let calls = if short { 1000 } else { 20000 };
-            let rhs = measure(reps, || {
-                for _ in 0..calls {
-                    plant.eval(0.0, &y, &mut dy).expect("rhs");
-                    std::hint::black_box(&dy);
-                }
-            });
+            let mut y = DVector::zeros(2 * n);
             let solver = Solver {
-                method: Method::Rk4,
-                max_step: 1e-3,
-                tolerance: 1e-6,
+                method,
+                max_step: 0.1,
+                tolerance,
             };
-            let step = measure(reps, || {
-                for k in 0..calls {
-                    integrate(&mut plant, &mut y, k as f64 * 1e-3, 1e-3, &solver).expect("step");
-                }
-            });
-            println!(
-                "  {name:<22} rhs {}   rk4 step {}",
-                fmt(rhs, calls as f64, "us", 1e6),
-                fmt(step, calls as f64, "us", 1e6)
-            );
-        }
-    }
-    if section(2) {
-        // 2. One fmi2DoStep of each FMU through the C ABI.
-        println!("\n2. one fmi2DoStep (1 ms) through the C ABI of the packaged FMU");
-        let fmus = root.join("target").join("fmus");
-        // Every shipped FMU, as its committed model description names it.
-        for info in crate::package::committed_models()? {
-            let name = &info
-                .co_simulation
-                .as_ref()
-                .ok_or("no Co-Simulation")?
-                .model_identifier;
-            let fmu = Fmu::load(&fmus.join(format!("{name}.fmu")))?;
-            let mut inst = fmu.instantiate("bench", false)?;
-            inst.setup(0.0, None)?;
-            inst.enter_initialization()?;
-            inst.exit_initialization()?;
-            let calls = if short { 200 } else { 5000 };
+            let mut steps = 0;
             let mut t = 0.0;
-            let timing = measure(reps, || {
-                for _ in 0..calls {
-                    inst.do_step(t, 1e-3).expect("step");
-                    t += 1e-3;
-                }
-            });
-            println!("  {name:<22} {}", fmt(timing, calls as f64, "us", 1e6));
-        }
-    }
-    if section(3) {
-        // 3. The closed loop of Eq. 41: master, fmpy, monolithic.
-        let stop = loop_stop.unwrap_or(if short { 0.5 } else { 8.0 });
-        if !(stop.is_finite() && stop >= 1e-3) {
-            return Err(format!(
-                "--loop-stop must be at least one step (1e-3 s), got {stop}"
-            ));
-        }
-        println!("\n3. De Luca Eq. 41 closed loop with inversion feedback, {stop} s at 1 ms");
-        let scenario = root.join("scenarios").join("deluca-fig4.ssd");
-        let opts = RunOptions {
-            stop: Some(stop),
-            step: Some(1e-3),
-            output_interval: Some(stop),
-            outputs: Some(vec![
-                "arm.joint[1].angle".into(),
-                "arm.joint[2].angle".into(),
-            ]),
-            quiet: true,
-            ..Default::default()
-        };
-        // Loading the FMUs (unzip, dlopen, instantiate) is timed apart from the run. The floor and
-        // the master alternate, so that both see the same machine state (this 2-core machine's
-        // speed drifts by tens of percent between runs).
-        let (mut master_result, mut mono_result) = (Vec::new(), Vec::new());
-        let (mut load, mut runs, mut floor) = (Vec::new(), Vec::new(), Vec::new());
-        for _ in 0..reps {
-            let s = Instant::now();
-            mono_result = monolithic_deluca(stop, 1e-3);
-            floor.push(s.elapsed().as_secs_f64());
-            let s = Instant::now();
-            let mut sys = System::from_file(&scenario)?;
-            load.push(s.elapsed().as_secs_f64());
-            let s = Instant::now();
-            let r = sys.run(&opts)?;
-            runs.push(s.elapsed().as_secs_f64());
-            master_result = r.rows.last().ok_or("no rows")?[1..].to_vec();
-        }
-        let (load, master, mono) = (timings(load), timings(runs), timings(floor));
-        let python = root.join(".venv").join("bin").join("python");
-        let fmpy = if python.exists() {
-            let out = std::process::Command::new(&python)
-                .current_dir(root.join("tests").join("python"))
-                .args([
-                    "bench_fmpy.py",
-                    &format!("{stop}"),
-                    &format!("{}", if short { 1 } else { 5 }),
-                ])
-                .output()
-                .map_err(|e| format!("cannot run the fmpy baseline: {e}"))?;
-            let text = String::from_utf8_lossy(&out.stdout);
-            let v: Vec<f64> = text
-                .split_whitespace()
-                .filter_map(|x| x.parse().ok())
-                .collect();
-            (v.len() == 3).then(|| Timing {
-                median: v[0],
-                min: v[1],
-                max: v[2],
-            })
-        } else {
-            None
-        };
-        let same = master_result
-            .iter()
-            .zip(&mono_result)
-            .all(|(a, b)| (a - b).abs() < 1e-12);
-        println!("  monolithic Rust (floor) {}", fmt(mono, 1.0, "ms", 1e3));
-        println!(
-            "  flexarm master, run     {}   overhead over the floor {:+.1} %",
-            fmt(master, 1.0, "ms", 1e3),
-            100.0 * (master.median / mono.median - 1.0)
-        );
-        println!(
-            "  flexarm master, loading the 3 FMUs {}",
-            fmt(load, 1.0, "ms", 1e3)
-        );
-        match fmpy {
-            Some(f) => println!(
-                "  fmpy scripted loop      {}   master is {:.1}x faster",
-                fmt(f, 1.0, "ms", 1e3),
-                f.median / master.median
-            ),
-            None => println!("  fmpy scripted loop      not run (no .venv; run tools/setup.sh)"),
-        }
-        println!(
-            "  real-time factor of the master: {:.0}x; master and floor agree: {same}",
-            stop / master.median
-        );
-        if !same {
-            return Err(format!(
-                "the master ({master_result:?}) and the monolithic loop ({mono_result:?}) disagree"
-            ));
-        }
-        whole_processes(&root, &scenario, &python, stop, if short { 1 } else { 7 })?;
-    }
-    if section(4) {
-        // 4. Cost growth with modes and links, explicit against implicit.
-        println!(
-        "\n4. cost growth (plant only, 0.01 N.m on joint 1, tol 1e-6): Dormand-Prince (explicit) vs Rosenbrock ROS2 (implicit); error = max |y - y_ref| at the end, y_ref Dormand-Prince at 1e-10"
-    );
-        println!(
-            "  {:>5} {:>5} {:>4} {:>13} {:>16} {:>10} {:>16} {:>10} {:>10}",
-            "links",
-            "modes",
-            "dof",
-            "top mode [Hz]",
-            "DP5 per sim. s",
-            "DP5 error",
-            "ROS2 per sim. s",
-            "ROS2 error",
-            "ROS2 steps"
-        );
-        let sim = if short { 0.05 } else { 1.0 };
-        let mut dp_points = Vec::new();
-        let mut ros_points = Vec::new();
-        for (links, modes) in [(2, 1), (2, 2), (2, 4), (2, 8), (4, 2), (8, 2)] {
-            let arm = Arm::new(&growth_arm(links, modes))?;
-            let n = arm.ndof();
-            let top = arm.frequencies().concat().into_iter().fold(0.0, f64::max);
-            let mut u = vec![0.0; links];
-            u[0] = 0.01;
-            let run = |method: Method, tolerance: f64| -> Result<(DVector<f64>, usize), String> {
-                let mut ws = Workspace::new(&arm);
-                let mut plant = ArmRhs {
-                    arm: &arm,
-                    ws: &mut ws,
-                    u: &u,
-                    friction: &[],
-                };
-                let mut y = DVector::zeros(2 * n);
-                let solver = Solver {
-                    method,
-                    max_step: 0.1,
-                    tolerance,
-                };
-                let mut steps = 0;
-                let mut t = 0.0;
-                while t < sim - 1e-12 {
-                    steps += integrate(&mut plant, &mut y, t, 1e-2_f64.min(sim), &solver)
-                        .map_err(|e| e.to_string())?;
-                    t += 1e-2_f64.min(sim);
-                }
-                Ok((y, steps))
-            };
-            let (reference, _) = run(Method::Dopri5, 1e-10)?;
-            let mut results = Vec::new();
-            for method in [Method::Dopri5, Method::Rosenbrock] {
-                let mut out = (DVector::zeros(0), 0);
-                let timing = measure(if short { 1 } else { 3 }, || {
-                    out = run(method, 1e-6).expect("integration");
-                });
-                let err = (&out.0 - &reference).amax();
-                results.push((timing.median / sim, err, out.1));
+            while t < sim - 1e-12 {
+                steps += integrate(&mut plant, &mut y, t, 1e-2_f64.min(sim), &solver)
+                    .map_err(|e| e.to_string())?;
+                t += 1e-2_f64.min(sim);
             }
-            println!(
-            "  {links:>5} {modes:>5} {n:>4} {top:>13.1} {:>13.2} ms {:>10.1e} {:>13.2} ms {:>10.1e} {:>10}",
-            results[0].0 * 1e3,
-            results[0].1,
-            results[1].0 * 1e3,
-            results[1].1,
-            results[1].2
-        );
-            dp_points.push((n as f64, results[0].0));
-            ros_points.push((n as f64, results[1].0));
+            Ok((y, steps))
+        };
+        let (reference, _) = run(Method::Dopri5, 1e-10)?;
+        let mut results = Vec::new();
+        for method in [Method::Dopri5, Method::Rosenbrock] {
+            let mut out = (DVector::zeros(0), 0);
+            let timing = measure(if short { 1 } else { 3 }, || {
+                out = run(method, 1e-6).expect("integration");
+            });
+            let err = (&out.0 - &reference).amax();
+            results.push((timing.median / sim, err, out.1));
         }
         println!(
-        "  measured exponents, time per simulated second: Dormand-Prince ~ dof^{:.2} (its step count grows with the top frequency), Rosenbrock ~ dof^{:.2}",
-        slope(&dp_points),
-        slope(&ros_points)
+        "  {links:>5} {modes:>5} {n:>4} {top:>13.1} {:>13.2} ms {:>10.1e} {:>13.2} ms {:>10.1e} {:>10}",
+        results[0].0 * 1e3,
+        results[0].1,
+        results[1].0 * 1e3,
+        results[1].1,
+        results[1].2
     );
+        dp_points.push((n as f64, results[0].0));
+        ros_points.push((n as f64, results[1].0));
     }
+    println!(
+    "  measured exponents, time per simulated second: Dormand-Prince ~ dof^{:.2} (its step count grows with the top frequency), Rosenbrock ~ dof^{:.2}",
+    slope(&dp_points),
+    slope(&ros_points)
+);
     Ok(())
 }

@@ -52,6 +52,63 @@ impl BuildArgs {
     }
 }
 
+/// `flexarm run`'s options.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// The system structure description.
+    system: PathBuf,
+    // allow_negative_numbers: `--step -0.001` reaches our own check ("must be > 0")
+    // instead of clap's "unexpected argument '-0'".
+    #[arg(long, allow_negative_numbers = true)]
+    start: Option<f64>,
+    #[arg(long, allow_negative_numbers = true)]
+    stop: Option<f64>,
+    /// Communication step [s].
+    #[arg(long, allow_negative_numbers = true)]
+    step: Option<f64>,
+    /// Interval between recorded rows [s] (a multiple of the step).
+    #[arg(long, allow_negative_numbers = true)]
+    output_interval: Option<f64>,
+    /// co-simulation (FMUs step with inputs held) or continuous (every FMU as Model
+    /// Exchange, integrated by the master as one ODE).
+    #[arg(long, default_value = "co-simulation")]
+    coupling: flexarm_master::system::Coupling,
+    /// Continuous coupling: adaptive Dormand-Prince with this tolerance (default:
+    /// fixed-step RK4 at --step).
+    #[arg(long)]
+    tolerance: Option<f64>,
+    /// Run a batch: one case per row of this CSV (`case,<component.variable>,...`), the
+    /// FMUs loaded once; writes one row per case (status, message, metrics) to --out.
+    #[arg(long, value_name = "CASES.csv")]
+    cases: Option<PathBuf>,
+    /// With --cases: a metric per case, e.g. `max_abs(arm.joint[2].angle -
+    /// reference.joint[2].angle)`, `rms(arm.link[2].tip.deflection, after=1.5)`,
+    /// `final(arm.joint[1].angle)` (repeatable).
+    #[arg(long = "metric", requires = "cases")]
+    metrics: Vec<String>,
+    /// With --cases: also write each case's trajectory to DIR/<case>.csv.
+    #[arg(long, value_name = "DIR", requires = "cases")]
+    trajectories: Option<PathBuf>,
+    /// Refuse a run that would record more rows than this.
+    #[arg(long, default_value_t = flexarm_master::system::DEFAULT_MAX_ROWS)]
+    max_rows: usize,
+    /// gauss-seidel or jacobi.
+    #[arg(long)]
+    algorithm: Option<flexarm_master::Algorithm>,
+    /// Set a variable before initialisation: instance.variable=value (repeatable).
+    #[arg(long = "set", value_name = "INSTANCE.VAR=VALUE")]
+    set: Vec<String>,
+    /// Record only these instance.variable (repeatable); default all outputs.
+    #[arg(long = "output")]
+    outputs: Vec<String>,
+    /// Results CSV.
+    #[arg(long, short, default_value = "results.csv")]
+    out: PathBuf,
+    /// No progress indication.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
 /// A relative output folder is taken from the workspace root.
 fn out_dir(out: PathBuf) -> PathBuf {
     if out.is_relative() {
@@ -132,60 +189,7 @@ enum Cmd {
         check: bool,
     },
     /// Run a system (SSP .ssd or .ssp) of FMUs through the co-simulation master.
-    Run {
-        /// The system structure description.
-        system: PathBuf,
-        // allow_negative_numbers: `--step -0.001` reaches our own check ("must be > 0")
-        // instead of clap's "unexpected argument '-0'".
-        #[arg(long, allow_negative_numbers = true)]
-        start: Option<f64>,
-        #[arg(long, allow_negative_numbers = true)]
-        stop: Option<f64>,
-        /// Communication step [s].
-        #[arg(long, allow_negative_numbers = true)]
-        step: Option<f64>,
-        /// Interval between recorded rows [s] (a multiple of the step).
-        #[arg(long, allow_negative_numbers = true)]
-        output_interval: Option<f64>,
-        /// co-simulation (FMUs step with inputs held) or continuous (every FMU as Model
-        /// Exchange, integrated by the master as one ODE).
-        #[arg(long, default_value = "co-simulation")]
-        coupling: flexarm_master::system::Coupling,
-        /// Continuous coupling: adaptive Dormand-Prince with this tolerance (default:
-        /// fixed-step RK4 at --step).
-        #[arg(long)]
-        tolerance: Option<f64>,
-        /// Run a batch: one case per row of this CSV (`case,<component.variable>,...`), the
-        /// FMUs loaded once; writes one row per case (status, message, metrics) to --out.
-        #[arg(long, value_name = "CASES.csv")]
-        cases: Option<PathBuf>,
-        /// With --cases: a metric per case, e.g. `max_abs(arm.joint[2].angle -
-        /// reference.joint[2].angle)`, `rms(arm.link[2].tip.deflection, after=1.5)`,
-        /// `final(arm.joint[1].angle)` (repeatable).
-        #[arg(long = "metric", requires = "cases")]
-        metrics: Vec<String>,
-        /// With --cases: also write each case's trajectory to DIR/<case>.csv.
-        #[arg(long, value_name = "DIR", requires = "cases")]
-        trajectories: Option<PathBuf>,
-        /// Refuse a run that would record more rows than this.
-        #[arg(long, default_value_t = flexarm_master::system::DEFAULT_MAX_ROWS)]
-        max_rows: usize,
-        /// gauss-seidel or jacobi.
-        #[arg(long)]
-        algorithm: Option<flexarm_master::Algorithm>,
-        /// Set a variable before initialisation: instance.variable=value (repeatable).
-        #[arg(long = "set", value_name = "INSTANCE.VAR=VALUE")]
-        set: Vec<String>,
-        /// Record only these instance.variable (repeatable); default all outputs.
-        #[arg(long = "output")]
-        outputs: Vec<String>,
-        /// Results CSV.
-        #[arg(long, short, default_value = "results.csv")]
-        out: PathBuf,
-        /// No progress indication.
-        #[arg(long, short)]
-        quiet: bool,
-    },
+    Run(Box<RunArgs>),
     /// Draw a result's arm (deformed links, rigid reference ghost, tip trace) as an animated GIF.
     Animate(animate::Options),
     /// Design the outer-loop gain K of Khorrami & Zheng (output-feedback LQ, Eqs. 39-47).
@@ -256,135 +260,142 @@ fn run(cli: Cli) -> Result<(), String> {
                 .map(|s| (dir.join(format!("{}.ssd", s.name)), s.system.to_xml()));
             generated(files.collect(), check, "scenarios", "flexarm scenarios")
         }
-        Cmd::Run {
-            system,
-            start,
-            stop,
-            step,
-            output_interval,
-            algorithm,
-            set,
-            outputs,
-            out,
-            quiet,
-            max_rows,
-            coupling,
-            tolerance,
-            cases,
-            metrics,
-            trajectories,
-        } => {
-            let overrides = set
-                .iter()
-                .map(|s| parse_override(s))
-                .collect::<Result<Vec<_>, _>>()?;
-            let opts = RunOptions {
-                start,
-                stop,
-                step,
-                output_interval,
-                algorithm,
-                overrides,
-                outputs: (!outputs.is_empty()).then_some(outputs),
-                quiet,
-                max_rows: Some(max_rows),
-                tolerance,
-            };
-            if tolerance.is_some() && coupling != flexarm_master::system::Coupling::Continuous {
-                return Err("--tolerance applies to --coupling continuous only".into());
-            }
-            if let Some(t) = tolerance {
-                if !(t.is_finite() && t > 0.0) {
-                    return Err(format!("--tolerance must be > 0, got {t:?}"));
-                }
-            }
-            temp::remove_on_signal()?;
-            let mut sys = System::from_file_coupled(&system, coupling)?;
-            if let Some(cases) = cases {
-                let cases = batch::read_cases(&cases)?;
-                let metrics = metrics
-                    .iter()
-                    .map(|m| batch::Metric::parse(m))
-                    .collect::<Result<Vec<_>, _>>()?;
-                let s = batch::run_batch(
-                    &mut sys,
-                    &opts,
-                    &cases,
-                    &metrics,
-                    &out,
-                    trajectories.as_deref(),
-                )?;
-                if !quiet {
-                    eprintln!(
-                        "wrote {}: {} cases, {} failed",
-                        out.display(),
-                        s.cases,
-                        s.failed
-                    );
-                }
-                return Ok(());
-            }
-            // Rows go to the file as they are taken: memory does not grow with the run.
-            let mut csv = CsvWriter::create(&out)?;
-            sys.run_into(&opts, &mut csv)?;
-            if !quiet {
-                eprintln!(
-                    "wrote {} ({} rows, {} columns)",
-                    out.display(),
-                    csv.rows,
-                    csv.columns
-                );
-            }
-            Ok(())
-        }
+        Cmd::Run(args) => run_system(*args),
         Cmd::DesignOuterLoop(options) => design::run(options),
         Cmd::Animate(options) => animate::run(&options),
-        Cmd::Modes { arm, config } => {
-            let config = match config {
-                Some(path) => {
-                    let text = std::fs::read_to_string(&path)
-                        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-                    ArmConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?
-                }
-                None => ArmConfig::presets()
-                    .into_iter()
-                    .find(|c| c.model_identifier == arm)
-                    .ok_or_else(|| {
-                        let names: Vec<_> = ArmConfig::presets()
-                            .into_iter()
-                            .map(|c| c.model_identifier)
-                            .collect();
-                        format!("unknown arm '{arm}'; shipped arms: {}", names.join(", "))
-                    })?,
-            };
-            let model = Arm::new(&config.params())?;
-            println!(
-                "{}: natural frequencies of the links clamped at their base",
-                config.model_identifier
-            );
-            println!(
-                "{:>6} {:>6} {:>14} {:>16}",
-                "link", "mode", "frequency [Hz]", "K_jj [kg/s2]"
-            );
-            for (i, link) in model.links.iter().enumerate() {
-                match &link.modes {
-                    None => println!("{:>6} {:>6} {:>14}", i + 1, "-", "rigid"),
-                    Some(m) => {
-                        for (j, s) in m.shapes.iter().enumerate() {
-                            println!(
-                                "{:>6} {:>6} {:>14.4} {:>16.4}",
-                                i + 1,
-                                j + 1,
-                                s.frequency,
-                                m.stiffness[(j, j)]
-                            );
-                        }
-                    }
-                }
-            }
-            Ok(())
+        Cmd::Modes { arm, config } => modes(&arm, config),
+    }
+}
+
+/// `flexarm run`: a system through the master, one run or a batch of cases.
+fn run_system(a: RunArgs) -> Result<(), String> {
+    let RunArgs {
+        system,
+        start,
+        stop,
+        step,
+        output_interval,
+        algorithm,
+        set,
+        outputs,
+        out,
+        quiet,
+        max_rows,
+        coupling,
+        tolerance,
+        cases,
+        metrics,
+        trajectories,
+    } = a;
+    let overrides = set
+        .iter()
+        .map(|s| parse_override(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let opts = RunOptions {
+        start,
+        stop,
+        step,
+        output_interval,
+        algorithm,
+        overrides,
+        outputs: (!outputs.is_empty()).then_some(outputs),
+        quiet,
+        max_rows: Some(max_rows),
+        tolerance,
+    };
+    if tolerance.is_some() && coupling != flexarm_master::system::Coupling::Continuous {
+        return Err("--tolerance applies to --coupling continuous only".into());
+    }
+    if let Some(t) = tolerance {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(format!("--tolerance must be > 0, got {t:?}"));
         }
     }
+    temp::remove_on_signal()?;
+    let mut sys = System::from_file_coupled(&system, coupling)?;
+    if let Some(cases) = cases {
+        let cases = batch::read_cases(&cases)?;
+        let metrics = metrics
+            .iter()
+            .map(|m| batch::Metric::parse(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        let s = batch::run_batch(
+            &mut sys,
+            &opts,
+            &cases,
+            &metrics,
+            &out,
+            trajectories.as_deref(),
+        )?;
+        if !quiet {
+            eprintln!(
+                "wrote {}: {} cases, {} failed",
+                out.display(),
+                s.cases,
+                s.failed
+            );
+        }
+        return Ok(());
+    }
+    // Rows go to the file as they are taken: memory does not grow with the run.
+    let mut csv = CsvWriter::create(&out)?;
+    sys.run_into(&opts, &mut csv)?;
+    if !quiet {
+        eprintln!(
+            "wrote {} ({} rows, {} columns)",
+            out.display(),
+            csv.rows,
+            csv.columns
+        );
+    }
+    Ok(())
+}
+
+/// `flexarm modes`: the natural frequencies and modal stiffness of an arm's links.
+fn modes(arm: &str, config: Option<PathBuf>) -> Result<(), String> {
+    let config = match config {
+        Some(path) => {
+            let text = std::fs::read_to_string(&path)
+                .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+            ArmConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?
+        }
+        None => ArmConfig::presets()
+            .into_iter()
+            .find(|c| c.model_identifier == arm)
+            .ok_or_else(|| {
+                let names: Vec<_> = ArmConfig::presets()
+                    .into_iter()
+                    .map(|c| c.model_identifier)
+                    .collect();
+                format!("unknown arm '{arm}'; shipped arms: {}", names.join(", "))
+            })?,
+    };
+    let model = Arm::new(&config.params())?;
+    println!(
+        "{}: natural frequencies of the links clamped at their base",
+        config.model_identifier
+    );
+    println!(
+        "{:>6} {:>6} {:>14} {:>16}",
+        "link", "mode", "frequency [Hz]", "K_jj [kg/s2]"
+    );
+    for (i, link) in model.links.iter().enumerate() {
+        match &link.modes {
+            None => println!("{:>6} {:>6} {:>14}", i + 1, "-", "rigid"),
+            Some(m) => {
+                for (j, s) in m.shapes.iter().enumerate() {
+                    println!(
+                        "{:>6} {:>6} {:>14.4} {:>16.4}",
+                        i + 1,
+                        j + 1,
+                        s.frequency,
+                        m.stiffness[(j, j)]
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Writes generated files, or with `check` fails naming those whose committed copy differs.

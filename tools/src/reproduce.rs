@@ -521,12 +521,20 @@ fn write_report(
     damping: &str,
     fmi3: &[(&str, (f64, usize))],
 ) -> String {
-    let (deluca, fine, khorrami) = (runs.deluca, runs.fine, runs.khorrami);
-    let me = runs.deluca_me;
     let mut s = String::new();
-    let d = |n: &str| deluca[n].0;
     let _ = writeln!(s, "# Reproduction report\n");
     let _ = writeln!(s, "Written by `flexarm reproduce`: every scenario in `scenarios/` run through the flexarm master with the packaged FMUs. Per scenario: `<name>.csv` (all outputs), `<name>.png` (joint angles, tip error or deflection, torques), `<name>.gif` (the arm moving: deformed links from the modal coordinates, the rigid reference arm in grey, the tip's trace; `flexarm animate`) and `<name>-continuous.csv` (the same under continuous coupling). The papers' numbers are quoted from their text; the figures themselves are not in our copies of the papers.\n");
+    report_deluca(&mut s, runs);
+    report_khorrami(&mut s, runs, at_1ms, paper_gain, damping);
+    report_fmi3(&mut s, fmi3);
+    s
+}
+
+/// The De Luca & Siciliano section: the paper's numbers beside ours, per coupling.
+fn report_deluca(s: &mut String, runs: &Runs) {
+    let (deluca, fine) = (runs.deluca, runs.fine);
+    let me = runs.deluca_me;
+    let d = |n: &str| deluca[n].0;
     let _ = writeln!(s, "## De Luca & Siciliano (1993), Section IV\n");
     let _ = writeln!(s, "Two flexible links, 1 ms communication step (the paper's RK4 step), Jacobi. Tip error: deviation of the tip from the tip of the rigid arm following the reference (the paper's definition).\n");
     let _ = writeln!(
@@ -644,6 +652,17 @@ fn write_report(
     }
     let _ = writeln!(s);
     let _ = writeln!(s, "What differs and why: under exact inversion the joint error obeys e'' + K_D e' + K_P e = 0, so in continuous time it vanishes: the continuous (ME) column, where the master integrates the arm, reference and controller as one ODE (adaptive Dormand-Prince, tolerance {CONTINUOUS_TOLERANCE:e}) and evaluates the law at every stage, shows joint errors at rounding level. In co-simulation the torque is held over each communication step while the deflections move, and joint 2 (tiny effective inertia, stiffly coupled to the modes) drifts from the commanded acceleration within the step: the inversion errors scale with the step (the 0.25 ms column is about four times smaller). The paper's own errors lie between our 1 ms and 0.25 ms values, so its RK4 with the law evaluated at every stage cannot have been the continuous limit either (a detail its text does not give). The tip errors, which come from the deflections the joint-based inversion leaves uncontrolled, stay near 1.5-2 cm under every coupling, as in the paper. The PD case (Fig. 5), whose errors come from the uncompensated dynamics, is the same under every coupling and agrees with the paper. See docs/controllers.md and docs/fmi.md.\n");
+}
+
+/// The Khorrami & Zheng section: the claims checked, both couplings, the step's limit.
+fn report_khorrami(
+    s: &mut String,
+    runs: &Runs,
+    at_1ms: &[(&str, String)],
+    paper_gain: &Result<Khorrami, String>,
+    damping: &str,
+) {
+    let khorrami = runs.khorrami;
     let _ = writeln!(s, "## Khorrami & Zheng (1992), Section VI\n");
     let _ = writeln!(s, "Rigid-flexible arm, 30 deg per joint in 1 s (quintic), no structural damping. The text gives no numbers for its figures, so its claims are checked. Communication steps: PD {} ms, inner (and outer) loop {} ms (see below).\n", KHORRAMI_PD_STEP * 1e3, KHORRAMI_INNER_STEP * 1e3);
     let names = [
@@ -664,9 +683,9 @@ fn write_report(
             );
         }
     };
-    table(&mut s, "scenario", khorrami);
+    table(s, "scenario", khorrami);
     let _ = writeln!(s, "\nThe same four scenarios under continuous coupling (Model Exchange; adaptive Dormand-Prince, tolerance {CONTINUOUS_TOLERANCE:e}, steps of at most 1 ms chosen by the solver instead of the hand-picked 5 us and 0.1 ms):\n");
-    table(&mut s, "scenario, continuous", runs.khorrami_me);
+    table(s, "scenario, continuous", runs.khorrami_me);
     let rms_gap = names
         .iter()
         .map(|n| (khorrami[n].0.rms_after - runs.khorrami_me[n].0.rms_after).abs())
@@ -701,6 +720,10 @@ fn write_report(
     for (n, outcome) in at_1ms {
         let _ = writeln!(s, "- {n}: {outcome}");
     }
+}
+
+/// FMI 3.0 against FMI 2.0, every scenario.
+fn report_fmi3(s: &mut String, fmi3: &[(&str, (f64, usize))]) {
     let _ = writeln!(s, "\n## FMI 3.0\n");
     let _ = writeln!(s, "Every scenario again with every FMU taken from its FMI 3.0 archive (`target/fmus/fmi3/`, the same binaries behind the fmi3* functions): the largest difference from the FMI 2.0 run over every recorded value.\n");
     let _ = writeln!(
@@ -711,5 +734,4 @@ fn write_report(
     for (n, (diff, count)) in fmi3 {
         let _ = writeln!(s, "| {n} | {count} | {diff:e} |");
     }
-    s
 }

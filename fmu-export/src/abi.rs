@@ -301,7 +301,7 @@ pub unsafe fn completed_integrator_step<M: FmuModel, B: From<bool>>(
 }
 
 /// An FMU state function and its arguments (`fmi2FMUstate` and `fmi3FMUState` are both
-/// `void*`; the importer's pointers are checked by [`fmu_state`]).
+/// `void*`; the importer's pointers are checked by `fmu_state`).
 pub enum StateCall {
     Get(*mut *mut c_void),
     Set(*mut c_void),

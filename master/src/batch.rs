@@ -359,9 +359,8 @@ pub fn run_batch(
     out: &Path,
     trajectories: Option<&Path>,
 ) -> crate::Result<BatchSummary> {
-    let file =
-        std::fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let mut w = std::io::BufWriter::new(file);
+    // Written beside `out` and renamed into place at the end: a failed batch leaves it as it was.
+    let mut w = std::io::BufWriter::new(crate::system::atomic_file(out)?);
     let io = |e: std::io::Error| format!("cannot write {}: {e}", out.display());
     let header: Vec<String> = ["case", "status", "message"]
         .into_iter()
@@ -428,6 +427,8 @@ pub fn run_batch(
         writeln!(w, "{}", row.join(",")).map_err(io)?;
         w.flush().map_err(io)?;
     }
+    let file = w.into_inner().map_err(|e| io(e.into_error()))?;
+    file.persist(out).map_err(|e| io(e.error))?;
     Ok(summary)
 }
 

@@ -35,17 +35,75 @@ pub struct Fmu {
     binding: Arc<Binding>,
 }
 
-/// Unpacks a zip archive (an `.fmu` or `.ssp`) into a new temporary folder.
+/// Unpacks a zip archive (an `.fmu` or `.ssp`) into a new temporary folder, within the limits
+/// of [`crate::archive`].
 pub(crate) fn unpack(archive: &Path, prefix: &str, what: &str) -> Result<TempDir> {
-    let file = std::fs::File::open(archive)
-        .map_err(|e| format!("cannot open {}: {e}", archive.display()))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| format!("{} is not a zip archive ({what}): {e}", archive.display()))?;
     let temp = TempDir::new(prefix)?;
-    // zip's extract refuses entries that would escape the folder.
-    zip.extract(temp.path())
-        .map_err(|e| format!("cannot unpack {}: {e}", archive.display()))?;
+    crate::archive::unpack(archive, temp.path(), what, &crate::archive::limits()?)?;
     Ok(temp)
+}
+
+/// The largest model description read (a bigger one is not an FMU's).
+const MAX_MODEL_DESCRIPTION: u64 = 64 << 20;
+
+/// The folder and file name of this platform's binary for `version`.
+fn platform_binary(version: FmiVersion) -> (&'static str, &'static str) {
+    match version {
+        FmiVersion::Fmi2 => ("linux64", "so"),
+        FmiVersion::Fmi3 => ("x86_64-linux", "so"),
+    }
+}
+
+/// An unpacked FMU at `dir` (shown as `shown` in messages): its model description, read, and
+/// this platform's binary, a regular file inside `dir` (a link out of it is refused). What is
+/// checked before a cache keeps an entry, and before any code is loaded.
+pub(crate) fn check_unpacked(dir: &Path, shown: &Path) -> Result<(ModelInfo, String, PathBuf)> {
+    let xml_path = dir.join("modelDescription.xml");
+    let xml = crate::archive::read_text(&xml_path, "model description", MAX_MODEL_DESCRIPTION)
+        .map_err(|e| e.context(shown.display().to_string()))?;
+    let info = ModelInfo::parse(&xml).map_err(|source| Error::ModelDescription {
+        path: shown.to_path_buf(),
+        source,
+    })?;
+    // One binary serves both interfaces in the FMUs this master runs (checked when a Model
+    // Exchange instance is made): the Co-Simulation one, else the Model Exchange one. The
+    // reader has checked that it is a C identifier, so the path below stays in the folder.
+    let model_identifier = info
+        .co_simulation
+        .as_ref()
+        .or(info.model_exchange.as_ref())
+        .map(|i| i.model_identifier.clone())
+        .ok_or(format!(
+            "{}: the model description declares neither Co-Simulation nor Model Exchange",
+            shown.display()
+        ))?;
+    let (folder, ext) = platform_binary(info.fmi_version);
+    let lib = dir
+        .join("binaries")
+        .join(folder)
+        .join(format!("{model_identifier}.{ext}"));
+    if !lib.exists() {
+        return Err(format!(
+            "{}: no binary for this platform (binaries/{folder}/{model_identifier}.{ext} is \
+             missing)",
+            shown.display()
+        )
+        .into());
+    }
+    crate::archive::regular_file(&lib, "FMU binary")?;
+    let inside = match (dir.canonicalize(), lib.canonicalize()) {
+        (Ok(d), Ok(l)) => l.starts_with(d),
+        _ => false,
+    };
+    if !inside {
+        return Err(format!(
+            "{}: its binary {} resolves outside the FMU",
+            shown.display(),
+            lib.display()
+        )
+        .into());
+    }
+    Ok((info, model_identifier, lib))
 }
 
 /// A clear error naming the functions the library lacks (checked at load, so that a missing
@@ -170,57 +228,35 @@ impl Fmu {
 
     /// Loads an `.fmu` archive or an unpacked FMU folder.
     pub fn load(path: &Path) -> Result<Fmu> {
+        Self::load_from(path, true)
+    }
+
+    /// [`Fmu::load`]; `remember`: index the archive's path in the cache (false for archives
+    /// at temporary paths, such as inside an unpacked `.ssp`).
+    pub(crate) fn load_from(path: &Path, remember: bool) -> Result<Fmu> {
         if !path.exists() {
             return Err(format!("FMU {} does not exist", path.display()).into());
         }
         let (dir, temp) = if path.is_dir() {
             (path.to_path_buf(), None)
         } else if let Some(root) = crate::cache::root() {
-            (crate::cache::unpacked_in(&root, path)?, None)
+            let check = |d: &Path| check_unpacked(d, path).map(|_| ());
+            (
+                crate::cache::unpacked_in(&root, path, remember, check)?,
+                None,
+            )
         } else {
             let t = unpack(path, "flexarm-fmu-", "an .fmu")?;
             (t.path().to_path_buf(), Some(t))
         };
-        let xml_path = dir.join("modelDescription.xml");
-        let xml = std::fs::read_to_string(&xml_path)
-            .map_err(|e| format!("{}: cannot read modelDescription.xml: {e}", path.display()))?;
-        let info = ModelInfo::parse(&xml).map_err(|source| Error::ModelDescription {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        // One binary serves both interfaces in the FMUs this master runs (checked when a Model
-        // Exchange instance is made): the Co-Simulation one, else the Model Exchange one.
-        let model_identifier = info
-            .co_simulation
-            .as_ref()
-            .or(info.model_exchange.as_ref())
-            .map(|i| i.model_identifier.clone())
-            .ok_or(format!(
-                "{}: the model description declares neither Co-Simulation nor Model Exchange",
-                path.display()
-            ))?;
-        let (folder, ext) = match info.fmi_version {
-            FmiVersion::Fmi2 => ("linux64", "so"),
-            FmiVersion::Fmi3 => ("x86_64-linux", "so"),
-        };
-        let lib = dir
-            .join("binaries")
-            .join(folder)
-            .join(format!("{model_identifier}.{ext}"));
-        if !lib.exists() {
-            return Err(format!(
-                "{}: no binary for this platform ({} is missing)",
-                path.display(),
-                lib.display()
-            )
-            .into());
-        }
+        let (info, model_identifier, lib) = check_unpacked(&dir, path)?;
         let load_error = |e: &dyn std::fmt::Display| {
             format!("{}: cannot load {}: {e}", path.display(), lib.display())
         };
         let binding = match info.fmi_version {
             // SAFETY (both): loading a shared library runs its initialisers; an FMU is
-            // trusted code by the nature of FMI.
+            // trusted code by the nature of FMI, once checked to be the binary inside this
+            // FMU (check_unpacked).
             FmiVersion::Fmi2 => {
                 let b = unsafe { sys::Fmi2Binding::new(&lib) }.map_err(|e| load_error(&e))?;
                 check_symbols(&b, &lib)?;

@@ -2,6 +2,7 @@
 //! system structure description (`.ssd`, `.ssp`), run as Co-Simulation at a fixed
 //! communication step or as Model Exchange integrated by the master (docs/master.md).
 
+pub mod archive;
 pub mod batch;
 pub mod cache;
 pub mod error;

@@ -2,7 +2,7 @@
 //! their parameter values, connections, the default experiment, and the master settings in a
 //! flexarm annotation that other tools ignore.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::fmu::unpack;
 use crate::temp::TempDir;
 use std::path::{Path, PathBuf};
@@ -14,6 +14,55 @@ pub const NS_FLEXARM: &str = "urn:flexarm:master";
 pub const ANNOTATION: &str = "org.flexarm.master";
 pub const NS_OMS: &str =
     "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+
+/// Where the files a system description names (FMUs, parameter sets) may be: one rule for
+/// every path a description names.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Origin {
+    /// Inside an unpacked `.ssp` bundle (its root): relative paths of plain components that
+    /// resolve inside it. A bundle is self-contained.
+    Bundle(PathBuf),
+    /// Beside an `.ssd` (its folder): relative to it, or absolute (a description on disk is
+    /// the user's own file, and may name files anywhere).
+    Folder(PathBuf),
+}
+
+/// The largest `.ssv` parameter set read.
+const MAX_PARAMETER_SET: u64 = 64 << 20;
+
+impl Origin {
+    /// The file `source` names, checked against the rule (`what` names it in messages).
+    pub fn resolve(&self, source: &str, what: &str) -> Result<PathBuf> {
+        match self {
+            Origin::Folder(base) => Ok(base.join(source)),
+            Origin::Bundle(root) => {
+                let outside = || {
+                    Error::Invalid(format!(
+                        "{what} '{source}' is outside the archive; an .ssp must contain every \
+                         file it names (e.g. resources/...)"
+                    ))
+                };
+                if !crate::archive::is_plain_relative(source) {
+                    return Err(outside());
+                }
+                let root = root
+                    .canonicalize()
+                    .map_err(|e| format!("{}: {e}", root.display()))?;
+                let path = root.join(source);
+                // A link inside the bundle must not lead out of it either.
+                if path.canonicalize().is_ok_and(|p| !p.starts_with(&root)) {
+                    return Err(outside());
+                }
+                Ok(path)
+            }
+        }
+    }
+
+    /// Whether the files come from a bundle (an archive's unpacked copy at a temporary path).
+    pub fn is_bundle(&self) -> bool {
+        matches!(self, Origin::Bundle(_))
+    }
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParamValue {
@@ -64,6 +113,9 @@ pub struct SystemDescription {
     pub components: Vec<Component>,
     pub connections: Vec<Connection>,
     pub settings: Settings,
+    /// The `.ssv` files the parameter bindings read (not written back by `to_xml`: their
+    /// values are inline there).
+    pub parameter_files: Vec<PathBuf>,
 }
 
 fn children<'a, 'i>(
@@ -141,6 +193,11 @@ fn parameter_set(set: roxmltree::Node) -> Result<Vec<(String, ParamValue)>> {
 impl SystemDescription {
     /// Parses an `.ssd`; `base` is the folder external `.ssv` sources are relative to.
     pub fn parse(xml: &str, base: &Path) -> Result<Self> {
+        Self::parse_in(xml, &Origin::Folder(base.to_path_buf()))
+    }
+
+    /// Parses an `.ssd` whose external `.ssv` sources follow `origin`'s rule.
+    pub fn parse_in(xml: &str, origin: &Origin) -> Result<Self> {
         let doc =
             roxmltree::Document::parse(xml).map_err(|e| format!("not well-formed XML: {e}"))?;
         let root = doc.root_element();
@@ -149,6 +206,7 @@ impl SystemDescription {
         }
         let system = child(root, "System").ok_or("the description has no ssd:System")?;
         let mut components = Vec::new();
+        let mut parameter_files = Vec::new();
         if let Some(elements) = child(system, "Elements") {
             for e in elements.children().filter(|c| c.is_element()) {
                 match e.tag_name().name() {
@@ -187,10 +245,14 @@ impl SystemDescription {
                     .flat_map(|b| children(b, "ParameterBinding"))
                 {
                     if let Some(src) = b.attribute("source") {
-                        let path = base.join(src);
-                        let text = std::fs::read_to_string(&path).map_err(|e| {
-                            format!("component '{name}': cannot read {}: {e}", path.display())
-                        })?;
+                        let in_component = |e: Error| e.context(format!("component '{name}'"));
+                        let path = origin
+                            .resolve(src, "parameter binding source")
+                            .map_err(in_component)?;
+                        let text =
+                            crate::archive::read_text(&path, "parameter set", MAX_PARAMETER_SET)
+                                .map_err(in_component)?;
+                        parameter_files.push(path.clone());
                         let ssv = roxmltree::Document::parse(&text)
                             .map_err(|e| format!("{}: {e}", path.display()))?;
                         parameters.extend(
@@ -256,67 +318,45 @@ impl SystemDescription {
             components,
             connections,
             settings,
+            parameter_files,
         })
     }
 
     /// Reads an `.ssd` file, or the `SystemStructure.ssd` of an `.ssp` archive. Returns the
-    /// folder component sources are relative to; for an `.ssp`, the temporary folder it was
+    /// rule for the files it names ([`Origin`]); for an `.ssp`, the temporary folder it was
     /// unpacked into, which must outlive the system built from it. Inside an archive every
     /// source must stay inside the archive.
-    pub fn read(path: &Path) -> Result<(Self, PathBuf, Option<TempDir>)> {
+    pub fn read(path: &Path) -> Result<(Self, Origin, Option<TempDir>)> {
         let is_ssp = path.extension().is_some_and(|e| e == "ssp");
         if is_ssp {
             let dir = unpack(path, "flexarm-ssp-", "an .ssp")?;
+            let origin = Origin::Bundle(dir.path().to_path_buf());
             let ssd = dir.path().join("SystemStructure.ssd");
-            let text = std::fs::read_to_string(&ssd).map_err(|e| {
-                format!(
-                    "{}: no SystemStructure.ssd at its root: {e}",
-                    path.display()
-                )
-            })?;
-            let sys = Self::parse(&text, dir.path())
+            let text = crate::archive::read_text(&ssd, "system description", MAX_PARAMETER_SET)
+                .map_err(|e| {
+                    format!(
+                        "{}: no SystemStructure.ssd at its root: {e}",
+                        path.display()
+                    )
+                })?;
+            let sys = Self::parse_in(&text, &origin)
                 .and_then(|sys| {
-                    sys.check_sources_inside(dir.path())?;
+                    for c in &sys.components {
+                        origin
+                            .resolve(&c.source, "source")
+                            .map_err(|e| e.context(format!("component '{}'", c.name)))?;
+                    }
                     Ok(sys)
                 })
-                .map_err(|e| format!("{}: {e}", path.display()))?;
-            return Ok((sys, dir.path().to_path_buf(), Some(dir)));
+                .map_err(|e| e.context(path.display().to_string()))?;
+            return Ok((sys, origin, Some(dir)));
         }
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let text = crate::archive::read_text(path, "system description", MAX_PARAMETER_SET)?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let sys = Self::parse(&text, &base).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok((sys, base, None))
-    }
-
-    /// An archive is self-contained: a component source that is absolute, climbs out with
-    /// `..` or resolves (through links) outside `root` is refused.
-    fn check_sources_inside(&self, root: &Path) -> Result<()> {
-        let root = root
-            .canonicalize()
-            .map_err(|e| format!("{}: {e}", root.display()))?;
-        for c in &self.components {
-            let relative = Path::new(&c.source).components().all(|p| {
-                matches!(
-                    p,
-                    std::path::Component::Normal(_) | std::path::Component::CurDir
-                )
-            });
-            let inside = relative
-                && root
-                    .join(&c.source)
-                    .canonicalize()
-                    .map_or(true, |p| p.starts_with(&root));
-            if !inside {
-                return Err(format!(
-                    "component '{}': source '{}' is outside the archive; an .ssp must contain \
-                     its FMUs (e.g. resources/{}.fmu)",
-                    c.name, c.source, c.name
-                )
-                .into());
-            }
-        }
-        Ok(())
+        let origin = Origin::Folder(base);
+        let sys =
+            Self::parse_in(&text, &origin).map_err(|e| e.context(path.display().to_string()))?;
+        Ok((sys, origin, None))
     }
 
     /// The description as SSP 1.0 XML.
@@ -440,6 +480,7 @@ mod tests {
 
     fn sample() -> SystemDescription {
         SystemDescription {
+            parameter_files: Vec::new(),
             name: "s".into(),
             description: "a & b".into(),
             components: vec![Component {

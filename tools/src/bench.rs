@@ -4,6 +4,7 @@
 
 use crate::package::workspace_root;
 use flexarm_master::fmu::Fmu;
+use flexarm_master::SystemDescription;
 use flexarm_master::{RunOptions, System};
 use fmu_controller::config::Profile;
 use fmu_controller::trajectory::shape;
@@ -236,6 +237,99 @@ pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), Strin
     }
     if section(4) {
         cost_growth(&b)?;
+    }
+    if section(5) {
+        large_systems(&b)?;
+    }
+    Ok(())
+}
+
+/// The C FMU of tests/c/Integrator compiled into an unpacked FMU folder under `dir` (a
+/// third-party FMU whose instantiation costs next to nothing), or why not.
+fn c_integrator(
+    root: &std::path::Path,
+    dir: &std::path::Path,
+) -> Result<std::path::PathBuf, String> {
+    let fmu = dir.join("Integrator");
+    let bin = fmu.join("binaries").join("linux64");
+    std::fs::create_dir_all(&bin).map_err(|e| e.to_string())?;
+    let src = root.join("tests").join("c").join("Integrator");
+    std::fs::copy(
+        src.join("modelDescription.xml"),
+        fmu.join("modelDescription.xml"),
+    )
+    .map_err(|e| e.to_string())?;
+    let status = std::process::Command::new("gcc")
+        .args(["-shared", "-fPIC", "-O2", "-o"])
+        .arg(bin.join("Integrator.so"))
+        .arg(src.join("integrator.c"))
+        .status()
+        .map_err(|e| format!("gcc: {e}"))?;
+    status
+        .success()
+        .then_some(fmu)
+        .ok_or_else(|| "gcc failed".to_string())
+}
+
+/// 5. Building a system of many components: a chain, each one's feedthrough output into the
+/// next one's input (the evaluation order is the whole chain), and the same number
+/// unconnected. Our JointPD (its instantiation included) and a C FMU that costs next to nothing
+/// to instantiate (what is left is the master's). Time grows with the size, not its square.
+fn large_systems(b: &Bench) -> Result<(), String> {
+    let sizes: &[usize] = if b.short {
+        &[200, 2_000]
+    } else {
+        &[2_000, 20_000]
+    };
+    println!("\n5. building a system (load, instantiate, wire, order) of N components");
+    let dir = flexarm_master::temp::TempDir::new("flexarm-bench-")?;
+    let mut fmus = vec![(
+        "JointPD",
+        b.root.join("target").join("fmus").join("JointPD.fmu"),
+        ("joint[1].torque", "joint[1].angle"),
+    )];
+    match c_integrator(&b.root, dir.path()) {
+        Ok(p) => fmus.push(("C Integrator", p, ("z", "u"))),
+        Err(e) => println!("  (the C FMU is left out: {e})"),
+    }
+    for (label, fmu, (out, input)) in &fmus {
+        for &n in sizes {
+            for chained in [true, false] {
+                let mut desc = SystemDescription {
+                    name: "chain".into(),
+                    description: String::new(),
+                    components: Vec::new(),
+                    connections: Vec::new(),
+                    settings: Default::default(),
+                    parameter_files: Vec::new(),
+                };
+                for k in 0..n {
+                    desc.components.push(flexarm_master::ssd::Component {
+                        name: format!("c{k}"),
+                        source: fmu.to_string_lossy().into_owned(),
+                        connectors: Vec::new(),
+                        parameters: Vec::new(),
+                    });
+                    if chained && k > 0 {
+                        desc.connections.push(flexarm_master::ssd::Connection {
+                            start_element: format!("c{}", k - 1),
+                            start_connector: out.to_string(),
+                            end_element: format!("c{k}"),
+                            end_connector: input.to_string(),
+                        });
+                    }
+                }
+                let timing = measure(if b.short { 1 } else { 3 }, || {
+                    let sys = System::build(&desc, dir.path()).expect("the system builds");
+                    std::hint::black_box(&sys);
+                });
+                println!(
+                    "  {label:<13} {n:>6} components, {:<11} {}",
+                    if chained { "chained" } else { "unconnected" },
+                    fmt(timing, 1.0, "s", 1.0)
+                );
+            }
+        }
     }
     Ok(())
 }

@@ -13,6 +13,7 @@ use flexarm_master::system::CsvWriter;
 use flexarm_master::{batch, temp, ParamValue, RunOptions, System};
 use fmu_plant::arm::Arm;
 use fmu_plant::config::ArmConfig;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -50,6 +51,14 @@ impl BuildArgs {
             native_linux: self.native_linux,
         }
     }
+}
+
+#[derive(Subcommand)]
+enum CacheCmd {
+    /// Every entry: its size, when it was last used, its model.
+    List,
+    /// Remove every entry.
+    Clean,
 }
 
 /// `flexarm run`'s options.
@@ -107,6 +116,10 @@ struct RunArgs {
     /// No progress indication.
     #[arg(long, short)]
     quiet: bool,
+    /// The most an archive (.fmu, .ssp) may unpack to, e.g. 4G (default 1G; also
+    /// FLEXARM_MAX_UNPACKED_SIZE; docs/robustness.md, "Files from others").
+    #[arg(long, value_name = "SIZE", value_parser = flexarm_master::archive::parse_size)]
+    max_unpacked_size: Option<u64>,
 }
 
 /// A relative output folder is taken from the workspace root.
@@ -175,8 +188,8 @@ enum Cmd {
         #[arg(long)]
         short: bool,
         /// Run only these sections (1 right-hand side, 2 fmi2DoStep, 3 closed loop, 4 cost
-        /// growth); all when omitted.
-        #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=4))]
+        /// growth, 5 building large systems); all when omitted.
+        #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=5))]
         only: Vec<u8>,
         /// Simulated seconds of section 3's loop (default 8, 0.5 with --short): a profiler
         /// counting instructions compares two lengths to separate one step from start-up.
@@ -190,6 +203,11 @@ enum Cmd {
     },
     /// Run a system (SSP .ssd or .ssp) of FMUs through the co-simulation master.
     Run(Box<RunArgs>),
+    /// The cache of unpacked FMUs (where it is, how to turn it off: docs/robustness.md).
+    Cache {
+        #[command(subcommand)]
+        what: CacheCmd,
+    },
     /// Draw a result's arm (deformed links, rigid reference ghost, tip trace) as an animated GIF.
     Animate(animate::Options),
     /// Design the outer-loop gain K of Khorrami & Zheng (output-feedback LQ, Eqs. 39-47).
@@ -262,6 +280,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Cmd::Run(args) => run_system(*args),
         Cmd::DesignOuterLoop(options) => design::run(options),
+        Cmd::Cache { what } => cache(what),
         Cmd::Animate(options) => animate::run(&options),
         Cmd::Modes { arm, config } => modes(&arm, config),
     }
@@ -286,7 +305,17 @@ fn run_system(a: RunArgs) -> Result<(), String> {
         cases,
         metrics,
         trajectories,
+        max_unpacked_size,
     } = a;
+    if let Some(size) = max_unpacked_size {
+        let limits = flexarm_master::archive::limits()?;
+        flexarm_master::archive::set_limits(flexarm_master::archive::Limits {
+            max_total: size,
+            // One entry may then be as large as all of them.
+            max_entry: size,
+            ..limits
+        });
+    }
     let overrides = set
         .iter()
         .map(|s| parse_override(s))
@@ -313,6 +342,18 @@ fn run_system(a: RunArgs) -> Result<(), String> {
     }
     temp::remove_on_signal()?;
     let mut sys = System::from_file_coupled(&system, coupling)?;
+    // Nothing runs that would write over what it reads.
+    let mut inputs = sys.inputs().to_vec();
+    inputs.extend(cases.clone());
+    for written in std::iter::once(&out).chain(trajectories.as_ref()) {
+        if let Some(input) = inputs.iter().find(|i| same_file(i, written)) {
+            return Err(format!(
+                "the output {} is an input of the run ({}): choose another output path",
+                written.display(),
+                input.display()
+            ));
+        }
+    }
     if let Some(cases) = cases {
         let cases = batch::read_cases(&cases)?;
         let metrics = metrics
@@ -396,6 +437,59 @@ fn modes(arm: &str, config: Option<PathBuf>) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// `flexarm cache list|clean`.
+fn cache(what: CacheCmd) -> Result<(), String> {
+    use flexarm_master::cache;
+    let Some(root) = cache::root() else {
+        println!("the FMU cache is off (FLEXARM_CACHE_DIR=off)");
+        return Ok(());
+    };
+    match what {
+        CacheCmd::List => {
+            let entries = cache::entries(&root);
+            let total: u64 = entries.iter().map(|e| e.size).sum();
+            println!(
+                "{}: {} entries, {:.1} MB (bound {:.0} MB, FLEXARM_CACHE_MAX_SIZE)",
+                root.display(),
+                entries.len(),
+                total as f64 / 1e6,
+                cache::max_size()? as f64 / 1e6
+            );
+            let mut out = std::io::stdout().lock();
+            for e in entries.iter().rev() {
+                let used = match e.last_used.elapsed() {
+                    _ if e.last_used == std::time::UNIX_EPOCH => "never".to_string(),
+                    Ok(d) => format!("{} s ago", d.as_secs()),
+                    Err(_) => "just now".to_string(),
+                };
+                let line = writeln!(
+                    out,
+                    "  {}  {:>9.1} kB  used {used:>12}  {}",
+                    e.path.file_name().unwrap_or_default().to_string_lossy(),
+                    e.size as f64 / 1e3,
+                    e.model.as_deref().unwrap_or("?")
+                );
+                if line.is_err() {
+                    break; // stdout closed (a pager, `head`): nothing more to say
+                }
+            }
+        }
+        CacheCmd::Clean => {
+            let n = cache::clean(&root)?;
+            println!("removed {n} entries from {}", root.display());
+        }
+    }
+    Ok(())
+}
+
+/// Whether `a` and `b` name the same existing file or folder.
+fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
 }
 
 /// Writes generated files, or with `check` fails naming those whose committed copy differs.

@@ -160,6 +160,7 @@ impl Builder {
             })
             .collect();
         SystemDescription {
+            parameter_files: Vec::new(),
             name: name.into(),
             description: description.into(),
             components,

@@ -6,7 +6,7 @@
 use super::{Component, Coupling, Link, System};
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
-use crate::ssd::SystemDescription;
+use crate::ssd::{Origin, SystemDescription};
 use model_description::read::ModelInfo;
 use model_description::{BaseType, Causality};
 use std::cmp::Reverse;
@@ -71,7 +71,7 @@ type Parameter = (usize, String, crate::ParamValue);
 /// The FMUs of the description, each file loaded once, instantiated for `coupling`.
 fn components(
     desc: &SystemDescription,
-    base: &Path,
+    origin: &Origin,
     coupling: Coupling,
 ) -> Result<(Vec<Component>, Vec<Parameter>)> {
     let mut fmus: HashMap<&str, Arc<Fmu>> = HashMap::new();
@@ -86,7 +86,9 @@ fn components(
         let fmu = match fmus.get(c.source.as_str()) {
             Some(f) => f.clone(),
             None => {
-                let f = Arc::new(Fmu::load(&base.join(&c.source)).map_err(in_component)?);
+                let path = origin.resolve(&c.source, "source").map_err(in_component)?;
+                let f = Fmu::load_from(&path, !origin.is_bundle()).map_err(in_component)?;
+                let f = Arc::new(f);
                 fmus.insert(&c.source, f.clone());
                 f
             }
@@ -266,8 +268,17 @@ impl System {
         base: &Path,
         coupling: Coupling,
     ) -> Result<System> {
+        Self::build_in(desc, &Origin::Folder(base.to_path_buf()), coupling)
+    }
+
+    /// As [`System::build_coupled`], the FMUs found by `origin`'s rule.
+    pub fn build_in(
+        desc: &SystemDescription,
+        origin: &Origin,
+        coupling: Coupling,
+    ) -> Result<System> {
         crate::log::install();
-        let (components, parameters) = components(desc, base, coupling)?;
+        let (components, parameters) = components(desc, origin, coupling)?;
         let (links, edges) = links(desc, &components)?;
         let order = topological(&edges).map_err(|cycle| {
             let names: Vec<&str> = cycle.iter().map(|i| components[*i].name.as_str()).collect();
@@ -289,6 +300,12 @@ impl System {
             rank[*c] = k;
         }
         let state_counts = components.iter().map(|c| c.fmu.state_count()).collect();
+        let inputs = if origin.is_bundle() {
+            Vec::new()
+        } else {
+            let fmus = components.iter().map(|c| c.fmu.path.clone());
+            desc.parameter_files.iter().cloned().chain(fmus).collect()
+        };
         let by_name = components
             .iter()
             .enumerate()
@@ -309,6 +326,7 @@ impl System {
             parameters,
             coupling,
             state_counts,
+            inputs,
             _unpacked: None,
         })
     }
@@ -320,10 +338,11 @@ impl System {
 
     /// Builds the system of an `.ssd` or `.ssp` file for `coupling`.
     pub fn from_file_coupled(path: &Path, coupling: Coupling) -> Result<System> {
-        let (desc, base, unpacked) = SystemDescription::read(path)?;
-        let mut sys = Self::build_coupled(&desc, &base, coupling)
+        let (desc, origin, unpacked) = SystemDescription::read(path)?;
+        let mut sys = Self::build_in(&desc, &origin, coupling)
             .map_err(|e| e.context(path.display().to_string()))?;
         sys._unpacked = unpacked;
+        sys.inputs.insert(0, path.to_path_buf());
         Ok(sys)
     }
 }

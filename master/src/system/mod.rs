@@ -14,7 +14,7 @@ mod cosim;
 mod experiment;
 mod record;
 
-pub use record::{CsvWriter, Recorder, Results, DEFAULT_MAX_ROWS};
+pub use record::{atomic_file, CsvWriter, Recorder, Results, DEFAULT_MAX_ROWS};
 
 use crate::error::Result;
 use crate::fmu::{Fmu, Instance};
@@ -129,6 +129,8 @@ pub struct System {
     coupling: Coupling,
     /// Continuous states of each component (continuous coupling).
     state_counts: Vec<usize>,
+    /// The files the system was read from (its description, parameter sets, FMUs).
+    inputs: Vec<std::path::PathBuf>,
     /// The unpacked `.ssp` the FMUs came from, removed with the system.
     _unpacked: Option<crate::temp::TempDir>,
 }
@@ -244,6 +246,12 @@ impl System {
         let mut r = Results::default();
         self.run_into(o, &mut r)?;
         Ok(r)
+    }
+
+    /// The files the system was read from: its `.ssd` / `.ssp`, its `.ssv` parameter sets
+    /// and its FMUs (for an `.ssp`, the bundle only). A run must not write over one of them.
+    pub fn inputs(&self) -> &[std::path::PathBuf] {
+        &self.inputs
     }
 
     /// The index of the component named `name`.

@@ -63,10 +63,11 @@ impl Results {
 }
 
 /// Rows written to a CSV file as they come (FMPy's and pandas' format: quoted header, `time`
-/// first, shortest round-trip numbers).
+/// first, shortest round-trip numbers), into a temporary file beside the target that
+/// [`Recorder::finish`] renames into place: a run that fails leaves the target as it was.
 pub struct CsvWriter {
     path: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
+    out: std::io::BufWriter<tempfile::NamedTempFile>,
     line: String,
     pub rows: usize,
     pub columns: usize,
@@ -74,10 +75,7 @@ pub struct CsvWriter {
 
 impl CsvWriter {
     pub fn create(path: &Path) -> Result<CsvWriter> {
-        let file = std::fs::File::create(path).map_err(|source| Error::Io {
-            what: format!("cannot create {}", path.display()),
-            source,
-        })?;
+        let file = atomic_file(path)?;
         Ok(CsvWriter {
             path: path.to_path_buf(),
             out: std::io::BufWriter::new(file),
@@ -124,8 +122,30 @@ impl Recorder for CsvWriter {
             .map_err(|e| self.io(e))
     }
     fn finish(&mut self) -> Result<()> {
-        self.out.flush().map_err(|e| self.io(e))
+        self.out.flush().map_err(|e| self.io(e))?;
+        // Renamed into place once complete; a placeholder stays behind in the writer.
+        let placeholder = atomic_file(&self.path)?;
+        let done = std::mem::replace(self.out.get_mut(), placeholder);
+        done.persist(&self.path).map_err(|e| self.io(e.error))?;
+        Ok(())
     }
+}
+
+/// A new temporary file beside `path`, to be renamed into place when complete.
+pub fn atomic_file(path: &Path) -> Result<tempfile::NamedTempFile> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let mut b = tempfile::Builder::new();
+    b.prefix(".flexarm-").suffix(".part");
+    // A results file, readable as one written directly would be (not the 0600 of a temporary).
+    #[cfg(unix)]
+    b.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o644));
+    b.tempfile_in(dir).map_err(|source| Error::Io {
+        what: format!("cannot create a file beside {}", path.display()),
+        source,
+    })
 }
 
 /// The variables of one component and type read together for a sample.

@@ -271,7 +271,7 @@ fn c_integrator(
         .ok_or_else(|| "gcc failed".to_string())
 }
 
-/// 5. Building a system of many components: a chain, each one's feedthrough output into the
+/// Section 5, building a system of many components: a chain, each one's feedthrough output into the
 /// next one's input (the evaluation order is the whole chain), and the same number
 /// unconnected. Our JointPD (its instantiation included) and a C FMU that costs next to nothing
 /// to instantiate (what is left is the master's). Time grows with the size, not its square.

@@ -473,6 +473,25 @@ pub fn log_tail(instance: &str) -> String {
     }
 }
 
+/// How a communication step ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Step {
+    Done,
+    /// The FMU asked to end the simulation; it reached `at`.
+    Terminated {
+        at: f64,
+    },
+}
+
+/// What one round of the event iteration tells the master.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub values_of_continuous_states_changed: bool,
+    pub next_event_time: Option<f64>,
+}
+
 /// One running FMU instance.
 pub struct Instance {
     c: *mut c_void,
@@ -619,27 +638,64 @@ impl Instance {
         Ok(())
     }
 
-    pub fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
+    /// One communication step from `t` by `h`: [`Step::Done`], or [`Step::Terminated`] at the
+    /// time the FMU reached when it asks to end the simulation (FMI 2.0: `fmi2Discard` and then
+    /// `fmi2Terminated` true; FMI 3.0: `terminateSimulation`, or an early return).
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<Step> {
         let (mut event, mut terminate, mut early, mut last) = (false, false, false, 0.0);
         let r = call!(self,
             "fmi2DoStep" => |b| b.fmi2DoStep(self.c, t, h, 1),
             "fmi3DoStep" => |b| b.fmi3DoStep(self.c, t, h, true, &mut event, &mut terminate, &mut early, &mut last));
         // The context is formatted only on failure: this runs every step.
-        r.map_err(|mut e| {
+        let r = r.map_err(|mut e| {
             if let Error::Call { function, .. } = &mut e {
                 function.push_str(&format!("(t = {t}, h = {h})"));
             }
             e
-        })?;
-        if terminate || early {
-            return Err(format!(
-                "fmi3DoStep(t = {t}, h = {h}) of {} asked to terminate or returned early at \
-                 {last}: this master runs FMUs to the end of each step",
-                self.name
-            )
-            .into());
+        });
+        match self.fmi_version() {
+            FmiVersion::Fmi2 => match r {
+                Ok(()) => Ok(Step::Done),
+                Err(e) if e.status() == Some(Status::Discard) => match self.fmi2_terminated()? {
+                    Some(at) => Ok(Step::Terminated { at }),
+                    None => Err(e),
+                },
+                Err(e) => Err(e),
+            },
+            FmiVersion::Fmi3 => {
+                r?;
+                if terminate || early {
+                    Ok(Step::Terminated { at: last })
+                } else {
+                    Ok(Step::Done)
+                }
+            }
         }
-        Ok(())
+    }
+
+    /// After a Discarded FMI 2.0 step: the time reached, if the FMU asks to terminate.
+    fn fmi2_terminated(&mut self) -> Result<Option<f64>> {
+        let Binding::Fmi2(b) = &*self.binding else {
+            return Ok(None);
+        };
+        let (mut stop, mut last) = (0, 0.0);
+        // SAFETY: c is a live component of this binding; the out-pointers are valid.
+        let s = unsafe {
+            b.fmi2GetBooleanStatus(self.c, sys::fmi2StatusKind_fmi2Terminated, &mut stop)
+        };
+        if Status::from_code(s).is_some() || stop == 0 {
+            return Ok(None);
+        }
+        // SAFETY: as above.
+        let s = unsafe {
+            b.fmi2GetRealStatus(
+                self.c,
+                sys::fmi2StatusKind_fmi2LastSuccessfulTime,
+                &mut last,
+            )
+        };
+        self.check("fmi2GetRealStatus", s)?;
+        Ok(Some(last))
     }
 
     pub fn reset(&mut self) -> Result<()> {
@@ -675,10 +731,8 @@ impl Instance {
                 self.c, dx.as_mut_ptr(), dx.len()))
     }
 
-    /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`; returns whether the FMU needs
-    /// another event iteration, and refuses FMUs that request events this master does not
-    /// handle.
-    pub fn new_discrete_states(&mut self) -> Result<bool> {
+    /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`: one round of the event iteration.
+    pub fn new_discrete_states(&mut self) -> Result<EventInfo> {
         let mut info = sys::fmi2EventInfo {
             newDiscreteStatesNeeded: 0,
             terminateSimulation: 0,
@@ -693,23 +747,31 @@ impl Instance {
         call!(self,
             "fmi2NewDiscreteStates" => |b| b.fmi2NewDiscreteStates(self.c, &mut info),
             "fmi3UpdateDiscreteStates" => |b| b.fmi3UpdateDiscreteStates(self.c, a, b3, d, e, f, &mut next))?;
-        let (needed, terminate, timed) = match self.fmi_version() {
+        let (needed, terminate, changed, timed, next) = match self.fmi_version() {
             FmiVersion::Fmi2 => (
                 info.newDiscreteStatesNeeded != 0,
                 info.terminateSimulation != 0,
+                info.valuesOfContinuousStatesChanged != 0,
                 info.nextEventTimeDefined != 0,
+                info.nextEventTime,
             ),
-            FmiVersion::Fmi3 => (f3[0], f3[1], f3[4]),
+            FmiVersion::Fmi3 => (f3[0], f3[1], f3[3], f3[4], next),
         };
-        if terminate || timed {
-            return Err(format!(
-                "{} asks for time events or termination: continuous coupling handles FMUs \
-                 without events only",
-                self.name
-            )
-            .into());
+        if timed && !next.is_finite() {
+            return Err(format!("{} asks for a time event at t = {next}", self.name).into());
         }
-        Ok(needed)
+        Ok(EventInfo {
+            new_discrete_states_needed: needed,
+            terminate_simulation: terminate,
+            values_of_continuous_states_changed: changed,
+            next_event_time: timed.then_some(next),
+        })
+    }
+
+    pub fn enter_event_mode(&mut self) -> Result<()> {
+        call!(self,
+            "fmi2EnterEventMode" => |b| b.fmi2EnterEventMode(self.c),
+            "fmi3EnterEventMode" => |b| b.fmi3EnterEventMode(self.c))
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Result<()> {
@@ -718,22 +780,22 @@ impl Instance {
             "fmi3EnterContinuousTimeMode" => |b| b.fmi3EnterContinuousTimeMode(self.c))
     }
 
-    /// `fmi2/3CompletedIntegratorStep`; an FMU that asks for an event is refused.
-    pub fn completed_integrator_step(&mut self) -> Result<()> {
+    /// `fmi2/3GetEventIndicators` into `z` (its length the FMU's number of indicators).
+    pub fn get_event_indicators(&mut self, z: &mut [f64]) -> Result<()> {
+        call!(self,
+            "fmi2GetEventIndicators" => |b| b.fmi2GetEventIndicators(self.c, z.as_mut_ptr(), z.len()),
+            "fmi3GetEventIndicators" => |b| b.fmi3GetEventIndicators(self.c, z.as_mut_ptr(), z.len()))
+    }
+
+    /// `fmi2/3CompletedIntegratorStep`: whether the FMU asks for an event (a step event) and
+    /// whether it asks to end the simulation.
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool)> {
         let (mut event, mut stop) = (0, 0);
         let (mut event3, mut stop3) = (false, false);
         call!(self,
             "fmi2CompletedIntegratorStep" => |b| b.fmi2CompletedIntegratorStep(self.c, 1, &mut event, &mut stop),
             "fmi3CompletedIntegratorStep" => |b| b.fmi3CompletedIntegratorStep(self.c, true, &mut event3, &mut stop3))?;
-        if event != 0 || stop != 0 || event3 || stop3 {
-            return Err(format!(
-                "{} asks for an event or termination after an integrator step: continuous \
-                 coupling handles FMUs without events only",
-                self.name
-            )
-            .into());
-        }
-        Ok(())
+        Ok((event != 0 || event3, stop != 0 || stop3))
     }
 
     pub fn terminate(&mut self) -> Result<()> {

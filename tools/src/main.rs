@@ -381,6 +381,10 @@ fn run_system(a: RunArgs) -> Result<(), String> {
     // Rows go to the file as they are taken: memory does not grow with the run.
     let mut csv = CsvWriter::create(&out)?;
     sys.run_into(&opts, &mut csv)?;
+    if let Some((who, t)) = sys.ended_early() {
+        // Not an error: the standard's way for an FMU to end a simulation.
+        eprintln!("flexarm: note: {who} ended the simulation at t = {t} s; the results end there");
+    }
     if !quiet {
         eprintln!(
             "wrote {} ({} rows, {} columns)",

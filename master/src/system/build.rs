@@ -327,6 +327,7 @@ impl System {
             coupling,
             state_counts,
             inputs,
+            ended: None,
             _unpacked: None,
         })
     }

@@ -9,6 +9,7 @@ use super::experiment::Experiment;
 use super::record::{Recorder, Sampler};
 use super::{Algorithm, Progress, System};
 use crate::error::Result;
+use crate::fmu::Step;
 
 impl System {
     pub(super) fn co_simulate(
@@ -22,22 +23,36 @@ impl System {
         for k in 0..x.steps {
             let t = x.time(k);
             let at = |e: crate::Error| e.context(format!("at t = {t}"));
+            // The first FMU that asks to end the simulation, and the time it reached.
+            let mut ended: Option<(usize, f64)> = None;
+            let mut note = |c: usize, step: Step| {
+                if let (Step::Terminated { at }, None) = (step, ended) {
+                    ended = Some((c, at));
+                }
+            };
             match x.algorithm {
                 Algorithm::Jacobi => {
                     self.propagate().map_err(at)?;
                     self.write_back_links()?;
-                    for c in &mut self.components {
-                        c.instance.do_step(t, h).map_err(at)?;
+                    for (k, c) in self.components.iter_mut().enumerate() {
+                        note(k, c.instance.do_step(t, h).map_err(at)?);
                     }
                 }
                 Algorithm::GaussSeidel => {
                     for n in 0..self.order.len() {
                         let c = self.order[n];
                         self.write_inputs(c)?;
-                        self.components[c].instance.do_step(t, h).map_err(at)?;
+                        note(c, self.components[c].instance.do_step(t, h).map_err(at)?);
                         self.read_outputs(c)?;
                     }
                 }
+            }
+            if let Some((c, reached)) = ended {
+                // The run ends where that FMU stopped, with its last interval recorded.
+                self.ended = Some((self.components[c].name.clone(), reached));
+                self.propagate()?;
+                sampler.sample(self, reached, rec)?;
+                return Ok(());
             }
             if (k + 1) % x.every == 0 {
                 // Feedthrough outputs reflect the inputs at the new time.

@@ -16,6 +16,8 @@ pub(super) struct Experiment {
     pub steps: usize,
     pub every: usize,
     pub algorithm: Algorithm,
+    /// The most rows the run may record.
+    pub max_rows: usize,
 }
 
 /// Counts are whole numbers of steps up to rounding (the same 1e-9 rule as the FMUs'
@@ -98,6 +100,7 @@ impl Experiment {
             steps,
             every,
             algorithm,
+            max_rows,
         })
     }
 

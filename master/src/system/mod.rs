@@ -131,6 +131,8 @@ pub struct System {
     state_counts: Vec<usize>,
     /// The files the system was read from (its description, parameter sets, FMUs).
     inputs: Vec<std::path::PathBuf>,
+    /// The component that ended the last run before its stop time, and when.
+    ended: Option<(String, f64)>,
     /// The unpacked `.ssp` the FMUs came from, removed with the system.
     _unpacked: Option<crate::temp::TempDir>,
 }
@@ -254,6 +256,12 @@ impl System {
         &self.inputs
     }
 
+    /// The component that ended the last run early (it asked to terminate), and the time the
+    /// run ended: the run is complete up to there.
+    pub fn ended_early(&self) -> Option<(&str, f64)> {
+        self.ended.as_ref().map(|(n, t)| (n.as_str(), *t))
+    }
+
     /// The index of the component named `name`.
     fn component(&self, name: &str) -> Option<usize> {
         self.by_name.get(name).copied()
@@ -298,6 +306,7 @@ impl System {
         let first = self.components.first().map(|c| &c.fmu.info);
         let x = Experiment::resolve(o, &self.settings, first)?;
         let mut sampler = Sampler::new(self, o.outputs.as_deref())?;
+        self.ended = None;
         self.apply_parameters(o)?;
         self.initialize(&x)?;
         rec.begin(&sampler.names)?;

@@ -1,0 +1,253 @@
+/* A stair as an FMU written by hand, independent of flexarm's export layer, exporting FMI 2.0
+ * and FMI 3.0, Model Exchange and Co-Simulation from one binary, as the Reference-FMUs' Stair
+ * behaves: an Integer output `counter`, 1 from the start, one more at every whole second (time
+ * events in Model Exchange), and the simulation ended at t = 9 s (terminateSimulation in Model
+ * Exchange; fmi2Discard with fmi2Terminated, or fmi3DoStep's terminateSimulation, in
+ * Co-Simulation). No continuous states. Used by tests/python/test_events.py. */
+#include <math.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define TOKEN "{stair-0000-4000-8000-000000000002}"
+#define END 9.0
+enum { COUNTER = 0, TIME = 1 };
+
+typedef struct {
+    double time;
+    int counter;
+    bool terminated;
+    void *env;
+    void (*log2)(void *, const char *, int, const char *, const char *, ...);
+    void (*log3)(void *, int, const char *, const char *);
+    char name[64];
+} Stair;
+
+static int fail(Stair *s, const char *msg) {
+    if (s && s->log2) s->log2(s->env, s->name, 3, "logStatusError", "%s", msg);
+    if (s && s->log3) s->log3(s->env, 3, "logStatusError", msg);
+    return 3;
+}
+
+static Stair *create(const char *name, const char *token) {
+    if (!token || strcmp(token, TOKEN) != 0) return NULL;
+    Stair *s = calloc(1, sizeof(Stair));
+    if (!s) return NULL;
+    s->counter = 1;
+    strncpy(s->name, name ? name : "", sizeof s->name - 1);
+    return s;
+}
+
+/* The event at a whole second: one step up; at the end, termination. */
+static void update(Stair *s) {
+    double next = floor(s->time + 1e-9) + 1.0;
+    (void)next;
+    s->counter = 1 + (int)floor(s->time + 1e-9);
+    if (s->time >= END - 1e-9) s->terminated = true;
+}
+
+static double next_time(const Stair *s) { return floor(s->time + 1e-9) + 1.0; }
+
+/* Co-Simulation: up to t + h, or to the end; returns whether it ended. */
+static bool advance(Stair *s, double h) {
+    double to = s->time + h;
+    if (to >= END - 1e-9) {
+        s->time = END;
+        update(s);
+        return true;
+    }
+    s->time = to;
+    update(s);
+    return false;
+}
+
+static int get_ints(Stair *s, const uint32_t vr[], size_t n, int v[]) {
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != COUNTER) return fail(s, "unknown value reference");
+        v[i] = s->counter;
+    }
+    return 0;
+}
+
+/* ---- FMI 2.0 ---------------------------------------------------------------------------- */
+
+typedef struct {
+    void (*logger)(void *, const char *, int, const char *, const char *, ...);
+    void *alloc, *free, *step;
+    void *env;
+} Callbacks2;
+
+typedef struct {
+    int newDiscreteStatesNeeded, terminateSimulation, nominalsOfContinuousStatesChanged,
+        valuesOfContinuousStatesChanged, nextEventTimeDefined;
+    double nextEventTime;
+} EventInfo2;
+
+const char *fmi2GetTypesPlatform(void) { return "default"; }
+const char *fmi2GetVersion(void) { return "2.0"; }
+void *fmi2Instantiate(const char *name, int type, const char *guid, const char *res,
+                      const Callbacks2 *cb, int visible, int logging) {
+    (void)type; (void)res; (void)visible; (void)logging;
+    if (!cb || !cb->logger) return NULL;
+    Stair *s = create(name, guid);
+    if (s) {
+        s->log2 = cb->logger;
+        s->env = cb->env;
+    }
+    return s;
+}
+void fmi2FreeInstance(void *c) { free(c); }
+int fmi2SetDebugLogging(void *c, int on, size_t n, const char *const cats[]) {
+    (void)c; (void)on; (void)n; (void)cats;
+    return 0;
+}
+int fmi2SetupExperiment(void *c, int td, double tol, double t0, int sd, double t1) {
+    (void)td; (void)tol; (void)sd; (void)t1;
+    ((Stair *)c)->time = t0;
+    return 0;
+}
+int fmi2EnterInitializationMode(void *c) { (void)c; return 0; }
+int fmi2ExitInitializationMode(void *c) { (void)c; return 0; }
+int fmi2Terminate(void *c) { (void)c; return 0; }
+int fmi2Reset(void *c) {
+    Stair *s = c;
+    s->time = 0;
+    s->counter = 1;
+    s->terminated = false;
+    return 0;
+}
+int fmi2GetReal(void *c, const uint32_t vr[], size_t n, double v[]) { (void)vr; (void)v; return n ? fail(c, "no Real variables") : 0; }
+int fmi2SetReal(void *c, const uint32_t vr[], size_t n, const double v[]) { (void)vr; (void)v; return n ? fail(c, "no Real variables") : 0; }
+int fmi2GetInteger(void *c, const uint32_t vr[], size_t n, int v[]) { return get_ints(c, vr, n, v); }
+int fmi2SetInteger(void *c, const uint32_t vr[], size_t n, const int v[]) { (void)vr; (void)v; return n ? fail(c, "counter is an output") : 0; }
+int fmi2GetBoolean(void *c, const uint32_t vr[], size_t n, int v[]) { (void)vr; (void)v; return n ? fail(c, "no Boolean variables") : 0; }
+int fmi2SetBoolean(void *c, const uint32_t vr[], size_t n, const int v[]) { (void)vr; (void)v; return n ? fail(c, "no Boolean variables") : 0; }
+int fmi2DoStep(void *c, double t, double h, int noSet) {
+    (void)t; (void)noSet;
+    Stair *s = c;
+    if (s->terminated) return fail(s, "the simulation has ended");
+    return advance(s, h) ? 2 /* fmi2Discard: fmi2Terminated is true */ : 0;
+}
+int fmi2GetBooleanStatus(void *c, int kind, int *v) {
+    if (kind != 3 /* fmi2Terminated */) return 2;
+    *v = ((Stair *)c)->terminated;
+    return 0;
+}
+int fmi2GetRealStatus(void *c, int kind, double *v) {
+    if (kind != 2 /* fmi2LastSuccessfulTime */) return 2;
+    *v = ((Stair *)c)->time;
+    return 0;
+}
+int fmi2EnterEventMode(void *c) { (void)c; return 0; }
+int fmi2NewDiscreteStates(void *c, EventInfo2 *info) {
+    Stair *s = c;
+    update(s);
+    memset(info, 0, sizeof *info);
+    info->terminateSimulation = s->terminated;
+    info->nextEventTimeDefined = !s->terminated;
+    info->nextEventTime = next_time(s);
+    return 0;
+}
+int fmi2EnterContinuousTimeMode(void *c) { (void)c; return 0; }
+int fmi2CompletedIntegratorStep(void *c, int noSet, int *enter, int *stop) {
+    (void)c; (void)noSet;
+    *enter = 0;
+    *stop = 0;
+    return 0;
+}
+int fmi2SetTime(void *c, double t) { ((Stair *)c)->time = t; return 0; }
+int fmi2SetContinuousStates(void *c, const double x[], size_t n) { (void)x; return n ? fail(c, "no states") : 0; }
+int fmi2GetContinuousStates(void *c, double x[], size_t n) { (void)x; return n ? fail(c, "no states") : 0; }
+int fmi2GetDerivatives(void *c, double dx[], size_t n) { (void)dx; return n ? fail(c, "no states") : 0; }
+int fmi2GetEventIndicators(void *c, double z[], size_t n) { (void)z; return n ? fail(c, "no indicators") : 0; }
+int fmi2GetNominalsOfContinuousStates(void *c, double x[], size_t n) { (void)x; return n ? fail(c, "no states") : 0; }
+
+/* ---- FMI 3.0 ---------------------------------------------------------------------------- */
+
+typedef void (*Log3)(void *, int, const char *, const char *);
+
+const char *fmi3GetVersion(void) { return "3.0"; }
+void *fmi3InstantiateModelExchange(const char *name, const char *token, const char *res,
+                                   bool visible, bool logging, void *env, Log3 log) {
+    (void)res; (void)visible; (void)logging;
+    Stair *s = create(name, token);
+    if (s) {
+        s->log3 = log;
+        s->env = env;
+    }
+    return s;
+}
+void *fmi3InstantiateCoSimulation(const char *name, const char *token, const char *res,
+                                  bool visible, bool logging, bool eventMode, bool early,
+                                  const uint32_t req[], size_t nreq, void *env, Log3 log,
+                                  void *update_cb) {
+    (void)res; (void)visible; (void)logging; (void)early; (void)req; (void)update_cb;
+    if (eventMode || nreq) return NULL;
+    return fmi3InstantiateModelExchange(name, token, res, visible, logging, env, log);
+}
+void fmi3FreeInstance(void *c) { free(c); }
+int fmi3SetDebugLogging(void *c, bool on, size_t n, const char *const cats[]) {
+    (void)c; (void)on; (void)n; (void)cats;
+    return 0;
+}
+int fmi3EnterInitializationMode(void *c, bool td, double tol, double t0, bool sd, double t1) {
+    (void)td; (void)tol; (void)sd; (void)t1;
+    ((Stair *)c)->time = t0;
+    return 0;
+}
+int fmi3ExitInitializationMode(void *c) { (void)c; return 0; }
+int fmi3Terminate(void *c) { (void)c; return 0; }
+int fmi3Reset(void *c) { return fmi2Reset(c); }
+int fmi3GetFloat64(void *c, const uint32_t vr[], size_t n, double v[], size_t nv) {
+    (void)nv;
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] != TIME) return fail(c, "unknown value reference");
+        v[i] = ((Stair *)c)->time;
+    }
+    return 0;
+}
+int fmi3SetFloat64(void *c, const uint32_t vr[], size_t n, const double v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Float64 inputs") : 0; }
+int fmi3GetInt32(void *c, const uint32_t vr[], size_t n, int v[], size_t nv) { (void)nv; return get_ints(c, vr, n, v); }
+int fmi3SetInt32(void *c, const uint32_t vr[], size_t n, const int v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "counter is an output") : 0; }
+int fmi3GetBoolean(void *c, const uint32_t vr[], size_t n, bool v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Boolean variables") : 0; }
+int fmi3SetBoolean(void *c, const uint32_t vr[], size_t n, const bool v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Boolean variables") : 0; }
+int fmi3DoStep(void *c, double t, double h, bool noSet, bool *event, bool *term, bool *early,
+               double *last) {
+    (void)t; (void)noSet;
+    Stair *s = c;
+    if (!event || !term || !early || !last) return fail(s, "NULL output");
+    if (s->terminated) return fail(s, "the simulation has ended");
+    *term = advance(s, h);
+    *event = false;
+    *early = false;
+    *last = s->time;
+    return 0;
+}
+int fmi3EnterEventMode(void *c) { (void)c; return 0; }
+int fmi3UpdateDiscreteStates(void *c, bool *needed, bool *term, bool *nominals, bool *values,
+                             bool *timed, double *next) {
+    Stair *s = c;
+    update(s);
+    *needed = *nominals = *values = false;
+    *term = s->terminated;
+    *timed = !s->terminated;
+    *next = next_time(s);
+    return 0;
+}
+int fmi3EnterContinuousTimeMode(void *c) { (void)c; return 0; }
+int fmi3CompletedIntegratorStep(void *c, bool noSet, bool *enter, bool *stop) {
+    (void)c; (void)noSet;
+    *enter = false;
+    *stop = false;
+    return 0;
+}
+int fmi3SetTime(void *c, double t) { ((Stair *)c)->time = t; return 0; }
+int fmi3SetContinuousStates(void *c, const double x[], size_t n) { return fmi2SetContinuousStates(c, x, n); }
+int fmi3GetContinuousStates(void *c, double x[], size_t n) { return fmi2GetContinuousStates(c, x, n); }
+int fmi3GetContinuousStateDerivatives(void *c, double dx[], size_t n) { return fmi2GetDerivatives(c, dx, n); }
+int fmi3GetEventIndicators(void *c, double z[], size_t n) { return fmi2GetEventIndicators(c, z, n); }
+int fmi3GetNominalsOfContinuousStates(void *c, double x[], size_t n) { return fmi2GetNominalsOfContinuousStates(c, x, n); }
+int fmi3GetNumberOfEventIndicators(void *c, size_t *n) { (void)c; *n = 0; return 0; }
+int fmi3GetNumberOfContinuousStates(void *c, size_t *n) { (void)c; *n = 0; return 0; }

@@ -1,0 +1,143 @@
+"""Events and termination in the flexarm master, with FMUs written by hand in C (tests/c): a
+bouncing ball (state events) and a stair (time events, and an FMU that ends the simulation),
+each FMI 2.0 and FMI 3.0, run under both couplings and checked against their analytic
+solutions."""
+
+import math
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy.util import read_csv
+
+from conftest import ROOT, run
+
+FLEXARM = ROOT / "target" / "release" / "flexarm"
+G, E, V_MIN, H0 = -9.81, 0.7, 0.1, 1.0
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    """BouncingBall and Stair compiled once, laid out as unpacked FMI 2.0 and 3.0 FMUs."""
+    base = tmp_path_factory.mktemp("event-fmus")
+    out = {}
+    for model in ("BouncingBall", "Stair"):
+        src = ROOT / "tests" / "c" / model
+        lib = base / f"{model}.so"
+        subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-o", str(lib),
+                        str(src / f"{model.lower()}.c"), "-lm"], check=True)
+        for version, xml, folder in (("2", "modelDescription.xml", "linux64"),
+                                     ("3", "modelDescription3.xml", "x86_64-linux")):
+            d = base / f"{model}{version}"
+            (d / "binaries" / folder).mkdir(parents=True)
+            shutil.copy(src / xml, d / "modelDescription.xml")
+            shutil.copy(lib, d / "binaries" / folder / f"{model}.so")
+            out[model, version] = d
+    return out
+
+
+def system(tmp_path, fmu):
+    text = f"""<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" version="1.0" name="t">
+  <ssd:System name="t"><ssd:Elements>
+    <ssd:Component name="m" type="application/x-fmu-sharedlibrary" source="{fmu}"/>
+  </ssd:Elements></ssd:System>
+</ssd:SystemStructureDescription>"""
+    path = tmp_path / "system.ssd"
+    path.write_text(text)
+    return path
+
+
+def bounces():
+    """Impact times and the rebound speeds after them, until the ball rests."""
+    t, v = math.sqrt(2 * H0 / -G), math.sqrt(2 * -G * H0)
+    out = []
+    while True:
+        v = E * v
+        out.append((t, v if v >= V_MIN else 0.0))
+        if v < V_MIN:
+            return out
+        t += 2 * v / -G
+
+
+def height(t):
+    if t < bounces()[0][0]:
+        return H0 + 0.5 * G * t * t
+    for (tb, vb), nxt in zip(bounces(), bounces()[1:] + [(math.inf, 0.0)]):
+        if tb <= t < nxt[0]:
+            s = t - tb
+            return vb * s + 0.5 * G * s * s if vb > 0 else 0.0
+    return 0.0
+
+
+def flexarm(tmp_path, fmu, *args):
+    out = tmp_path / "out.csv"
+    r = run([FLEXARM, "run", system(tmp_path, fmu), "-q", "-o", out, *map(str, args)])
+    return r, out
+
+
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_the_bouncing_ball_under_continuous_coupling(tmp_path, fmus, version):
+    r, out = flexarm(tmp_path, fmus["BouncingBall", version], "--coupling", "continuous",
+                     "--tolerance", "1e-8", "--stop", 3, "--step", 0.01)
+    assert r.returncode == 0, r.stderr
+    res = read_csv(out)
+    t, h, v = res["time"], res["m.h"], res["m.v"]
+    impacts = bounces()
+    # Every rebound: a row before (falling) and a row after (rising) at the same time.
+    events = [k for k in range(1, len(t)) if t[k] == t[k - 1] and v[k - 1] < 0 <= v[k]]
+    assert len(events) == len(impacts) == 11, (len(events), len(impacts))
+    rebounds = [k for k in events if v[k] > 0]
+    assert len(rebounds) == 10
+    # Impact times and rebound speeds: the flights are parabolas, which Dormand-Prince
+    # integrates exactly, so what is left is the location of the events (to 1e-12 s).
+    dt = max(abs(t[k] - tb) for k, (tb, _) in zip(events, impacts))
+    dv = max(abs(v[k] - vb) for k, (_, vb) in zip(events, impacts))
+    print(f"FMI {version}: impacts within {dt:.1e} s, rebound speeds within {dv:.1e} m/s")
+    assert dt < 1e-9 and dv < 1e-9
+    # The heights, away from the impacts, within 1e-5 m of the parabolas.
+    away = np.array([min(abs(x - tb) for tb, _ in impacts) > 1e-6 for x in t])
+    err = max(abs(h[k] - height(t[k])) for k in np.flatnonzero(away))
+    print(f"FMI {version}: max |h - exact| away from the bounces = {err:.2e} m")
+    assert err < 1e-5
+    assert h[-1] == 0.0 and v[-1] == 0.0, "at rest in the end"
+
+
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_the_bouncing_ball_in_co_simulation(tmp_path, fmus, version):
+    r, out = flexarm(tmp_path, fmus["BouncingBall", version], "--stop", 3, "--step", 0.01)
+    assert r.returncode == 0, r.stderr
+    res = read_csv(out)
+    err = max(abs(h - height(t)) for t, h in zip(res["time"], res["m.h"]))
+    assert err < 1e-9, err
+
+
+@pytest.mark.parametrize("coupling", ["co-simulation", "continuous"])
+@pytest.mark.parametrize("version", ["2", "3"])
+def test_the_stair_counts_and_ends_the_run(tmp_path, fmus, version, coupling):
+    args = ["--stop", 10, "--step", 0.2, "--coupling", coupling]
+    if coupling == "continuous":
+        args += ["--tolerance", "1e-8"]
+    r, out = flexarm(tmp_path, fmus["Stair", version], *args)
+    assert r.returncode == 0, r.stderr
+    assert "ended the simulation at t = 9 s" in r.stderr, r.stderr
+    res = read_csv(out)
+    t, counter = res["time"], res["m.counter"]
+    assert t[-1] == pytest.approx(9.0), "the last interval is recorded"
+    for k in range(len(t)):
+        before_event = k + 1 < len(t) and t[k + 1] == t[k]
+        expected = 1 + math.floor(t[k] + 1e-9) - (1 if before_event else 0)
+        assert counter[k] == expected, (t[k], counter[k], expected)
+    if coupling == "continuous":
+        steps = [t[k] for k in range(1, len(t)) if t[k] == t[k - 1]]
+        assert steps == pytest.approx(list(range(1, 10))), steps
+
+
+def test_systems_without_states_integrate_adaptively(tmp_path):
+    fmu = ROOT / "target" / "fmus" / "JointTrajectory.fmu"
+    r, out = flexarm(tmp_path, fmu, "--coupling", "continuous", "--tolerance", "1e-8",
+                     "--stop", 1, "--step", 0.01)
+    assert r.returncode == 0, r.stderr
+    assert len(read_csv(out)) == 101

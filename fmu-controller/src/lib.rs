@@ -20,6 +20,7 @@ pub mod inner_loop;
 pub mod inversion;
 pub mod lq;
 pub mod pd;
+pub mod sampling;
 pub mod signals;
 pub mod tip_feedback;
 pub mod trajectory;
@@ -87,17 +88,31 @@ pub fn build(config: &ControllerConfig, arm: Option<&ArmConfig>) -> Result<Box<d
     })
 }
 
+/// The variable table of a controller FMU: its law's, and for a control law (not the
+/// trajectory) `samplePeriod` after them.
+fn table(config: &ControllerConfig, law: &dyn Law) -> (ModelDescription, Option<u32>) {
+    let mut md = law.description().clone();
+    let sampled = !matches!(config.law, LawConfig::JointTrajectory(_));
+    let period = sampled.then(|| md.add(sampling::variable()));
+    (md, period)
+}
+
 /// The variable table of a controller FMU (for `flexarm package` and the tests).
 pub fn model_description(
     config: &ControllerConfig,
     arm: Option<&ArmConfig>,
 ) -> Result<ModelDescription, String> {
-    Ok(build(config, arm)?.description().clone())
+    Ok(table(config, build(config, arm)?.as_ref()).0)
 }
 
 /// One instance of a controller FMU.
 pub struct ControllerFmu {
     law: Box<dyn Law>,
+    md: ModelDescription,
+    /// A control law's sampling (None: the trajectory, never sampled).
+    sampling: Option<sampling::Sampling>,
+    /// Model Exchange: in event mode, where a sampled law is evaluated.
+    event_mode: bool,
 }
 
 impl FmuModel for ControllerFmu {
@@ -106,13 +121,18 @@ impl FmuModel for ControllerFmu {
             Some(dir) => config::read_resources(dir)?,
             None => config::builtin_with_guid(&ctx.guid)?,
         };
+        let law = build(&config, arm.as_ref())?;
+        let (md, period) = table(&config, law.as_ref());
         Ok(ControllerFmu {
-            law: build(&config, arm.as_ref())?,
+            law,
+            md,
+            sampling: period.map(|vr| sampling::Sampling::new(vr, ctx.interface)),
+            event_mode: false,
         })
     }
 
     fn description(&self) -> &ModelDescription {
-        self.law.description()
+        &self.md
     }
 
     fn initialize(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
@@ -125,8 +145,24 @@ impl FmuModel for ControllerFmu {
         time: f64,
         _requested: &[u32],
     ) -> fmu_export::Result<bool> {
-        self.law.outputs(v, time)?;
+        let event_mode = std::mem::take(&mut self.event_mode);
+        let now = self
+            .sampling
+            .as_mut()
+            .is_none_or(|s| s.evaluate_now(v, time, event_mode));
+        if now {
+            self.law.outputs(v, time)?;
+        }
         Ok(true)
+    }
+
+    fn update_discrete_states(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
+        self.event_mode = true;
+        self.update_outputs(v, time, &[]).map(|_| ())
+    }
+
+    fn next_event_time(&self, v: &Values, time: f64) -> Option<f64> {
+        self.sampling.as_ref()?.next_instant(v, time)
     }
 
     /// Advances the law's state only: its outputs at `time + h` depend on the inputs the
@@ -139,11 +175,21 @@ impl FmuModel for ControllerFmu {
         self.law.derivatives(v, time).map_err(Into::into)
     }
 
+    /// The law's internal state, then (for a control law) the last sample instant taken.
     fn internal_state(&self) -> Vec<f64> {
-        self.law.internal_state()
+        let mut s = self.law.internal_state();
+        s.extend(self.sampling.as_ref().map(|x| x.state()));
+        s
     }
 
     fn restore(&mut self, v: &Values, internal: &[f64]) -> fmu_export::Result {
-        self.law.restored(v, internal).map_err(Into::into)
+        let law = match (&mut self.sampling, internal.split_last()) {
+            (Some(s), Some((last, law))) => {
+                s.restore(*last);
+                law
+            }
+            _ => internal,
+        };
+        self.law.restored(v, law).map_err(Into::into)
     }
 }

@@ -150,6 +150,7 @@ pub(crate) fn instantiate<M: FmuModel>(logger: Logger, r: Request) -> *mut c_voi
         instance_name: name,
         guid,
         resource_dir,
+        interface,
     };
     match Instance::<M>::new(ctx, interface, r.version, logger) {
         Ok(inst) => register(inst),

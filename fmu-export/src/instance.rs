@@ -809,11 +809,25 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`: there are none, so every flag is
-    /// false and the importer's event iteration ends at once (FMPy loops until it does).
+    /// `fmi2NewDiscreteStates` / `fmi3UpdateDiscreteStates`: the model's discrete update at
+    /// this time; one round is enough (no discrete state of ours depends on another's update),
+    /// so `newDiscreteStatesNeeded` is false and the importer's event iteration ends.
     pub(crate) fn new_discrete_states(&mut self) -> Outcome<EventInfo> {
         self.require(Call::NewDiscreteStates)?;
-        Ok(EventInfo::default())
+        if self.dirty {
+            self.recompute()?;
+        }
+        self.model
+            .update_discrete_states(&mut self.values, self.time)?;
+        self.check_outputs_finite()?;
+        let next_event_time = self
+            .model
+            .next_event_time(&self.values, self.time)
+            .filter(|t| t.is_finite() && *t > self.time);
+        Ok(EventInfo {
+            next_event_time,
+            ..EventInfo::default()
+        })
     }
 
     /// Whether the FMU asked to end the simulation (FMI 2.0's `fmi2Terminated` status).

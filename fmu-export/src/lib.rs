@@ -166,6 +166,9 @@ pub struct InstantiateContext {
     pub guid: String,
     /// The unpacked `resources/` folder, if the importer gave a usable location.
     pub resource_dir: Option<PathBuf>,
+    /// The interface the instance is made for: a model that samples (a digital controller)
+    /// does so in its steps in Co-Simulation and at time events in Model Exchange.
+    pub interface: Interface,
 }
 
 /// One FMU's model. The slave ABI calls these in the order the FMI state machine allows; the
@@ -213,6 +216,19 @@ pub trait FmuModel: Send + Sized + 'static {
     /// cached from them is stale ([`FmuModel::update_outputs`] follows before the next read).
     fn invalidate(&mut self) {}
 
+    /// Model Exchange, event mode at `time` (after initialisation and at every event): update
+    /// the discrete states and what depends on them (a sampled controller samples here).
+    /// Models without events keep the default.
+    fn update_discrete_states(&mut self, _values: &mut Values, _time: f64) -> Result {
+        Ok(())
+    }
+
+    /// Model Exchange: the next time event after `time`, if the model has one (the importer
+    /// stops its integration there and calls [`FmuModel::update_discrete_states`]).
+    fn next_event_time(&self, _values: &Values, _time: f64) -> Option<f64> {
+        None
+    }
+
     /// Internal state beyond the variable values (for FMU state get/set/serialize).
     fn internal_state(&self) -> Vec<f64> {
         Vec::new()
@@ -230,6 +246,7 @@ pub trait FmuModel: Send + Sized + 'static {
             instance_name: "describe".into(),
             guid: String::new(),
             resource_dir: resources.map(Path::to_path_buf),
+            interface: Interface::CoSimulation,
         };
         Ok(Self::instantiate(&ctx)?.description().clone())
     }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="JointPD" instantiationToken="{4ed762ff-a24c-563a-b2b9-cfed78c8066e}" description="Independent joint PD: u = K_P (theta_ref - theta) + K_D (theta_ref&apos; - theta&apos;) + feedforward (the baseline of both papers; defaults: De Luca &amp; Siciliano Eq. 42)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="JointPD" instantiationToken="{1201e63e-c1ac-5575-b2c3-ad86643e3533}" description="Independent joint PD: u = K_P (theta_ref - theta) + K_D (theta_ref&apos; - theta&apos;) + feedforward (the baseline of both papers; defaults: De Luca &amp; Siciliano Eq. 42)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="JointPD" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="JointPD" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -32,7 +32,7 @@
     <Category name="logAll" description="All messages, including informational ones (fmi2OK)"/>
   </LogCategories>
   <ModelVariables>
-    <Float64 name="time" valueReference="16" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="17" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="joint[1].angle" valueReference="0" description="Measured angle of joint 1" causality="input" variability="continuous" start="0.0" unit="rad" displayUnit="deg"/>
     <Float64 name="joint[2].angle" valueReference="1" description="Measured angle of joint 2" causality="input" variability="continuous" start="0.0" unit="rad" displayUnit="deg"/>
     <Float64 name="joint[1].rate" valueReference="2" description="Measured rate of joint 1" causality="input" variability="continuous" start="0.0" unit="rad/s" displayUnit="deg/s"/>
@@ -49,6 +49,7 @@
     <Float64 name="joint[2].kp" valueReference="13" description="Proportional gain of joint 2" causality="parameter" variability="tunable" initial="exact" start="0.04" unit="N.m/rad"/>
     <Float64 name="joint[1].kd" valueReference="14" description="Derivative gain of joint 1" causality="parameter" variability="tunable" initial="exact" start="2.0" unit="N.m.s/rad"/>
     <Float64 name="joint[2].kd" valueReference="15" description="Derivative gain of joint 2" causality="parameter" variability="tunable" initial="exact" start="0.4" unit="N.m.s/rad"/>
+    <Float64 name="samplePeriod" valueReference="16" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="0 1 2 3 4 5 6 7 8 9"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="TipVelocityFeedback" instantiationToken="{0993d83f-264a-534f-89a2-fa141b5c87ef}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="TipVelocityFeedback" instantiationToken="{3f97e82a-9408-5e22-a9f7-cd0c1e5f5191}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -32,7 +32,7 @@
     <Category name="logAll" description="All messages, including informational ones (fmi2OK)"/>
   </LogCategories>
   <ModelVariables>
-    <Float64 name="time" valueReference="9" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="10" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="tipVelocity" valueReference="0" description="Measured tip velocity relative to the last link&apos;s base frame (wire link[N].tip.deflectionRate)" causality="input" variability="continuous" start="0.0" unit="m/s"/>
     <Float64 name="joint[1].rate" valueReference="1" description="Measured rate of joint 1 (used when its rateWeight is not 0)" causality="input" variability="continuous" start="0.0" unit="rad/s" displayUnit="deg/s"/>
     <Float64 name="joint[2].rate" valueReference="2" description="Measured rate of joint 2 (used when its rateWeight is not 0)" causality="input" variability="continuous" start="0.0" unit="rad/s" displayUnit="deg/s"/>
@@ -42,6 +42,7 @@
     <Float64 name="joint[2].gain" valueReference="6" description="Output-feedback gain K of joint 2" causality="parameter" variability="tunable" initial="exact" start="0.0" unit="rad/(m.s)"/>
     <Float64 name="joint[1].rateWeight" valueReference="7" description="Weight of joint 1&apos;s rate in y (the output the design assumed)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m"/>
     <Float64 name="joint[2].rateWeight" valueReference="8" description="Weight of joint 2&apos;s rate in y (the output the design assumed)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m"/>
+    <Float64 name="samplePeriod" valueReference="9" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="0 1 2"/>

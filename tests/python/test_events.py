@@ -141,3 +141,58 @@ def test_systems_without_states_integrate_adaptively(tmp_path):
                      "--stop", 1, "--step", 0.01)
     assert r.returncode == 0, r.stderr
     assert len(read_csv(out)) == 101
+
+
+def last_per_time(res):
+    """The last row at each time (an event's second row), by time rounded to the ns."""
+    return {round(float(r[0]), 9): r for r in res}
+
+
+@pytest.mark.parametrize("figure", ["deluca-fig4", "deluca-fig5"])
+def test_a_sampled_controller_under_continuous_coupling_is_the_digital_loop(tmp_path, figure):
+    """The controller sampled at 1 ms in Model Exchange (time events; the master integrates
+    arm, reference and controller at tolerance 1e-10) against the 1 ms Jacobi co-simulation
+    with the arm's own integrator at 10 us: the same digital control law, two routes."""
+    ssp = ROOT / "target" / "ssp" / f"{figure}.ssp"
+    outputs = ["--output", "arm.joint[1].angle", "--output", "arm.joint[2].angle",
+               "--stop", "8", "--output-interval", "0.01"]
+    me, cs = tmp_path / "me.csv", tmp_path / "cs.csv"
+    r = run([FLEXARM, "run", ssp, "-q", "-o", me, "--coupling", "continuous", "--tolerance", "1e-10",
+             "--set", "controller.samplePeriod=0.001", *outputs])
+    assert r.returncode == 0, r.stderr
+    r = run([FLEXARM, "run", ssp, "-q", "-o", cs, "--algorithm", "jacobi",
+             "--set", "arm.solver.maxStep=1e-5", *outputs])
+    assert r.returncode == 0, r.stderr
+    a, b = last_per_time(read_csv(me)), read_csv(cs)
+    diff = max(abs(a[round(float(row[0]), 9)][j] - row[j]) for row in b for j in (1, 2))
+    print(f"{figure}: sampled ME vs 1 ms CS, max joint difference {diff:.1e} rad")
+    assert diff < 1e-6
+
+
+def test_a_sampled_controller_holds_its_output_between_samples_in_co_simulation(tmp_path):
+    """JointPD sampled at 4 ms in a 1 ms co-simulation against a moving reference: its torque
+    changes at the multiples of 4 ms only, to the value the continuous law has there."""
+    fmus = ROOT / "target" / "fmus"
+    text = f"""<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="t">
+  <ssd:System name="t"><ssd:Elements>
+    <ssd:Component name="ref" type="application/x-fmu-sharedlibrary" source="{fmus / 'JointTrajectory.fmu'}"/>
+    <ssd:Component name="pd" type="application/x-fmu-sharedlibrary" source="{fmus / 'JointPD.fmu'}"/>
+  </ssd:Elements><ssd:Connections>
+    <ssd:Connection startElement="ref" startConnector="joint[1].angle" endElement="pd" endConnector="joint[1].angleRef"/>
+  </ssd:Connections></ssd:System>
+</ssd:SystemStructureDescription>"""
+    path = tmp_path / "pd.ssd"
+    path.write_text(text)
+    runs = {}
+    for period in ("0", "0.004"):
+        out = tmp_path / f"pd{period}.csv"
+        r = run([FLEXARM, "run", path, "-q", "-o", out, "--stop", "1", "--step", "0.001",
+                 "--set", f"pd.samplePeriod={period}", "--output", "pd.joint[1].torque"])
+        assert r.returncode == 0, r.stderr
+        runs[period] = read_csv(out)
+    cont, samp = runs["0"]["pd.joint[1].torque"], runs["0.004"]["pd.joint[1].torque"]
+    assert np.max(np.abs(np.diff(cont))) > 0, "the reference moves"
+    for k in range(len(samp)):
+        held = 4 * (k // 4)
+        assert samp[k] == cont[held], (k, samp[k], cont[held])

@@ -128,6 +128,7 @@ mod tests {
             instance_name: "t".into(),
             guid: md.guid(),
             resource_dir: None,
+            interface: fmu_export::Interface::CoSimulation,
         })
         .unwrap();
         let mut values = Values::from_start(&md);

@@ -69,6 +69,7 @@ fn instance(interface: Interface, version: FmiVersion) -> Instance<Lag> {
         instance_name: "test".into(),
         guid,
         resource_dir: None,
+        interface,
     };
     Instance::new(ctx, interface, version, Logger::silent("test"))
         .map_err(|(_, e)| e)
@@ -100,6 +101,7 @@ fn a_wrong_guid_is_refused_at_instantiation() {
         instance_name: "test".into(),
         guid: "{not-this-fmu}".into(),
         resource_dir: None,
+        interface: Interface::CoSimulation,
     };
     let Err((_, e)) = Instance::<Lag>::new(
         ctx,

@@ -348,6 +348,54 @@ pub struct BatchSummary {
     pub failed: usize,
 }
 
+/// Checks a batch without running it: the metrics' variables and windows, then every case's
+/// values set on a fresh system (the FMUs check ranges and causalities). Returns the number
+/// of cases checked.
+pub fn check_batch(
+    sys: &mut System,
+    base: &RunOptions,
+    cases: &[Case],
+    metrics: &[Metric],
+) -> crate::Result<usize> {
+    let read: Vec<String> = metrics
+        .iter()
+        .flat_map(|m| m.variables().map(str::to_string))
+        .collect();
+    let (start, stop) = sys.check(base, &read)?;
+    for m in metrics {
+        // A window holds at least one recorded row: after < stop, before > start.
+        for (what, t, inside) in [
+            ("after", m.after, m.after.is_none_or(|t| t < stop)),
+            ("before", m.before, m.before.is_none_or(|t| t > start)),
+        ] {
+            if !inside {
+                let t = t.unwrap_or_default();
+                return Err(format!(
+                    "metric '{}': {what}={t} leaves no time of the run [{start}, {stop}]",
+                    m.text
+                )
+                .into());
+            }
+        }
+        if let (Some(a), Some(b)) = (m.after, m.before) {
+            if a > b {
+                return Err(
+                    format!("metric '{}': after={a} is not before before={b}", m.text).into(),
+                );
+            }
+        }
+    }
+    for case in cases {
+        let mut opts = base.clone();
+        opts.overrides.extend(case.overrides.iter().cloned());
+        sys.reset()?;
+        sys.check(&opts, &read)
+            .map_err(|e| e.context(format!("case '{}'", case.id)))?;
+    }
+    sys.reset()?;
+    Ok(cases.len())
+}
+
 /// Runs every case on the one system, writing `case,status,message,<metric>...` rows to
 /// `out` as each case finishes, and each case's trajectory to `trajectories/<case>.csv` when
 /// asked. A case's failure (the FMU's or the master's message) is its row; the batch goes on.

@@ -1,9 +1,12 @@
 """`flexarm-sweep SPEC.toml`: a sweep's batches on Dask distributed, results in Parquet.
 
-Batches are Dask tasks. The client writes each finished batch to `<out>.parts/` at once (so an
-interrupted sweep loses nothing), logs it, and at the end joins the parts into `<out>`, one row
-per case. A worker that dies takes its running batch with it; Dask runs that batch again on
-another worker, and since only the client writes results, every case appears once.
+The spec is checked completely before any batch runs (its keys here, then every case against
+the system by `flexarm run --check`). Batches are Dask tasks; the client writes each finished
+batch to `<out>.parts/` at once (so an interrupted sweep loses nothing and `--resume` continues
+it), releases its future (a worker that dies later costs no finished work), and at the end
+folds the parts into `<out>`, one row per case, and removes them. A worker that cannot run a
+batch (no binary, a crash, the timeout) loses that batch only: it is tried on another worker,
+at most twice, then its cases are recorded as failed.
 """
 
 import argparse
@@ -11,14 +14,18 @@ import hashlib
 import json
 import os
 import pathlib
+import re
+import shutil
+import subprocess
 import sys
+import tempfile
 import time
 
-import pyarrow as pa
-import pyarrow.parquet as pq
-
-from .runner import run_batch
+from .runner import BinaryNotFound, flexarm_binary, run_batch
 from .spec import Spec, SpecError
+
+# Tries of a batch on other workers after its worker could not run it.
+RETRIES = 2
 
 
 def _fingerprint(spec):
@@ -28,10 +35,14 @@ def _fingerprint(spec):
 
 
 def _table(spec, batch, result):
-    by_id = {r["case"]: r for r in result["rows"]}
+    import pyarrow as pa
+
+    by_id = {r["case"]: r for r in result.get("rows", [])}
+    failure = result.get("failure")
     rows = []
     for case_id, variables, values in batch:
-        r = by_id.get(case_id, {"status": "error", "message": "no result returned for this case"})
+        missing = {"status": "error", "message": failure or "no result returned for this case"}
+        r = by_id.get(case_id, missing)
         row = {"case": case_id, "status": r["status"], "message": r.get("message", "")}
         row.update({f"var:{k}": v for k, v in variables.items()})
         row.update({f"set:{k}": v for k, v in values.items()})
@@ -42,46 +53,118 @@ def _table(spec, batch, result):
 
 
 def _write_atomic(table, path):
-    tmp = path.with_suffix(".tmp")
+    import pyarrow.parquet as pq
+
+    tmp = path.with_name(path.name + ".tmp")
     pq.write_table(table, tmp)
     os.replace(tmp, path)
 
 
-def sweep(spec, out, client, resume=False, flexarm=None, progress=True, on_batch=None):
+def check(spec, exe):
+    """Every case against the system: names, ranges, metrics and their windows, run options,
+    by the flexarm binary itself (`flexarm run --check`), before any batch runs."""
+    cases = spec.cases()
+    names = sorted({k for _, _, values in cases for k in values})
+    with tempfile.TemporaryDirectory(prefix="flexarm-sweep-check-") as d:
+        path = pathlib.Path(d) / "cases.csv"
+        with open(path, "w") as f:
+            f.write(",".join(["case"] + names) + "\n")
+            for case_id, _, values in cases:
+                f.write(",".join([case_id] + [repr(values[n]) if n in values else "" for n in names]) + "\n")
+        args = [exe, "run", str(spec.system), "--check", "--cases", str(path)]
+        for m in spec.metrics:
+            args += ["--metric", m]
+        for k, v in spec.options.items():
+            args += [f"--{k.replace('_', '-')}", v if isinstance(v, str) else repr(v)]
+        r = subprocess.run(args, capture_output=True, text=True)
+    if r.returncode != 0:
+        message = " ".join(r.stderr.split()).removeprefix("flexarm: error: ")
+        # A case by its variables, not only by its id.
+        variables = {case_id: v for case_id, v, _ in cases}
+        message = re.sub(r"case '(c\d+)'", lambda m: f"case {m[1]} {variables.get(m[1], '')}", message)
+        raise SpecError(f"{spec.path}: {message}")
+    return len(cases)
+
+
+class Plan:
+    """What a sweep will do, decided and checked before any cluster starts: the spec checked
+    against the system, the batches, which of them are on disk already (`--resume`)."""
+
+    def __init__(self, spec, out, resume=False, force=False, flexarm=None):
+        self.spec, self.out, self.flexarm = spec, pathlib.Path(out), flexarm
+        exe = flexarm_binary(flexarm)
+        self.parts = self.out.with_name(self.out.name + ".parts")
+        self.fingerprint = _fingerprint(spec)
+        stamp = self.parts / "spec.json"
+        if self.parts.exists() and (force or not any(self.parts.glob("batch-*.parquet"))):
+            shutil.rmtree(self.parts)  # asked to, or nothing finished there to keep
+        if self.parts.exists() and not resume:
+            raise SpecError(f"{self.parts} holds an unfinished sweep: --resume continues it, "
+                            "--force starts anew")
+        if resume and stamp.exists() and json.loads(stamp.read_text())["fingerprint"] != self.fingerprint:
+            raise SpecError(f"{self.parts} belongs to another spec or system: --force starts anew")
+        self.batches = spec.batches()
+        check(spec, exe)
+        done = {int(p.stem.split("-")[1]) for p in self.parts.glob("batch-*.parquet")}
+        self.todo = [k for k in range(len(self.batches)) if k not in done]
+        self.total = sum(len(b) for b in self.batches)
+        self.finished = sum(len(self.batches[k]) for k in done)
+
+
+def sweep(spec, out, client, resume=False, force=False, flexarm=None, progress=True, on_batch=None):
     """Runs the spec's batches that are not on disk yet; returns the whole result table."""
-    out = pathlib.Path(out)
-    parts = out.with_name(out.name + ".parts")
-    stamp = parts / "spec.json"
-    fingerprint = _fingerprint(spec)
-    if parts.exists() and not resume:
-        raise SpecError(f"{parts} exists (an earlier sweep): --resume continues it, or remove it")
-    if resume and stamp.exists() and json.loads(stamp.read_text())["fingerprint"] != fingerprint:
-        raise SpecError(f"{parts} belongs to another spec or system: remove it to start anew")
-    parts.mkdir(parents=True, exist_ok=True)
-    stamp.write_text(json.dumps({"spec": str(spec.path), "fingerprint": fingerprint}))
-    batches = spec.batches()
-    done = {int(p.stem.split("-")[1]) for p in parts.glob("batch-*.parquet")}
-    todo = [k for k in range(len(batches)) if k not in done]
-    total = sum(len(b) for b in batches)
-    finished = sum(len(batches[k]) for k in done)
-    if progress:
-        print(f"{spec.title}: {total} cases in {len(batches)} batches, {finished} cases already done; "
-              f"dashboard {client.dashboard_link}", file=sys.stderr)
+    return run(Plan(spec, out, resume, force, flexarm), client, progress, on_batch)
+
+
+def run(plan, client, progress=True, on_batch=None):
+    """Runs a plan's batches on the client's cluster; returns the whole result table."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
     from distributed import as_completed
 
+    spec, parts, batches, fingerprint = plan.spec, plan.parts, plan.batches, plan.fingerprint
+    total, finished = plan.total, plan.finished
+    parts.mkdir(parents=True, exist_ok=True)
+    (parts / "spec.json").write_text(json.dumps({"spec": str(spec.path), "fingerprint": fingerprint}))
+    if progress:
+        link = getattr(client, "dashboard_link", None)
+        print(f"{spec.title}: {total} cases in {len(batches)} batches, {finished} cases already done"
+              + (f"; dashboard {link}" if link else ""), file=sys.stderr)
     ssp = client.scatter(spec.system.read_bytes(), broadcast=True)
-    futures = [client.submit(run_batch, k, [(c, v) for c, _, v in batches[k]], ssp, spec.metrics, spec.options,
-                             flexarm, key=f"flexarm-batch-{fingerprint[:8]}-{k}", pure=False, retries=3)
-               for k in todo]
+
+    batch_of = {}
+
+    def submit(k, avoid=()):
+        workers = [w for w in client.scheduler_info()["workers"] if w not in avoid] if avoid else None
+        where = {"workers": workers} if workers else {}
+        fut = client.submit(run_batch, k, [(c, v) for c, _, v in batches[k]], ssp, spec.metrics,
+                            spec.options, plan.flexarm, spec.batch_timeout,
+                            key=f"flexarm-batch-{fingerprint[:8]}-{k}-{len(avoid)}", pure=False, **where)
+        batch_of[fut.key] = k
+        return fut
+
+    pending = as_completed([submit(k) for k in plan.todo])
+    failed_on = {k: [] for k in plan.todo}
     started, ran = time.time(), 0
     log = parts / "log.jsonl"
-    for fut in as_completed(futures):
-        result = fut.result()
-        k = result["batch"]
+    for fut in pending:
+        k = batch_of.pop(fut.key)
+        try:
+            result = fut.result()
+        except Exception as e:  # the task itself failed (its worker died too often, ...)
+            result = {"batch": k, "host": "?", "pid": None, "worker": None,
+                      "failure": f"{type(e).__name__}: {' '.join(str(e).split())[:300]}"}
+        fut.release()  # finished work is on disk: nothing to recompute if its worker dies
+        del fut
+        if "failure" in result and len(failed_on[k]) < RETRIES:
+            failed_on[k].append(result["worker"])
+            pending.add(submit(k, avoid=failed_on[k]))
+            continue
         _write_atomic(_table(spec, batches[k], result), parts / f"batch-{k:05d}.parquet")
         with open(log, "a") as f:
             f.write(json.dumps({"batch": k, "cases": len(batches[k]), "host": result["host"],
-                                "pid": result["pid"], "time": time.time()}) + "\n")
+                                "pid": result["pid"], "failure": result.get("failure"),
+                                "time": time.time()}) + "\n")
         ran += len(batches[k])
         finished += len(batches[k])
         if progress:
@@ -94,7 +177,8 @@ def sweep(spec, out, client, resume=False, flexarm=None, progress=True, on_batch
         print(file=sys.stderr)
     tables = [pq.read_table(p) for p in sorted(parts.glob("batch-*.parquet"))]
     table = pa.concat_tables(tables, promote_options="default").sort_by("case")
-    _write_atomic(table, out)
+    _write_atomic(table, plan.out)
+    shutil.rmtree(parts)
     return table
 
 
@@ -132,30 +216,59 @@ def plot(spec, table, path):
     plt.close(fig)
 
 
+def _client(a):
+    from distributed import Client, LocalCluster
+
+    if a.scheduler:
+        try:
+            return Client(a.scheduler, timeout=a.connect_timeout)
+        except (OSError, TimeoutError) as e:
+            raise SpecError(f"cannot reach the Dask scheduler {a.scheduler} "
+                            f"within {a.connect_timeout} s: {str(e).splitlines()[0]}") from None
+    cluster = LocalCluster(n_workers=a.workers or os.cpu_count(), threads_per_worker=1, processes=True,
+                           host="127.0.0.1", dashboard_address=f"{a.dashboard_host}:0")
+    return Client(cluster)
+
+
+def _positive_int(text):
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
+    return n
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):
+        """A bad option in one line, not the usage block."""
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="flexarm-sweep", description=__doc__.split("\n\n")[0])
-    p.add_argument("spec", help="the sweep spec (TOML)")
+    p = _Parser(prog="flexarm-sweep", description=__doc__.split("\n\n")[0])
+    p.add_argument("spec", help="the sweep spec (TOML; docs/sweeps.md)")
     p.add_argument("-o", "--out", help="results (Parquet); default <spec>.parquet beside the spec")
     p.add_argument("--scheduler", help="address of a running Dask scheduler (tcp://host:8786); "
                                       "default: a LocalCluster with one worker per core")
-    p.add_argument("--workers", type=int, help="workers of the LocalCluster (default: one per core)")
+    p.add_argument("--connect-timeout", type=float, default=10.0,
+                   help="seconds to wait for --scheduler (default 10)")
+    p.add_argument("--workers", type=_positive_int, help="workers of the LocalCluster (default: one per core)")
+    p.add_argument("--dashboard-host", default="127.0.0.1",
+                   help="where the LocalCluster's dashboard listens (default loopback only)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted sweep from its parts")
-    p.add_argument("--flexarm", help="path of the flexarm binary on the workers (default: $FLEXARM or PATH)")
+    p.add_argument("--force", action="store_true", help="discard an unfinished sweep's parts and start anew")
+    p.add_argument("--flexarm", help="the flexarm binary (default: $FLEXARM, this checkout's "
+                                     "target/release/flexarm, then PATH)")
     p.add_argument("--no-plot", action="store_true")
     a = p.parse_args(argv)
     try:
         spec = Spec(a.spec)
         out = pathlib.Path(a.out) if a.out else spec.path.with_suffix(".parquet")
-        from distributed import Client, LocalCluster
-
-        if a.scheduler:
-            client = Client(a.scheduler)
-        else:
-            cluster = LocalCluster(n_workers=a.workers or os.cpu_count(), threads_per_worker=1,
-                                   processes=True, dashboard_address=":0")
-            client = Client(cluster)
-        with client:
-            table = sweep(spec, out, client, resume=a.resume, flexarm=a.flexarm)
+        plan = Plan(spec, out, resume=a.resume, force=a.force, flexarm=a.flexarm)
+        with _client(a) as client:
+            table = run(plan, client)
         statuses = table.column("status").to_pylist()
         print(f"wrote {out}: {len(statuses)} cases, {statuses.count('ok')} ok, "
               f"{len(statuses) - statuses.count('ok')} failed")
@@ -163,7 +276,7 @@ def main(argv=None):
             png = out.with_suffix(".png")
             plot(spec, table, png)
             print(f"wrote {png}")
-    except SpecError as e:
+    except (SpecError, BinaryNotFound) as e:
         print(f"flexarm-sweep: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,47 +1,74 @@
 """What a worker does with one batch: `flexarm run SYSTEM --cases ... --metric ...` in a
-subprocess, the FMUs loaded once for the whole batch."""
+subprocess, the FMUs loaded once for the whole batch, in a temporary folder removed after."""
 
 import csv
-import hashlib
 import os
 import pathlib
 import shutil
+import signal
 import socket
 import subprocess
 import tempfile
 
-# Per worker process: the system archive, written once per content.
-_SYSTEMS = {}
+# The checkout this package lives in (python/flexarm_sweep/runner.py): its release build.
+CHECKOUT_BINARY = pathlib.Path(__file__).resolve().parents[2] / "target" / "release" / "flexarm"
 
 
-def _system_file(ssp_bytes):
-    digest = hashlib.sha256(ssp_bytes).hexdigest()[:16]
-    path = _SYSTEMS.get(digest)
-    if path is None or not os.path.exists(path):
-        d = tempfile.mkdtemp(prefix="flexarm-sweep-")
-        path = os.path.join(d, f"system-{digest}.ssp")
-        with open(path, "wb") as f:
-            f.write(ssp_bytes)
-        _SYSTEMS[digest] = path
-    return path
+class BinaryNotFound(RuntimeError):
+    pass
 
 
 def flexarm_binary(given=None):
-    path = given or os.environ.get("FLEXARM") or shutil.which("flexarm")
-    if not path or not os.path.exists(path):
-        raise RuntimeError("the flexarm binary was not found: install it on every worker "
-                           "(cargo install --path tools, or copy target/release/flexarm) and put it on "
-                           "PATH, or pass --flexarm PATH / set FLEXARM")
-    return path
+    """The flexarm binary: `given` (--flexarm), else $FLEXARM, else the release build of this
+    package's checkout, else `flexarm` on PATH; the error says what was tried."""
+    tried = []
+    for label, path in (("--flexarm", given), ("$FLEXARM", os.environ.get("FLEXARM")),
+                        ("the checkout's build", str(CHECKOUT_BINARY)),
+                        ("PATH", shutil.which("flexarm") or "no flexarm on it")):
+        if path is None:
+            continue
+        if os.path.isfile(path) and os.access(path, os.X_OK):
+            return path
+        tried.append(f"{label} ({path})")
+    raise BinaryNotFound("the flexarm binary was not found: tried " + ", ".join(tried) +
+                         "; build it (cargo build --release -p flexarm-tools) or pass --flexarm PATH")
 
 
-def run_batch(batch_id, cases, ssp_bytes, metrics, options, flexarm=None):
+def _worker():
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except (ImportError, ValueError):
+        return None
+
+
+def _run(args, timeout):
+    """`args` run to the end, or killed with everything it started after `timeout` s (None)."""
+    with subprocess.Popen([str(a) for a in args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                          text=True, start_new_session=True) as p:
+        try:
+            out, err = p.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.communicate()
+            return None
+    return subprocess.CompletedProcess(p.args, p.returncode, out, err)
+
+
+def run_batch(batch_id, cases, ssp_bytes, metrics, options, flexarm=None, timeout=None):
     """Runs the cases of one batch; returns its rows (case id, status, message, metrics) and
-    where it ran. `cases` is [(id, {component.variable: value})]."""
-    exe = flexarm_binary(flexarm)
-    system = _system_file(ssp_bytes)
+    where it ran. `cases` is [(id, {component.variable: value})]. A batch this worker cannot
+    run (no binary, a crash, the timeout) comes back with `failure` set instead of rows, so
+    that the client can try it on another worker."""
+    where = {"batch": batch_id, "host": socket.gethostname(), "pid": os.getpid(), "worker": _worker()}
+    try:
+        exe = flexarm_binary(flexarm)
+    except BinaryNotFound as e:
+        return {**where, "failure": str(e)}
     names = sorted({k for _, values in cases for k in values})
     with tempfile.TemporaryDirectory(prefix="flexarm-batch-") as d:
+        system = pathlib.Path(d) / "system.ssp"
+        system.write_bytes(ssp_bytes)
         cases_csv = pathlib.Path(d) / "cases.csv"
         with open(cases_csv, "w", newline="") as f:
             w = csv.writer(f)
@@ -53,11 +80,15 @@ def run_batch(batch_id, cases, ssp_bytes, metrics, options, flexarm=None):
         for m in metrics:
             args += ["--metric", m]
         for k, v in options.items():
-            args += [f"--{k.replace('_', '-')}", repr(v)]
-        r = subprocess.run([str(a) for a in args], capture_output=True, text=True)
+            args += [f"--{k.replace('_', '-')}", v if isinstance(v, str) else repr(v)]
+        r = _run(args, timeout)
+        if r is None:
+            return {**where, "failure": f"the batch did not finish within its timeout of {timeout} s"}
+        if r.returncode < 0 or r.returncode > 1 or (r.returncode == 1 and not r.stderr.strip()):
+            return {**where, "failure": f"flexarm exited with {r.returncode}: {' '.join(r.stderr.split())[:300]}"}
         if r.returncode != 0:
             # The batch as a whole could not run (the system, an option): every case says why.
-            message = " ".join(r.stderr.split()) or f"flexarm exited with {r.returncode}"
+            message = " ".join(r.stderr.split())
             rows = [{"case": c, "status": "error", "message": message} for c, _ in cases]
         else:
             with open(out, newline="") as f:
@@ -66,4 +97,4 @@ def run_batch(batch_id, cases, ssp_bytes, metrics, options, flexarm=None):
         for m in metrics:
             v = row.get(m, "")
             row[m] = float(v) if v not in ("", None) else float("nan")
-    return {"batch": batch_id, "rows": rows, "host": socket.gethostname(), "pid": os.getpid()}
+    return {**where, "rows": rows}

@@ -1,8 +1,10 @@
 """A sweep spec (TOML) and the cases it stands for.
 
     system = "../target/ssp/khorrami-fig4-outer.ssp"   # relative to the spec file
-    stop = 4.0                 # optional run options: start, stop, step, output_interval
+    stop = 4.0                 # optional run options: start, stop, step, output_interval,
+                               # coupling, tolerance, algorithm (as `flexarm run` takes them)
     batch_size = 8
+    batch_timeout = 3600       # seconds a batch may take on a worker
     metrics = ["rms(arm.link[2].tip.deflection, after=1.5)"]
 
     [grid]                     # the cartesian product of these values ...
@@ -22,6 +24,9 @@
 A variable of [grid] or [random] whose name is `component.variable` is set as it is. In [set]
 expressions: numbers, the variables, + - * / **, parentheses, and `base('c.v')`, the value
 the system itself gives `c.v` (its SSD parameter binding, else the FMU's start value).
+
+Random samples are drawn per case index (one generator per sample, seeded from `seed` and the
+index): a study with fewer samples is a prefix of one with more. docs/sweeps.md has every key.
 """
 
 import ast
@@ -34,11 +39,22 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-RUN_OPTIONS = ("start", "stop", "step", "output_interval")
+NUMBER_OPTIONS = ("start", "stop", "step", "output_interval", "tolerance")
+TEXT_OPTIONS = {"coupling": ("co-simulation", "continuous"), "algorithm": ("jacobi", "gauss-seidel")}
+RUN_OPTIONS = NUMBER_OPTIONS + tuple(TEXT_OPTIONS)
 
 
 class SpecError(ValueError):
     pass
+
+
+def _number(where, v, integer=False, positive=False):
+    """A TOML number (not a string, not a boolean), finite."""
+    ok = isinstance(v, int) if integer else isinstance(v, (int, float))
+    if isinstance(v, bool) or not ok or not math.isfinite(v) or (positive and v <= 0):
+        kind = "a whole number" if integer else "a number"
+        raise SpecError(f"{where} must be {kind}{' > 0' if positive else ''}, got {v!r}")
+    return v
 
 
 def _values(name, v):
@@ -47,20 +63,29 @@ def _values(name, v):
             raise SpecError(f"[grid] {name}: a list of numbers, or {{start, stop, num}}")
         return [float(x) for x in v]
     if isinstance(v, dict) and set(v) == {"start", "stop", "num"}:
-        if int(v["num"]) < 1:
-            raise SpecError(f"[grid] {name}: num must be >= 1")
-        return [float(x) for x in np.linspace(v["start"], v["stop"], int(v["num"]))]
+        num = _number(f"[grid] {name}: num", v["num"], integer=True, positive=True)
+        lo, hi = (_number(f"[grid] {name}: {k}", v[k]) for k in ("start", "stop"))
+        return [float(x) for x in np.linspace(lo, hi, num)]
     raise SpecError(f"[grid] {name}: a list of numbers, or {{start, stop, num}}")
 
 
-def _draw(name, v, rng, n):
-    if isinstance(v, dict) and len(v) == 1:
-        (kind, args), = v.items()
-        if kind == "uniform" and len(args) == 2 and args[0] <= args[1]:
-            return rng.uniform(args[0], args[1], n)
-        if kind == "normal" and len(args) == 2 and args[1] >= 0:
-            return rng.normal(args[0], args[1], n)
-    raise SpecError(f"[random] {name}: {{uniform = [low, high]}} or {{normal = [mean, std]}}")
+def _distribution(name, v):
+    """A [random] variable's distribution, checked: ("uniform", low, high) or ("normal", mean, std)."""
+    bad = SpecError(f"[random] {name}: {{uniform = [low, high]}} or {{normal = [mean, std]}}")
+    if not (isinstance(v, dict) and len(v) == 1):
+        raise bad
+    (kind, args), = v.items()
+    if not (isinstance(args, list) and len(args) == 2):
+        raise bad
+    a, b = (_number(f"[random] {name}", x) for x in args)
+    if (kind == "uniform" and a <= b) or (kind == "normal" and b >= 0):
+        return kind, a, b
+    raise bad
+
+
+def _draw(distribution, rng):
+    kind, a, b = distribution
+    return float(rng.uniform(a, b) if kind == "uniform" else rng.normal(a, b))
 
 
 class SystemBase:
@@ -129,58 +154,85 @@ class Spec:
         self.path = pathlib.Path(path)
         try:
             doc = tomllib.loads(self.path.read_text())
-        except (OSError, tomllib.TOMLDecodeError) as e:
+        except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
             raise SpecError(f"{self.path}: {e}") from None
-        known = {"system", "batch_size", "metrics", "grid", "random", "set", "title", *RUN_OPTIONS}
+        known = {"system", "batch_size", "batch_timeout", "metrics", "grid", "random", "set", "title",
+                 *RUN_OPTIONS}
         unknown = set(doc) - known
         if unknown:
             raise SpecError(f"{self.path}: unknown keys {sorted(unknown)}")
-        if "system" not in doc:
-            raise SpecError(f"{self.path}: no 'system'")
+        if not isinstance(doc.get("system"), str):
+            raise SpecError(f"{self.path}: no 'system' (the path of an .ssp archive)")
         self.system = (self.path.parent / doc["system"]).resolve()
-        if self.system.suffix != ".ssp" or not self.system.exists():
+        if self.system.suffix != ".ssp" or not self.system.is_file():
             raise SpecError(f"{self.path}: system {self.system} is not an existing .ssp archive "
-                            "(workers receive the archive itself; run `flexarm package` for the scenarios')")
-        self.title = doc.get("title", self.path.stem)
-        self.batch_size = int(doc.get("batch_size", 8))
-        if self.batch_size < 1:
-            raise SpecError(f"{self.path}: batch_size must be >= 1")
-        self.metrics = list(doc.get("metrics", []))
-        if not self.metrics:
-            raise SpecError(f"{self.path}: no metrics")
-        self.options = {k: float(doc[k]) for k in RUN_OPTIONS if k in doc}
-        self.grid = {k: _values(k, v) for k, v in doc.get("grid", {}).items()}
-        rnd = dict(doc.get("random", {}))
-        self.seed = int(rnd.pop("seed", 0))
-        self.samples = int(rnd.pop("samples", 0))
-        self.random = rnd
+                            "(workers receive the archive itself; `flexarm package` writes the scenarios')")
+        self.title = str(doc.get("title", self.path.stem))
+        self.batch_size = _number("batch_size", doc.get("batch_size", 8), integer=True, positive=True)
+        self.batch_timeout = float(_number("batch_timeout", doc.get("batch_timeout", 3600), positive=True))
+        metrics = doc.get("metrics")
+        if not (isinstance(metrics, list) and metrics and all(isinstance(m, str) for m in metrics)):
+            raise SpecError(f"{self.path}: metrics must be a list of strings, e.g. "
+                            "[\"rms(arm.link[2].tip.deflection, after=1.5)\"]")
+        self.metrics = [m.strip() for m in metrics]
+        self.options = {}
+        for k in NUMBER_OPTIONS:
+            if k in doc:
+                self.options[k] = float(_number(k, doc[k]))
+        for k, allowed in TEXT_OPTIONS.items():
+            if k in doc:
+                if doc[k] not in allowed:
+                    raise SpecError(f"{k} must be one of {', '.join(allowed)}, got {doc[k]!r}")
+                self.options[k] = doc[k]
+        grid = doc.get("grid", {})
+        rnd = doc.get("random", {})
+        sets = doc.get("set", {})
+        for name, table in (("grid", grid), ("random", rnd), ("set", sets)):
+            if not isinstance(table, dict):
+                raise SpecError(f"[{name}] must be a table")
+        self.grid = {k: _values(k, v) for k, v in grid.items()}
+        rnd = dict(rnd)
+        self.seed = _number("[random] seed", rnd.pop("seed", 0), integer=True)
+        self.samples = _number("[random] samples", rnd.pop("samples", 0), integer=True)
+        self.random = {k: _distribution(k, v) for k, v in rnd.items()}
         if self.random and self.samples < 1:
             raise SpecError(f"{self.path}: [random] needs samples >= 1")
-        self.set = dict(doc.get("set", {}))
+        for k, expr in sets.items():
+            if not isinstance(expr, (str, int, float)) or isinstance(expr, bool):
+                raise SpecError(f"[set] {k}: an expression (a string) or a number, got {expr!r}")
+        self.set = {k.strip(): str(v) for k, v in sets.items()}
         if not self.grid and not self.random:
             raise SpecError(f"{self.path}: neither [grid] nor [random]: no cases")
 
     def cases(self):
         """Every case as (id, sweep variables, system values), in a fixed order: the grid's
-        product (last variable fastest) for each random sample."""
+        product (last variable fastest) for each random sample; sample s draws from its own
+        generator (seed, s), so that fewer samples are a prefix of more."""
         base = SystemBase(self.system)
-        rng = np.random.default_rng(self.seed)
-        draws = {k: _draw(k, v, rng, self.samples) for k, v in self.random.items()}
         grid_names = list(self.grid)
         grid_points = list(itertools.product(*self.grid.values())) if self.grid else [()]
         samples = range(self.samples) if self.random else [None]
         out = []
         for s in samples:
+            if s is not None:
+                rng = np.random.default_rng([self.seed, s])
+                draws = {k: _draw(d, rng) for k, d in self.random.items()}
             for point in grid_points:
-                variables = dict(zip(grid_names, point))
+                variables = {k.strip(): v for k, v in zip(grid_names, point)}
                 if s is not None:
-                    variables.update({k: float(v[s]) for k, v in draws.items()})
+                    variables.update(draws)
                 values = {k: v for k, v in variables.items() if "." in k}
                 for name, expr in self.set.items():
-                    values[name] = evaluate(str(expr), variables, base)
+                    try:
+                        values[name] = evaluate(expr, variables, base)
+                    except ZeroDivisionError:
+                        raise SpecError(f"[set] {name} = '{expr}': division by zero "
+                                        f"(case {len(out)}, {variables})") from None
+                    except OverflowError:
+                        raise SpecError(f"[set] {name} = '{expr}': overflow (case {len(out)})") from None
                 for k, v in values.items():
                     if not math.isfinite(v):
-                        raise SpecError(f"case {len(out)}: {k} = {v}")
+                        raise SpecError(f"[set] {k} is {v} in case {len(out)} ({variables})")
                 out.append((f"c{len(out):06d}", variables, values))
         return out
 

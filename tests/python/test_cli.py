@@ -163,3 +163,32 @@ def test_archive_sources_stay_inside_the_archive(tmp_path):
         archive = ssp_with(tmp_path, "escape.ssp", text)
         err = refused(tmp_path, archive)
         assert f"source '{source}' is outside the archive" in err, err
+
+
+def test_check_runs_nothing_and_list_variables_describes_the_system(tmp_path):
+    """`--check` and `--list-variables`, what flexarm-sweep asks before a sweep: the answers
+    are the system's own (every variable once, with its model description's causality), and a
+    check writes no results."""
+    import json
+
+    r = run([FLEXARM, "run", SSP / "deluca-fig5.ssp", "--list-variables"])
+    assert r.returncode == 0, r.stderr
+    listed = [json.loads(line) for line in r.stdout.splitlines()]
+    names = [v["name"] for v in listed]
+    assert len(names) == len(set(names))
+    by_name = {v["name"]: v for v in listed}
+    assert by_name["arm.joint[2].angle"]["causality"] == "output"
+    assert by_name["controller.joint[2].kp"]["causality"] == "parameter"
+    assert by_name["arm.payload.mass"]["type"] == "Real"
+    out = tmp_path / "out.csv"
+    ok = [FLEXARM, "run", SSP / "deluca-fig5.ssp", "--check", "-o", out, "--stop", "2",
+          "--metric", "rms(arm.link[2].tip.deflection, after=1.5, before=2)"]
+    r = run(ok)
+    assert r.returncode == 0 and r.stdout.startswith("ok: "), r.stderr
+    assert not out.exists(), "a check runs nothing"
+    for extra, message in [(["--set", "arm.payload.mass=-1"], "outside"),
+                           (["--metric", "rms(arm.nosuch)"], "nosuch"),
+                           (["--metric", "rms(arm.joint[2].angle, after=2)"], "after=2"),
+                           (["--metric", "rms(arm.joint[2].angle, after=1, before=0.5)"], "before")]:
+        r = run(ok + extra)
+        assert r.returncode == 1 and message in r.stderr, (extra, r.stderr)

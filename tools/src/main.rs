@@ -3,6 +3,7 @@
 mod animate;
 mod bench;
 mod design;
+mod ei_robustness;
 mod package;
 mod plot;
 mod reproduce;
@@ -93,7 +94,7 @@ struct RunArgs {
     /// With --cases: a metric per case, e.g. `max_abs(arm.joint[2].angle -
     /// reference.joint[2].angle)`, `rms(arm.link[2].tip.deflection, after=1.5)`,
     /// `final(arm.joint[1].angle)` (repeatable).
-    #[arg(long = "metric", requires = "cases")]
+    #[arg(long = "metric")]
     metrics: Vec<String>,
     /// With --cases: also write each case's trajectory to DIR/<case>.csv.
     #[arg(long, value_name = "DIR", requires = "cases")]
@@ -116,6 +117,14 @@ struct RunArgs {
     /// No progress indication.
     #[arg(long, short)]
     quiet: bool,
+    /// Check the run without running it (the experiment, --set values, --output and --metric
+    /// variables and windows, every case of --cases), print the result and exit.
+    #[arg(long, conflicts_with = "list_variables")]
+    check: bool,
+    /// Print every variable of the system, one JSON object per line (name, causality,
+    /// variability, type, start), and exit.
+    #[arg(long)]
+    list_variables: bool,
     /// The most an archive (.fmu, .ssp) may unpack to, e.g. 4G (default 1G; also
     /// FLEXARM_MAX_UNPACKED_SIZE; docs/robustness.md, "Files from others").
     #[arg(long, value_name = "SIZE", value_parser = flexarm_master::archive::parse_size)]
@@ -306,6 +315,8 @@ fn run_system(a: RunArgs) -> Result<(), String> {
         metrics,
         trajectories,
         max_unpacked_size,
+        check,
+        list_variables,
     } = a;
     if let Some(size) = max_unpacked_size {
         let limits = flexarm_master::archive::limits()?;
@@ -332,6 +343,9 @@ fn run_system(a: RunArgs) -> Result<(), String> {
         max_rows: Some(max_rows),
         tolerance,
     };
+    if !metrics.is_empty() && cases.is_none() && !check {
+        return Err("--metric applies to a batch (--cases) or to --check".into());
+    }
     if tolerance.is_some() && coupling != flexarm_master::system::Coupling::Continuous {
         return Err("--tolerance applies to --coupling continuous only".into());
     }
@@ -342,6 +356,39 @@ fn run_system(a: RunArgs) -> Result<(), String> {
     }
     temp::remove_on_signal()?;
     let mut sys = System::from_file_coupled(&system, coupling)?;
+    if list_variables {
+        let mut out = std::io::stdout().lock();
+        for (name, v) in sys.variables() {
+            let line = serde_json::json!({
+                "name": name,
+                "causality": v.causality.as_str(),
+                "variability": v.variability.as_str(),
+                "type": v.type_name,
+                "start": v.start,
+            });
+            if writeln!(out, "{line}").is_err() {
+                break;
+            }
+        }
+        return Ok(());
+    }
+    if check {
+        let cases = match &cases {
+            Some(c) => batch::read_cases(c)?,
+            None => Vec::new(),
+        };
+        let metrics = metrics
+            .iter()
+            .map(|m| batch::Metric::parse(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        let n = batch::check_batch(&mut sys, &opts, &cases, &metrics)?;
+        println!(
+            "ok: {} checked ({n} cases, {} metrics)",
+            system.display(),
+            metrics.len()
+        );
+        return Ok(());
+    }
     // Nothing runs that would write over what it reads.
     let mut inputs = sys.inputs().to_vec();
     inputs.extend(cases.clone());

@@ -40,6 +40,16 @@ pub const GREY: RGBColor = RGBColor(120, 120, 120);
 
 /// Panels stacked vertically, sharing the time axis.
 pub fn panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
+    panels_over(path, title, "time [s]", panels)
+}
+
+/// Panels stacked vertically, sharing an x axis named `x_label`.
+pub fn panels_over(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+) -> Result<(), String> {
     font()?;
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let height = 40 + 260 * panels.len() as u32;
@@ -75,7 +85,7 @@ pub fn panels(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> 
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
-            .x_desc("time [s]")
+            .x_desc(x_label)
             .y_desc(panel.y_label.as_str())
             .label_style(("sans-serif", 13))
             .draw()

@@ -302,21 +302,25 @@ const CONTINUOUS_TOLERANCE: f64 = 1e-8;
 /// master's adaptive Dormand-Prince with steps of at most the scenario's output interval (no
 /// hand-picked step; the solver finds what the stiff loops need).
 fn run_continuous(s: &Scenario, path: &Path, quiet: bool) -> Result<(Results, f64), String> {
+    let opts = continuous_options(s, quiet)?;
+    let started = std::time::Instant::now();
+    let mut sys = System::from_file_coupled(path, Coupling::Continuous)?;
+    let r = sys.run(&opts)?;
+    Ok((r, started.elapsed().as_secs_f64()))
+}
+
+fn continuous_options(s: &Scenario, quiet: bool) -> Result<RunOptions, String> {
     let interval = s
         .system
         .settings
         .output_interval
         .ok_or("the scenario has no output interval")?;
-    let opts = RunOptions {
+    Ok(RunOptions {
         quiet,
         step: Some(interval),
         tolerance: Some(CONTINUOUS_TOLERANCE),
         ..Default::default()
-    };
-    let started = std::time::Instant::now();
-    let mut sys = System::from_file_coupled(path, Coupling::Continuous)?;
-    let r = sys.run(&opts)?;
-    Ok((r, started.elapsed().as_secs_f64()))
+    })
 }
 
 /// The scenario with every FMU taken from its FMI 3.0 archive (`target/fmus/fmi3/`), written
@@ -483,6 +487,17 @@ pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
     let paper_gain = run_one(&scen_dir.join("khorrami-fig4-outer.ssd"), &eq48)
         .and_then(|r| khorrami_metrics(&r));
     let damping = damping_check(&scen_dir.join("khorrami-fig4-outer.ssd"), &opts)?;
+    let fig4 = scenarios::all()
+        .into_iter()
+        .find(|s| s.name == "deluca-fig4")
+        .ok_or("no deluca-fig4 scenario")?;
+    let ei = crate::ei_robustness::run(
+        &scen_dir.join("deluca-fig4.ssd"),
+        &opts,
+        &continuous_options(&fig4, true)?,
+        &out.join("deluca-ei-robustness.png"),
+    )
+    .map_err(|e| format!("EI robustness: {e}"))?;
     let report = write_report(
         &Runs {
             deluca: &deluca,
@@ -494,6 +509,7 @@ pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
         &at_1ms,
         &paper_gain,
         &damping,
+        &ei,
         &fmi3,
     );
     let path = out.join("report.md");
@@ -519,12 +535,14 @@ fn write_report(
     at_1ms: &[(&str, String)],
     paper_gain: &Result<Khorrami, String>,
     damping: &str,
+    ei: &crate::ei_robustness::Study,
     fmi3: &[(&str, (f64, usize))],
 ) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Reproduction report\n");
     let _ = writeln!(s, "Written by `flexarm reproduce`: every scenario in `scenarios/` run through the flexarm master with the packaged FMUs. Per scenario: `<name>.csv` (all outputs), `<name>.png` (joint angles, tip error or deflection, torques), `<name>.gif` (the arm moving: deformed links from the modal coordinates, the rigid reference arm in grey, the tip's trace; `flexarm animate`) and `<name>-continuous.csv` (the same under continuous coupling). The papers' numbers are quoted from their text; the figures themselves are not in our copies of the papers.\n");
     report_deluca(&mut s, runs);
+    crate::ei_robustness::report(&mut s, ei);
     report_khorrami(&mut s, runs, at_1ms, paper_gain, damping);
     report_fmi3(&mut s, fmi3);
     s

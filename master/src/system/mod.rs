@@ -301,6 +301,34 @@ impl System {
         self.propagate().map_err(init)
     }
 
+    /// Checks a run without running it: the experiment, the recorded variables (`o.outputs`
+    /// and `read`, the variables the metrics read), and the parameters and overrides, set on
+    /// the instances (each FMU checks its own ranges and causalities). The system is left
+    /// instantiated and with those values set: [`System::reset`] before a run.
+    pub fn check(&mut self, o: &RunOptions, read: &[String]) -> Result<(f64, f64)> {
+        let first = self.components.first().map(|c| &c.fmu.info);
+        let x = Experiment::resolve(o, &self.settings, first)?;
+        Sampler::new(self, o.outputs.as_deref())?;
+        Sampler::new(self, Some(read))?;
+        self.apply_parameters(o)?;
+        Ok((x.start, x.stop))
+    }
+
+    /// Every variable of every component: `(component.variable, its description in the
+    /// model description)`, in component order.
+    pub fn variables(&self) -> Vec<(String, &model_description::read::Variable)> {
+        self.components
+            .iter()
+            .flat_map(|c| {
+                c.fmu
+                    .info
+                    .variables
+                    .iter()
+                    .map(move |v| (format!("{}.{}", c.name, v.name), v))
+            })
+            .collect()
+    }
+
     /// Runs the system, handing every recorded row to `rec` as it is taken.
     pub fn run_into(&mut self, o: &RunOptions, rec: &mut dyn Recorder) -> Result<()> {
         let first = self.components.first().map(|c| &c.fmu.info);

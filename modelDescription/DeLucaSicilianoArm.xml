@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{c7b9fd4a-2940-5af7-9577-ecde4fb41783}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{d74b29a3-4289-51f5-b836-cac565d125b6}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
   <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -273,6 +273,42 @@
     </ScalarVariable>
     <ScalarVariable name="link[2].root.bendingMoment" valueReference="70" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 2, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.enabled" valueReference="71" description="Whether joint 1 has end stops" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.lower" valueReference="72" description="Lower end stop of joint 1 (when enabled)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-3.141592653589793" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.upper" valueReference="73" description="Upper end stop of joint 1 (when enabled)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.141592653589793" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.restitution" valueReference="74" description="Coefficient of restitution of joint 1&apos;s end stops: the rate after an impact is minus this times the rate before" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.enabled" valueReference="75" description="Whether joint 2 has end stops" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.lower" valueReference="76" description="Lower end stop of joint 2 (when enabled)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-3.141592653589793" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.upper" valueReference="77" description="Upper end stop of joint 2 (when enabled)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.141592653589793" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.restitution" valueReference="78" description="Coefficient of restitution of joint 2&apos;s end stops: the rate after an impact is minus this times the rate before" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.lowerEvent" valueReference="79" description="Event indicator of joint 1&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.upperEvent" valueReference="80" description="Event indicator of joint 1&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.lowerEvent" valueReference="81" description="Event indicator of joint 2&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.upperEvent" valueReference="82" description="Event indicator of joint 2&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated">
+      <Real/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{2f27b87a-d3b0-5cb8-81fd-ad1282f79484}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{83f522cf-8d9f-5115-9854-c420143678f4}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
   <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -225,6 +225,42 @@
     </ScalarVariable>
     <ScalarVariable name="link[2].root.bendingMoment" valueReference="54" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 2, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.enabled" valueReference="55" description="Whether joint 1 has end stops" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.lower" valueReference="56" description="Lower end stop of joint 1 (when enabled)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-3.141592653589793" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.upper" valueReference="57" description="Upper end stop of joint 1 (when enabled)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.141592653589793" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.restitution" valueReference="58" description="Coefficient of restitution of joint 1&apos;s end stops: the rate after an impact is minus this times the rate before" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.enabled" valueReference="59" description="Whether joint 2 has end stops" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="false"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.lower" valueReference="60" description="Lower end stop of joint 2 (when enabled)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="-3.141592653589793" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.upper" valueReference="61" description="Upper end stop of joint 2 (when enabled)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="3.141592653589793" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.restitution" valueReference="62" description="Coefficient of restitution of joint 2&apos;s end stops: the rate after an impact is minus this times the rate before" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.lowerEvent" valueReference="63" description="Event indicator of joint 1&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[1].limit.upperEvent" valueReference="64" description="Event indicator of joint 1&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.lowerEvent" valueReference="65" description="Event indicator of joint 2&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="joint[2].limit.upperEvent" valueReference="66" description="Event indicator of joint 2&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated">
+      <Real/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -74,6 +74,16 @@ impl<A: Declare, B: Declare, C: Declare> Declare for (A, B, C) {
     }
 }
 
+impl<A: Declare, B: Declare, C: Declare, D: Declare> Declare for (A, B, C, D) {
+    type Refs = (A::Refs, B::Refs, C::Refs, D::Refs);
+    fn declare(self, md: &mut ModelDescription) -> Self::Refs {
+        let a = self.0.declare(md);
+        let b = self.1.declare(md);
+        let c = self.2.declare(md);
+        (a, b, c, self.3.declare(md))
+    }
+}
+
 /// A Real (FMI 3.0 Float64) variable, continuous unless the builder says otherwise.
 pub fn real(name: &str, description: &str) -> ScalarVariable {
     ScalarVariable::real(name, description)

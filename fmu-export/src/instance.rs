@@ -84,6 +84,8 @@ pub struct Instance<M: FmuModel> {
     /// them evaluates the right-hand side (looked up per get, so by index).
     derivatives: Vec<u32>,
     is_derivative: Vec<bool>,
+    /// The event indicators (Model Exchange), in the order the importer reads them.
+    indicators: Vec<u32>,
     /// The Real variables a model computes (outputs, locals, calculated parameters): checked
     /// for finiteness after initialisation and every step (inputs and parameters are checked
     /// when set, and every get checks what it returns).
@@ -148,6 +150,7 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         let values = Values::from_start(md);
+        let indicators = md.event_indicators();
         let access = Access::table(md);
         let marks = vec![0; access.len()];
         let states = md.states();
@@ -178,6 +181,7 @@ impl<M: FmuModel> Instance<M> {
             states,
             derivatives,
             is_derivative,
+            indicators,
             computed,
             time: 0.0,
             start_time: 0.0,
@@ -751,7 +755,7 @@ impl<M: FmuModel> Instance<M> {
             StateArray::ContinuousStates => self.get_continuous_states(out),
             StateArray::Derivatives => self.get_derivatives(out),
             StateArray::Nominals => self.get_nominals(out),
-            StateArray::EventIndicators => self.get_event_indicators(out.len()),
+            StateArray::EventIndicators => self.get_event_indicators(out),
         }
     }
 
@@ -793,14 +797,26 @@ impl<M: FmuModel> Instance<M> {
         Ok(())
     }
 
-    fn get_event_indicators(&mut self, n: usize) -> Outcome {
+    /// The event indicators at the current time, states and inputs: variables the model
+    /// computes like outputs (brought up to date on demand).
+    fn get_event_indicators(&mut self, out: &mut [f64]) -> Outcome {
         self.require(Call::GetContinuous)?;
-        if n != 0 {
+        if out.len() != self.indicators.len() {
             return Err(Error::new(format!(
-                "{n} event indicators asked for; this FMU has none (numberOfEventIndicators=0)"
+                "{} event indicators asked for, this FMU has {} (numberOfEventIndicators)",
+                out.len(),
+                self.indicators.len()
             )));
         }
-        Ok(())
+        let indicators = std::mem::take(&mut self.indicators);
+        let result = self
+            .bring_up_to_date(&indicators)
+            .and_then(|()| self.check_finite(&indicators));
+        for (vr, o) in indicators.iter().zip(out) {
+            *o = self.values.real(*vr);
+        }
+        self.indicators = indicators;
+        result
     }
 
     pub fn enter_event_mode(&mut self) -> Outcome {
@@ -817,8 +833,23 @@ impl<M: FmuModel> Instance<M> {
         if self.dirty {
             self.recompute()?;
         }
+        let before: Vec<f64> = self
+            .states
+            .iter()
+            .map(|(x, _)| self.values.real(*x))
+            .collect();
         self.model
             .update_discrete_states(&mut self.values, self.time)?;
+        // A model may re-initialise its continuous states at an event (an impact reverses a
+        // rate): the importer must read them again.
+        let values_changed = self
+            .states
+            .iter()
+            .zip(&before)
+            .any(|((x, _), b)| self.values.real(*x).to_bits() != b.to_bits());
+        if values_changed {
+            self.invalidate();
+        }
         self.check_outputs_finite()?;
         let next_event_time = self
             .model
@@ -826,6 +857,7 @@ impl<M: FmuModel> Instance<M> {
             .filter(|t| t.is_finite() && *t > self.time);
         Ok(EventInfo {
             next_event_time,
+            values_changed,
             ..EventInfo::default()
         })
     }

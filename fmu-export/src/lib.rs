@@ -217,8 +217,11 @@ pub trait FmuModel: Send + Sized + 'static {
     fn invalidate(&mut self) {}
 
     /// Model Exchange, event mode at `time` (after initialisation and at every event): update
-    /// the discrete states and what depends on them (a sampled controller samples here).
-    /// Models without events keep the default.
+    /// the discrete states and what depends on them (a sampled controller samples here). It
+    /// may also re-initialise continuous states (an impact reverses a rate): the ABI tells the
+    /// importer when any changed. State events come from the table's event indicators
+    /// (`ScalarVariable::event_indicator`), computed like outputs in
+    /// [`FmuModel::update_outputs`]. Models without events keep the default.
     fn update_discrete_states(&mut self, _values: &mut Values, _time: f64) -> Result {
         Ok(())
     }

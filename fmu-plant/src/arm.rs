@@ -452,6 +452,12 @@ impl Arm {
         Ok(())
     }
 
+    /// Solves `B x = rhs` in place with the factors of B that the last
+    /// [`Arm::accelerations`] on `ws` left (at the same `q`).
+    pub fn solve_factored(&self, ws: &Workspace, rhs: &mut [f64]) {
+        ldlt_solve(ws.l.as_slice(), self.ndof, rhs);
+    }
+
     /// Tip positions and deflections.
     pub fn kinematics(&self, q: &DVector<f64>, qd: &DVector<f64>) -> Kinematics {
         let mut phi = 0.0;

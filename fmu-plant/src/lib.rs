@@ -3,6 +3,7 @@
 //!
 //! - [`modes`]: assumed modes of one clamped link (frequency equation, shapes, integrals);
 //! - [`arm`]: the N-link arm's Lagrangian dynamics, kinematics and energies;
+//! - [`stops`]: joint end stops (impacts, resting on a stop) as state events;
 //! - [`dense`]: small dense kernels on slices (the right-hand side's inner loops);
 //! - [`math`]: platform-independent transcendental functions (the same bits on every OS);
 //! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
@@ -18,5 +19,6 @@ pub mod fmu;
 pub mod math;
 pub mod modes;
 pub mod parameters;
+pub mod stops;
 
 pub use fmu::{model_description, PlantFmu};

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="DeLucaSicilianoArm" instantiationToken="{c7b9fd4a-2940-5af7-9577-ecde4fb41783}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="DeLucaSicilianoArm" instantiationToken="{d74b29a3-4289-51f5-b836-cac565d125b6}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -61,7 +61,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="71" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="83" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="joint[1].torque" valueReference="0" description="Torque of the motor at joint 1, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
     <Float64 name="joint[2].torque" valueReference="1" description="Torque of the motor at joint 2, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
     <Float64 name="joint[1].angle" valueReference="2" description="Angle of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact" start="0.0" unit="rad" displayUnit="deg"/>
@@ -133,6 +133,18 @@
     <Float64 name="gravityDirection" valueReference="68" description="Direction of gravity in the base frame, from its x axis (-90 deg: a vertical plane, y up)" causality="parameter" variability="fixed" initial="exact" start="-1.5707963267948966" unit="rad" displayUnit="deg"/>
     <Float64 name="link[1].root.bendingMoment" valueReference="69" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 1, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
     <Float64 name="link[2].root.bendingMoment" valueReference="70" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 2, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Boolean name="joint[1].limit.enabled" valueReference="71" description="Whether joint 1 has end stops" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="joint[1].limit.lower" valueReference="72" description="Lower end stop of joint 1 (when enabled)" causality="parameter" variability="fixed" initial="exact" start="-3.141592653589793" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[1].limit.upper" valueReference="73" description="Upper end stop of joint 1 (when enabled)" causality="parameter" variability="fixed" initial="exact" start="3.141592653589793" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[1].limit.restitution" valueReference="74" description="Coefficient of restitution of joint 1&apos;s end stops: the rate after an impact is minus this times the rate before" causality="parameter" variability="fixed" initial="exact" start="0.5" min="0.0" max="1.0"/>
+    <Boolean name="joint[2].limit.enabled" valueReference="75" description="Whether joint 2 has end stops" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="joint[2].limit.lower" valueReference="76" description="Lower end stop of joint 2 (when enabled)" causality="parameter" variability="fixed" initial="exact" start="-3.141592653589793" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[2].limit.upper" valueReference="77" description="Upper end stop of joint 2 (when enabled)" causality="parameter" variability="fixed" initial="exact" start="3.141592653589793" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[2].limit.restitution" valueReference="78" description="Coefficient of restitution of joint 2&apos;s end stops: the rate after an impact is minus this times the rate before" causality="parameter" variability="fixed" initial="exact" start="0.5" min="0.0" max="1.0"/>
+    <Float64 name="joint[1].limit.lowerEvent" valueReference="79" description="Event indicator of joint 1&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="joint[1].limit.upperEvent" valueReference="80" description="Event indicator of joint 1&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="joint[2].limit.lowerEvent" valueReference="81" description="Event indicator of joint 2&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="joint[2].limit.upperEvent" valueReference="82" description="Event indicator of joint 2&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies=""/>
@@ -203,5 +215,9 @@
     <InitialUnknown valueReference="60"/>
     <InitialUnknown valueReference="69"/>
     <InitialUnknown valueReference="70"/>
+    <EventIndicator valueReference="79"/>
+    <EventIndicator valueReference="80"/>
+    <EventIndicator valueReference="81"/>
+    <EventIndicator valueReference="82"/>
   </ModelStructure>
 </fmiModelDescription>

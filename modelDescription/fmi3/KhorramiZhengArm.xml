@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="KhorramiZhengArm" instantiationToken="{2f27b87a-d3b0-5cb8-81fd-ad1282f79484}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="KhorramiZhengArm" instantiationToken="{83f522cf-8d9f-5115-9854-c420143678f4}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -61,7 +61,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="3.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="55" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="67" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="joint[1].torque" valueReference="0" description="Torque of the motor at joint 1, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
     <Float64 name="joint[2].torque" valueReference="1" description="Torque of the motor at joint 2, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
     <Float64 name="joint[1].angle" valueReference="2" description="Angle of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact" start="0.0" unit="rad" displayUnit="deg"/>
@@ -117,6 +117,18 @@
     <Float64 name="gravity" valueReference="52" description="Gravitational acceleration in the plane of the arm (0: a horizontal arm)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s2" min="0.0"/>
     <Float64 name="gravityDirection" valueReference="53" description="Direction of gravity in the base frame, from its x axis (-90 deg: a vertical plane, y up)" causality="parameter" variability="fixed" initial="exact" start="-1.5707963267948966" unit="rad" displayUnit="deg"/>
     <Float64 name="link[2].root.bendingMoment" valueReference="54" description="Bending moment EI w&apos;&apos;(0) at the clamp of link 2, as a strain gauge there measures (positive when the link bends towards its frame&apos;s +y)" causality="output" variability="continuous" initial="calculated" unit="N.m"/>
+    <Boolean name="joint[1].limit.enabled" valueReference="55" description="Whether joint 1 has end stops" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="joint[1].limit.lower" valueReference="56" description="Lower end stop of joint 1 (when enabled)" causality="parameter" variability="fixed" initial="exact" start="-3.141592653589793" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[1].limit.upper" valueReference="57" description="Upper end stop of joint 1 (when enabled)" causality="parameter" variability="fixed" initial="exact" start="3.141592653589793" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[1].limit.restitution" valueReference="58" description="Coefficient of restitution of joint 1&apos;s end stops: the rate after an impact is minus this times the rate before" causality="parameter" variability="fixed" initial="exact" start="0.5" min="0.0" max="1.0"/>
+    <Boolean name="joint[2].limit.enabled" valueReference="59" description="Whether joint 2 has end stops" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="joint[2].limit.lower" valueReference="60" description="Lower end stop of joint 2 (when enabled)" causality="parameter" variability="fixed" initial="exact" start="-3.141592653589793" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[2].limit.upper" valueReference="61" description="Upper end stop of joint 2 (when enabled)" causality="parameter" variability="fixed" initial="exact" start="3.141592653589793" unit="rad" displayUnit="deg"/>
+    <Float64 name="joint[2].limit.restitution" valueReference="62" description="Coefficient of restitution of joint 2&apos;s end stops: the rate after an impact is minus this times the rate before" causality="parameter" variability="fixed" initial="exact" start="0.5" min="0.0" max="1.0"/>
+    <Float64 name="joint[1].limit.lowerEvent" valueReference="63" description="Event indicator of joint 1&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="joint[1].limit.upperEvent" valueReference="64" description="Event indicator of joint 1&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="joint[2].limit.lowerEvent" valueReference="65" description="Event indicator of joint 2&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="joint[2].limit.upperEvent" valueReference="66" description="Event indicator of joint 2&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies=""/>
@@ -167,5 +179,9 @@
     <InitialUnknown valueReference="44"/>
     <InitialUnknown valueReference="45"/>
     <InitialUnknown valueReference="54"/>
+    <EventIndicator valueReference="63"/>
+    <EventIndicator valueReference="64"/>
+    <EventIndicator valueReference="65"/>
+    <EventIndicator valueReference="66"/>
   </ModelStructure>
 </fmiModelDescription>

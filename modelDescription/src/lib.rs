@@ -37,6 +37,8 @@ pub struct ScalarVariable {
     pub depends_on: Option<Vec<u32>>,
     /// For a state derivative: the value reference of its continuous state (Model Exchange).
     pub derivative_of: Option<u32>,
+    /// An event indicator of Model Exchange (its sign changes are state events).
+    pub event_indicator: bool,
 }
 
 impl ScalarVariable {
@@ -55,6 +57,7 @@ impl ScalarVariable {
             max: None,
             depends_on: None,
             derivative_of: None,
+            event_indicator: false,
         }
     }
     pub fn real(name: &str, description: &str) -> Self {
@@ -105,6 +108,16 @@ impl ScalarVariable {
         self.initial = Some(Initial::Calculated);
         self.derivative_of = Some(state);
         self.depends_on = Some(depends_on);
+        self
+    }
+    /// An event indicator of Model Exchange: a local, calculated Real whose sign changes are
+    /// state events (FMI 2.0 counts them in `numberOfEventIndicators`, in the order of their
+    /// value references; FMI 3.0 lists them in ModelStructure).
+    pub fn event_indicator(mut self) -> Self {
+        self.causality = Causality::Local;
+        self.variability = Variability::Continuous;
+        self.initial = Some(Initial::Calculated);
+        self.event_indicator = true;
         self
     }
     /// A parameter set before initialisation (`variability="fixed"`).
@@ -310,6 +323,15 @@ impl ModelDescription {
 
     /// The continuous states and their derivatives, `(state, derivative)` value references,
     /// in the order of the state vector of Model Exchange (the order of the derivatives).
+    /// The event indicators, in value-reference order (the order of `fmi2GetEventIndicators`).
+    pub fn event_indicators(&self) -> Vec<u32> {
+        self.variables
+            .iter()
+            .filter(|v| v.event_indicator)
+            .map(|v| v.value_reference)
+            .collect()
+    }
+
     pub fn states(&self) -> Vec<(u32, u32)> {
         self.variables
             .iter()

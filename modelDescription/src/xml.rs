@@ -8,8 +8,14 @@ use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
 
 /// Shortest text that reads back to the same f64 (Rust's `Debug` formatting is round-trip exact).
+/// A double as XML Schema writes it (`INF`, `-INF`, `NaN` for the non-finite ones).
 pub(crate) fn real(x: f64) -> String {
-    format!("{x:?}")
+    match x {
+        f64::INFINITY => "INF".into(),
+        f64::NEG_INFINITY => "-INF".into(),
+        x if x.is_nan() => "NaN".into(),
+        x => format!("{x:?}"),
+    }
 }
 
 pub(crate) fn boolean(b: bool) -> &'static str {
@@ -223,7 +229,10 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
             ("generationTool", md.generation_tool.clone()),
             ("version", md.version.clone()),
             ("variableNamingConvention", "structured".into()),
-            ("numberOfEventIndicators", "0".into()),
+            (
+                "numberOfEventIndicators",
+                md.event_indicators().len().to_string(),
+            ),
         ],
     );
     let c = md.capabilities;

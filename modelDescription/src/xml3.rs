@@ -122,6 +122,9 @@ pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
             &[("valueReference", v.value_reference.to_string())],
         );
     }
+    for vr in md.event_indicators() {
+        x.empty("EventIndicator", &[("valueReference", vr.to_string())]);
+    }
     x.close("ModelStructure");
     x.close("fmiModelDescription");
     let mut s = String::from_utf8(x.0.into_inner()).expect("XML writer emits UTF-8");

@@ -12,6 +12,7 @@
 #![forbid(unsafe_code)]
 
 mod dopri5;
+pub mod events;
 mod rk4;
 mod rosenbrock;
 

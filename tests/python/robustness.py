@@ -94,6 +94,7 @@ class Fmu:
         L.fmi2NewDiscreteStates.argtypes = [C.c_void_p, C.c_void_p]
         L.fmi2CompletedIntegratorStep.argtypes = [C.c_void_p, C.c_int, C.POINTER(C.c_int), C.POINTER(C.c_int)]
         self.nx = sum(1 for sv in root.iter("ScalarVariable") if sv[0].get("derivative") is not None)
+        self.nz = int(root.get("numberOfEventIndicators", "0"))
         self.callbacks = fmi2CallbackFunctions()
         self.callbacks.logger = C.cast(logger, fmi2CallbackLoggerTYPE)
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(0)
@@ -487,8 +488,12 @@ def cases(f):
         expect(f.call("fmi2GetNominalsOfContinuousStates", c, big, n + 1), ERROR, "one nominal too many")
         expect(f.call("fmi2SetContinuousStates", c, big, n + 1), ERROR, "one state too many")
         logged("continuous states")
-        expect(f.call("fmi2GetEventIndicators", c, big, 1), ERROR, "an event indicator of an FMU without")
-        expect(f.call("fmi2GetEventIndicators", c, None, 0), OK, "no event indicators")
+        nz = f.nz
+        z = (C.c_double * (nz + 1))()
+        expect(f.call("fmi2GetEventIndicators", c, z, nz + 1), ERROR, "one event indicator too many")
+        expect(f.call("fmi2GetEventIndicators", c, z if nz else None, nz), OK, "every event indicator")
+        if nz:
+            expect(f.call("fmi2GetEventIndicators", c, None, nz), ERROR, "NULL event indicators")
         expect(f.call("fmi2GetDerivatives", c, None, 1), ERROR, "NULL derivatives with n > 0")
         expect(f.call("fmi2SetTime", c, math.nan), ERROR, "time NaN")
         expect(f.call("fmi2SetTime", c, math.inf), ERROR, "time Inf")

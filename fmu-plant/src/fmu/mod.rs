@@ -4,6 +4,7 @@
 
 use crate::arm::{Arm, ArmRhs, JointFriction, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
+use crate::stops::{self, Contact, JointStop, StopRhs, Stops};
 use fmu_export::{FmuModel, InstantiateContext, Values};
 use model_description::ModelDescription;
 use nalgebra::DVector;
@@ -68,6 +69,10 @@ pub struct PlantFmu {
     derived_stale: bool,
     /// Joint friction from the parameters (empty when there is none: the papers' arms).
     friction: Vec<JointFriction>,
+    /// The joints' end stops from the parameters, and where each joint stands.
+    stops: Stops,
+    /// The end stops' event indicators are computed lazily too, when read.
+    indicators_stale: bool,
     /// `derived[vr]`: whether `vr` is a derived output.
     derived: Vec<bool>,
     /// The value references of the state `[q; q']`, in order (joint angles, modal
@@ -121,6 +126,8 @@ impl PlantFmu {
             derived_stale: false,
             derived,
             friction: Vec::new(),
+            stops: Stops::default(),
+            indicators_stale: false,
             state_vrs,
             y: DVector::zeros(0),
             u: Vec::new(),
@@ -163,6 +170,74 @@ impl PlantFmu {
             .iter()
             .any(|f| f.viscous != 0.0 || f.coulomb != 0.0);
         self.friction = if any { friction } else { Vec::new() };
+        let limits = self
+            .vrs
+            .limits
+            .iter()
+            .map(|&(enabled, lower, upper, restitution)| {
+                if v.boolean(enabled) {
+                    JointStop {
+                        lower: v.real(lower),
+                        upper: v.real(upper),
+                        restitution: v.real(restitution),
+                    }
+                } else {
+                    JointStop::NONE
+                }
+            })
+            .collect();
+        // Where the joints stand survives a rebuild (after a state restore).
+        let contact = std::mem::take(&mut self.stops.contact);
+        self.stops = Stops::new(limits)?;
+        if contact.len() == self.stops.contact.len() {
+            self.stops.contact = contact;
+        }
+        Ok(())
+    }
+
+    /// Writes the end stops' event indicators (constant 1 without stops).
+    fn write_indicators(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        let mut z = vec![1.0; 2 * self.stops.limits.len()];
+        if self.stops.active() {
+            let y = self.state(v);
+            let u = self.torques(v);
+            let (arm, ws) = self.arm.as_mut().expect("arm built before indicators");
+            let mut rhs = ArmRhs {
+                arm,
+                ws,
+                u: &u,
+                friction: &self.friction,
+            };
+            StopRhs::new(&mut rhs, &self.stops).indicators(time, &y, &mut z)?;
+        }
+        for (&(lo, up), z) in self.vrs.stop_indicators.iter().zip(z.chunks(2)) {
+            v.set_real(lo, z[0]);
+            v.set_real(up, z[1]);
+        }
+        self.indicators_stale = false;
+        Ok(())
+    }
+
+    /// An end-stop event at the current state (impacts, rests, releases): the state outputs
+    /// are rewritten when the rates changed.
+    fn stop_event(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+        if !self.stops.active() {
+            return Ok(());
+        }
+        let mut y = self.state(v);
+        let u = self.torques(v);
+        let (arm, ws) = self.arm.as_mut().expect("arm built before events");
+        let mut rhs = ArmRhs {
+            arm,
+            ws,
+            u: &u,
+            friction: &self.friction,
+        };
+        if stops::handle_event(&mut self.stops, &mut rhs, time, &mut y)? {
+            self.write_state(v, &y);
+            self.derived_stale = true;
+        }
+        self.indicators_stale = true;
         Ok(())
     }
 
@@ -268,7 +343,7 @@ impl FmuModel for PlantFmu {
         &self.md
     }
 
-    fn initialize(&mut self, v: &mut Values, _time: f64) -> fmu_export::Result {
+    fn initialize(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
         self.build_arm(v)?;
         let (arm, _) = self.arm.as_ref().expect("just built");
         for (lv, freqs) in self.links.iter().zip(arm.frequencies()) {
@@ -278,31 +353,55 @@ impl FmuModel for PlantFmu {
         }
         self.solver(v)?;
         let y = self.state(v);
+        self.stops.check_inside(y.as_slice())?;
+        self.stops.contact.fill(Contact::Free);
+        // A joint that starts on a stop may rest there.
+        self.stop_event(v, time)?;
+        let y = self.state(v);
         self.write_state(v, &y);
+        self.write_indicators(v, time)?;
         Ok(self.write_derived(v)?)
     }
 
     fn update_outputs(
         &mut self,
         v: &mut Values,
-        _time: f64,
+        time: f64,
         requested: &[u32],
     ) -> fmu_export::Result<bool> {
-        if self.derived_stale
-            && requested
-                .iter()
-                .any(|r| self.derived.get(*r as usize) == Some(&true))
-        {
-            if self.arm.is_none() {
-                self.build_arm(v)?;
-            }
+        let derived = |r: &u32| self.derived.get(*r as usize) == Some(&true);
+        let want_derived = self.derived_stale && requested.iter().any(derived);
+        let want_indicators = self.indicators_stale
+            && requested.iter().any(|r| {
+                self.vrs
+                    .stop_indicators
+                    .iter()
+                    .any(|(lo, up)| lo == r || up == r)
+            });
+        if (want_derived || want_indicators) && self.arm.is_none() {
+            self.build_arm(v)?;
+        }
+        if want_derived {
             self.write_derived(v)?;
         }
-        Ok(!self.derived_stale)
+        if want_indicators {
+            self.write_indicators(v, time)?;
+        }
+        Ok(!self.derived_stale && !self.indicators_stale)
     }
 
     fn invalidate(&mut self) {
         self.derived_stale = true;
+        // Without stops the indicators are constants.
+        self.indicators_stale = self.stops.active();
+    }
+
+    /// Model Exchange event mode: the end stops' impacts, rests and releases.
+    fn update_discrete_states(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
+        if self.arm.is_none() {
+            self.build_arm(v)?;
+        }
+        Ok(self.stop_event(v, time)?)
     }
 
     /// `[q'; q'']` from the state outputs and the torque: the right-hand side `do_step`
@@ -315,13 +414,17 @@ impl FmuModel for PlantFmu {
         let y = self.state(v);
         let mut dy = DVector::zeros(y.len());
         let (arm, ws) = self.arm.as_mut().expect("arm built");
-        ArmRhs {
+        let mut rhs = ArmRhs {
             arm,
             ws,
             u: &u,
             friction: &self.friction,
+        };
+        if self.stops.active() {
+            StopRhs::new(&mut rhs, &self.stops).eval(time, &y, &mut dy)?;
+        } else {
+            rhs.eval(time, &y, &mut dy)?;
         }
-        .eval(time, &y, &mut dy)?;
         for (r, x) in self.vrs.der.iter().zip(dy.iter()) {
             v.set_real(*r, *x);
         }
@@ -349,21 +452,49 @@ impl FmuModel for PlantFmu {
             u: &self.u,
             friction: &self.friction,
         };
-        let result = integrate_with(&mut rhs, &mut y, time, h, &solver, &mut self.scratch);
+        let result = if self.stops.active() {
+            stops::step(
+                &mut self.stops,
+                &mut rhs,
+                &mut y,
+                (time, h),
+                &solver,
+                &mut self.scratch,
+            )
+        } else {
+            integrate_with(&mut rhs, &mut y, time, h, &solver, &mut self.scratch)
+                .map(|_| ())
+                .map_err(solver_error)
+        };
         if result.is_ok() {
             self.write_state(v, &y);
         }
         self.y = y;
-        result.map_err(solver_error)?;
+        result?;
         self.derived_stale = true;
+        self.indicators_stale = self.stops.active();
         Ok(())
     }
 
-    fn restore(&mut self, _values: &Values, _internal: &[f64]) -> fmu_export::Result {
-        // The whole state lives in the variables; the arm is rebuilt from the restored
-        // parameters when next needed.
+    /// Where each joint stands with respect to its stops.
+    fn internal_state(&self) -> Vec<f64> {
+        self.stops.codes()
+    }
+
+    fn restore(&mut self, _values: &Values, internal: &[f64]) -> fmu_export::Result {
+        // The state lives in the variables, but for where the joints stand on their stops;
+        // the arm is rebuilt from the restored parameters when next needed.
+        let contact: Option<Vec<Contact>> =
+            internal.iter().map(|x| Contact::from_code(*x)).collect();
+        match contact {
+            Some(c) if c.len() == self.vrs.limits.len() || internal.is_empty() => {
+                self.stops.contact = c;
+            }
+            _ => return Err("the FMU state's end-stop contacts are not this arm's".into()),
+        }
         self.arm = None;
         self.derived_stale = true;
+        self.indicators_stale = true;
         Ok(())
     }
 }

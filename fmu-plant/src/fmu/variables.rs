@@ -142,6 +142,24 @@ fmu_export::variables! {
             &format!("link[{i}].root.bendingMoment"),
             &format!("Bending moment EI w''(0) at the clamp of link {i}, as a strain gauge there measures (positive when the link bends towards its frame's +y)"),
         ).output(vec![]).unit("N.m")),
+        /// Joint end stops (off by default: no limits); docs/model-notes.md, "End stops".
+        limits: Vec<(u32, u32, u32, u32)>[c.links.len()] = |i| (
+            boolean(&format!("joint[{i}].limit.enabled"), &format!("Whether joint {i} has end stops"))
+                .fixed(false),
+            real(&format!("joint[{i}].limit.lower"), &format!("Lower end stop of joint {i} (when enabled)"))
+                .fixed(-std::f64::consts::PI).unit("rad"),
+            real(&format!("joint[{i}].limit.upper"), &format!("Upper end stop of joint {i} (when enabled)"))
+                .fixed(std::f64::consts::PI).unit("rad"),
+            real(&format!("joint[{i}].limit.restitution"), &format!("Coefficient of restitution of joint {i}'s end stops: the rate after an impact is minus this times the rate before"))
+                .fixed(0.5).min(0.0).max(1.0),
+        ),
+        /// The end stops' event indicators (Model Exchange): lower and upper per joint.
+        stop_indicators: Vec<(u32, u32)>[c.links.len()] = |i| (
+            real(&format!("joint[{i}].limit.lowerEvent"), &format!("Event indicator of joint {i}'s lower stop: the distance to it, or while resting on it the contact torque"))
+                .event_indicator(),
+            real(&format!("joint[{i}].limit.upperEvent"), &format!("Event indicator of joint {i}'s upper stop: the distance to it, or while resting on it minus the contact torque"))
+                .event_indicator(),
+        ),
     }
 }
 

@@ -6,7 +6,7 @@
 //! - **state events**: after each communication step the event indicators are compared with
 //!   their values at its start; a sign change (from nonzero to zero or the other sign) is
 //!   located by the Illinois method, each trial integrating again from the start of the step,
-//!   to [`EVENT_TIME_TOLERANCE`]; the system is set to the state just after the crossing;
+//!   to [`ode::events::EVENT_TIME_TOLERANCE`]; the system is set to the state just after the crossing;
 //! - **step events** (`completedIntegratorStep` asking for event mode);
 //! - at an event: a row, event mode for every FMU, the event iteration (`newDiscreteStates` /
 //!   `updateDiscreteStates` until no FMU needs another round, the connected values propagated
@@ -24,8 +24,7 @@ use crate::error::{Error, Result};
 use nalgebra::DVector;
 use ode::{integrate, Method, Rhs, Solver};
 
-/// State events are located to this absolute time (relative for |t| > 1).
-pub const EVENT_TIME_TOLERANCE: f64 = 1e-12;
+use ode::events::{crossing, same_time};
 
 /// At most this many rounds of the event iteration at one instant.
 const MAX_EVENT_ROUNDS: usize = 100;
@@ -48,19 +47,6 @@ struct Continuous {
 enum After {
     Continue,
     Terminated,
-}
-
-/// Whether an indicator changed sign from `a` to `b` (from nonzero to zero or the other side).
-fn crossed(a: f64, b: f64) -> bool {
-    (a > 0.0 && b <= 0.0) || (a < 0.0 && b >= 0.0)
-}
-
-fn crossing(a: &[f64], b: &[f64]) -> bool {
-    a.iter().zip(b).any(|(x, y)| crossed(*x, *y))
-}
-
-fn same_time(a: f64, b: f64) -> bool {
-    (a - b).abs() <= EVENT_TIME_TOLERANCE * a.abs().max(1.0)
 }
 
 impl System {
@@ -168,10 +154,8 @@ impl System {
         Ok(())
     }
 
-    /// False position on the bracket `[a, b]` (indicators `za` and `zb` at its ends, a sign
-    /// change between them), with a bisection whenever one end stays twice (so that the
-    /// bracket at least halves every other trial): the earliest crossing, the state and
-    /// indicators just after it.
+    /// The earliest crossing in `[a, b]` ([`ode::events::locate`], integrating from `a`):
+    /// the state and indicators just after it.
     #[allow(clippy::type_complexity)]
     fn locate(
         &mut self,
@@ -179,28 +163,7 @@ impl System {
         (tb, xb, zb): (f64, &DVector<f64>, &[f64]),
         solver: &Solver,
     ) -> Result<(f64, DVector<f64>, Vec<f64>)> {
-        let (mut a, mut b) = (ta, tb);
-        let (mut z_a, mut z_b, mut x_b) = (za.to_vec(), zb.to_vec(), xb.clone());
-        // > 0: the left end stayed that many times in a row; < 0: the right end.
-        let mut stayed = 0i32;
-        for _ in 0..400 {
-            if b - a <= EVENT_TIME_TOLERANCE * b.abs().max(1.0) {
-                break;
-            }
-            let tc = if stayed.abs() >= 2 {
-                stayed = 0;
-                0.5 * (a + b)
-            } else {
-                // The earliest linear crossing among the indicators that change sign.
-                let mut tc = b;
-                for (p, q) in z_a.iter().zip(&z_b) {
-                    if crossed(*p, *q) {
-                        tc = tc.min(a + (*p / (p - q)).clamp(0.0, 1.0) * (b - a));
-                    }
-                }
-                let margin = 0.005 * (b - a);
-                tc.clamp(a + margin, b - margin)
-            };
+        ode::events::locate((ta, za), (tb, xb.clone(), zb.to_vec()), |tc| {
             let mut xc = xa.clone();
             integrate(
                 &mut ContinuousRhs { sys: self },
@@ -210,16 +173,8 @@ impl System {
                 solver,
             )?;
             self.set_continuous(tc, &xc)?;
-            let zc = self.indicators()?;
-            if crossing(&z_a, &zc) {
-                (b, z_b, x_b) = (tc, zc, xc);
-                stayed = stayed.max(0) + 1;
-            } else {
-                (a, z_a) = (tc, zc);
-                stayed = stayed.min(0) - 1;
-            }
-        }
-        Ok((b, x_b, z_b))
+            Ok((xc, self.indicators()?))
+        })
     }
 
     /// After the integration reached `target` (or stopped at a state event): the integrator
@@ -270,8 +225,10 @@ impl System {
         Ok(After::Continue)
     }
 
-    /// The event iteration at `t`: rounds of `newDiscreteStates` over every FMU, the connected
-    /// values propagated after each, until none needs another.
+    /// The event iteration at `t`: rounds of `newDiscreteStates` over every FMU in order, the
+    /// connected values propagated after each, until none needs another and no value that a
+    /// link carries backwards (against the order, so read by its FMU before it changed) has
+    /// changed in the round: then every FMU has seen its inputs' final values at `t`.
     fn event_iteration(&mut self, t: f64) -> Result<EventSummary> {
         let mut summary = EventSummary::default();
         for round in 0.. {
@@ -281,6 +238,10 @@ impl System {
                 )
                 .into());
             }
+            let back: Vec<usize> = (0..self.links.len())
+                .filter(|&li| self.rank[self.links[li].src] > self.rank[self.links[li].dst])
+                .collect();
+            let carried: Vec<Vec<f64>> = back.iter().map(|&li| self.cache[li].clone()).collect();
             let mut again = false;
             summary.next_time = None;
             for k in 0..self.order.len() {
@@ -300,6 +261,10 @@ impl System {
                 self.read_outputs(c)?;
             }
             self.write_back_links()?;
+            again |= back
+                .iter()
+                .zip(&carried)
+                .any(|(&li, before)| self.cache[li] != *before);
             if !again || summary.terminate.is_some() {
                 break;
             }
@@ -403,17 +368,5 @@ impl Rhs for ContinuousRhs<'_> {
             offset += n;
         }
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn crossings_count_from_nonzero() {
-        assert!(crossed(1.0, -1.0) && crossed(1.0, 0.0) && crossed(-1.0, 1.0));
-        assert!(!crossed(0.0, 1.0) && !crossed(0.0, -1.0) && !crossed(1.0, 2.0));
-        assert!(crossing(&[1.0, 1.0], &[2.0, -1.0]) && !crossing(&[], &[]));
     }
 }

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{d74b29a3-4289-51f5-b836-cac565d125b6}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
-  <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{a826e825-497b-52dd-8a28-1d51cc0bb124}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
+  <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="Hz">
       <BaseUnit s="-1"/>
@@ -313,46 +313,46 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="3" dependencies=""/>
-      <Unknown index="4" dependencies=""/>
-      <Unknown index="5" dependencies=""/>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies=""/>
-      <Unknown index="18" dependencies=""/>
-      <Unknown index="19" dependencies=""/>
-      <Unknown index="20" dependencies=""/>
-      <Unknown index="21" dependencies=""/>
-      <Unknown index="22" dependencies=""/>
-      <Unknown index="23" dependencies="1 2"/>
-      <Unknown index="24" dependencies="1 2"/>
-      <Unknown index="25" dependencies=""/>
-      <Unknown index="26" dependencies=""/>
-      <Unknown index="70" dependencies=""/>
-      <Unknown index="71" dependencies=""/>
+      <Unknown index="3" dependencies="3" dependenciesKind="constant"/>
+      <Unknown index="4" dependencies="4" dependenciesKind="constant"/>
+      <Unknown index="5" dependencies="5" dependenciesKind="constant"/>
+      <Unknown index="6" dependencies="6" dependenciesKind="constant"/>
+      <Unknown index="7" dependencies="7" dependenciesKind="constant"/>
+      <Unknown index="8" dependencies="8" dependenciesKind="constant"/>
+      <Unknown index="9" dependencies="9" dependenciesKind="constant"/>
+      <Unknown index="10" dependencies="10" dependenciesKind="constant"/>
+      <Unknown index="11" dependencies="11" dependenciesKind="constant"/>
+      <Unknown index="12" dependencies="12" dependenciesKind="constant"/>
+      <Unknown index="13" dependencies="13" dependenciesKind="constant"/>
+      <Unknown index="14" dependencies="14" dependenciesKind="constant"/>
+      <Unknown index="15" dependencies="3 7 8" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="16" dependencies="3 7 8" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="17" dependencies="7 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="18" dependencies="9 10" dependenciesKind="dependent dependent"/>
+      <Unknown index="19" dependencies="3 4 7 8 11 12" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="20" dependencies="3 4 7 8 11 12" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="21" dependencies="11 12" dependenciesKind="dependent dependent"/>
+      <Unknown index="22" dependencies="13 14" dependenciesKind="dependent dependent"/>
+      <Unknown index="23" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="24" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="25" dependencies="4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="26" dependencies="3 4 7 8 11 12" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="70" dependencies="7 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="71" dependencies="11 12" dependenciesKind="dependent dependent"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="50" dependencies="5"/>
-      <Unknown index="51" dependencies="6"/>
-      <Unknown index="52" dependencies="9"/>
-      <Unknown index="53" dependencies="10"/>
-      <Unknown index="54" dependencies="13"/>
-      <Unknown index="55" dependencies="14"/>
-      <Unknown index="56" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
-      <Unknown index="57" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
-      <Unknown index="58" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
-      <Unknown index="59" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
-      <Unknown index="60" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
-      <Unknown index="61" dependencies="3 4 7 8 11 12 5 6 9 10 13 14 1 2"/>
+      <Unknown index="50" dependencies="5" dependenciesKind="constant"/>
+      <Unknown index="51" dependencies="6" dependenciesKind="constant"/>
+      <Unknown index="52" dependencies="9" dependenciesKind="constant"/>
+      <Unknown index="53" dependencies="10" dependenciesKind="constant"/>
+      <Unknown index="54" dependencies="13" dependenciesKind="constant"/>
+      <Unknown index="55" dependencies="14" dependenciesKind="constant"/>
+      <Unknown index="56" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="57" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="58" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="60" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="61" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 14" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="15"/>

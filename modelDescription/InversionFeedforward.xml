@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedforward" guid="{2aa005f9-b514-5f40-b32a-be09133acc78}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <ModelExchange modelIdentifier="InversionFeedforward" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <CoSimulation modelIdentifier="InversionFeedforward" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="InversionFeedforward" guid="{d424ae3d-94f9-5e03-9872-bf47a548cee6}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="InversionFeedforward" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="InversionFeedforward" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -213,26 +213,26 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="11" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="12" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies=""/>
-      <Unknown index="18" dependencies=""/>
-      <Unknown index="19" dependencies=""/>
-      <Unknown index="20" dependencies=""/>
+      <Unknown index="11" dependencies="1 2 3 4 5 6 7 8 9 10 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="12" dependencies="1 2 3 4 5 6 7 8 9 10 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="13" dependencies="13" dependenciesKind="constant"/>
+      <Unknown index="14" dependencies="14" dependenciesKind="constant"/>
+      <Unknown index="15" dependencies="15" dependenciesKind="constant"/>
+      <Unknown index="16" dependencies="16" dependenciesKind="constant"/>
+      <Unknown index="17" dependencies="17" dependenciesKind="constant"/>
+      <Unknown index="18" dependencies="18" dependenciesKind="constant"/>
+      <Unknown index="19" dependencies="19" dependenciesKind="constant"/>
+      <Unknown index="20" dependencies="20" dependenciesKind="constant"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="43" dependencies="17"/>
-      <Unknown index="44" dependencies="18"/>
-      <Unknown index="45" dependencies="19"/>
-      <Unknown index="46" dependencies="20"/>
-      <Unknown index="47" dependencies="13 14 15 16 17 18 19 20 9 10"/>
-      <Unknown index="48" dependencies="13 14 15 16 17 18 19 20 9 10"/>
-      <Unknown index="49" dependencies="13 14 15 16 17 18 19 20 9 10"/>
-      <Unknown index="50" dependencies="13 14 15 16 17 18 19 20 9 10"/>
+      <Unknown index="43" dependencies="17" dependenciesKind="constant"/>
+      <Unknown index="44" dependencies="18" dependenciesKind="constant"/>
+      <Unknown index="45" dependencies="19" dependenciesKind="constant"/>
+      <Unknown index="46" dependencies="20" dependenciesKind="constant"/>
+      <Unknown index="47" dependencies="9 10 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="48" dependencies="9 10 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies="9 10 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="50" dependencies="9 10 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="11"/>

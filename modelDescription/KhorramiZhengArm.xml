@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{83f522cf-8d9f-5115-9854-c420143678f4}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
-  <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{c152d72e-8c70-5829-a311-515cb255e3eb}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
+  <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="Hz">
       <BaseUnit s="-1"/>
@@ -265,35 +265,35 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="3" dependencies=""/>
-      <Unknown index="4" dependencies=""/>
-      <Unknown index="5" dependencies=""/>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
-      <Unknown index="17" dependencies="1 2"/>
-      <Unknown index="18" dependencies="1 2"/>
-      <Unknown index="19" dependencies=""/>
-      <Unknown index="20" dependencies=""/>
-      <Unknown index="55" dependencies=""/>
+      <Unknown index="3" dependencies="3" dependenciesKind="constant"/>
+      <Unknown index="4" dependencies="4" dependenciesKind="constant"/>
+      <Unknown index="5" dependencies="5" dependenciesKind="constant"/>
+      <Unknown index="6" dependencies="6" dependenciesKind="constant"/>
+      <Unknown index="7" dependencies="7" dependenciesKind="constant"/>
+      <Unknown index="8" dependencies="8" dependenciesKind="constant"/>
+      <Unknown index="9" dependencies="9" dependenciesKind="constant"/>
+      <Unknown index="10" dependencies="10" dependenciesKind="constant"/>
+      <Unknown index="11" dependencies="3" dependenciesKind="dependent"/>
+      <Unknown index="12" dependencies="3" dependenciesKind="dependent"/>
+      <Unknown index="13" dependencies="3 4 7 8" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="14" dependencies="3 4 7 8" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="15" dependencies="7 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="16" dependencies="9 10" dependenciesKind="dependent dependent"/>
+      <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="18" dependencies="1 2 3 4 5 6 7 8 9 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="19" dependencies="4 5 6 7 8 9 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="20" dependencies="3 4 7 8" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="55" dependencies="7 8" dependenciesKind="dependent dependent"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="39" dependencies="5"/>
-      <Unknown index="40" dependencies="6"/>
-      <Unknown index="41" dependencies="9"/>
-      <Unknown index="42" dependencies="10"/>
-      <Unknown index="43" dependencies="3 4 7 8 5 6 9 10 1 2"/>
-      <Unknown index="44" dependencies="3 4 7 8 5 6 9 10 1 2"/>
-      <Unknown index="45" dependencies="3 4 7 8 5 6 9 10 1 2"/>
-      <Unknown index="46" dependencies="3 4 7 8 5 6 9 10 1 2"/>
+      <Unknown index="39" dependencies="5" dependenciesKind="constant"/>
+      <Unknown index="40" dependencies="6" dependenciesKind="constant"/>
+      <Unknown index="41" dependencies="9" dependenciesKind="constant"/>
+      <Unknown index="42" dependencies="10" dependenciesKind="constant"/>
+      <Unknown index="43" dependencies="1 2 3 4 5 6 7 8 9 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="44" dependencies="1 2 3 4 5 6 7 8 9 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="45" dependencies="1 2 3 4 5 6 7 8 9 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="46" dependencies="1 2 3 4 5 6 7 8 9 10" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="11"/>

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TipVelocityFeedback" guid="{3f97e82a-9408-5e22-a9f7-cd0c1e5f5191}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <ModelExchange modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <CoSimulation modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="TipVelocityFeedback" guid="{dc3e6156-4a33-50d9-a18c-0d24f2d397ef}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <ModelExchange modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -65,8 +65,8 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="4" dependencies="1 2 3"/>
-      <Unknown index="5" dependencies="1 2 3"/>
+      <Unknown index="4" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="5" dependencies="1 2 3" dependenciesKind="dependent dependent dependent"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="4"/>

@@ -8,9 +8,10 @@
 use crate::config::{per_joint, InnerLoopConfig, Scaling};
 use crate::signals::{read, Measured, Reference};
 use crate::Law;
+use fmu_export::derivatives::{DualValues, Real, Variables as Vars};
 use fmu_export::Values;
 use fmu_plant::config::ArmConfig;
-use fmu_plant::parameters::{ArmParameters, LazyArm};
+use fmu_plant::parameters::{ArmParameters, LazyArm, NominalArm};
 use model_description::ModelDescription;
 
 const SCALING_CONSISTENT: i32 = 1;
@@ -88,7 +89,26 @@ impl Law for InnerLoop {
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        let (arm, ws) = self.nominal.get(v)?;
+        self.law(v)
+    }
+
+    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
+        self.law(v).map(|()| true)
+    }
+
+    fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
+        self.nominal.invalidate();
+        Ok(())
+    }
+}
+
+impl InnerLoop {
+    /// Eqs. 34-37, once, in the scalar of the evaluation.
+    fn law<T: Real>(&mut self, v: &mut impl Vars<T>) -> Result<(), String>
+    where
+        LazyArm: NominalArm<T>,
+    {
+        let printed = v.values().integer(self.v.scaling) == SCALING_PRINTED;
         let th = read(v, &self.measured.angle);
         let w = read(v, &self.measured.rate);
         let (th_r, w_r, a_r) = (
@@ -97,28 +117,22 @@ impl Law for InnerLoop {
             read(v, &self.reference.acceleration),
         );
         let corr = read(v, &self.v.w);
-        let a: Vec<f64> = (0..th.len())
+        let a: Vec<T> = (0..th.len())
             .map(|k| {
-                a_r[k]
-                    - v.real(self.v.k1[k]) * (th[k] - th_r[k])
-                    - v.real(self.v.k2[k]) * (w[k] - w_r[k])
-                    + corr[k]
+                let (k1, k2) = (v.values().real(self.v.k1[k]), v.values().real(self.v.k2[k]));
+                a_r[k] - (th[k] - th_r[k]) * k1 - (w[k] - w_r[k]) * k2 + corr[k]
             })
             .collect();
-        let mut u = vec![0.0; a.len()];
+        let (arm, ws) = self.nominal.arm_in(v.values())?;
+        let mut u = vec![T::from_f64(0.0); a.len()];
         arm.inversion_torque(&th, &w, &a, ws, &mut u)?;
-        if v.integer(self.v.scaling) == SCALING_PRINTED {
+        if printed {
             let rho = arm.links[1].params.mass_per_length / arm.links[0].params.mass_per_length;
-            u[0] *= rho;
+            u[0] *= T::from_f64(rho);
         }
         for (r, x) in self.v.torque.iter().zip(u.iter()) {
             v.set_real(*r, *x);
         }
-        Ok(())
-    }
-
-    fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
-        self.nominal.invalidate();
         Ok(())
     }
 }

@@ -12,10 +12,11 @@
 use crate::config::{per_joint, FeedforwardConfig, FeedforwardGains, InversionConfig};
 use crate::signals::{read, Measured, Reference};
 use crate::Law;
+use fmu_export::derivatives::{Dual64, DualValues, Real, Variables};
 use fmu_export::Values;
 use fmu_plant::arm::{Arm, Workspace};
 use fmu_plant::config::ArmConfig;
-use fmu_plant::parameters::{ArmParameters, LazyArm};
+use fmu_plant::parameters::{ArmParameters, LazyArm, NominalArm};
 use model_description::{ModelDescription, ScalarVariable as Var};
 use nalgebra::{DMatrix, DVector};
 use ode::{integrate, Method, Rhs, Solver};
@@ -130,8 +131,33 @@ impl Law for InversionFeedback {
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        let (arm, ws) = self.nominal.get(v)?;
-        let [q, qd, a, u] = &mut self.buffers;
+        let mut buffers = std::mem::take(&mut self.buffers);
+        let result = self.law(v, &mut buffers);
+        self.buffers = buffers;
+        result
+    }
+
+    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
+        self.law(v, &mut Default::default()).map(|()| true)
+    }
+
+    fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
+        self.nominal.invalidate();
+        Ok(())
+    }
+}
+
+impl InversionFeedback {
+    /// Eqs. 19 and 22, once, in the scalar of the evaluation (`buffers`: q, q', a, u, kept
+    /// between steps so that a step allocates nothing).
+    fn law<T: Real>(
+        &mut self,
+        v: &mut impl Variables<T>,
+        [q, qd, a, u]: &mut [Vec<T>; 4],
+    ) -> Result<(), String>
+    where
+        LazyArm: NominalArm<T>,
+    {
         let (m, r) = (&self.measured, &self.reference);
         q.clear();
         q.extend(m.angle.iter().chain(&self.mode_q).map(|k| v.real(*k)));
@@ -140,20 +166,17 @@ impl Law for InversionFeedback {
         // Eq. 22
         a.clear();
         a.extend((0..m.angle.len()).map(|k| {
+            let (kp, kd) = (v.values().real(self.kp[k]), v.values().real(self.kd[k]));
             v.real(r.acceleration[k])
-                + v.real(self.kd[k]) * (v.real(r.rate[k]) - qd[k])
-                + v.real(self.kp[k]) * (v.real(r.angle[k]) - q[k])
+                + (v.real(r.rate[k]) - qd[k]) * kd
+                + (v.real(r.angle[k]) - q[k]) * kp
         }));
-        u.resize(a.len(), 0.0);
+        u.resize(a.len(), T::from_f64(0.0));
+        let (arm, ws) = self.nominal.arm_in(v.values())?;
         arm.inversion_torque(q, qd, a, ws, u)?;
         for (r, x) in self.torque.iter().zip(u.iter()) {
             v.set_real(*r, *x);
         }
-        Ok(())
-    }
-
-    fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
-        self.nominal.invalidate();
         Ok(())
     }
 }
@@ -165,14 +188,68 @@ const GAINS_SCHEDULED: i32 = 2;
 struct Nominal {
     arm: Arm,
     ws: Workspace,
-    /// diag(B_dd) and B_td at the initial reference configuration.
-    b_dd: DVector<f64>,
-    b_td: DMatrix<f64>,
+    /// A workspace in dual numbers, for derivatives (made when first needed).
+    dual: Option<Workspace<Dual64>>,
+    /// diag(B_dd) and B_td (column-major) at the initial reference configuration.
+    estimates: (Vec<f64>, Vec<f64>),
     k: DMatrix<f64>,
     d: DMatrix<f64>,
 }
 
-/// Eq. 43 as a first-order system in `(delta, delta')`.
+impl NominalArm<f64> for Nominal {
+    fn arm_in(&mut self, _v: &Values) -> Result<(&Arm, &mut Workspace), String> {
+        Ok((&self.arm, &mut self.ws))
+    }
+}
+
+impl NominalArm<Dual64> for Nominal {
+    fn arm_in(&mut self, _v: &Values) -> Result<(&Arm, &mut Workspace<Dual64>), String> {
+        let arm = &self.arm;
+        Ok((arm, self.dual.get_or_insert_with(|| Workspace::of(arm))))
+    }
+}
+
+/// Eq. 43's constant estimates, diag(B_dd) and B_td (joints x deflections, column-major), at
+/// the joint configuration `theta0` with no deflection, in any scalar.
+fn estimates<T: Real>(arm: &Arm, theta0: &[T], ws: &mut Workspace<T>) -> (Vec<T>, Vec<T>) {
+    let (n, nj) = (arm.ndof(), arm.joints());
+    let zero = T::from_f64(0.0);
+    let mut q = vec![zero; n];
+    q[..nj].copy_from_slice(theta0);
+    arm.mass_and_bias(&q, &vec![zero; n], ws);
+    let b = ws.b.as_slice(); // column-major: B[r, c] = b[c n + r]
+    let b_dd = (nj..n).map(|r| b[r * n + r]).collect();
+    let b_td = (nj..n)
+        .flat_map(|c| (0..nj).map(move |r| b[c * n + r]))
+        .collect();
+    (b_dd, b_td)
+}
+
+impl Nominal {
+    /// Eq. 43 as a first-order system in `y = (delta, delta')`, in any scalar:
+    /// `delta'' = -B_dd^-1 (K delta + D delta' + B_td' theta_ref'')` with the estimates
+    /// `(diag B_dd, B_td)`.
+    fn deflection_rates<T: Real>(
+        &self,
+        (b_dd, b_td): (&[T], &[T]),
+        y: &[T],
+        accel_ref: &[T],
+        dy: &mut [T],
+    ) {
+        let nj = self.arm.joints();
+        let m = y.len() / 2;
+        let (delta, rate) = y.split_at(m);
+        let zero = T::from_f64(0.0);
+        for r in 0..m {
+            let kd = (0..m).fold(zero, |a, c| a + delta[c] * self.k[(nj + r, nj + c)]);
+            let dd = (0..m).fold(zero, |a, c| a + rate[c] * self.d[(nj + r, nj + c)]);
+            let ba = (0..nj).fold(zero, |a, k| a + accel_ref[k] * b_td[r * nj + k]);
+            dy[r] = rate[r];
+            dy[m + r] = -((kd + dd + ba) / b_dd[r]);
+        }
+    }
+}
+
 struct Deflections<'a> {
     nominal: &'a Nominal,
     accel_ref: DVector<f64>,
@@ -181,17 +258,13 @@ struct Deflections<'a> {
 impl Rhs for Deflections<'_> {
     type Error = String;
     fn eval(&mut self, _t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
-        let nj = self.nominal.arm.joints();
-        let m = y.len() / 2;
-        let (k, d) = (&self.nominal.k, &self.nominal.d);
-        let delta = y.rows(0, m);
-        let rate = y.rows(m, m);
-        let kd = k.view((nj, nj), (m, m));
-        let dd = d.view((nj, nj), (m, m));
-        let force = kd * delta + dd * rate + self.nominal.b_td.transpose() * &self.accel_ref;
-        dy.rows_mut(0, m).copy_from(&rate);
-        dy.rows_mut(m, m)
-            .copy_from(&(-force.component_div(&self.nominal.b_dd)));
+        let (b_dd, b_td) = &self.nominal.estimates;
+        self.nominal.deflection_rates(
+            (b_dd, b_td),
+            y.as_slice(),
+            self.accel_ref.as_slice(),
+            dy.as_mut_slice(),
+        );
         Ok(())
     }
 }
@@ -227,18 +300,18 @@ fn deflection_derivatives(
     let deps: Vec<u32> = states.iter().chain(acceleration_ref).copied().collect();
     let mut der = Vec::with_capacity(states.len());
     for (k, &state) in states.iter().enumerate() {
-        let (depends, unit) = if k < delta.len() {
-            (vec![delta_rate[k]], "m/s")
-        } else {
-            (deps.clone(), "m/s2")
-        };
         let name = md.variable(state).expect("declared").name.clone();
         let v = Var::real(
             &format!("der({name})"),
             &format!("Time derivative of {name}"),
-        )
-        .derivative_of(state, depends)
-        .unit(unit);
+        );
+        let v = if k < delta.len() {
+            v.derivative_of(state, vec![delta_rate[k]])
+                .constant_in(vec![delta_rate[k]])
+                .unit("m/s")
+        } else {
+            v.derivative_of(state, deps.clone()).unit("m/s2")
+        };
         der.push(md.add(v));
     }
     der
@@ -312,6 +385,11 @@ impl InversionFeedforward {
             der,
             ..
         } = FeedforwardVars::declare(&mut md, c, arm, start);
+        // The torque is the inversion along the nominal deflections, declared after it.
+        let states = [&delta[..], &delta_rate].concat();
+        for t in &torque {
+            md.depends_also(*t, &states);
+        }
         Ok(InversionFeedforward {
             der,
             md,
@@ -333,22 +411,17 @@ impl InversionFeedforward {
     fn build(&mut self, v: &Values) -> Result<(), String> {
         let (arm, mut ws) = self.arm_params.build(v)?;
         let nj = arm.joints();
-        let m = arm.ndof() - nj;
         if self.theta0.len() != nj {
             // A state taken before initialisation carries no estimate point.
             self.theta0 = read(v, &self.reference.angle);
         }
-        let mut q = DVector::zeros(arm.ndof());
-        q.rows_mut(0, nj).copy_from_slice(&self.theta0);
-        arm.mass_and_bias(q.as_slice(), DVector::zeros(arm.ndof()).as_slice(), &mut ws);
-        let b_dd = ws.b.view((nj, nj), (m, m)).diagonal();
-        let b_td = ws.b.view((0, nj), (nj, m)).into_owned();
+        let estimates = estimates(&arm, &self.theta0, &mut ws);
         let (k, d) = arm.stiffness_and_damping();
         self.nominal = Some(Nominal {
             arm,
             ws,
-            b_dd,
-            b_td,
+            dual: None,
+            estimates,
             k,
             d,
         });
@@ -391,14 +464,15 @@ impl Law for InversionFeedforward {
         self.outputs(v, time)
     }
 
-    fn derivatives(&mut self, v: &mut Values, t: f64) -> Result<(), String> {
-        let (mut rhs, y) = self.deflections(v)?;
-        let mut dy = DVector::zeros(y.len());
-        rhs.eval(t, &y, &mut dy)?;
-        for (r, x) in self.der.iter().zip(dy.iter()) {
-            v.set_real(*r, *x);
-        }
-        Ok(())
+    fn derivatives(&mut self, v: &mut Values, _t: f64) -> Result<(), String> {
+        self.state_law(v, false)
+    }
+
+    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
+        self.output_law(v)?;
+        let initialization = v.initialization();
+        self.state_law(v, initialization)?;
+        Ok(true)
     }
 
     fn advance(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
@@ -420,35 +494,7 @@ impl Law for InversionFeedforward {
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        if self.nominal.is_none() {
-            self.build(v)?;
-        }
-        let nominal = self.nominal.as_mut().expect("built");
-        let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
-        let (th_r, w_r, a_r) = (
-            read(v, &self.reference.angle),
-            read(v, &self.reference.rate),
-            read(v, &self.reference.acceleration),
-        );
-        let n = nominal.arm.ndof();
-        let q = DVector::from_iterator(n, th_r.iter().copied().chain(read(v, &self.delta)));
-        let qd = DVector::from_iterator(n, w_r.iter().copied().chain(read(v, &self.delta_rate)));
-        // Eq. 34: the inversion along the reference and the nominal deflections.
-        let (u_des, schur) = nominal.arm.inversion(&q, &qd, &a_r, &mut nominal.ws)?;
-        let nj = th.len();
-        let ep =
-            DVector::from_iterator(nj, (0..nj).map(|k| v.real(self.kp[k]) * (th_r[k] - th[k])));
-        let ed = DVector::from_iterator(nj, (0..nj).map(|k| v.real(self.kd[k]) * (w_r[k] - w[k])));
-        let feedback = if v.integer(self.gains) == GAINS_SCHEDULED {
-            &schur * (ep + ed)
-        } else {
-            ep + ed
-        };
-        let u = u_des + feedback;
-        for (r, x) in self.torque.iter().zip(u.iter()) {
-            v.set_real(*r, *x);
-        }
-        Ok(())
+        self.output_law(v)
     }
 
     /// The reference configuration the constant estimates were taken at.
@@ -466,6 +512,97 @@ impl Law for InversionFeedforward {
         }
         self.theta0 = internal.to_vec();
         self.nominal = None;
+        Ok(())
+    }
+}
+
+impl InversionFeedforward {
+    /// The torque (Eqs. 34-37), once, in the scalar of the evaluation.
+    fn output_law<T: Real>(&mut self, v: &mut impl Variables<T>) -> Result<(), String>
+    where
+        Nominal: NominalArm<T>,
+    {
+        if self.nominal.is_none() {
+            self.build(v.values())?;
+        }
+        let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
+        let (th_r, w_r, a_r) = (
+            read(v, &self.reference.angle),
+            read(v, &self.reference.rate),
+            read(v, &self.reference.acceleration),
+        );
+        let q: Vec<T> = th_r.iter().copied().chain(read(v, &self.delta)).collect();
+        let qd: Vec<T> = w_r
+            .iter()
+            .copied()
+            .chain(read(v, &self.delta_rate))
+            .collect();
+        let nj = th.len();
+        let ep: Vec<T> = (0..nj)
+            .map(|k| (th_r[k] - th[k]) * v.values().real(self.kp[k]))
+            .collect();
+        let ed: Vec<T> = (0..nj)
+            .map(|k| (w_r[k] - w[k]) * v.values().real(self.kd[k]))
+            .collect();
+        let scheduled = v.values().integer(self.gains) == GAINS_SCHEDULED;
+        let (arm, ws) = self.nominal.as_mut().expect("built").arm_in(v.values())?;
+        // Eq. 34: the inversion along the reference and the nominal deflections.
+        let mut u = vec![T::from_f64(0.0); nj];
+        arm.inversion_torque(&q, &qd, &a_r, ws, &mut u)?;
+        let e: Vec<T> = ep.iter().zip(&ed).map(|(p, d)| *p + *d).collect();
+        if scheduled {
+            // Eqs. 35-36: the gains scaled by the Schur complement of the nominal inertia.
+            let schur = arm.schur_factored(ws);
+            for (i, ui) in u.iter_mut().enumerate() {
+                *ui += (0..nj).map(|k| schur[k * nj + i] * e[k]).sum::<T>();
+            }
+        } else {
+            for (ui, ei) in u.iter_mut().zip(&e) {
+                *ui += *ei;
+            }
+        }
+        for (r, x) in self.torque.iter().zip(u.iter()) {
+            v.set_real(*r, *x);
+        }
+        Ok(())
+    }
+
+    /// `der` of the nominal deflections (Eq. 43), in the scalar of the evaluation. In
+    /// initialization mode the estimates are taken at the reference angle being set (what
+    /// `initialize` does), so they depend on it; afterwards they are constants.
+    fn state_law<T: Real>(
+        &mut self,
+        v: &mut impl Variables<T>,
+        initialization: bool,
+    ) -> Result<(), String>
+    where
+        Nominal: NominalArm<T>,
+    {
+        if self.nominal.is_none() {
+            self.build(v.values())?;
+        }
+        let y: Vec<T> = read(v, &self.delta)
+            .into_iter()
+            .chain(read(v, &self.delta_rate))
+            .collect();
+        let a_r = read(v, &self.reference.acceleration);
+        let theta0 = read(v, &self.reference.angle);
+        let nominal = self.nominal.as_mut().expect("built");
+        let (b_dd, b_td) = if initialization {
+            let (arm, ws) = nominal.arm_in(v.values())?;
+            estimates(arm, &theta0, ws)
+        } else {
+            let (b_dd, b_td) = &nominal.estimates;
+            (
+                b_dd.iter().map(|x| T::from_f64(*x)).collect(),
+                b_td.iter().map(|x| T::from_f64(*x)).collect(),
+            )
+        };
+        let mut dy = vec![T::from_f64(0.0); y.len()];
+        nominal.deflection_rates((&b_dd, &b_td), &y, &a_r, &mut dy);
+        for (r, x) in self.der.iter().zip(&dy) {
+            v.set_real(*r, *x);
+        }
         Ok(())
     }
 }

@@ -26,6 +26,7 @@ pub mod tip_feedback;
 pub mod trajectory;
 
 use config::{ControllerConfig, LawConfig};
+use fmu_export::derivatives::DualValues;
 use fmu_export::{FmuModel, InstantiateContext, Values};
 use fmu_plant::config::ArmConfig;
 use model_description::ModelDescription;
@@ -45,6 +46,12 @@ pub trait Law: Send {
     /// its derivative variables; what [`Law::advance`] integrates.
     fn derivatives(&mut self, _v: &mut Values, _t: f64) -> Result<(), String> {
         Ok(())
+    }
+    /// The outputs and state derivatives over dual numbers, for exact derivatives: the same
+    /// generic equations as [`Law::outputs`] and [`Law::derivatives`]. `false`: none (a law
+    /// without inputs or states, whose derivatives are never asked for).
+    fn dual_equations(&mut self, _v: &mut DualValues, _t: f64) -> Result<bool, String> {
+        Ok(false)
     }
     /// Internal state beyond the variable values, for FMU state get/set/serialize.
     fn internal_state(&self) -> Vec<f64> {
@@ -92,6 +99,8 @@ pub fn build(config: &ControllerConfig, arm: Option<&ArmConfig>) -> Result<Box<d
 /// trajectory) `samplePeriod` after them.
 fn table(config: &ControllerConfig, law: &dyn Law) -> (ModelDescription, Option<u32>) {
     let mut md = law.description().clone();
+    // Every law is written over dual numbers too: exact derivatives (docs/fmi.md).
+    md.capabilities.provides_directional_derivatives = true;
     let sampled = !matches!(config.law, LawConfig::JointTrajectory(_));
     let period = sampled.then(|| md.add(sampling::variable()));
     (md, period)
@@ -173,6 +182,19 @@ impl FmuModel for ControllerFmu {
 
     fn derivatives(&mut self, v: &mut Values, time: f64) -> fmu_export::Result {
         self.law.derivatives(v, time).map_err(Into::into)
+    }
+
+    fn dual_equations(&mut self, v: &mut DualValues, time: f64) -> fmu_export::Result<bool> {
+        use fmu_export::derivatives::Variables;
+        if let Some(s) = &self.sampling {
+            if s.period(v.values()) > 0.0 {
+                return Err(fmu_export::Error::discard(
+                    "a sampled law (samplePeriod > 0) holds its outputs between samples: no \
+                     derivatives are provided for it",
+                ));
+            }
+        }
+        Ok(self.law.dual_equations(v, time)?)
     }
 
     /// The law's internal state, then (for a control law) the last sample instant taken.

@@ -3,6 +3,7 @@
 use crate::config::{per_joint, PdConfig};
 use crate::signals::{read, Measured, Reference};
 use crate::Law;
+use fmu_export::derivatives::{DualValues, Real, Variables};
 use fmu_export::Values;
 use model_description::ModelDescription;
 
@@ -57,6 +58,19 @@ impl Law for JointPd {
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
+        self.law(v);
+        Ok(())
+    }
+
+    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
+        self.law(v);
+        Ok(true)
+    }
+}
+
+impl JointPd {
+    /// The law, once, in the scalar of the evaluation.
+    fn law<T: Real>(&self, v: &mut impl Variables<T>) {
         let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
         let (th_r, w_r) = (
             read(v, &self.reference.angle),
@@ -64,11 +78,9 @@ impl Law for JointPd {
         );
         let p = &self.v;
         for k in 0..p.torque.len() {
-            let u = v.real(p.kp[k]) * (th_r[k] - th[k])
-                + v.real(p.kd[k]) * (w_r[k] - w[k])
-                + v.real(p.feedforward[k]);
+            let (kp, kd) = (v.values().real(p.kp[k]), v.values().real(p.kd[k]));
+            let u = (th_r[k] - th[k]) * kp + (w_r[k] - w[k]) * kd + v.real(p.feedforward[k]);
             v.set_real(p.torque[k], u);
         }
-        Ok(())
     }
 }

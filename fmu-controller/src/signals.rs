@@ -1,10 +1,10 @@
 //! Variables the controller FMUs share, declared once: measured joint states and joint
 //! references.
 
-use fmu_export::Values;
+use fmu_export::derivatives::{Real, Variables};
 
-/// Reads several Real variables.
-pub fn read(v: &Values, vrs: &[u32]) -> Vec<f64> {
+/// Reads several Real variables (in the scalar of the evaluation).
+pub fn read<T: Real>(v: &impl Variables<T>, vrs: &[u32]) -> Vec<T> {
     vrs.iter().map(|r| v.real(*r)).collect()
 }
 

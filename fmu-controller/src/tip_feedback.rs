@@ -8,6 +8,7 @@
 
 use crate::config::{per_joint, TipFeedbackConfig};
 use crate::Law;
+use fmu_export::derivatives::{DualValues, Real, Variables as Vars};
 use fmu_export::Values;
 use model_description::ModelDescription;
 
@@ -63,17 +64,29 @@ impl Law for TipVelocityFeedback {
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
+        self.law(v);
+        Ok(())
+    }
+
+    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
+        self.law(v);
+        Ok(true)
+    }
+}
+
+impl TipVelocityFeedback {
+    /// `w = K y`, once, in the scalar of the evaluation.
+    fn law<T: Real>(&self, v: &mut impl Vars<T>) {
         let p = &self.v;
         let y = v.real(p.tip_velocity)
             + p.weight
                 .iter()
                 .zip(&p.joint_rate)
-                .map(|(w, r)| v.real(*w) * v.real(*r))
-                .sum::<f64>();
+                .map(|(w, r)| v.real(*r) * v.values().real(*w))
+                .sum::<T>();
         for (w, g) in p.w.iter().zip(&p.gain) {
-            let k = v.real(*g);
-            v.set_real(*w, k * y);
+            let k = v.values().real(*g);
+            v.set_real(*w, y * k);
         }
-        Ok(())
     }
 }

@@ -121,6 +121,50 @@ pub unsafe fn get_reals<M: FmuModel>(
     }
 }
 
+/// `fmi2GetDirectionalDerivative`, `fmi3GetDirectionalDerivative` (`adjoint` false: `seed`
+/// over the knowns, `out` over the unknowns) and `fmi3GetAdjointDerivative` (`adjoint`: the
+/// other way round). FMI 2.0 passes the lengths its arrays must have.
+///
+/// # Safety
+/// As [`call`]; each pointer points to as many elements as its length says when not NULL.
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn derivative<M: FmuModel>(
+    c: Handle,
+    v: FmiVersion,
+    func: &str,
+    adjoint: bool,
+    (unknowns, n_unknowns): (*const u32, usize),
+    (knowns, n_knowns): (*const u32, usize),
+    (seed, n_seed): (*const f64, usize),
+    (out, n_out): (*mut f64, usize),
+) -> u32 {
+    // SAFETY: the contract of this function.
+    unsafe {
+        call::<M>(c, v, func, |i| {
+            let (want_seed, want_out) = match adjoint {
+                false => (n_knowns, n_unknowns),
+                true => (n_unknowns, n_knowns),
+            };
+            if n_seed != want_seed || n_out != want_out {
+                return Err(Error::new(format!(
+                    "nSeed = {n_seed} and nSensitivity = {n_out}, but {} unknowns and {} knowns \
+                     need {want_seed} and {want_out}",
+                    n_unknowns, n_knowns
+                )));
+            }
+            let u = slice(unknowns, n_unknowns, "unknowns[]")?;
+            let k = slice(knowns, n_knowns, "knowns[]")?;
+            let s = slice(seed, n_seed, "seed[]")?;
+            let o = slice_mut(out, n_out, "sensitivity[]")?;
+            if adjoint {
+                i.adjoint_derivative(u, k, s, o)
+            } else {
+                i.directional_derivative(u, k, s, o)
+            }
+        })
+    }
+}
+
 /// `fmi*Get{Integer, Int32, Boolean, String}`: the references checked to be of type `want`,
 /// the values converted by `convert`.
 ///

@@ -239,8 +239,8 @@ macro_rules! __export_fmi2_functions {
                 unsafe { abi::set_strings::<M>(c, V, "fmi2SetString", vr, n, v) }
             });
 
-            $crate::__fmi_fn!(fmi2, fmi2GetDirectionalDerivative, fmi2GetDirectionalDerivativeTYPE, (c: fmi2Component, _u: Vr, _nu: usize, _k: Vr, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status {
-                unsafe { abi::unsupported::<M>(c, V, "fmi2GetDirectionalDerivative", "providesDirectionalDerivative is false") }
+            $crate::__fmi_fn!(fmi2, fmi2GetDirectionalDerivative, fmi2GetDirectionalDerivativeTYPE, (c: fmi2Component, u: Vr, nu: usize, k: Vr, nk: usize, dk: *const fmi2Real, du: *mut fmi2Real) -> fmi2Status {
+                unsafe { abi::derivative::<M>(c, V, "fmi2GetDirectionalDerivative", false, (u, nu), (k, nk), (dk, nk), (du, nu)) }
             });
 
             // Co-Simulation.

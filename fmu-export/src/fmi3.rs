@@ -459,8 +459,12 @@ macro_rules! __export_fmi3_functions {
             $crate::__fmi3_refused!(fmi3ActivateModelPartition, fmi3ActivateModelPartitionTYPE, (clock: fmi3ValueReference, t: fmi3Float64), "this FMU has no clocks (Scheduled Execution is not provided)");
             $crate::__fmi3_refused!(fmi3GetNumberOfVariableDependencies, fmi3GetNumberOfVariableDependenciesTYPE, (vr: fmi3ValueReference, n: *mut usize), "variable dependencies are not provided at run time: the modelDescription.xml's ModelStructure lists them");
             $crate::__fmi3_refused!(fmi3GetVariableDependencies, fmi3GetVariableDependenciesTYPE, (d: fmi3ValueReference, e: *mut usize, i: *mut fmi3ValueReference, ei: *mut usize, k: *mut fmi3DependencyKind, n: usize), "variable dependencies are not provided at run time: the modelDescription.xml's ModelStructure lists them");
-            $crate::__fmi3_refused!(fmi3GetDirectionalDerivative, fmi3GetDirectionalDerivativeTYPE, (u: Vr, nu: usize, k: Vr, nk: usize, s: *const fmi3Float64, ns: usize, o: *mut fmi3Float64, no: usize), "directional derivatives are not provided (providesDirectionalDerivatives=\"false\")");
-            $crate::__fmi3_refused!(fmi3GetAdjointDerivative, fmi3GetAdjointDerivativeTYPE, (u: Vr, nu: usize, k: Vr, nk: usize, s: *const fmi3Float64, ns: usize, o: *mut fmi3Float64, no: usize), "adjoint derivatives are not provided (providesAdjointDerivatives=\"false\")");
+            $crate::__fmi_fn!(fmi3, fmi3GetDirectionalDerivative, fmi3GetDirectionalDerivativeTYPE, (c: fmi3Instance, u: Vr, nu: usize, k: Vr, nk: usize, s: *const fmi3Float64, ns: usize, o: *mut fmi3Float64, no: usize) -> fmi3Status {
+                unsafe { abi::derivative::<M>(c, V, "fmi3GetDirectionalDerivative", false, (u, nu), (k, nk), (s, ns), (o, no)) }
+            });
+            $crate::__fmi_fn!(fmi3, fmi3GetAdjointDerivative, fmi3GetAdjointDerivativeTYPE, (c: fmi3Instance, u: Vr, nu: usize, k: Vr, nk: usize, s: *const fmi3Float64, ns: usize, o: *mut fmi3Float64, no: usize) -> fmi3Status {
+                unsafe { abi::derivative::<M>(c, V, "fmi3GetAdjointDerivative", true, (u, nu), (k, nk), (s, ns), (o, no)) }
+            });
             $crate::__fmi3_refused!(fmi3EnterConfigurationMode, fmi3EnterConfigurationModeTYPE, (), "this FMU has no structural parameters");
             $crate::__fmi3_refused!(fmi3ExitConfigurationMode, fmi3ExitConfigurationModeTYPE, (), "this FMU has no structural parameters");
             $crate::__fmi3_refused!(fmi3EvaluateDiscreteStates, fmi3EvaluateDiscreteStatesTYPE, (), "this FMU has no discrete states (providesEvaluateDiscreteStates=\"false\")");

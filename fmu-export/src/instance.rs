@@ -989,5 +989,6 @@ impl<M: FmuModel> Instance<M> {
     }
 }
 
+mod derivative;
 #[cfg(test)]
 mod tests;

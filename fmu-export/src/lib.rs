@@ -134,6 +134,7 @@
 pub mod abi;
 mod access;
 pub mod declare;
+pub mod derivatives;
 mod error;
 mod ffi;
 pub mod fmi2;
@@ -230,6 +231,39 @@ pub trait FmuModel: Send + Sized + 'static {
     /// stops its integration there and calls [`FmuModel::update_discrete_states`]).
     fn next_event_time(&self, _values: &Values, _time: f64) -> Option<f64> {
         None
+    }
+
+    /// The model's outputs and state derivatives evaluated over dual numbers, for a model
+    /// whose equations are written over any [`derivatives::Real`] (the same generic code its
+    /// [`FmuModel::update_outputs`] and [`FmuModel::derivatives`] run with `f64`): compute
+    /// them from `v` into `v` and return `true`; the default
+    /// [`FmuModel::directional_derivative`] differentiates them. `false` (the default): the
+    /// model has no such equations.
+    fn dual_equations(&mut self, _v: &mut derivatives::DualValues, _time: f64) -> Result<bool> {
+        Ok(false)
+    }
+
+    /// Exact partial derivatives (FMI's directional derivative), for a model whose table sets
+    /// `capabilities.provides_directional_derivatives`: `out[i] = sum_j d unknowns[i] / d
+    /// knowns[j] * seed[j]` at the current values and `time` (`initialization`: in
+    /// initialization mode, where the knowns are start values). The ABI has checked the
+    /// arguments: the unknowns are outputs or state derivatives of the table, the knowns its
+    /// continuous states and inputs, the seed finite, `out` as long as `unknowns`. Exact means
+    /// analytic or automatic differentiation, never finite differences. The default
+    /// differentiates [`FmuModel::dual_equations`].
+    fn directional_derivative(
+        &mut self,
+        values: &mut Values,
+        (time, initialization): (f64, bool),
+        knowns: (&[u32], &[f64]),
+        unknowns: (&[u32], &mut [f64]),
+    ) -> Result {
+        derivatives::forward((values, initialization), knowns, unknowns, |v| {
+            match self.dual_equations(v, time)? {
+                true => Ok(()),
+                false => Err("this model provides no directional derivatives".into()),
+            }
+        })
     }
 
     /// Internal state beyond the variable values (for FMU state get/set/serialize).

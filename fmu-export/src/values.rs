@@ -74,6 +74,14 @@ impl Values {
             ref other => wrong_type(vr, "Boolean", other),
         }
     }
+
+    /// Sets a Boolean (a model's discrete state; tests setting parameters).
+    pub fn set_boolean(&mut self, vr: u32, b: bool) {
+        match &mut self.slots[vr as usize] {
+            Value::Boolean(x) => *x = b,
+            other => wrong_type(vr, "Boolean", other),
+        }
+    }
 }
 
 /// Out of line, so that the accessors above stay a compare and a load.

@@ -10,9 +10,10 @@
 //! `B = sum int J' J dm` and `h = sum int J' (J' q')_dot dm` over all mass, with the integrals
 //! over each link reduced to its precomputed modal integrals.
 
-use crate::dense::{dot, ldlt_in_place, ldlt_solve};
-use crate::math::{cos, sin, sincos};
+use crate::dense::{dot, dot_c, ldlt_in_place, ldlt_solve};
+use crate::math::{cos, sin};
 use crate::modes::{link_modes, LinkModes, TipLoad};
+use crate::scalar::Real;
 use nalgebra::{DMatrix, DVector};
 
 /// Which boundary conditions the assumed modes of a flexible link satisfy.
@@ -99,58 +100,67 @@ pub struct Arm {
 /// Kinematic quantities of the last link's tip: its Jacobian and velocity-product
 /// acceleration in frame N, and the tip slope angle.
 #[derive(Clone, Debug)]
-struct TipJacobian {
-    j0: DVector<f64>,
-    j1: DVector<f64>,
-    a0: f64,
-    a1: f64,
-    slope: f64,
+struct TipJacobian<T: Real> {
+    j0: DVector<T>,
+    j1: DVector<T>,
+    a0: T,
+    a1: T,
+    slope: T,
     /// Gravity in frame N (zero without gravity): an accelerometer reads `a - g`.
-    g: (f64, f64),
+    g: (T, T),
 }
 
-/// Mutable buffers for one evaluation (the `Data` of Model/Data).
+/// Mutable buffers for one evaluation (the `Data` of Model/Data), in the scalar `T` of the
+/// evaluation (`f64`; dual numbers for derivatives).
 #[derive(Clone, Debug)]
-pub struct Workspace {
-    pub b: DMatrix<f64>,
-    pub h: DVector<f64>,
-    tip: TipJacobian,
+pub struct Workspace<T: Real = f64> {
+    pub b: DMatrix<T>,
+    pub h: DVector<T>,
+    tip: TipJacobian<T>,
     // Scratch for mass_and_bias and accelerations, so that an evaluation allocates nothing.
-    a: DVector<f64>,
-    jo0: DVector<f64>,
-    jo1: DVector<f64>,
-    mdel: DVector<f64>,
+    a: DVector<T>,
+    jo0: DVector<T>,
+    jo1: DVector<T>,
+    mdel: DVector<T>,
     /// `L D L'` factors of B (lower triangle), overwritten on each solve.
-    l: DMatrix<f64>,
+    l: DMatrix<T>,
     /// Scratch for the inversion's right-hand side.
-    z: DVector<f64>,
+    z: DVector<T>,
     /// The joint torques less friction.
-    torque: Vec<f64>,
+    torque: Vec<T>,
 }
 
 impl Workspace {
     pub fn new(arm: &Arm) -> Self {
+        Workspace::of(arm)
+    }
+}
+
+impl<T: Real> Workspace<T> {
+    /// A workspace of any scalar.
+    pub fn of(arm: &Arm) -> Self {
         let n = arm.ndof();
         let mu = arm.links.iter().map(Link::mode_count).max().unwrap_or(0);
-        let z = || DVector::zeros(n);
+        let zero = T::from_f64(0.0);
+        let z = || DVector::from_element(n, zero);
         Workspace {
-            b: DMatrix::zeros(n, n),
+            b: DMatrix::from_element(n, n, zero),
             h: z(),
             tip: TipJacobian {
                 j0: z(),
                 j1: z(),
-                a0: 0.0,
-                a1: 0.0,
-                slope: 0.0,
-                g: (0.0, 0.0),
+                a0: zero,
+                a1: zero,
+                slope: zero,
+                g: (zero, zero),
             },
             a: z(),
             jo0: z(),
             jo1: z(),
-            mdel: DVector::zeros(mu),
-            l: DMatrix::zeros(n, n),
+            mdel: DVector::from_element(mu, zero),
+            l: DMatrix::from_element(n, n, zero),
             z: z(),
-            torque: vec![0.0; arm.joints()],
+            torque: vec![zero; arm.joints()],
         }
     }
 }
@@ -322,7 +332,7 @@ impl Arm {
     /// cross term). One pass over B per link instead of a dozen rank-one updates; plain slice
     /// loops, because nalgebra's dynamically sized operations cost more than the arithmetic
     /// on vectors of 4-24 entries (docs/performance.md).
-    pub fn mass_and_bias(&self, q: &[f64], qd: &[f64], ws: &mut Workspace) {
+    pub fn mass_and_bias<T: Real>(&self, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
         // The papers' arms (4 and 6 coordinates; 2 for the rigid nominal of the inner loop)
         // get a copy of the code with the size a constant, which the compiler unrolls; every
         // other size runs the same code with the size a variable.
@@ -335,7 +345,7 @@ impl Arm {
     }
 
     #[inline(always)]
-    fn mass_and_bias_n(&self, n: usize, q: &[f64], qd: &[f64], ws: &mut Workspace) {
+    fn mass_and_bias_n<T: Real>(&self, n: usize, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
         let (q, qd) = (&q[..n], &qd[..n]);
         let Workspace {
             b,
@@ -355,18 +365,19 @@ impl Arm {
             jo0: &mut jo0.as_mut_slice()[..n],
             jo1: &mut jo1.as_mut_slice()[..n],
             n,
-            al0: 0.0,
-            al1: 0.0,
+            al0: T::from_f64(0.0),
+            al1: T::from_f64(0.0),
         };
-        f.b.fill(0.0);
-        f.h.fill(0.0);
+        let (zero, one) = (T::from_f64(0.0), T::from_f64(1.0));
+        f.b.fill(zero);
+        f.h.fill(zero);
         // a: gradient of the current frame's absolute angle with respect to q (constant).
-        f.a.fill(0.0);
-        f.a[0] = 1.0;
+        f.a.fill(zero);
+        f.a[0] = one;
         // Jacobian rows of the frame origin, and its velocity-product acceleration, both
         // expressed in the current frame.
-        f.jo0.fill(0.0);
-        f.jo1.fill(0.0);
+        f.jo0.fill(zero);
+        f.jo1.fill(zero);
         let last = self.links.len() - 1;
         for (i, link) in self.links.iter().enumerate() {
             let om = dot(f.a, qd);
@@ -379,21 +390,21 @@ impl Arm {
             let (sums, modes) = modal_sums(link, q, qd, mdel.as_mut_slice());
             f.add_inertia(link, self.hubs[i].inertia, (tm, ip), &sums);
             let g = self.gravity.map(|g| {
-                let (s, c) = sincos(dot(f.a, q));
+                let (s, c) = dot(f.a, q).sincos();
                 (c * g[0] + s * g[1], c * g[1] - s * g[0])
             });
             let (at0, at1) = f.add_bias(link, om, tm, &sums, g);
             if let Some(m) = &modes {
-                f.add_modal_rows(link, (tm, ip), om, (at1, g.map_or(0.0, |g| g.1)), m);
+                f.add_modal_rows(link, (tm, ip), om, (at1, g.map_or(zero, |g| g.1)), m);
             }
             if i == last {
                 f.tip(link, tip, sums.wl, modes.as_ref().map(|m| m.phi));
                 (tip.a0, tip.a1, tip.slope) = (at0, at1, sums.sl);
-                tip.g = g.unwrap_or((0.0, 0.0));
+                tip.g = g.unwrap_or((zero, zero));
                 break;
             }
             f.next_frame(link, q[i + 1] + sums.sl, &sums, modes.as_ref(), (at0, at1));
-            f.a[i + 1] += 1.0;
+            f.a[i + 1] += one;
         }
         // B is symmetric: mirror the lower triangle.
         let b = f.b;
@@ -409,8 +420,8 @@ impl Arm {
         self.elastic_into(q.as_slice(), qd.as_slice(), out.as_mut_slice());
     }
 
-    fn elastic_into(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
-        out.fill(0.0);
+    fn elastic_into<T: Real>(&self, q: &[T], qd: &[T], out: &mut [T]) {
+        out.fill(T::from_f64(0.0));
         for link in &self.links {
             if let Some(md) = &link.modes {
                 let (off, mu) = (link.offset, link.mode_count());
@@ -418,7 +429,7 @@ impl Arm {
                 let d = &q[off..off + mu];
                 let damping = link.damping.as_slice();
                 for j in 0..mu {
-                    out[off + j] = dot(&k[j * mu..(j + 1) * mu], d) + damping[j] * qd[off + j];
+                    out[off + j] = dot_c(&k[j * mu..(j + 1) * mu], d) + qd[off + j] * damping[j];
                 }
             }
         }
@@ -427,23 +438,24 @@ impl Arm {
     /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` into `out` (`L D L'`: B is
     /// symmetric positive definite but poorly conditioned, so no explicit inverse), allocating
     /// nothing.
-    pub fn accelerations(
+    pub fn accelerations<T: Real>(
         &self,
-        q: &[f64],
-        qd: &[f64],
-        u: &[f64],
-        ws: &mut Workspace,
-        out: &mut [f64],
+        q: &[T],
+        qd: &[T],
+        u: &[T],
+        ws: &mut Workspace<T>,
+        out: &mut [T],
     ) -> Result<(), String> {
         let n = self.ndof;
         self.mass_and_bias(q, qd, ws);
         self.elastic_into(q, qd, out);
         for (k, (o, h)) in out.iter_mut().zip(ws.h.iter()).enumerate() {
-            *o = u.get(k).copied().unwrap_or(0.0) - (*o + h);
+            *o = u.get(k).copied().unwrap_or(T::from_f64(0.0)) - (*o + *h);
         }
         let l = ws.l.as_mut_slice();
         l.copy_from_slice(ws.b.as_slice());
         if !ldlt_in_place(l, n) {
+            let q: Vec<f64> = q.iter().map(|x| x.re()).collect();
             return Err(format!(
                 "the inertia matrix B(q) is not positive definite at q = {q:?}"
             ));
@@ -454,33 +466,43 @@ impl Arm {
 
     /// Solves `B x = rhs` in place with the factors of B that the last
     /// [`Arm::accelerations`] on `ws` left (at the same `q`).
-    pub fn solve_factored(&self, ws: &Workspace, rhs: &mut [f64]) {
+    pub fn solve_factored<T: Real>(&self, ws: &Workspace<T>, rhs: &mut [T]) {
         ldlt_solve(ws.l.as_slice(), self.ndof, rhs);
     }
 
     /// Tip positions and deflections.
     pub fn kinematics(&self, q: &DVector<f64>, qd: &DVector<f64>) -> Kinematics {
-        let mut phi = 0.0;
-        let (mut x, mut y) = (0.0, 0.0);
+        let (tips, deflection) = self.kinematics_of(q.as_slice(), qd.as_slice());
+        Kinematics { tips, deflection }
+    }
+
+    /// [`Arm::kinematics`] in any scalar: each link's tip in the base frame, and its tip
+    /// deflection `w_i(L_i)` with its rate (0 for rigid links).
+    #[allow(clippy::type_complexity)]
+    pub fn kinematics_of<T: Real>(&self, q: &[T], qd: &[T]) -> (Vec<(T, T)>, Vec<(T, T)>) {
+        let zero = T::from_f64(0.0);
+        let mut phi = zero;
+        let (mut x, mut y) = (zero, zero);
         let mut tips = Vec::with_capacity(self.links.len());
         let mut deflection = Vec::with_capacity(self.links.len());
         for (i, link) in self.links.iter().enumerate() {
             phi += q[i];
-            let (mut wl, mut wld, mut sl) = (0.0, 0.0, 0.0);
+            let (mut wl, mut wld, mut sl) = (zero, zero, zero);
             if let Some(md) = &link.modes {
-                let mu = link.mode_count();
-                wl = md.tip.dot(&q.rows(link.offset, mu));
-                wld = md.tip.dot(&qd.rows(link.offset, mu));
-                sl = md.tip_slope.dot(&q.rows(link.offset, mu));
+                let d = link.offset..link.offset + link.mode_count();
+                wl = dot_c(md.tip.as_slice(), &q[d.clone()]);
+                wld = dot_c(md.tip.as_slice(), &qd[d.clone()]);
+                sl = dot_c(md.tip_slope.as_slice(), &q[d]);
             }
             let l = link.params.length;
-            x += cos(phi) * l - sin(phi) * wl;
-            y += sin(phi) * l + cos(phi) * wl;
+            let (s, c) = phi.sincos();
+            x += c * l - s * wl;
+            y += s * l + c * wl;
             tips.push((x, y));
             deflection.push((wl, wld));
             phi += sl;
         }
-        Kinematics { tips, deflection }
+        (tips, deflection)
     }
 
     /// Points along every link's deformed centre line at configuration `q`, `points + 1` per
@@ -534,49 +556,70 @@ impl Arm {
     /// the acceleration). Uses the Jacobian left in
     /// `ws` by the last `mass_and_bias`, so call it after `accelerations` at the same state.
     pub fn tip_acceleration(&self, qdd: &DVector<f64>, ws: &Workspace) -> (f64, f64) {
+        self.tip_acceleration_of(qdd.as_slice(), ws)
+    }
+
+    /// [`Arm::tip_acceleration`] in any scalar.
+    pub fn tip_acceleration_of<T: Real>(&self, qdd: &[T], ws: &Workspace<T>) -> (T, T) {
         let t = &ws.tip;
-        let mut a0 = t.j0.dot(qdd) + t.a0;
-        let mut a1 = t.j1.dot(qdd) + t.a1;
+        let mut a0 = dot(t.j0.as_slice(), qdd) + t.a0;
+        let mut a1 = dot(t.j1.as_slice(), qdd) + t.a1;
         if self.gravity.is_some() {
             a0 -= t.g.0;
             a1 -= t.g.1;
         }
-        let (c, s) = (cos(t.slope), sin(t.slope));
+        let (s, c) = t.slope.sincos();
         (c * a0 + s * a1, c * a1 - s * a0)
     }
 
     /// Kinetic energy `q' B q' / 2` (needs `ws.b` at this q) and potential energy: elastic
     /// `delta' K delta / 2` plus [`Arm::gravity_potential`].
     pub fn energies(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &Workspace) -> (f64, f64) {
-        let kinetic = 0.5 * qd.dot(&(&ws.b * qd));
-        let mut f = DVector::zeros(self.ndof);
-        let no_rate = DVector::zeros(self.ndof);
-        self.elastic_forces(q, &no_rate, &mut f);
-        (kinetic, 0.5 * q.dot(&f) + self.gravity_potential(q))
+        self.energies_of(q.as_slice(), qd.as_slice(), ws)
+    }
+
+    /// [`Arm::energies`] in any scalar.
+    pub fn energies_of<T: Real>(&self, q: &[T], qd: &[T], ws: &Workspace<T>) -> (T, T) {
+        let n = self.ndof;
+        let zero = T::from_f64(0.0);
+        let b = ws.b.as_slice(); // column-major
+        let bqd: Vec<T> = (0..n)
+            .map(|r| (0..n).map(|c| b[c * n + r] * qd[c]).sum())
+            .collect();
+        let kinetic = dot(qd, &bqd) * 0.5;
+        let mut f = vec![zero; n];
+        self.elastic_into(q, &vec![zero; n], &mut f);
+        (kinetic, dot(q, &f) * 0.5 + self.gravity_potential_of(q))
     }
 
     /// Gravitational potential energy `-g . sum int p dm`, zero with every mass at the base's
     /// height: link masses with their deflection, hub masses at the joints, the payload.
     pub fn gravity_potential(&self, q: &DVector<f64>) -> f64 {
+        self.gravity_potential_of(q.as_slice())
+    }
+
+    /// [`Arm::gravity_potential`] in any scalar.
+    pub fn gravity_potential_of<T: Real>(&self, q: &[T]) -> T {
+        let zero = T::from_f64(0.0);
         let Some(g) = self.gravity else {
-            return 0.0;
+            return zero;
         };
-        let mut phi = 0.0;
-        let (mut x, mut y) = (0.0, 0.0);
-        let mut moment = (0.0, 0.0); // sum of m p over every mass
+        let mut phi = zero;
+        let (mut x, mut y) = (zero, zero);
+        let mut moment = (zero, zero); // sum of m p over every mass
         for (i, link) in self.links.iter().enumerate() {
             phi += q[i];
-            let (mut cd, mut wl, mut sl) = (0.0, 0.0, 0.0);
+            let (mut cd, mut wl, mut sl) = (zero, zero, zero);
             if let Some(md) = &link.modes {
-                let d = q.rows(link.offset, link.mode_count());
-                cd = md.c.dot(&d);
-                wl = md.tip.dot(&d);
-                sl = md.tip_slope.dot(&d);
+                let d = &q[link.offset..link.offset + link.mode_count()];
+                cd = dot_c(md.c.as_slice(), d);
+                wl = dot_c(md.tip.as_slice(), d);
+                sl = dot_c(md.tip_slope.as_slice(), d);
             }
-            let (c, s) = (cos(phi), sin(phi));
+            let (s, c) = phi.sincos();
             // int p dm = m p_o + R(phi) (s1, int rho w dx)
-            moment.0 += link.mass * x + c * link.s1 - s * cd;
-            moment.1 += link.mass * y + s * link.s1 + c * cd;
+            moment.0 += x * link.mass + c * link.s1 - s * cd;
+            moment.1 += y * link.mass + s * link.s1 + c * cd;
             let l = link.params.length;
             x += c * l - s * wl;
             y += s * l + c * wl;
@@ -584,22 +627,27 @@ impl Arm {
                 Some(hub) => hub.mass,
                 None => self.payload.mass,
             };
-            moment.0 += tip_mass * x;
-            moment.1 += tip_mass * y;
+            moment.0 += x * tip_mass;
+            moment.1 += y * tip_mass;
             phi += sl;
         }
-        -(g[0] * moment.0 + g[1] * moment.1)
+        -(moment.0 * g[0] + moment.1 * g[1])
     }
 
     /// The bending moment at the root (clamp) of every link, `EI w''(0)` [N.m] (0 for a
     /// rigid link): what a strain gauge there measures. Positive when the link bends towards
     /// its frame's +y side.
     pub fn root_moments(&self, q: &DVector<f64>) -> Vec<f64> {
+        self.root_moments_of(q.as_slice())
+    }
+
+    /// [`Arm::root_moments`] in any scalar.
+    pub fn root_moments_of<T: Real>(&self, q: &[T]) -> Vec<T> {
         self.links
             .iter()
             .map(|link| {
-                link.root_moment
-                    .dot(&q.rows(link.offset, link.mode_count()))
+                let d = &q[link.offset..link.offset + link.mode_count()];
+                dot_c(link.root_moment.as_slice(), d)
             })
             .collect()
     }
@@ -621,14 +669,15 @@ impl Arm {
 
     /// The torque of [`Arm::inversion`] alone, into `u` (one entry per joint), allocating
     /// nothing: `u = B_tt a + h_t - B_td y` with `B_dd y = h_d + K delta + D delta' + B_td' a`
-    /// (the same law with one solve instead of the Schur complement).
-    pub fn inversion_torque(
+    /// (the same law with one solve instead of the Schur complement). In any scalar; it leaves
+    /// the factors of `B_dd` in `ws` for [`Arm::schur_factored`].
+    pub fn inversion_torque<T: Real>(
         &self,
-        q: &[f64],
-        qd: &[f64],
-        a: &[f64],
-        ws: &mut Workspace,
-        u: &mut [f64],
+        q: &[T],
+        qd: &[T],
+        a: &[T],
+        ws: &mut Workspace<T>,
+        u: &mut [T],
     ) -> Result<(), String> {
         let (n, nj) = (self.ndof, self.joints());
         let m = n - nj;
@@ -637,7 +686,7 @@ impl Arm {
         let z = ws.z.as_mut_slice();
         self.elastic_into(q, qd, z);
         for r in nj..n {
-            z[r] += ws.h[r] + (0..nj).map(|k| b[k * n + r] * a[k]).sum::<f64>();
+            z[r] += ws.h[r] + (0..nj).map(|k| b[k * n + r] * a[k]).sum::<T>();
         }
         let y = &mut z[nj..];
         if m > 0 {
@@ -646,20 +695,49 @@ impl Arm {
                 l[c * m..(c + 1) * m].copy_from_slice(&b[(nj + c) * n + nj..(nj + c + 1) * n]);
             }
             if !ldlt_in_place(l, m) {
+                let q: Vec<f64> = q.iter().map(|x| x.re()).collect();
                 return Err(format!("B_dd is not positive definite at q = {q:?}"));
             }
             ldlt_solve(l, m, y);
         }
         for (i, ui) in u.iter_mut().enumerate().take(nj) {
-            let btt_a: f64 = (0..nj).map(|k| b[k * n + i] * a[k]).sum();
-            let btd_y: f64 = y
+            let btt_a: T = (0..nj).map(|k| b[k * n + i] * a[k]).sum();
+            let btd_y: T = y
                 .iter()
                 .enumerate()
-                .map(|(r, yr)| b[(nj + r) * n + i] * yr)
+                .map(|(r, yr)| b[(nj + r) * n + i] * *yr)
                 .sum();
             *ui = btt_a + ws.h[i] - btd_y;
         }
         Ok(())
+    }
+
+    /// The Schur complement `B_tt - B_td B_dd^-1 B_td'` (joints x joints, column-major) at the
+    /// state of the last [`Arm::inversion_torque`] on `ws`, from the factors it left there:
+    /// the inertia the joints feel through the flexible links (De Luca Eqs. 35-36).
+    pub fn schur_factored<T: Real>(&self, ws: &Workspace<T>) -> Vec<T> {
+        let (n, nj) = (self.ndof, self.joints());
+        let m = n - nj;
+        let b = ws.b.as_slice();
+        let mut s: Vec<T> = (0..nj * nj).map(|k| b[(k / nj) * n + k % nj]).collect();
+        if m == 0 {
+            return s;
+        }
+        let l = &ws.l.as_slice()[..m * m];
+        for c in 0..nj {
+            // x = B_dd^-1 (B_td')[:, c]: rows nj.. of column c of B.
+            let mut x: Vec<T> = b[c * n + nj..(c + 1) * n].to_vec();
+            ldlt_solve(l, m, &mut x);
+            for i in 0..nj {
+                let btd_x: T = x
+                    .iter()
+                    .enumerate()
+                    .map(|(r, xr)| b[(nj + r) * n + i] * *xr)
+                    .sum();
+                s[c * nj + i] -= btd_x;
+            }
+        }
+        s
     }
 
     /// Joint-space inversion (De Luca & Siciliano Eq. 19, clamped case): the torque that gives
@@ -715,12 +793,44 @@ pub struct JointFriction {
 
 impl JointFriction {
     /// The friction torque at joint rate `rate`, opposing it.
-    pub fn torque(&self, rate: f64) -> f64 {
-        let mut t = self.viscous * rate;
+    pub fn torque<T: Real>(&self, rate: T) -> T {
+        let mut t = rate * self.viscous;
         if self.coulomb != 0.0 {
-            t += self.coulomb * (rate / self.velocity_scale).tanh();
+            t += (rate / self.velocity_scale).tanh() * self.coulomb;
         }
         t
+    }
+}
+
+impl Arm {
+    /// The first-order right-hand side `y' = (q', q'')` at `y = (q, q')` under the joint
+    /// torques `u` less joint `friction` (none when empty), in any scalar: what every
+    /// integration of the arm evaluates ([`ArmRhs`]) and what its exact derivatives
+    /// differentiate.
+    pub fn first_order<T: Real>(
+        &self,
+        y: &[T],
+        u: &[T],
+        friction: &[JointFriction],
+        ws: &mut Workspace<T>,
+        dy: &mut [T],
+    ) -> Result<(), String> {
+        let n = self.ndof;
+        let (q, qd) = y.split_at(n);
+        let (dq, dqd) = dy.split_at_mut(n);
+        dq.copy_from_slice(qd);
+        let mut torque = std::mem::take(&mut ws.torque);
+        let u: &[T] = if friction.is_empty() {
+            u
+        } else {
+            for (k, (t, f)) in torque.iter_mut().zip(friction).enumerate() {
+                *t = u[k] - f.torque(qd[k]);
+            }
+            &torque
+        };
+        let result = self.accelerations(q, qd, u, ws, dqd);
+        ws.torque = torque;
+        result
     }
 }
 
@@ -736,58 +846,67 @@ pub struct ArmRhs<'a> {
 impl ode::Rhs for ArmRhs<'_> {
     type Error = String;
     fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
-        let n = self.arm.ndof();
-        let (q, qd) = y.as_slice().split_at(n);
-        let (dq, dqd) = dy.as_mut_slice().split_at_mut(n);
-        dq.copy_from_slice(qd);
-        let mut torque = std::mem::take(&mut self.ws.torque);
-        let u: &[f64] = if self.friction.is_empty() {
-            self.u
-        } else {
-            for (k, (t, f)) in torque.iter_mut().zip(self.friction).enumerate() {
-                *t = self.u[k] - f.torque(qd[k]);
-            }
-            &torque
-        };
-        let result = self.arm.accelerations(q, qd, u, self.ws, dqd);
-        self.ws.torque = torque;
-        result.map_err(|e| format!("at t = {t}: {e}"))
+        self.arm
+            .first_order(
+                y.as_slice(),
+                self.u,
+                self.friction,
+                self.ws,
+                dy.as_mut_slice(),
+            )
+            .map_err(|e| format!("at t = {t}: {e}"))
     }
 }
 
 /// The modal sums of one link at `(q, q')` (all zero for a rigid link): `c'd`, `v'd`,
 /// `d'Md`, `c'd'`, `(Md)'d'`, the tip deflection `w(L)`, its rate and the tip slope.
-#[derive(Clone, Copy, Default)]
-struct ModalSums {
-    cd: f64,
-    vd: f64,
-    dmd: f64,
-    cdd: f64,
-    dmdd: f64,
-    wl: f64,
-    wld: f64,
-    sl: f64,
+#[derive(Clone, Copy)]
+struct ModalSums<T: Real> {
+    cd: T,
+    vd: T,
+    dmd: T,
+    cdd: T,
+    dmdd: T,
+    wl: T,
+    wld: T,
+    sl: T,
+}
+
+impl<T: Real> ModalSums<T> {
+    fn zero() -> Self {
+        let z = T::from_f64(0.0);
+        ModalSums {
+            cd: z,
+            vd: z,
+            dmd: z,
+            cdd: z,
+            dmdd: z,
+            wl: z,
+            wld: z,
+            sl: z,
+        }
+    }
 }
 
 /// A flexible link's modal integrals and `M delta`, as `mass_and_bias` reads them.
-struct ModalRefs<'a> {
+struct ModalRefs<'a, T: Real> {
     mm: &'a [f64],
     c: &'a [f64],
     v: &'a [f64],
     phi: &'a [f64],
     dphi: &'a [f64],
-    mdel: &'a [f64],
+    mdel: &'a [T],
 }
 
 #[inline(always)]
-fn modal_sums<'a>(
+fn modal_sums<'a, T: Real>(
     link: &'a Link,
-    q: &[f64],
-    qd: &[f64],
-    mdel: &'a mut [f64],
-) -> (ModalSums, Option<ModalRefs<'a>>) {
+    q: &[T],
+    qd: &[T],
+    mdel: &'a mut [T],
+) -> (ModalSums<T>, Option<ModalRefs<'a, T>>) {
     let Some(md) = &link.modes else {
-        return (ModalSums::default(), None);
+        return (ModalSums::zero(), None);
     };
     let (off, mu) = (link.offset, link.mode_count());
     let d = &q[off..off + mu];
@@ -795,19 +914,19 @@ fn modal_sums<'a>(
     let mdel = &mut mdel[..mu];
     let mm = md.mass.as_slice();
     for (j, x) in mdel.iter_mut().enumerate() {
-        *x = dot(&mm[j * mu..(j + 1) * mu], d); // M symmetric: column j = row j
+        *x = dot_c(&mm[j * mu..(j + 1) * mu], d); // M symmetric: column j = row j
     }
     let (c, v) = (md.c.as_slice(), md.v.as_slice());
     let (phi, dphi) = (md.tip.as_slice(), md.tip_slope.as_slice());
     let sums = ModalSums {
-        cd: dot(c, d),
-        vd: dot(v, d),
+        cd: dot_c(c, d),
+        vd: dot_c(v, d),
         dmd: dot(d, mdel),
-        cdd: dot(c, dd),
+        cdd: dot_c(c, dd),
         dmdd: dot(mdel, dd),
-        wl: dot(phi, d),
-        wld: dot(phi, dd),
-        sl: dot(dphi, d),
+        wl: dot_c(phi, d),
+        wld: dot_c(phi, dd),
+        sl: dot_c(dphi, d),
     };
     let refs = ModalRefs {
         mm,
@@ -823,37 +942,40 @@ fn modal_sums<'a>(
 /// The frame of the current link while `mass_and_bias` walks the chain: `B` and `h` being
 /// summed, the frame's Jacobian rows `G = (jo0, jo1, a)` and its velocity-product
 /// acceleration `(al0, al1)`, all in the frame's own axes.
-struct Frame<'w> {
-    b: &'w mut [f64],
-    h: &'w mut [f64],
-    a: &'w mut [f64],
-    jo0: &'w mut [f64],
-    jo1: &'w mut [f64],
+struct Frame<'w, T: Real> {
+    b: &'w mut [T],
+    h: &'w mut [T],
+    a: &'w mut [T],
+    jo0: &'w mut [T],
+    jo1: &'w mut [T],
     n: usize,
-    al0: f64,
-    al1: f64,
+    al0: T,
+    al1: T,
 }
 
-impl Frame<'_> {
+// The model's constants (masses, lengths, modal integrals) are f64 in every evaluation; a
+// product of a constant and a number is written `number * constant` (the same bits as the
+// other order for f64).
+impl<T: Real> Frame<'_, T> {
     /// The link's inertia in the basis G: a point at abscissa x has local Jacobian rows
     /// jo0 - w(x) a (tangential), jo1 + x a + E' phi(x) (normal); the tip mass `tm` sits at
     /// x = L, the rotors turn with a (hub i, inertia `hub`) and with the tip's tangent
     /// a + E' phi'(L) (payload, `ip`). Adds `G' M_i G` over the link's support.
     #[inline(always)]
-    fn add_inertia(&mut self, link: &Link, hub: f64, (tm, ip): (f64, f64), s: &ModalSums) {
+    fn add_inertia(&mut self, link: &Link, hub: f64, (tm, ip): (f64, f64), s: &ModalSums<T>) {
         let (m, s1, s2, l) = (link.mass, link.s1, link.s2, link.params.length);
         let m00 = m + tm;
         let m11 = m + tm;
-        let m02 = -s.cd - tm * s.wl;
+        let m02 = -s.cd - s.wl * tm;
         let m12 = s1 + tm * l;
-        let m22 = hub + s2 + s.dmd + tm * (s.wl * s.wl + l * l) + ip;
+        let m22 = s.dmd + (hub + s2) + (s.wl * s.wl + l * l) * tm + ip;
         let (g0, g1, g2, n) = (&*self.jo0, &*self.jo1, &*self.a, self.n);
         let support = link.support.as_slice();
         for (ci, &c) in support.iter().enumerate() {
             let (x0, x1, x2) = (g0[c], g1[c], g2[c]);
-            let p0 = m00 * x0 + m02 * x2;
-            let p1 = m11 * x1 + m12 * x2;
-            let p2 = m02 * x0 + m12 * x1 + m22 * x2;
+            let p0 = x0 * m00 + m02 * x2;
+            let p1 = x1 * m11 + x2 * m12;
+            let p2 = m02 * x0 + x1 * m12 + m22 * x2;
             let col = &mut self.b[c * n..(c + 1) * n];
             // The rows at or below c: the support is ascending.
             for &r in &support[ci..] {
@@ -871,26 +993,26 @@ impl Frame<'_> {
     fn add_bias(
         &mut self,
         link: &Link,
-        om: f64,
+        om: T,
         tm: f64,
-        s: &ModalSums,
-        g: Option<(f64, f64)>,
-    ) -> (f64, f64) {
+        s: &ModalSums<T>,
+        g: Option<(T, T)>,
+    ) -> (T, T) {
         let (m, s1, l) = (link.mass, link.s1, link.params.length);
         let om2 = om * om;
         let (al0, al1) = (self.al0, self.al1);
-        let at0 = al0 - l * om2 - 2.0 * om * s.wld;
+        let at0 = al0 - om2 * l - om * 2.0 * s.wld;
         let at1 = al1 - s.wl * om2;
-        let f0 = m * al0 - s1 * om2 - 2.0 * om * s.cdd;
-        let f1 = m * al1 - om2 * s.cd;
-        let e2 = (s1 * al1 - om2 * s.vd) - (s.cd * al0 - om2 * s.vd - 2.0 * om * s.dmdd);
-        let mut h0 = f0 + tm * at0;
-        let mut h1 = f1 + tm * at1;
-        let mut h2 = e2 + tm * (l * at1 - s.wl * at0);
+        let f0 = al0 * m - om2 * s1 - om * 2.0 * s.cdd;
+        let f1 = al1 * m - om2 * s.cd;
+        let e2 = (al1 * s1 - om2 * s.vd) - (s.cd * al0 - om2 * s.vd - om * 2.0 * s.dmdd);
+        let mut h0 = f0 + at0 * tm;
+        let mut h1 = f1 + at1 * tm;
+        let mut h2 = e2 + (at1 * l - s.wl * at0) * tm;
         if let Some((gx, gy)) = g {
-            h0 -= (m + tm) * gx;
-            h1 -= (m + tm) * gy;
-            h2 += (s.cd + tm * s.wl) * gx - (s1 + tm * l) * gy;
+            h0 -= gx * (m + tm);
+            h1 -= gy * (m + tm);
+            h2 += (s.cd + s.wl * tm) * gx - gy * (s1 + tm * l);
         }
         for &k in &link.support {
             self.h[k] += h0 * self.jo0[k] + h1 * self.jo1[k] + h2 * self.a[k];
@@ -907,9 +1029,9 @@ impl Frame<'_> {
         &mut self,
         link: &Link,
         (tm, ip): (f64, f64),
-        om: f64,
-        (at1, gy): (f64, f64),
-        m: &ModalRefs,
+        om: T,
+        (at1, gy): (T, T),
+        m: &ModalRefs<T>,
     ) {
         let (off, mu, n, l) = (link.offset, link.mode_count(), self.n, link.params.length);
         let om2 = om * om;
@@ -918,19 +1040,20 @@ impl Frame<'_> {
             let x1 = m.c[j] + tm * m.phi[j];
             let x2 = m.v[j] + tm * l * m.phi[j] + ip * m.dphi[j];
             for &c in &link.support {
-                self.b[c * n + r] += x1 * self.jo1[c] + x2 * self.a[c];
+                self.b[c * n + r] += self.jo1[c] * x1 + self.a[c] * x2;
             }
             for k in 0..=j {
-                self.b[(off + k) * n + r] +=
-                    m.mm[k * mu + j] + tm * m.phi[j] * m.phi[k] + ip * m.dphi[j] * m.dphi[k];
+                let i = (off + k) * n + r;
+                self.b[i] = self.b[i]
+                    + (m.mm[k * mu + j] + tm * m.phi[j] * m.phi[k] + ip * m.dphi[j] * m.dphi[k]);
             }
-            self.h[r] += (self.al1 - gy) * m.c[j] - om2 * m.mdel[j] + tm * (at1 - gy) * m.phi[j];
+            self.h[r] += (self.al1 - gy) * m.c[j] - om2 * m.mdel[j] + (at1 - gy) * tm * m.phi[j];
         }
     }
 
     /// The last link's tip: its Jacobian rows `(jo0 - w(L) a, jo1 + L a + E' phi(L))`.
     #[inline(always)]
-    fn tip(&self, link: &Link, tip: &mut TipJacobian, wl: f64, phi: Option<&[f64]>) {
+    fn tip(&self, link: &Link, tip: &mut TipJacobian<T>, wl: T, phi: Option<&[f64]>) {
         let (n, l, off) = (self.n, link.params.length, link.offset);
         let (j0, j1) = (
             &mut tip.j0.as_mut_slice()[..n],
@@ -938,11 +1061,11 @@ impl Frame<'_> {
         );
         for k in 0..n {
             j0[k] = self.jo0[k] - wl * self.a[k];
-            j1[k] = self.jo1[k] + l * self.a[k];
+            j1[k] = self.jo1[k] + self.a[k] * l;
         }
         if let Some(phi) = phi {
             for (x, p) in j1[off..off + phi.len()].iter_mut().zip(phi) {
-                *x += p;
+                *x = *x + *p;
             }
         }
     }
@@ -955,16 +1078,16 @@ impl Frame<'_> {
     fn next_frame(
         &mut self,
         link: &Link,
-        angle: f64,
-        s: &ModalSums,
-        modes: Option<&ModalRefs>,
-        (at0, at1): (f64, f64),
+        angle: T,
+        s: &ModalSums<T>,
+        modes: Option<&ModalRefs<T>>,
+        (at0, at1): (T, T),
     ) {
-        let (sn, c) = sincos(angle);
+        let (sn, c) = angle.sincos();
         let l = link.params.length;
         for &k in &link.support {
             let t0 = self.jo0[k] - s.wl * self.a[k];
-            let t1 = self.jo1[k] + l * self.a[k];
+            let t1 = self.jo1[k] + self.a[k] * l;
             self.jo0[k] = c * t0 + sn * t1;
             self.jo1[k] = c * t1 - sn * t0;
         }
@@ -973,7 +1096,7 @@ impl Frame<'_> {
             for j in 0..m.phi.len() {
                 self.jo0[off + j] += sn * m.phi[j];
                 self.jo1[off + j] += c * m.phi[j];
-                self.a[off + j] += m.dphi[j];
+                self.a[off + j] = self.a[off + j] + m.dphi[j];
             }
         }
         (self.al0, self.al1) = (c * at0 + sn * at1, c * at1 - sn * at0);

@@ -1,17 +1,31 @@
 //! Small dense kernels on slices for the arm's vectors and matrices (4 to a few dozen
 //! entries, column-major). nalgebra's dynamically sized routines spend more instructions on
 //! dimension bookkeeping than on the arithmetic at these sizes (docs/performance.md, callgrind):
-//! the right-hand side, evaluated millions of times, uses these instead.
+//! the right-hand side, evaluated millions of times, uses these instead. Generic over the
+//! scalar ([`Real`]): `f64`, or dual numbers for exact derivatives.
+
+use crate::scalar::Real;
 
 /// `x . y` over the common length. The lengths of a link's modal vectors (1 to 4 in the
 /// papers) take a straight-line path: the loop's control cost more than its arithmetic
 /// (callgrind). The same sum from the left, so the same bits.
 #[inline]
-pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+pub fn dot<T: Real>(x: &[T], y: &[T]) -> T {
     match (x, y) {
-        ([a], [b, ..]) | ([a, ..], [b]) => a * b,
-        ([a0, a1], [b0, b1, ..]) | ([a0, a1, ..], [b0, b1]) => a0 * b0 + a1 * b1,
-        _ => x.iter().zip(y).map(|(a, b)| a * b).sum(),
+        ([a], [b, ..]) | ([a, ..], [b]) => *a * *b,
+        ([a0, a1], [b0, b1, ..]) | ([a0, a1, ..], [b0, b1]) => *a0 * *b0 + *a1 * *b1,
+        _ => x.iter().zip(y).map(|(a, b)| *a * *b).sum(),
+    }
+}
+
+/// `c . y` of constants `c` (the model's integrals) and numbers `y`: [`dot`]'s sum, term by
+/// term `y_i c_i` (the same bits as `c_i y_i` for `f64`).
+#[inline]
+pub fn dot_c<T: Real>(c: &[f64], y: &[T]) -> T {
+    match (c, y) {
+        ([a], [b, ..]) | ([a, ..], [b]) => *b * *a,
+        ([a0, a1], [b0, b1, ..]) | ([a0, a1, ..], [b0, b1]) => *b0 * *a0 + *b1 * *a1,
+        _ => c.iter().zip(y).map(|(a, b)| *b * *a).sum(),
     }
 }
 
@@ -21,12 +35,12 @@ pub fn dot(x: &[f64], y: &[f64]) -> f64 {
 /// `l` is then garbage. `L D L'` rather than Cholesky's `L L'`: at these sizes the time is
 /// the serial chain of square roots and divisions from one column to the next (perf), and
 /// this has no square root and one division per column.
-pub fn ldlt_in_place(l: &mut [f64], n: usize) -> bool {
+pub fn ldlt_in_place<T: Real>(l: &mut [T], n: usize) -> bool {
     // The sizes of the papers' arms (6 and 4 coordinates, 2 for a rigid nominal model).
     match n {
-        2 => ldlt_fixed::<2>(l),
-        4 => ldlt_fixed::<4>(l),
-        6 => ldlt_fixed::<6>(l),
+        2 => ldlt_fixed::<_, 2>(l),
+        4 => ldlt_fixed::<_, 4>(l),
+        6 => ldlt_fixed::<_, 6>(l),
         _ => ldlt_n(l, n),
     }
 }
@@ -37,21 +51,22 @@ pub fn ldlt_in_place(l: &mut [f64], n: usize) -> bool {
 // Indices, as in the formulas: both operands of each update are indexed.
 #[allow(clippy::needless_range_loop)]
 #[inline(never)]
-fn ldlt_fixed<const N: usize>(l: &mut [f64]) -> bool {
+fn ldlt_fixed<T: Real, const N: usize>(l: &mut [T]) -> bool {
     let (cols, _) = l[..N * N].as_chunks_mut::<N>();
-    let a: &mut [[f64; N]; N] = cols.try_into().expect("N columns");
+    let a: &mut [[T; N]; N] = cols.try_into().expect("N columns");
     let mut ok = true;
     for j in 0..N {
         for k in 0..j {
             let w = a[k][j] * a[k][k];
             for i in j..N {
-                a[j][i] -= a[k][i] * w;
+                let x = a[k][i] * w;
+                a[j][i] -= x;
             }
         }
         let d = a[j][j];
         // No early return: a branch per column costs more than finishing on garbage.
-        ok &= d > 0.0 && d < f64::INFINITY;
-        let inv = 1.0 / d;
+        ok &= d.re() > 0.0 && d.re() < f64::INFINITY;
+        let inv = T::from_f64(1.0) / d;
         for i in j + 1..N {
             a[j][i] *= inv;
         }
@@ -60,7 +75,7 @@ fn ldlt_fixed<const N: usize>(l: &mut [f64]) -> bool {
 }
 
 /// Any size (the same arithmetic in the same order as [`ldlt_fixed`]).
-fn ldlt_n(l: &mut [f64], n: usize) -> bool {
+fn ldlt_n<T: Real>(l: &mut [T], n: usize) -> bool {
     let l = &mut l[..n * n];
     for j in 0..n {
         let (done, rest) = l.split_at_mut(j * n);
@@ -70,14 +85,14 @@ fn ldlt_n(l: &mut [f64], n: usize) -> bool {
             let lk = &done[k * n..(k + 1) * n];
             let w = lk[j] * lk[k];
             for (x, y) in col[j..].iter_mut().zip(&lk[j..]) {
-                *x -= y * w;
+                *x -= *y * w;
             }
         }
         let d = col[j];
-        if !(d > 0.0 && d.is_finite()) {
+        if !(d.re() > 0.0 && d.re().is_finite()) {
             return false;
         }
-        let inv = 1.0 / d;
+        let inv = T::from_f64(1.0) / d;
         for x in &mut col[j + 1..] {
             *x *= inv;
         }
@@ -88,45 +103,46 @@ fn ldlt_n(l: &mut [f64], n: usize) -> bool {
 /// Solves `L D L' x = b` in place (`x` holds `b` on entry), from [`ldlt_in_place`]. The
 /// divisions by `D` are independent of each other (one pass between the two triangular
 /// sweeps), so they overlap instead of forming a chain.
-pub fn ldlt_solve(l: &[f64], n: usize, x: &mut [f64]) {
+pub fn ldlt_solve<T: Real>(l: &[T], n: usize, x: &mut [T]) {
     match n {
-        2 => solve_fixed::<2>(l, x),
-        4 => solve_fixed::<4>(l, x),
-        6 => solve_fixed::<6>(l, x),
+        2 => solve_fixed::<_, 2>(l, x),
+        4 => solve_fixed::<_, 4>(l, x),
+        6 => solve_fixed::<_, 6>(l, x),
         _ => solve_n(l, n, x),
     }
 }
 
 #[allow(clippy::needless_range_loop)]
 #[inline(never)]
-fn solve_fixed<const N: usize>(l: &[f64], x: &mut [f64]) {
+fn solve_fixed<T: Real, const N: usize>(l: &[T], x: &mut [T]) {
     let (cols, _) = l[..N * N].as_chunks::<N>();
-    let a: &[[f64; N]; N] = cols.try_into().expect("N columns");
-    let x: &mut [f64; N] = (&mut x[..N]).try_into().expect("N entries");
+    let a: &[[T; N]; N] = cols.try_into().expect("N columns");
+    let x: &mut [T; N] = (&mut x[..N]).try_into().expect("N entries");
     for j in 0..N {
         for i in j + 1..N {
-            x[i] -= a[j][i] * x[j];
+            let y = a[j][i] * x[j];
+            x[i] -= y;
         }
     }
     for j in 0..N {
-        x[j] /= a[j][j];
+        x[j] = x[j] / a[j][j];
     }
     for j in (0..N).rev() {
-        let s: f64 = (j + 1..N).map(|i| a[j][i] * x[i]).sum();
+        let s: T = (j + 1..N).map(|i| a[j][i] * x[i]).sum();
         x[j] -= s;
     }
 }
 
-fn solve_n(l: &[f64], n: usize, x: &mut [f64]) {
+fn solve_n<T: Real>(l: &[T], n: usize, x: &mut [T]) {
     let (l, x) = (&l[..n * n], &mut x[..n]);
     for j in 0..n {
         let xj = x[j];
         for (xi, lij) in x[j + 1..n].iter_mut().zip(&l[j * n + j + 1..(j + 1) * n]) {
-            *xi -= lij * xj;
+            *xi -= *lij * xj;
         }
     }
     for (j, xj) in x.iter_mut().enumerate() {
-        *xj /= l[j * n + j];
+        *xj = *xj / l[j * n + j];
     }
     for j in (0..n).rev() {
         x[j] -= dot(&l[j * n + j + 1..(j + 1) * n], &x[j + 1..n]);
@@ -173,11 +189,11 @@ mod tests {
             let a = DMatrix::from_fn(N, N, |i, j| ((i * 5 + j * 11) % 7) as f64 / 3.0 - 1.0);
             let spd = &a * a.transpose() + DMatrix::identity(N, N) * 0.25;
             let (mut fixed, mut general) = (spd.clone(), spd);
-            assert!(ldlt_fixed::<N>(fixed.as_mut_slice()));
+            assert!(ldlt_fixed::<f64, N>(fixed.as_mut_slice()));
             assert!(ldlt_n(general.as_mut_slice(), N));
             let mut x: Vec<f64> = (0..N).map(|i| 0.3 * i as f64 - 0.7).collect();
             let mut y = x.clone();
-            solve_fixed::<N>(fixed.as_slice(), &mut x);
+            solve_fixed::<f64, N>(fixed.as_slice(), &mut x);
             solve_n(general.as_slice(), N, &mut y);
             for j in 0..N {
                 for i in j..N {

@@ -6,6 +6,8 @@
 //! - [`stops`]: joint end stops (impacts, resting on a stop) as state events;
 //! - [`dense`]: small dense kernels on slices (the right-hand side's inner loops);
 //! - [`math`]: platform-independent transcendental functions (the same bits on every OS);
+//! - [`scalar`]: the number the equations are written over (`f64`, or dual numbers for exact
+//!   derivatives);
 //! - [`config`]: the `resources/arm.json` configuration and the shipped presets;
 //! - [`parameters`]: an arm's physical parameters as FMU variables (plant and controllers);
 //! - [`fmu`]: the variable table and the [`fmu_export::FmuModel`] implementation.
@@ -19,6 +21,7 @@ pub mod fmu;
 pub mod math;
 pub mod modes;
 pub mod parameters;
+pub mod scalar;
 pub mod stops;
 
 pub use fmu::{model_description, PlantFmu};

@@ -4,6 +4,8 @@
 
 use crate::arm::{Arm, ArmParams, Body, ModeShapes, Workspace};
 use crate::config::{ArmConfig, ShapesConfig};
+use crate::scalar::Real;
+use fmu_export::derivatives::Dual64;
 use fmu_export::Values;
 use model_description::{ModelDescription, ScalarVariable as Var, Value};
 
@@ -182,6 +184,8 @@ impl ArmParameters {
 pub struct LazyArm {
     pub params: ArmParameters,
     built: Option<(Arm, Workspace)>,
+    /// A workspace in dual numbers, for derivatives (made when first needed).
+    dual: Option<Workspace<Dual64>>,
 }
 
 impl LazyArm {
@@ -189,11 +193,13 @@ impl LazyArm {
         LazyArm {
             params,
             built: None,
+            dual: None,
         }
     }
 
     /// Builds the arm from the current values (validating them), replacing any built one.
     pub fn rebuild(&mut self, v: &Values) -> Result<&mut (Arm, Workspace), String> {
+        self.dual = None;
         Ok(self.built.insert(self.params.build(v)?))
     }
 
@@ -207,5 +213,28 @@ impl LazyArm {
 
     pub fn invalidate(&mut self) {
         self.built = None;
+        self.dual = None;
+    }
+}
+
+/// The nominal arm with a workspace in the scalar `T` of an evaluation: what a control law
+/// written once over [`Real`] asks for, in simulation (`f64`) and for its derivatives.
+pub trait NominalArm<T: Real> {
+    fn arm_in(&mut self, v: &Values) -> Result<(&Arm, &mut Workspace<T>), String>;
+}
+
+impl NominalArm<f64> for LazyArm {
+    fn arm_in(&mut self, v: &Values) -> Result<(&Arm, &mut Workspace), String> {
+        let (arm, ws) = self.get(v)?;
+        Ok((&*arm, ws))
+    }
+}
+
+impl NominalArm<Dual64> for LazyArm {
+    fn arm_in(&mut self, v: &Values) -> Result<(&Arm, &mut Workspace<Dual64>), String> {
+        self.get(v)?;
+        let arm = &self.built.as_ref().expect("just built").0;
+        let ws = self.dual.get_or_insert_with(|| Workspace::of(arm));
+        Ok((arm, ws))
     }
 }

@@ -638,6 +638,30 @@ impl Instance {
         Ok(())
     }
 
+    /// Sets the variable `var` of this FMU to `v` by its type (a Real takes an integer too).
+    pub fn set_value(
+        &mut self,
+        var: &model_description::read::Variable,
+        v: &crate::ParamValue,
+    ) -> Result<()> {
+        use crate::ParamValue;
+        use model_description::BaseType;
+        let vr = [var.value_reference];
+        match (var.base_type, v) {
+            (Some(BaseType::Real), ParamValue::Real(x)) => self.set_real(&vr, &[*x]),
+            (Some(BaseType::Real), ParamValue::Integer(i)) => self.set_real(&vr, &[f64::from(*i)]),
+            (Some(BaseType::Integer), ParamValue::Integer(i)) => self.set_integer(&vr, &[*i]),
+            (Some(BaseType::Boolean), ParamValue::Boolean(b)) => {
+                self.set_boolean(&vr, &[i32::from(*b)])
+            }
+            (_, v) => Err(format!(
+                "{}.{}: cannot set a {} variable to {v:?}",
+                self.name, var.name, var.type_name
+            )
+            .into()),
+        }
+    }
+
     /// One communication step from `t` by `h`: [`Step::Done`], or [`Step::Terminated`] at the
     /// time the FMU reached when it asks to end the simulation (FMI 2.0: `fmi2Discard` and then
     /// `fmi2Terminated` true; FMI 3.0: `terminateSimulation`, or an early return).
@@ -696,6 +720,75 @@ impl Instance {
         };
         self.check("fmi2GetRealStatus", s)?;
         Ok(Some(last))
+    }
+
+    /// Exact partial derivatives: `out = J seed` over `knowns`, `J` the Jacobian of
+    /// `unknowns` (`fmi2GetDirectionalDerivative`, `fmi3GetDirectionalDerivative`). An FMU
+    /// that does not export the function gets a clear error.
+    pub fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        if seed.len() != knowns.len() || out.len() != unknowns.len() {
+            return Err(
+                "directional derivative: one seed per known, one result per unknown".into(),
+            );
+        }
+        let present = match &*self.binding {
+            Binding::Fmi2(b) => b.fmi2GetDirectionalDerivative.is_ok(),
+            Binding::Fmi3(b) => b.fmi3GetDirectionalDerivative.is_ok(),
+        };
+        if !present {
+            return Err(format!("{} exports no directional derivative function", self.name).into());
+        }
+        let (nu, nk) = (unknowns.len(), knowns.len());
+        call!(self,
+            "fmi2GetDirectionalDerivative" => |b| b.fmi2GetDirectionalDerivative(
+                self.c, unknowns.as_ptr(), nu, knowns.as_ptr(), nk, seed.as_ptr(), out.as_mut_ptr()),
+            "fmi3GetDirectionalDerivative" => |b| b.fmi3GetDirectionalDerivative(
+                self.c, unknowns.as_ptr(), nu, knowns.as_ptr(), nk, seed.as_ptr(), nk, out.as_mut_ptr(), nu))
+    }
+
+    /// `out = J' seed` (FMI 3.0's `fmi3GetAdjointDerivative`; `seed` over the unknowns, `out`
+    /// over the knowns). FMI 2.0 has no adjoint: an error.
+    pub fn adjoint_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
+        if seed.len() != unknowns.len() || out.len() != knowns.len() {
+            return Err("adjoint derivative: one seed per unknown, one result per known".into());
+        }
+        let (nu, nk) = (unknowns.len(), knowns.len());
+        match &*self.binding {
+            Binding::Fmi2(_) => Err("FMI 2.0 has no adjoint derivatives".into()),
+            Binding::Fmi3(b) if b.fmi3GetAdjointDerivative.is_err() => {
+                Err(format!("{} exports no fmi3GetAdjointDerivative", self.name).into())
+            }
+            Binding::Fmi3(b) => {
+                // SAFETY: c is a live instance of this binding; the slices have the lengths
+                // passed.
+                let s = unsafe {
+                    b.fmi3GetAdjointDerivative(
+                        self.c,
+                        unknowns.as_ptr(),
+                        nu,
+                        knowns.as_ptr(),
+                        nk,
+                        seed.as_ptr(),
+                        nu,
+                        out.as_mut_ptr(),
+                        nk,
+                    )
+                };
+                self.check("fmi3GetAdjointDerivative", s)
+            }
+        }
     }
 
     pub fn reset(&mut self) -> Result<()> {

@@ -7,6 +7,7 @@ pub mod batch;
 pub mod cache;
 pub mod error;
 pub mod fmu;
+pub mod linearize;
 pub mod log;
 pub mod ssd;
 pub mod system;

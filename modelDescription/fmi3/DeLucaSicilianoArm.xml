@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="DeLucaSicilianoArm" instantiationToken="{d74b29a3-4289-51f5-b836-cac565d125b6}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="DeLucaSicilianoArm" instantiationToken="{a826e825-497b-52dd-8a28-1d51cc0bb124}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
       <BaseUnit s="-1"/>
@@ -147,44 +147,44 @@
     <Float64 name="joint[2].limit.upperEvent" valueReference="82" description="Event indicator of joint 2&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="2" dependencies=""/>
-    <Output valueReference="3" dependencies=""/>
-    <Output valueReference="4" dependencies=""/>
-    <Output valueReference="5" dependencies=""/>
-    <Output valueReference="6" dependencies=""/>
-    <Output valueReference="7" dependencies=""/>
-    <Output valueReference="8" dependencies=""/>
-    <Output valueReference="9" dependencies=""/>
-    <Output valueReference="10" dependencies=""/>
-    <Output valueReference="11" dependencies=""/>
-    <Output valueReference="12" dependencies=""/>
-    <Output valueReference="13" dependencies=""/>
-    <Output valueReference="14" dependencies=""/>
-    <Output valueReference="15" dependencies=""/>
-    <Output valueReference="16" dependencies=""/>
-    <Output valueReference="17" dependencies=""/>
-    <Output valueReference="18" dependencies=""/>
-    <Output valueReference="19" dependencies=""/>
-    <Output valueReference="20" dependencies=""/>
-    <Output valueReference="21" dependencies=""/>
-    <Output valueReference="22" dependencies="0 1"/>
-    <Output valueReference="23" dependencies="0 1"/>
-    <Output valueReference="24" dependencies=""/>
-    <Output valueReference="25" dependencies=""/>
-    <Output valueReference="69" dependencies=""/>
-    <Output valueReference="70" dependencies=""/>
-    <ContinuousStateDerivative valueReference="49" dependencies="4"/>
-    <ContinuousStateDerivative valueReference="50" dependencies="5"/>
-    <ContinuousStateDerivative valueReference="51" dependencies="8"/>
-    <ContinuousStateDerivative valueReference="52" dependencies="9"/>
-    <ContinuousStateDerivative valueReference="53" dependencies="12"/>
-    <ContinuousStateDerivative valueReference="54" dependencies="13"/>
-    <ContinuousStateDerivative valueReference="55" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
-    <ContinuousStateDerivative valueReference="56" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
-    <ContinuousStateDerivative valueReference="57" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
-    <ContinuousStateDerivative valueReference="58" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
-    <ContinuousStateDerivative valueReference="59" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
-    <ContinuousStateDerivative valueReference="60" dependencies="2 3 6 7 10 11 4 5 8 9 12 13 0 1"/>
+    <Output valueReference="2" dependencies="2" dependenciesKind="constant"/>
+    <Output valueReference="3" dependencies="3" dependenciesKind="constant"/>
+    <Output valueReference="4" dependencies="4" dependenciesKind="constant"/>
+    <Output valueReference="5" dependencies="5" dependenciesKind="constant"/>
+    <Output valueReference="6" dependencies="6" dependenciesKind="constant"/>
+    <Output valueReference="7" dependencies="7" dependenciesKind="constant"/>
+    <Output valueReference="8" dependencies="8" dependenciesKind="constant"/>
+    <Output valueReference="9" dependencies="9" dependenciesKind="constant"/>
+    <Output valueReference="10" dependencies="10" dependenciesKind="constant"/>
+    <Output valueReference="11" dependencies="11" dependenciesKind="constant"/>
+    <Output valueReference="12" dependencies="12" dependenciesKind="constant"/>
+    <Output valueReference="13" dependencies="13" dependenciesKind="constant"/>
+    <Output valueReference="14" dependencies="2 6 7" dependenciesKind="dependent dependent dependent"/>
+    <Output valueReference="15" dependencies="2 6 7" dependenciesKind="dependent dependent dependent"/>
+    <Output valueReference="16" dependencies="6 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="17" dependencies="8 9" dependenciesKind="dependent dependent"/>
+    <Output valueReference="18" dependencies="2 3 6 7 10 11" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="19" dependencies="2 3 6 7 10 11" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="20" dependencies="10 11" dependenciesKind="dependent dependent"/>
+    <Output valueReference="21" dependencies="12 13" dependenciesKind="dependent dependent"/>
+    <Output valueReference="22" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="23" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="24" dependencies="3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="25" dependencies="2 3 6 7 10 11" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="69" dependencies="6 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="70" dependencies="10 11" dependenciesKind="dependent dependent"/>
+    <ContinuousStateDerivative valueReference="49" dependencies="4" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="50" dependencies="5" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="51" dependencies="8" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="52" dependencies="9" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="53" dependencies="12" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="54" dependencies="13" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="55" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="56" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="57" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="58" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="59" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="60" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="14"/>
     <InitialUnknown valueReference="15"/>
     <InitialUnknown valueReference="16"/>

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="InnerLoop" instantiationToken="{6143b050-8a1c-55f5-97b9-e7aac44509a9}" description="Khorrami &amp; Zheng inner loop (Eqs. 34-37): feedback linearisation of the O(1) rigid dynamics of the nominal arm, u = D(theta) v + h(theta, theta&apos;), v = theta_ref&apos;&apos; - K1 (theta - theta_ref) - K2 (theta&apos; - theta_ref&apos;) + w" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="InnerLoop" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="InnerLoop" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="InnerLoop" instantiationToken="{4395f5fb-ad99-5b09-ba89-79cc76f9a75b}" description="Khorrami &amp; Zheng inner loop (Eqs. 34-37): feedback linearisation of the O(1) rigid dynamics of the nominal arm, u = D(theta) v + h(theta, theta&apos;), v = theta_ref&apos;&apos; - K1 (theta - theta_ref) - K2 (theta&apos; - theta_ref&apos;) + w" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="InnerLoop" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="InnerLoop" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="1/s">
       <BaseUnit s="-1"/>
@@ -86,8 +86,8 @@
     <Float64 name="samplePeriod" valueReference="31" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="12" dependencies="0 1 2 3 4 5 6 7 8 9 10 11"/>
-    <Output valueReference="13" dependencies="0 1 2 3 4 5 6 7 8 9 10 11"/>
+    <Output valueReference="12" dependencies="0 1 2 3 4 5 6 7 8 9 10 11" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="13" dependencies="0 1 2 3 4 5 6 7 8 9 10 11" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="12"/>
     <InitialUnknown valueReference="13"/>
   </ModelStructure>

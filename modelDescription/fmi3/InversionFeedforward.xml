@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="InversionFeedforward" instantiationToken="{2aa005f9-b514-5f40-b32a-be09133acc78}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="InversionFeedforward" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="InversionFeedforward" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="InversionFeedforward" instantiationToken="{d424ae3d-94f9-5e03-9872-bf47a548cee6}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="InversionFeedforward" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="InversionFeedforward" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -107,24 +107,24 @@
     <Float64 name="samplePeriod" valueReference="52" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="10" dependencies="0 1 2 3 4 5 6 7 8 9"/>
-    <Output valueReference="11" dependencies="0 1 2 3 4 5 6 7 8 9"/>
-    <Output valueReference="12" dependencies=""/>
-    <Output valueReference="13" dependencies=""/>
-    <Output valueReference="14" dependencies=""/>
-    <Output valueReference="15" dependencies=""/>
-    <Output valueReference="16" dependencies=""/>
-    <Output valueReference="17" dependencies=""/>
-    <Output valueReference="18" dependencies=""/>
-    <Output valueReference="19" dependencies=""/>
-    <ContinuousStateDerivative valueReference="42" dependencies="16"/>
-    <ContinuousStateDerivative valueReference="43" dependencies="17"/>
-    <ContinuousStateDerivative valueReference="44" dependencies="18"/>
-    <ContinuousStateDerivative valueReference="45" dependencies="19"/>
-    <ContinuousStateDerivative valueReference="46" dependencies="12 13 14 15 16 17 18 19 8 9"/>
-    <ContinuousStateDerivative valueReference="47" dependencies="12 13 14 15 16 17 18 19 8 9"/>
-    <ContinuousStateDerivative valueReference="48" dependencies="12 13 14 15 16 17 18 19 8 9"/>
-    <ContinuousStateDerivative valueReference="49" dependencies="12 13 14 15 16 17 18 19 8 9"/>
+    <Output valueReference="10" dependencies="0 1 2 3 4 5 6 7 8 9 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="11" dependencies="0 1 2 3 4 5 6 7 8 9 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="12" dependencies="12" dependenciesKind="constant"/>
+    <Output valueReference="13" dependencies="13" dependenciesKind="constant"/>
+    <Output valueReference="14" dependencies="14" dependenciesKind="constant"/>
+    <Output valueReference="15" dependencies="15" dependenciesKind="constant"/>
+    <Output valueReference="16" dependencies="16" dependenciesKind="constant"/>
+    <Output valueReference="17" dependencies="17" dependenciesKind="constant"/>
+    <Output valueReference="18" dependencies="18" dependenciesKind="constant"/>
+    <Output valueReference="19" dependencies="19" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="42" dependencies="16" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="43" dependencies="17" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="44" dependencies="18" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="45" dependencies="19" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="46" dependencies="8 9 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="47" dependencies="8 9 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="48" dependencies="8 9 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="49" dependencies="8 9 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="10"/>
     <InitialUnknown valueReference="11"/>
     <InitialUnknown valueReference="42"/>

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="JointPD" instantiationToken="{1201e63e-c1ac-5575-b2c3-ad86643e3533}" description="Independent joint PD: u = K_P (theta_ref - theta) + K_D (theta_ref&apos; - theta&apos;) + feedforward (the baseline of both papers; defaults: De Luca &amp; Siciliano Eq. 42)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="JointPD" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="JointPD" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="JointPD" instantiationToken="{a3da02cc-3cb7-5002-a792-cea21beb7e7f}" description="Independent joint PD: u = K_P (theta_ref - theta) + K_D (theta_ref&apos; - theta&apos;) + feedforward (the baseline of both papers; defaults: De Luca &amp; Siciliano Eq. 42)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="JointPD" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="JointPD" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -52,8 +52,8 @@
     <Float64 name="samplePeriod" valueReference="16" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="10" dependencies="0 1 2 3 4 5 6 7 8 9"/>
-    <Output valueReference="11" dependencies="0 1 2 3 4 5 6 7 8 9"/>
+    <Output valueReference="10" dependencies="0 1 2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="11" dependencies="0 1 2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="10"/>
     <InitialUnknown valueReference="11"/>
   </ModelStructure>

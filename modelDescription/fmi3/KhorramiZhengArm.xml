@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="KhorramiZhengArm" instantiationToken="{83f522cf-8d9f-5115-9854-c420143678f4}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="KhorramiZhengArm" instantiationToken="{c152d72e-8c70-5829-a311-515cb255e3eb}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="Hz">
       <BaseUnit s="-1"/>
@@ -131,33 +131,33 @@
     <Float64 name="joint[2].limit.upperEvent" valueReference="66" description="Event indicator of joint 2&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="2" dependencies=""/>
-    <Output valueReference="3" dependencies=""/>
-    <Output valueReference="4" dependencies=""/>
-    <Output valueReference="5" dependencies=""/>
-    <Output valueReference="6" dependencies=""/>
-    <Output valueReference="7" dependencies=""/>
-    <Output valueReference="8" dependencies=""/>
-    <Output valueReference="9" dependencies=""/>
-    <Output valueReference="10" dependencies=""/>
-    <Output valueReference="11" dependencies=""/>
-    <Output valueReference="12" dependencies=""/>
-    <Output valueReference="13" dependencies=""/>
-    <Output valueReference="14" dependencies=""/>
-    <Output valueReference="15" dependencies=""/>
-    <Output valueReference="16" dependencies="0 1"/>
-    <Output valueReference="17" dependencies="0 1"/>
-    <Output valueReference="18" dependencies=""/>
-    <Output valueReference="19" dependencies=""/>
-    <Output valueReference="54" dependencies=""/>
-    <ContinuousStateDerivative valueReference="38" dependencies="4"/>
-    <ContinuousStateDerivative valueReference="39" dependencies="5"/>
-    <ContinuousStateDerivative valueReference="40" dependencies="8"/>
-    <ContinuousStateDerivative valueReference="41" dependencies="9"/>
-    <ContinuousStateDerivative valueReference="42" dependencies="2 3 6 7 4 5 8 9 0 1"/>
-    <ContinuousStateDerivative valueReference="43" dependencies="2 3 6 7 4 5 8 9 0 1"/>
-    <ContinuousStateDerivative valueReference="44" dependencies="2 3 6 7 4 5 8 9 0 1"/>
-    <ContinuousStateDerivative valueReference="45" dependencies="2 3 6 7 4 5 8 9 0 1"/>
+    <Output valueReference="2" dependencies="2" dependenciesKind="constant"/>
+    <Output valueReference="3" dependencies="3" dependenciesKind="constant"/>
+    <Output valueReference="4" dependencies="4" dependenciesKind="constant"/>
+    <Output valueReference="5" dependencies="5" dependenciesKind="constant"/>
+    <Output valueReference="6" dependencies="6" dependenciesKind="constant"/>
+    <Output valueReference="7" dependencies="7" dependenciesKind="constant"/>
+    <Output valueReference="8" dependencies="8" dependenciesKind="constant"/>
+    <Output valueReference="9" dependencies="9" dependenciesKind="constant"/>
+    <Output valueReference="10" dependencies="2" dependenciesKind="dependent"/>
+    <Output valueReference="11" dependencies="2" dependenciesKind="dependent"/>
+    <Output valueReference="12" dependencies="2 3 6 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="13" dependencies="2 3 6 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="14" dependencies="6 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="15" dependencies="8 9" dependenciesKind="dependent dependent"/>
+    <Output valueReference="16" dependencies="0 1 2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="17" dependencies="0 1 2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="18" dependencies="3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="19" dependencies="2 3 6 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="54" dependencies="6 7" dependenciesKind="dependent dependent"/>
+    <ContinuousStateDerivative valueReference="38" dependencies="4" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="39" dependencies="5" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="40" dependencies="8" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="41" dependencies="9" dependenciesKind="constant"/>
+    <ContinuousStateDerivative valueReference="42" dependencies="0 1 2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="43" dependencies="0 1 2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="44" dependencies="0 1 2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="45" dependencies="0 1 2 3 4 5 6 7 8 9" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="10"/>
     <InitialUnknown valueReference="11"/>
     <InitialUnknown valueReference="12"/>

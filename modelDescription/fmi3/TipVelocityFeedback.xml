@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="TipVelocityFeedback" instantiationToken="{3f97e82a-9408-5e22-a9f7-cd0c1e5f5191}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" needsCompletedIntegratorStep="false"/>
-  <CoSimulation modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="TipVelocityFeedback" instantiationToken="{dc3e6156-4a33-50d9-a18c-0d24f2d397ef}" description="Khorrami &amp; Zheng outer loop (Eqs. 38-48): static output feedback w = K y on the measured tip velocity y = tipVelocity + sum_i joint[i].rateWeight * joint[i].rate; compute K and the weights with `flexarm design-outer-loop`" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
+  <CoSimulation modelIdentifier="TipVelocityFeedback" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
     <Unit name="m">
       <BaseUnit m="1"/>
@@ -45,8 +45,8 @@
     <Float64 name="samplePeriod" valueReference="9" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="3" dependencies="0 1 2"/>
-    <Output valueReference="4" dependencies="0 1 2"/>
+    <Output valueReference="3" dependencies="0 1 2" dependenciesKind="dependent dependent dependent"/>
+    <Output valueReference="4" dependencies="0 1 2" dependenciesKind="dependent dependent dependent"/>
     <InitialUnknown valueReference="3"/>
     <InitialUnknown valueReference="4"/>
   </ModelStructure>

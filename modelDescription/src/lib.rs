@@ -31,10 +31,14 @@ pub struct ScalarVariable {
     pub unit: Option<&'static str>,
     pub min: Option<f64>,
     pub max: Option<f64>,
-    /// For outputs: value references of the inputs this output depends on directly
-    /// (direct feedthrough). For state derivatives: the states and inputs it depends on.
-    /// `Some(vec![])` means no dependency.
+    /// For outputs and state derivatives: the value references of the inputs and continuous
+    /// states it depends on (FMI's knowns; an input among them is direct feedthrough).
+    /// `Some(vec![])` means no dependency. A state output depends on its state, which
+    /// [`ModelDescription::dependencies`] adds.
     pub depends_on: Option<Vec<u32>>,
+    /// Those of `depends_on` that enter with a constant factor (`dependenciesKind="constant"`:
+    /// the partial derivative is the same at every point); the others are `dependent`.
+    pub constant_in: Vec<u32>,
     /// For a state derivative: the value reference of its continuous state (Model Exchange).
     pub derivative_of: Option<u32>,
     /// An event indicator of Model Exchange (its sign changes are state events).
@@ -56,6 +60,7 @@ impl ScalarVariable {
             min: None,
             max: None,
             depends_on: None,
+            constant_in: Vec::new(),
             derivative_of: None,
             event_indicator: false,
         }
@@ -92,7 +97,8 @@ impl ScalarVariable {
         self.depends_on = Some(vec![]);
         self
     }
-    /// An output computed by the model (`initial="calculated"`), depending on the given inputs.
+    /// An output computed by the model (`initial="calculated"`), depending on the given inputs
+    /// and states.
     pub fn output(mut self, depends_on: Vec<u32>) -> Self {
         self.causality = Causality::Output;
         self.initial = Some(Initial::Calculated);
@@ -143,6 +149,12 @@ impl ScalarVariable {
         self.causality = Causality::CalculatedParameter;
         self.variability = Variability::Fixed;
         self.initial = Some(Initial::Calculated);
+        self
+    }
+    /// Marks dependencies that enter with a constant factor (`dependenciesKind="constant"`,
+    /// e.g. `der(q) = q'`); each must be among the declared dependencies.
+    pub fn constant_in(mut self, knowns: Vec<u32>) -> Self {
+        self.constant_in = knowns;
         self
     }
     pub fn unit(mut self, unit: &'static str) -> Self {
@@ -227,6 +239,10 @@ pub struct Capabilities {
     pub can_handle_variable_communication_step_size: bool,
     pub can_get_and_set_fmu_state: bool,
     pub can_serialize_fmu_state: bool,
+    /// The model computes exact partial derivatives of its ModelStructure's unknowns with
+    /// respect to states and inputs (FMI 2.0 `providesDirectionalDerivative`, FMI 3.0
+    /// `providesDirectionalDerivatives` and `providesAdjointDerivatives`).
+    pub provides_directional_derivatives: bool,
 }
 
 impl Default for Capabilities {
@@ -236,6 +252,7 @@ impl Default for Capabilities {
             can_handle_variable_communication_step_size: true,
             can_get_and_set_fmu_state: true,
             can_serialize_fmu_state: true,
+            provides_directional_derivatives: false,
         }
     }
 }
@@ -308,6 +325,14 @@ impl ModelDescription {
         vr
     }
 
+    /// Adds dependencies to the output or derivative `vr` (knowns declared after it, such as
+    /// states that come later in the table).
+    pub fn depends_also(&mut self, vr: u32, knowns: &[u32]) {
+        if let Some(v) = self.variables.get_mut(vr as usize) {
+            v.depends_on.get_or_insert_with(Vec::new).extend(knowns);
+        }
+    }
+
     pub fn variables(&self) -> &[ScalarVariable] {
         &self.variables
     }
@@ -323,6 +348,26 @@ impl ModelDescription {
 
     /// The continuous states and their derivatives, `(state, derivative)` value references,
     /// in the order of the state vector of Model Exchange (the order of the derivatives).
+    /// The knowns an output or a derivative depends on, in value-reference order, each with
+    /// whether it enters with a constant factor: the declared ones, and for a state output the
+    /// state itself (constant). `None`: not declared, so it may depend on every known.
+    pub fn dependencies(&self, v: &ScalarVariable) -> Option<Vec<(u32, bool)>> {
+        let mut deps: Vec<(u32, bool)> = v
+            .depends_on
+            .as_ref()?
+            .iter()
+            .map(|d| (*d, v.constant_in.contains(d)))
+            .collect();
+        let vr = v.value_reference;
+        let is_state = self.variables.iter().any(|w| w.derivative_of == Some(vr));
+        if v.causality == Causality::Output && is_state && !deps.iter().any(|(d, _)| *d == vr) {
+            deps.push((vr, true));
+        }
+        deps.sort_unstable();
+        deps.dedup();
+        Some(deps)
+    }
+
     /// The event indicators, in value-reference order (the order of `fmi2GetEventIndicators`).
     pub fn event_indicators(&self) -> Vec<u32> {
         self.variables
@@ -446,13 +491,14 @@ impl ModelDescription {
                 for d in deps {
                     match self.variable(*d) {
                         Some(i) if i.causality == Causality::Input => {}
-                        Some(_) if derivative && is_state(*d) => {}
+                        Some(_) if is_state(*d) => {}
                         _ => {
-                            return Err(ctx(
-                                "depends on something that is not an input (or a state)",
-                            ))
+                            return Err(ctx("depends on something that is not an input or a state"))
                         }
                     }
+                }
+                if v.constant_in.iter().any(|c| !deps.contains(c)) {
+                    return Err(ctx("a constant dependency is not among its dependencies"));
                 }
             }
         }

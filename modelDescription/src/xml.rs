@@ -96,13 +96,32 @@ pub(crate) fn structure(md: &ModelDescription) -> Structure<'_> {
     }
 }
 
-/// `index` and `dependencies` of one ModelStructure `Unknown`.
-fn unknown(v: &ScalarVariable) -> Vec<(&'static str, String)> {
-    let mut attrs = vec![("index", index_of(v))];
-    if let Some(deps) = &v.depends_on {
-        let list: Vec<String> = deps.iter().map(|d| (d + 1).to_string()).collect();
-        attrs.push(("dependencies", list.join(" ")));
+/// `dependencies` and `dependenciesKind` of one ModelStructure unknown, the knowns written
+/// by `name` (FMI 2.0: indices; FMI 3.0: value references). Nothing when not declared.
+pub(crate) fn dependency_attributes(
+    md: &ModelDescription,
+    v: &ScalarVariable,
+    name: impl Fn(u32) -> String,
+) -> Vec<(&'static str, String)> {
+    let Some(deps) = md.dependencies(v) else {
+        return Vec::new();
+    };
+    let list: Vec<String> = deps.iter().map(|(d, _)| name(*d)).collect();
+    let kinds: Vec<&str> = deps
+        .iter()
+        .map(|(_, c)| if *c { "constant" } else { "dependent" })
+        .collect();
+    let mut attrs = vec![("dependencies", list.join(" "))];
+    if !deps.is_empty() {
+        attrs.push(("dependenciesKind", kinds.join(" ")));
     }
+    attrs
+}
+
+/// `index`, `dependencies` and `dependenciesKind` of one ModelStructure `Unknown`.
+fn unknown(md: &ModelDescription, v: &ScalarVariable) -> Vec<(&'static str, String)> {
+    let mut attrs = vec![("index", index_of(v))];
+    attrs.extend(dependency_attributes(md, v, |d| (d + 1).to_string()));
     attrs
 }
 
@@ -248,7 +267,10 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
             "canSerializeFMUstate",
             boolean(c.can_serialize_fmu_state).into(),
         ));
-        x.push(("providesDirectionalDerivative", "false".into()));
+        x.push((
+            "providesDirectionalDerivative",
+            boolean(c.provides_directional_derivatives).into(),
+        ));
     };
     if c.model_exchange {
         // XSD order: ModelExchange before CoSimulation. No event indicators or discrete
@@ -296,14 +318,14 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
     if !st.outputs.is_empty() {
         x.open("Outputs", &[]);
         for v in st.outputs {
-            x.empty("Unknown", &unknown(v));
+            x.empty("Unknown", &unknown(md, v));
         }
         x.close("Outputs");
     }
     if !st.derivatives.is_empty() {
         x.open("Derivatives", &[]);
         for v in st.derivatives {
-            x.empty("Unknown", &unknown(v));
+            x.empty("Unknown", &unknown(md, v));
         }
         x.close("Derivatives");
     }
@@ -426,8 +448,38 @@ mod tests {
         let xml = md.to_xml();
         assert!(xml.contains("description=\"a &lt;test&gt; &amp; &quot;quote&quot;\""));
         assert!(xml.contains("<Unknown index=\"2\" dependencies=\"\"/>"));
-        assert!(xml.contains("<Unknown index=\"3\" dependencies=\"1\"/>"));
+        assert!(xml
+            .contains("<Unknown index=\"3\" dependencies=\"1\" dependenciesKind=\"dependent\"/>"));
         assert!(xml.contains("start=\"1e-6\""));
+    }
+
+    #[test]
+    fn a_state_output_depends_on_its_state_and_kinds_are_written() {
+        let mut md = sample();
+        md.add(
+            ScalarVariable::real("der(x)", "rate")
+                .derivative_of(1, vec![0, 1])
+                .constant_in(vec![0]),
+        );
+        md.validate().unwrap();
+        let xml = md.to_xml();
+        assert!(
+            xml.contains("<Unknown index=\"2\" dependencies=\"2\" dependenciesKind=\"constant\"/>")
+        );
+        assert!(xml.contains(
+            "<Unknown index=\"6\" dependencies=\"1 2\" dependenciesKind=\"constant dependent\"/>"
+        ));
+        let xml3 = md.to_xml3();
+        assert!(xml3.contains(
+            "<Output valueReference=\"1\" dependencies=\"1\" dependenciesKind=\"constant\"/>"
+        ));
+        // A constant kind must be one of the dependencies.
+        md.add(
+            ScalarVariable::real("z", "")
+                .output(vec![])
+                .constant_in(vec![0]),
+        );
+        assert!(md.validate().is_err());
     }
 
     #[test]

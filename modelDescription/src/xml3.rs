@@ -3,18 +3,18 @@
 //! attributes, the independent variable `time`, value references (not indices) in
 //! `derivative` and ModelStructure, and the interface elements' attribute names.
 
-use crate::xml::{boolean, shared_elements, structure, value_attributes, variable_attributes, Xml};
+use crate::xml::{
+    boolean, dependency_attributes, shared_elements, structure, value_attributes,
+    variable_attributes, Xml,
+};
 use crate::{BaseType, ModelDescription, ScalarVariable, Value};
 use quick_xml::events::{BytesDecl, Event};
 use quick_xml::Writer;
 
-/// ModelStructure's `valueReference` and `dependencies` of one unknown.
-fn unknown(v: &ScalarVariable) -> Vec<(&'static str, String)> {
+/// ModelStructure's `valueReference`, `dependencies` and `dependenciesKind` of one unknown.
+fn unknown(md: &ModelDescription, v: &ScalarVariable) -> Vec<(&'static str, String)> {
     let mut attrs = vec![("valueReference", v.value_reference.to_string())];
-    if let Some(deps) = &v.depends_on {
-        let list: Vec<String> = deps.iter().map(u32::to_string).collect();
-        attrs.push(("dependencies", list.join(" ")));
-    }
+    attrs.extend(dependency_attributes(md, v, |d| d.to_string()));
     attrs
 }
 
@@ -46,8 +46,9 @@ pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
             "canSerializeFMUState",
             boolean(c.can_serialize_fmu_state).into(),
         ));
-        x.push(("providesDirectionalDerivatives", "false".into()));
-        x.push(("providesAdjointDerivatives", "false".into()));
+        let derivatives = boolean(c.provides_directional_derivatives);
+        x.push(("providesDirectionalDerivatives", derivatives.into()));
+        x.push(("providesAdjointDerivatives", derivatives.into()));
     };
     if c.model_exchange {
         // No event indicators and no discrete states: fmi3CompletedIntegratorStep has
@@ -111,10 +112,10 @@ pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
     let st = structure(md);
     x.open("ModelStructure", &[]);
     for v in st.outputs {
-        x.empty("Output", &unknown(v));
+        x.empty("Output", &unknown(md, v));
     }
     for v in st.derivatives {
-        x.empty("ContinuousStateDerivative", &unknown(v));
+        x.empty("ContinuousStateDerivative", &unknown(md, v));
     }
     for v in st.initial_unknowns {
         x.empty(

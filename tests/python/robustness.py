@@ -95,6 +95,7 @@ class Fmu:
         L.fmi2CompletedIntegratorStep.argtypes = [C.c_void_p, C.c_int, C.POINTER(C.c_int), C.POINTER(C.c_int)]
         self.nx = sum(1 for sv in root.iter("ScalarVariable") if sv[0].get("derivative") is not None)
         self.nz = int(root.get("numberOfEventIndicators", "0"))
+        self.derivatives = root.find("CoSimulation").get("providesDirectionalDerivative") == "true"
         self.callbacks = fmi2CallbackFunctions()
         self.callbacks.logger = C.cast(logger, fmi2CallbackLoggerTYPE)
         self.callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(0)
@@ -806,9 +807,37 @@ def cases(f):
         c = f.ready()
         expect(f.call("fmi2CancelStep", c), ERROR, "cancel a synchronous step")
         expect(f.call("fmi2EnterEventMode", c), ERROR, "Model Exchange")
-        expect(f.call("fmi2GetDirectionalDerivative", c, None, 0, None, 0, None, None), ERROR, "directional derivatives")
+        if not f.derivatives:
+            expect(f.call("fmi2GetDirectionalDerivative", c, None, 0, None, 0, None, None), ERROR,
+                   "directional derivatives")
         t = C.c_double()
         expect(f.call("fmi2GetRealStatus", c, 2, C.byref(t)), OK, "last successful time")
+
+    @add("directional_derivatives")
+    def _():
+        if not f.derivatives:
+            return
+        c = f.ready()
+        U, D = C.c_uint * 1, C.c_double * 1
+        out = next((v for v in f.vars if v["causality"] == "output" and v["type"] == "Real"), None)
+        known = next((v for v in f.vars if v["causality"] == "input" and v["type"] == "Real"), None)
+        param = next((v for v in f.vars if v["causality"] == "parameter" and v["type"] == "Real"), None)
+        call = lambda u, nu, k, nk, s, o: f.call("fmi2GetDirectionalDerivative", c, u, nu, k, nk, s, o)  # noqa: E731
+        expect(call(None, 0, None, 0, None, None), OK, "an empty request")
+        expect(call(None, 1, None, 0, None, D()), ERROR, "NULL unknowns with a count")
+        expect(call(U(out["vr"]), 1, None, 1, D(1.0), D()), ERROR, "NULL knowns with a count")
+        expect(call(U(out["vr"]), 1, U(10 ** 6), 1, D(1.0), D()), ERROR, "an unknown known")
+        expect(call(U(10 ** 6), 1, U(out["vr"]), 1, D(1.0), D()), ERROR, "an unknown unknown")
+        if param is not None:
+            expect(call(U(out["vr"]), 1, U(param["vr"]), 1, D(1.0), D()), ERROR, "a parameter as known")
+        if known is not None:
+            expect(call(U(known["vr"]), 1, U(known["vr"]), 1, D(1.0), D()), ERROR, "an input as unknown")
+            expect(call(U(out["vr"]), 1, U(known["vr"]), 1, D(float("nan")), D()), ERROR, "a NaN seed")
+            expect(call(U(out["vr"]), 1, U(known["vr"]), 1, D(1.0), None), ERROR, "a NULL result")
+            expect(call(U(out["vr"]), 1, U(known["vr"]), 1, D(1.0), D()), OK, "a good request")
+        f.lib.fmi2Terminate(c)
+        expect(call(None, 0, None, 0, None, None), OK, "terminated: still answers")
+        f.lib.fmi2FreeInstance(c)
 
     @add("many_instances")
     def _():

@@ -51,6 +51,7 @@ class Fmu3:
                       "min": v.get("min"), "max": v.get("max")}
                      for v in root.find("ModelVariables")]
         self.nx = len(root.find("ModelStructure").findall("ContinuousStateDerivative"))
+        self.derivatives = root.find("CoSimulation").get("providesDirectionalDerivatives") == "true"
         self.lib = C.CDLL(f"{self.dir}/binaries/x86_64-linux/{self.ident}.so")
         self.res = (self.dir + "/resources/").encode()
         L = self.lib
@@ -91,6 +92,7 @@ class Fmu3:
         L.fmi3DeserializeFMUState.argtypes = [P, C.POINTER(C.c_uint8), S, C.POINTER(P)]
         L.fmi3SetDebugLogging.argtypes = [P, B, S, C.POINTER(C.c_char_p)]
         L.fmi3GetDirectionalDerivative.argtypes = [P, PU, S, PU, S, PD, S, PD, S]
+        L.fmi3GetAdjointDerivative.argtypes = [P, PU, S, PU, S, PD, S, PD, S]
 
     def call(self, name, *args):
         status = getattr(self.lib, name)(*args)
@@ -317,7 +319,24 @@ def cases(f):
         for name in ("fmi3EnterConfigurationMode", "fmi3EnterStepMode", "fmi3EvaluateDiscreteStates"):
             expect(f.call(name, c), ERROR, name)
         expect(f.call("fmi3GetClock", c, (U * 1)(0), 1, (B * 1)()), ERROR, "clocks")
-        expect(f.call("fmi3GetDirectionalDerivative", c, None, 0, None, 0, None, 0, None, 0), ERROR, "derivatives")
+        if f.derivatives:
+            out = next(v for v in f.vars if v["causality"] == "output" and v["type"] == "Float64")
+            known = next((v for v in f.vars if v["causality"] == "input" and v["type"] == "Float64"), None)
+            d = lambda *x: (C.c_double * len(x))(*x)  # noqa: E731
+            u = lambda *x: (U * len(x))(*x)  # noqa: E731
+            for name in ("fmi3GetDirectionalDerivative", "fmi3GetAdjointDerivative"):
+                expect(f.call(name, c, None, 0, None, 0, None, 0, None, 0), OK, f"{name}: empty")
+                expect(f.call(name, c, None, 1, None, 0, None, 0, None, 0), ERROR, f"{name}: NULL unknowns")
+                if known is not None:
+                    ku = u(known["vr"])
+                    expect(f.call(name, c, u(out["vr"]), 1, ku, 1, d(1.0), 2, d(0.0), 1), ERROR,
+                           f"{name}: a wrong nSeed")
+                    expect(f.call(name, c, u(out["vr"]), 1, ku, 1, d(float("inf")), 1, d(0.0), 1), ERROR,
+                           f"{name}: an infinite seed")
+                    expect(f.call(name, c, u(out["vr"]), 1, ku, 1, d(1.0), 1, d(0.0), 1), OK, f"{name}: good")
+        else:
+            expect(f.call("fmi3GetDirectionalDerivative", c, None, 0, None, 0, None, 0, None, 0), ERROR,
+                   "derivatives")
         expect(f.call("fmi3GetNumberOfContinuousStates", c, None), ERROR, "NULL count")
         n = S()
         expect(f.call("fmi3GetNumberOfContinuousStates", c, C.byref(n)), OK, "state count")

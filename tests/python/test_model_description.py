@@ -89,18 +89,25 @@ def test_fmi2_rules_hold_in_every_description():
         listed = [int(u.get("index")) for u in root.find("ModelStructure/Outputs")]
         assert listed == outputs
         inputs = {i + 1 for i, v in enumerate(variables) if v.get("causality") == "input"}
+        states = {int(v[0].get("derivative")) for v in variables if v[0].get("derivative")}
         for u in root.find("ModelStructure/Outputs"):
             deps = u.get("dependencies")
             assert deps is not None, "dependencies are declared exactly, never left open"
-            assert {int(d) for d in deps.split()} <= inputs, "outputs depend on inputs only"
+            listed = [int(d) for d in deps.split()]
+            assert set(listed) <= inputs | states, "outputs depend on inputs and states only"
+            assert listed == sorted(listed), "dependencies in index order"
+            kinds = (u.get("dependenciesKind") or "").split()
+            assert len(kinds) == len(listed) and set(kinds) <= {"dependent", "constant"}
+            out = variables[int(u.get("index")) - 1].get("name")
+            if int(u.get("index")) in states:
+                assert int(u.get("index")) in listed, f"{out} is a state: it depends on itself"
             if name in PLANTS:
                 # Only the accelerometer reads the torque directly (docs/model-notes.md).
-                out = variables[int(u.get("index")) - 1].get("name")
                 torques = {i + 1 for i, v in enumerate(variables) if v.get("name").endswith(".torque")}
                 if out.startswith("tip.acceleration."):
-                    assert {int(d) for d in deps.split()} == torques, out
+                    assert torques <= set(listed), out
                 else:
-                    assert deps == "", f"{out} does not depend on the torque"
+                    assert not torques & set(listed), f"{out} does not depend on the torque"
         # Model Exchange: every derivative names a continuous state with a start value, is
         # listed under Derivatives in order, and is an initial unknown.
         me = root.find("ModelExchange")

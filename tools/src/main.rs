@@ -4,6 +4,7 @@ mod animate;
 mod bench;
 mod design;
 mod ei_robustness;
+mod linearize;
 mod package;
 mod plot;
 mod reproduce;
@@ -221,6 +222,9 @@ enum Cmd {
     Animate(animate::Options),
     /// Design the outer-loop gain K of Khorrami & Zheng (output-feedback LQ, Eqs. 39-47).
     DesignOuterLoop(design::Options),
+    /// Linearise a Model Exchange FMU about an operating point: A, B, C, D as JSON (its exact
+    /// directional derivatives), its modes on stdout, a Bode plot with --bode.
+    Linearize(linearize::Options),
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -289,6 +293,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Cmd::Run(args) => run_system(*args),
         Cmd::DesignOuterLoop(options) => design::run(options),
+        Cmd::Linearize(options) => linearize::run(options),
         Cmd::Cache { what } => cache(what),
         Cmd::Animate(options) => animate::run(&options),
         Cmd::Modes { arm, config } => modes(&arm, config),

@@ -11,6 +11,7 @@
 //! held over a step, so `do_step` uses the exact solution of the linear ODE:
 //! `i(t+h) = i_inf + (i - i_inf) exp(-R h / L)`, `i_inf = (V - k n w) / R`.
 
+use fmu_export::derivatives::{DualValues, Real, Variables};
 use fmu_export::{FmuModel, InstantiateContext, ModelDescription, Values};
 
 fmu_export::variables! {
@@ -22,7 +23,7 @@ fmu_export::variables! {
         current = real("current", "Armature current; its start value is the initial state")
             .state_output(0.0).unit("A"),
         torque = real("shaft.torque", "Torque on the load shaft (wire it to the joint torque)")
-            .output(vec![]).unit("N.m"),
+            .output(vec![current]).unit("N.m"),
         resistance = real("R", "Armature resistance").fixed(1.0).unit("Ohm").positive(),
         inductance = real("L", "Armature inductance").fixed(0.01).unit("H").positive(),
         k = real("k", "Torque constant (= back-EMF constant)").fixed(0.05).unit("N.m/A").positive(),
@@ -47,24 +48,43 @@ impl DcMotor {
             "DcMotor",
             "DC motor with gearbox and current-limited driver: voltage in, shaft torque out",
         );
+        // The equations below are written over any `Real`: exact derivatives for free.
+        md.capabilities.provides_directional_derivatives = true;
         let v = Motor::declare(&mut md);
         (md, v)
     }
 
-    /// `(i_inf, R / L)` of the current ODE with the inputs held.
-    fn lag(&self, values: &Values) -> (f64, f64) {
-        let v = &self.v;
-        let (r, l) = (values.real(v.resistance), values.real(v.inductance));
-        let back_emf = values.real(v.k) * values.real(v.ratio) * values.real(v.rate);
-        ((values.real(v.voltage) - back_emf) / r, r / l)
+    /// `(i_inf, R / L)` of the current ODE with the inputs held, in any scalar (`f64` to
+    /// simulate, dual numbers for derivatives). Parameters are read without derivative.
+    fn lag<T: Real>(&self, x: &impl Variables<T>) -> (T, f64) {
+        let (v, p) = (&self.v, x.values());
+        let (r, l) = (p.real(v.resistance), p.real(v.inductance));
+        let back_emf = x.real(v.rate) * (p.real(v.k) * p.real(v.ratio));
+        ((x.real(v.voltage) - back_emf) / r, r / l)
     }
 
-    fn write_torque(&self, values: &mut Values) {
-        let v = &self.v;
-        let limit = values.real(v.limit);
-        let i = values.real(v.current).clamp(-limit, limit);
-        let tau = values.real(v.efficiency) * values.real(v.ratio) * values.real(v.k) * i;
-        values.set_real(v.torque, tau);
+    /// The shaft torque from the current, limited by the driver.
+    fn write_torque<T: Real>(&self, x: &mut impl Variables<T>) {
+        let (v, p) = (&self.v, x.values());
+        let limit = p.real(v.limit);
+        let gain = p.real(v.efficiency) * p.real(v.ratio) * p.real(v.k);
+        let i = x.real(v.current);
+        // Beyond the limit the torque no longer follows the current.
+        let i = if i.re() > limit {
+            T::from_f64(limit)
+        } else if i.re() < -limit {
+            T::from_f64(-limit)
+        } else {
+            i
+        };
+        x.set_real(v.torque, i * gain);
+    }
+
+    /// `der(current)`, in any scalar.
+    fn write_derivative<T: Real>(&self, x: &mut impl Variables<T>) {
+        let (i_inf, rate) = self.lag(x);
+        let i = x.real(self.v.current);
+        x.set_real(self.v.der_current, (i_inf - i) * rate);
     }
 }
 
@@ -95,10 +115,16 @@ impl FmuModel for DcMotor {
     }
 
     fn derivatives(&mut self, values: &mut Values, _time: f64) -> fmu_export::Result {
-        let (i_inf, rate) = self.lag(values);
-        let i = values.real(self.v.current);
-        values.set_real(self.v.der_current, rate * (i_inf - i));
+        self.write_derivative(values);
         Ok(())
+    }
+
+    /// The same equations over dual numbers: the default directional derivative
+    /// differentiates them.
+    fn dual_equations(&mut self, x: &mut DualValues, _time: f64) -> fmu_export::Result<bool> {
+        self.write_torque(x);
+        self.write_derivative(x);
+        Ok(true)
     }
 
     fn do_step(&mut self, values: &mut Values, _time: f64, h: f64) -> fmu_export::Result {

@@ -5,6 +5,7 @@
 use crate::arm::{Arm, ArmRhs, JointFriction, Workspace};
 use crate::config::{ArmConfig, RESOURCE_FILE};
 use crate::stops::{self, Contact, JointStop, StopRhs, Stops};
+use fmu_export::derivatives::{Dual64, DualValues, Variables};
 use fmu_export::{FmuModel, InstantiateContext, Values};
 use model_description::ModelDescription;
 use nalgebra::DVector;
@@ -17,8 +18,6 @@ use variables::{table, Vrs, METHOD_DOPRI5, METHOD_RK4, METHOD_ROSENBROCK};
 /// Value references of one link's variables, gathered from the table's entries.
 #[derive(Clone, Debug)]
 struct LinkVrs {
-    mode_q: Vec<u32>,
-    mode_rate: Vec<u32>,
     frequency: Vec<u32>,
     tip_x: u32,
     tip_y: u32,
@@ -30,8 +29,6 @@ impl LinkVrs {
     fn all(vrs: &Vrs) -> Vec<LinkVrs> {
         (0..vrs.tips.len())
             .map(|k| LinkVrs {
-                mode_q: vrs.modes[k].0.clone(),
-                mode_rate: vrs.modes[k].1.clone(),
                 frequency: vrs.frequency[k].clone(),
                 tip_x: vrs.tips[k].0,
                 tip_y: vrs.tips[k].1,
@@ -90,14 +87,7 @@ impl PlantFmu {
     pub fn from_config(config: ArmConfig) -> Self {
         let (md, vrs) = table(&config);
         let links = LinkVrs::all(&vrs);
-        let state_vrs = vrs
-            .angle
-            .iter()
-            .chain(links.iter().flat_map(|l| &l.mode_q))
-            .chain(&vrs.rate)
-            .chain(links.iter().flat_map(|l| &l.mode_rate))
-            .copied()
-            .collect();
+        let state_vrs = [&vrs.state.0[..], &vrs.state.1].concat();
         let mut derived = vec![false; md.variables().len()];
         for l in &links {
             derived[l.tip_x as usize] = true;
@@ -288,8 +278,10 @@ impl PlantFmu {
         let n = arm.ndof();
         let q = y.rows(0, n).into_owned();
         let qd = y.rows(n, n).into_owned();
-        let mut qdd = DVector::zeros(n);
-        arm.accelerations(q.as_slice(), qd.as_slice(), u, ws, qdd.as_mut_slice())?;
+        // The accelerations of the state derivative: with joint friction, if any.
+        let mut dy = vec![0.0; 2 * n];
+        arm.first_order(y.as_slice(), u, &self.friction, ws, &mut dy)?;
+        let qdd = DVector::from_column_slice(&dy[n..]);
         let (at, an) = arm.tip_acceleration(&qdd, ws);
         let (ek, ep) = arm.energies(&q, &qd, ws);
         let kin = arm.kinematics(&q, &qd);
@@ -474,6 +466,55 @@ impl FmuModel for PlantFmu {
         self.derived_stale = true;
         self.indicators_stale = self.stops.active();
         Ok(())
+    }
+
+    /// The outputs and `der(x)` over dual numbers (the default directional derivative
+    /// differentiates them): the same equations as [`PlantFmu::derivatives`] and the outputs.
+    fn dual_equations(&mut self, x: &mut DualValues, _time: f64) -> fmu_export::Result<bool> {
+        if self.arm.is_none() {
+            self.build_arm(x.values())?;
+        }
+        if let Some(j) = self.stops.contact.iter().position(|c| *c != Contact::Free) {
+            // Resting on a stop, the joint is held by a contact torque: another right-hand
+            // side, which is not differentiated.
+            return Err(fmu_export::Error::discard(format!(
+                "no directional derivatives while joint {} rests on its end stop",
+                j + 1
+            )));
+        }
+        let (arm, _) = self.arm.as_ref().expect("arm built");
+        let vrs = &self.vrs;
+        let y: Vec<Dual64> = self.state_vrs.iter().map(|r| x.real(*r)).collect();
+        let u: Vec<Dual64> = vrs.torque.iter().map(|r| x.real(*r)).collect();
+        let mut ws = Workspace::<Dual64>::of(arm);
+        let mut dy = vec![Dual64::from_re(0.0); y.len()];
+        arm.first_order(&y, &u, &self.friction, &mut ws, &mut dy)?;
+        for (r, d) in vrs.der.iter().zip(&dy) {
+            x.set_real(*r, *d);
+        }
+        let n = arm.ndof();
+        let (q, qd) = y.split_at(n);
+        let (tips, deflection) = arm.kinematics_of(q, qd);
+        let moments = arm.root_moments_of(q);
+        for (k, l) in self.links.iter().enumerate() {
+            x.set_real(l.tip_x, tips[k].0);
+            x.set_real(l.tip_y, tips[k].1);
+            if let Some((d, dr)) = l.deflection {
+                x.set_real(d, deflection[k].0);
+                x.set_real(dr, deflection[k].1);
+            }
+            if let Some(m) = l.root_moment {
+                x.set_real(m, moments[k]);
+            }
+        }
+        // `first_order` left B(q) and the tip's Jacobian in `ws`.
+        let (at, an) = arm.tip_acceleration_of(&dy[n..], &ws);
+        let (ek, ep) = arm.energies_of(q, qd, &ws);
+        x.set_real(vrs.acc_tangential, at);
+        x.set_real(vrs.acc_normal, an);
+        x.set_real(vrs.kinetic, ek);
+        x.set_real(vrs.potential, ep);
+        Ok(true)
     }
 
     /// Where each joint stands with respect to its stops.

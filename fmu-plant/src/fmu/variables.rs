@@ -13,8 +13,8 @@ pub(super) const METHOD_DOPRI5: i32 = 2;
 pub(super) const METHOD_ROSENBROCK: i32 = 3;
 
 /// `der(x)` of every state `x` of the state vector `[q; q']` (joint angles, modal coordinates
-/// link by link, then their rates), in its order: `q'` depends on the rates, `q''` on every
-/// state and the torques.
+/// link by link, then their rates), in its order: `q'` is the rates (a constant factor),
+/// `q''` depends on every state and the torques.
 fn derivatives(
     md: &mut ModelDescription,
     (q, qd): (&[u32], &[u32]),
@@ -34,16 +34,26 @@ fn derivatives(
             (false, true) => "rad/s2",
             (false, false) => "m/s2",
         };
-        let deps = if first { vec![qd[k]] } else { all.clone() };
         let v = ScalarVariable::real(
             &format!("der({name})"),
             &format!("Time derivative of {name}"),
-        )
-        .derivative_of(state, deps)
-        .unit(unit);
-        der.push(md.add(v));
+        );
+        let v = if first {
+            v.derivative_of(state, vec![qd[k]]).constant_in(vec![qd[k]])
+        } else {
+            v.derivative_of(state, all.clone())
+        };
+        der.push(md.add(v.unit(unit)));
     }
     der
+}
+
+/// What the tip of link `i` (1-based) depends on: the joint angles and modal coordinates of
+/// links 1 to `i` (a link's deflection turns the links after it).
+fn tip_dependencies(angle: &[u32], modes: &[(Vec<u32>, Vec<u32>)], i: usize) -> Vec<u32> {
+    let mut d: Vec<u32> = angle[..i].to_vec();
+    d.extend(modes[..i].iter().flat_map(|m| m.0.iter().copied()));
+    d
 }
 
 /// A tip's x, y and, for a flexible link, its deflection and deflection rate.
@@ -82,31 +92,39 @@ fmu_export::variables! {
         /// Per link: tip x, y and, for a flexible link, the tip deflection and its rate.
         tips: Vec<Tip>[c.links.len()] = |i| (
             real(&format!("link[{i}].tip.x"), &format!("x of the tip of link {i} in the base frame"))
-                .output(vec![]).unit("m"),
+                .output(tip_dependencies(&angle, &modes, i)).unit("m"),
             real(&format!("link[{i}].tip.y"), &format!("y of the tip of link {i} in the base frame"))
-                .output(vec![]).unit("m"),
+                .output(tip_dependencies(&angle, &modes, i)).unit("m"),
             (modes_of(c, i) > 0).then(|| (
                 real(&format!("link[{i}].tip.deflection"), &format!("Tip deflection w(L) of link {i} in its own frame"))
-                    .output(vec![]).unit("m"),
+                    .output(modes[i - 1].0.clone()).unit("m"),
                 real(&format!("link[{i}].tip.deflectionRate"), &format!("Rate of the tip deflection of link {i}: the tip velocity relative to the link's base frame"))
-                    .output(vec![]).unit("m/s"),
+                    .output(modes[i - 1].1.clone()).unit("m/s"),
             )),
         ),
+        /// The states in the order of the state vector: `(q, q')`.
+        state: (Vec<u32>, Vec<u32>) = |md| (
+            angle.iter().chain(modes.iter().flat_map(|m| &m.0)).copied().collect(),
+            rate.iter().chain(modes.iter().flat_map(|m| &m.1)).copied().collect(),
+        ),
         // The accelerometer reads the acceleration at the current state with the current
-        // torque: it depends directly on the torque inputs (in both interfaces).
+        // torque: it depends directly on the torque inputs (in both interfaces), and on every
+        // state (the first joint's angle through gravity).
         acc_tangential = real(
             "tip.acceleration.tangential",
             "Acceleration of the last tip along the tip tangent, less gravity's component: what an accelerometer there reads",
-        ).output(torque.clone()).unit("m/s2"),
+        ).output([&state.0[..], &state.1, &torque].concat()).unit("m/s2"),
         acc_normal = real(
             "tip.acceleration.normal",
             "Acceleration of the last tip normal to the tip tangent, less gravity's component",
-        ).output(torque.clone()).unit("m/s2"),
-        kinetic = real("energy.kinetic", "Kinetic energy of the arm").output(vec![]).unit("J"),
+        ).output([&state.0[..], &state.1, &torque].concat()).unit("m/s2"),
+        // B(q) depends on the relative angles only: not on the first joint's.
+        kinetic = real("energy.kinetic", "Kinetic energy of the arm")
+            .output([&state.0[1..], &state.1].concat()).unit("J"),
         potential = real(
             "energy.potential",
             "Potential energy: elastic energy of the links plus, with gravity, the gravitational energy (zero with every mass at the base)",
-        ).output(vec![]).unit("J"),
+        ).output(state.0.clone()).unit("J"),
         arm: ArmParameters = |md| ArmParameters::declare(md, c, true, ""),
         max_step = real("solver.maxStep", "Largest integrator step inside fmi2DoStep")
             .tunable(1e-3).unit("s").positive(),
@@ -121,11 +139,7 @@ fmu_export::variables! {
             &format!("Natural frequency of mode {j} of link {i} (clamped at its base)"),
         ).calculated_parameter().unit("Hz")).collect::<Vec<_>>(),
         /// Model Exchange: `der(x)` of the state vector `[q; q']`, in its order.
-        der: Vec<u32> = |md| {
-            let q: Vec<u32> = angle.iter().chain(modes.iter().flat_map(|m| &m.0)).copied().collect();
-            let qd: Vec<u32> = rate.iter().chain(modes.iter().flat_map(|m| &m.1)).copied().collect();
-            derivatives(md, (&q, &qd), &torque, c.links.len())
-        },
+        der: Vec<u32> = |md| derivatives(md, (&state.0, &state.1), &torque, c.links.len()),
         /// Joint friction (off by default: the papers' arms have none): viscous, Coulomb,
         /// and the rate scale of the smoothed Coulomb friction.
         friction: Vec<(u32, u32, u32)>[c.links.len()] = |i| (
@@ -141,7 +155,7 @@ fmu_export::variables! {
         root_moment: Vec<Option<u32>>[c.links.len()] = |i| (modes_of(c, i) > 0).then(|| real(
             &format!("link[{i}].root.bendingMoment"),
             &format!("Bending moment EI w''(0) at the clamp of link {i}, as a strain gauge there measures (positive when the link bends towards its frame's +y)"),
-        ).output(vec![]).unit("N.m")),
+        ).output(modes[i - 1].0.clone()).unit("N.m")),
         /// Joint end stops (off by default: no limits); docs/model-notes.md, "End stops".
         limits: Vec<(u32, u32, u32, u32)>[c.links.len()] = |i| (
             boolean(&format!("joint[{i}].limit.enabled"), &format!("Whether joint {i} has end stops"))
@@ -172,6 +186,8 @@ pub(super) fn table(c: &ArmConfig) -> (ModelDescription, Vrs) {
         step_size: e.step_size,
         tolerance: None,
     });
+    // Exact derivatives of the arm's equations (forward-mode AD, docs/fmi.md).
+    md.capabilities.provides_directional_derivatives = true;
     let vrs = Vrs::declare(&mut md, c);
     (md, vrs)
 }

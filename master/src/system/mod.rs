@@ -158,26 +158,12 @@ impl System {
 
     fn set_value(&mut self, comp: usize, var: &str, v: &ParamValue) -> Result<()> {
         let c = &mut self.components[comp];
-        let info = &c.fmu.info;
-        let var = info
+        let var = c
+            .fmu
+            .info
             .variable(var)
             .ok_or(format!("{} has no variable '{var}'", c.name))?;
-        let vr = [var.value_reference];
-        match (var.base_type, v) {
-            (Some(BaseType::Real), ParamValue::Real(x)) => c.instance.set_real(&vr, &[*x]),
-            (Some(BaseType::Real), ParamValue::Integer(i)) => {
-                c.instance.set_real(&vr, &[f64::from(*i)])
-            }
-            (Some(BaseType::Integer), ParamValue::Integer(i)) => c.instance.set_integer(&vr, &[*i]),
-            (Some(BaseType::Boolean), ParamValue::Boolean(b)) => {
-                c.instance.set_boolean(&vr, &[i32::from(*b)])
-            }
-            (_, v) => Err(format!(
-                "{}.{}: cannot set a {} variable to {v:?}",
-                c.name, var.name, var.type_name
-            )
-            .into()),
-        }
+        c.instance.set_value(var, v)
     }
 
     /// Reads the sources of every link leaving `comp` into the cache.

@@ -1,0 +1,178 @@
+//! `fmi2GetDirectionalDerivative`, `fmi3GetDirectionalDerivative` and
+//! `fmi3GetAdjointDerivative`: the arguments checked against the table (unknowns of
+//! ModelStructure, knowns that are states or inputs, finite seeds), the model's exact
+//! derivatives (`FmuModel::directional_derivative`), the result checked to be finite.
+
+use super::{Instance, Outcome};
+use crate::error::Error;
+use crate::state_machine::Call;
+use crate::state_machine::Mode::InitializationMode;
+use crate::FmuModel;
+use model_description::{BaseType, Causality};
+
+/// What an unknown is, for the derivative.
+#[derive(Clone, Copy, PartialEq)]
+enum Unknown {
+    /// An output or a state derivative: the model differentiates it.
+    Computed,
+    /// A calculated parameter (an initial unknown): computed from parameters only, so its
+    /// derivative with respect to states and inputs is 0.
+    Parameter,
+    /// A state output: the state itself, derivative 1 along itself and 0 along the others.
+    State,
+}
+
+impl<M: FmuModel> Instance<M> {
+    fn derivative_unknown(&self, vr: u32) -> Outcome<Unknown> {
+        let var = self.check_vr(vr, BaseType::Real)?;
+        if self.states.iter().any(|(s, _)| *s == vr) && var.causality == Causality::Output {
+            Ok(Unknown::State)
+        } else if var.causality == Causality::Output || var.derivative_of.is_some() {
+            Ok(Unknown::Computed)
+        } else if var.causality == Causality::CalculatedParameter && self.mode == InitializationMode
+        {
+            Ok(Unknown::Parameter)
+        } else {
+            Err(Error::new(format!(
+                "'{}' is not an unknown of ModelStructure (an output or a state derivative; a \
+                 calculated parameter in initialization mode)",
+                var.name
+            )))
+        }
+    }
+
+    fn derivative_known(&self, vr: u32) -> Outcome {
+        let var = self.check_vr(vr, BaseType::Real)?;
+        let is_state = self.states.iter().any(|(s, _)| *s == vr);
+        if var.causality == Causality::Input || is_state {
+            Ok(())
+        } else {
+            Err(Error::new(format!(
+                "'{}' is not a known this FMU differentiates with respect to (a continuous \
+                 state or an input; derivatives with respect to parameters are not provided)",
+                var.name
+            )))
+        }
+    }
+
+    /// The checks every derivative call makes: the capability, the state, the references,
+    /// the seed. Returns the kind of each unknown.
+    fn check_derivative_call(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+    ) -> Outcome<Vec<Unknown>> {
+        if !self
+            .description()
+            .capabilities
+            .provides_directional_derivatives
+        {
+            return Err(Error::new("this FMU provides no directional derivatives"));
+        }
+        self.require(Call::Get)?;
+        let kinds = unknowns
+            .iter()
+            .map(|u| self.derivative_unknown(*u))
+            .collect::<Outcome<Vec<_>>>()?;
+        for k in knowns {
+            self.derivative_known(*k)?;
+        }
+        if let Some(x) = seed.iter().find(|x| !x.is_finite()) {
+            return Err(Error::new(format!("the seed holds {x}: not finite")));
+        }
+        // In initialization mode the knowns are the start values just set: the model
+        // computes from them (and builds what it needs) first.
+        if self.mode == InitializationMode && self.dirty {
+            self.recompute()?;
+        }
+        Ok(kinds)
+    }
+
+    /// `out = J seed`, `J` the Jacobian of `unknowns` over `knowns` at the current point.
+    pub(crate) fn directional_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Outcome {
+        let kinds = self.check_derivative_call(unknowns, knowns, seed)?;
+        self.forward(&kinds, unknowns, knowns, seed, out)
+    }
+
+    /// `out = J' seed` (FMI 3.0's adjoint derivative: `out` over the knowns, `seed` over the
+    /// unknowns), one forward column per known: exact, as the forward derivatives are.
+    pub(crate) fn adjoint_derivative(
+        &mut self,
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Outcome {
+        let kinds = self.check_derivative_call(unknowns, knowns, seed)?;
+        let mut unit = vec![0.0; knowns.len()];
+        let mut column = vec![0.0; unknowns.len()];
+        for (j, o) in out.iter_mut().enumerate() {
+            unit.fill(0.0);
+            unit[j] = 1.0;
+            self.forward(&kinds, unknowns, knowns, &unit, &mut column)?;
+            *o = column.iter().zip(seed).map(|(c, s)| c * s).sum();
+        }
+        Ok(())
+    }
+
+    fn forward(
+        &mut self,
+        kinds: &[Unknown],
+        unknowns: &[u32],
+        knowns: &[u32],
+        seed: &[f64],
+        out: &mut [f64],
+    ) -> Outcome {
+        out.fill(0.0);
+        let computed: Vec<u32> = unknowns
+            .iter()
+            .zip(kinds)
+            .filter(|(_, k)| **k == Unknown::Computed)
+            .map(|(u, _)| *u)
+            .collect();
+        if !computed.is_empty() && !knowns.is_empty() {
+            let mut d = vec![0.0; computed.len()];
+            self.model.directional_derivative(
+                &mut self.values,
+                (self.time, self.mode == InitializationMode),
+                (knowns, seed),
+                (&computed, &mut d),
+            )?;
+            let mut d = d.into_iter();
+            for (o, k) in out.iter_mut().zip(kinds) {
+                if *k == Unknown::Computed {
+                    *o = d.next().expect("one per computed unknown");
+                }
+            }
+        }
+        for ((o, u), k) in out.iter_mut().zip(unknowns).zip(kinds) {
+            if *k == Unknown::State {
+                *o = knowns
+                    .iter()
+                    .zip(seed)
+                    .filter(|(x, _)| *x == u)
+                    .map(|(_, s)| s)
+                    .sum();
+            }
+        }
+        if let Some((u, x)) = unknowns
+            .iter()
+            .zip(out.iter())
+            .find(|(_, x)| !x.is_finite())
+        {
+            let name = &self.description().variables()[*u as usize].name;
+            return Err(Error::new(format!(
+                "the derivative of '{name}' is {x} at t = {}: no valid value to return",
+                self.time
+            )));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,166 @@
+"""Exact directional derivatives, as FMPy's users meet them: every packaged FMU declares
+providesDirectionalDerivative, and fmi2GetDirectionalDerivative of its outputs and state
+derivatives with respect to its states and inputs equals central differences of the same FMU
+(Model Exchange in continuous-time mode, Co-Simulation in initialization mode, where states
+are start values, and after it for the inputs), at perturbed states; every dependency the
+differences find is declared in ModelStructure."""
+
+import ctypes
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Model, FMU2Slave
+
+from conftest import ALL, fmu_path
+
+RTOL = 1e-5
+
+
+def knowns_and_unknowns(md):
+    states = [d.variable.derivative for d in md.derivatives]
+    inputs = [v for v in md.modelVariables if v.causality == "input"]
+    unknowns = [u.variable for u in md.outputs] + [d.variable for d in md.derivatives]
+    return states, inputs, unknowns
+
+
+def declared(md, initialization=False):
+    """{unknown name: set of known names, or None when not declared}: ModelStructure's
+    Outputs and Derivatives, or in initialization mode its InitialUnknowns (FMI 2.0, 2.2.8)."""
+    out = {}
+    listed = md.outputs + md.derivatives
+    if initialization:
+        listed = md.initialUnknowns + [u for u in listed if u.variable not in
+                                       [i.variable for i in md.initialUnknowns]]
+    for u in listed:
+        deps = u.dependencies
+        out.setdefault(u.variable.name, None if deps is None else {d.name for d in deps})
+    return out
+
+
+def perturbed(name, rng):
+    """A value away from the start values, of the size the variable has in use."""
+    if "mode" in name or name.startswith("tipVelocity"):
+        return 0.01 * rng.uniform(-1, 1)
+    return rng.uniform(-0.8, 0.8)
+
+
+def compare(md, fmu, knowns, unknowns, set_known, label, initialization=False):
+    """Forward columns against central differences; every difference found is declared."""
+    deps = declared(md, initialization)
+    uvr = [u.valueReference for u in unknowns]
+    kvr = [k.valueReference for k in knowns]
+    exact = np.zeros((len(unknowns), len(knowns)))
+    central = np.zeros_like(exact)
+    base = {k.valueReference: fmu.getReal([k.valueReference])[0] for k in knowns}
+    for j, k in enumerate(knowns):
+        seed = [0.0] * len(knowns)
+        seed[j] = 1.0
+        exact[:, j] = fmu.getDirectionalDerivative(uvr, kvr, seed)
+        x = base[k.valueReference]
+        h = 1e-6 * max(abs(x), 1e-2)
+        set_known(k, x + h)
+        plus = np.array(fmu.getReal(uvr))
+        set_known(k, x - h)
+        minus = np.array(fmu.getReal(uvr))
+        set_known(k, x)
+        central[:, j] = (plus - minus) / (2 * h)
+    for i, u in enumerate(unknowns):
+        row = max(np.abs(exact[i]).max(), np.abs(central[i]).max(), 1e-12)
+        bad = np.abs(exact[i] - central[i]) > RTOL * row
+        assert not bad.any(), (
+            f"{label}: d {u.name} / d {[k.name for k, b in zip(knowns, bad) if b]}: "
+            f"exact {exact[i][bad]} vs central {central[i][bad]}")
+        found = {k.name for k, d in zip(knowns, central[i]) if abs(d) > 1e-8 * row}
+        if deps.get(u.name) is not None:
+            assert found <= deps[u.name], f"{label}: {u.name} depends on undeclared {found - deps[u.name]}"
+    return exact
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_model_exchange_derivatives_equal_central_differences(name):
+    path = fmu_path(name)
+    md = read_model_description(path)
+    assert md.modelExchange.providesDirectionalDerivative
+    assert md.coSimulation.providesDirectionalDerivative
+    states, inputs, unknowns = knowns_and_unknowns(md)
+    if not states and not inputs:
+        pytest.skip(f"{name} has no knowns (its outputs depend on time only)")
+    rng = np.random.default_rng(len(name))
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="d")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    while fmu.newDiscreteStates()[0]:
+        pass
+    fmu.enterContinuousTimeMode()
+    x = (ctypes.c_double * len(states))(*[perturbed(s.name, rng) for s in states])
+    if states:
+        fmu.setContinuousStates(x, len(x))
+    for u in inputs:
+        fmu.setReal([u.valueReference], [perturbed(u.name, rng)])
+    order = [s.valueReference for s in states]
+
+    def set_known(k, value):
+        if k.valueReference in order:
+            x[order.index(k.valueReference)] = value
+            fmu.setContinuousStates(x, len(x))
+        else:
+            fmu.setReal([k.valueReference], [value])
+
+    compare(md, fmu, states + inputs, unknowns, set_known, f"{name} ME")
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_co_simulation_derivatives_equal_central_differences(name):
+    path = fmu_path(name)
+    md = read_model_description(path)
+    states, inputs, unknowns = knowns_and_unknowns(md)
+    if not states and not inputs:
+        pytest.skip(f"{name} has no knowns (its outputs depend on time only)")
+    rng = np.random.default_rng(3 * len(name))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="d")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    for k in states + inputs:
+        fmu.setReal([k.valueReference], [perturbed(k.name, rng)])
+    fmu.enterInitializationMode()
+    # In initialization mode the states are start values: knowns like the inputs.
+    set_known = lambda k, value: fmu.setReal([k.valueReference], [value])  # noqa: E731
+    compare(md, fmu, states + inputs, unknowns, set_known, f"{name} CS init", initialization=True)
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, 1e-3)
+    if inputs:
+        outputs = [u.variable for u in md.outputs]
+        compare(md, fmu, inputs, outputs, set_known, f"{name} CS step")
+    fmu.terminate()
+    fmu.freeInstance()
+
+
+def test_bad_derivative_calls_are_refused_with_a_message():
+    path = fmu_path("DeLucaSicilianoArm")
+    md = read_model_description(path)
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="d")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.enterContinuousTimeMode()
+    byname = {v.name: v.valueReference for v in md.modelVariables}
+    tip, angle, length = byname["link[2].tip.x"], byname["joint[1].angle"], byname["link[1].length"]
+    # A parameter is not a known; an input is not an unknown; a NaN seed.
+    for unknowns, knowns, seed in [([tip], [length], [1.0]),
+                                   ([byname["joint[1].torque"]], [angle], [1.0]),
+                                   ([tip], [angle], [float("nan")])]:
+        with pytest.raises(Exception, match=r"status 3 \(error\)"):
+            fmu.getDirectionalDerivative(unknowns, knowns, seed)
+    # ... and the instance still answers a good call.
+    assert np.isfinite(fmu.getDirectionalDerivative([tip], [angle], [1.0])[0])
+    fmu.terminate()
+    fmu.freeInstance()

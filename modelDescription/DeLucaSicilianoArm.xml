@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{a826e825-497b-52dd-8a28-1d51cc0bb124}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
+<fmiModelDescription fmiVersion="2.0" modelName="DeLucaSicilianoArm" guid="{fc06e7e9-b5db-5446-88de-c70423f07f03}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
   <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -193,8 +193,8 @@
     <ScalarVariable name="solver.tolerance" valueReference="43" description="Relative and absolute error tolerance of the adaptive integrator" causality="parameter" variability="tunable" initial="exact">
       <Real start="1e-6" min="2.2250738585072014e-308"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.method" valueReference="44" description="Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock (ROS2, finite-difference Jacobian) for stiff arms" causality="parameter" variability="tunable" initial="exact">
-      <Integer start="1" min="1" max="3"/>
+    <ScalarVariable name="solver.method" valueReference="44" description="Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock ROS2 and 4 = RODAS3 (third order) for stiff arms, both with the exact Jacobian" causality="parameter" variability="tunable" initial="exact">
+      <Integer start="1" min="1" max="4"/>
     </ScalarVariable>
     <ScalarVariable name="link[1].mode[1].frequency" valueReference="45" description="Natural frequency of mode 1 of link 1 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>

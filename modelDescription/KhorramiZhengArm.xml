@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{c152d72e-8c70-5829-a311-515cb255e3eb}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
+<fmiModelDescription fmiVersion="2.0" modelName="KhorramiZhengArm" guid="{62950e85-09ed-5b7c-bf99-d926b5b05843}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured" numberOfEventIndicators="4">
   <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
@@ -166,8 +166,8 @@
     <ScalarVariable name="solver.tolerance" valueReference="34" description="Relative and absolute error tolerance of the adaptive integrator" causality="parameter" variability="tunable" initial="exact">
       <Real start="1e-6" min="2.2250738585072014e-308"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.method" valueReference="35" description="Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock (ROS2, finite-difference Jacobian) for stiff arms" causality="parameter" variability="tunable" initial="exact">
-      <Integer start="1" min="1" max="3"/>
+    <ScalarVariable name="solver.method" valueReference="35" description="Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock ROS2 and 4 = RODAS3 (third order) for stiff arms, both with the exact Jacobian" causality="parameter" variability="tunable" initial="exact">
+      <Integer start="1" min="1" max="4"/>
     </ScalarVariable>
     <ScalarVariable name="link[2].mode[1].frequency" valueReference="36" description="Natural frequency of mode 1 of link 2 (clamped at its base)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="Hz"/>

@@ -14,6 +14,7 @@ use crate::dense::{dot, dot_c, ldlt_in_place, ldlt_solve};
 use crate::math::{cos, sin};
 use crate::modes::{link_modes, LinkModes, TipLoad};
 use crate::scalar::Real;
+use fmu_export::derivatives::Dual64;
 use nalgebra::{DMatrix, DVector};
 
 /// Which boundary conditions the assumed modes of a flexible link satisfy.
@@ -846,15 +847,44 @@ pub struct ArmRhs<'a> {
 impl ode::Rhs for ArmRhs<'_> {
     type Error = String;
     fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
+        let (y, dy) = (y.as_slice(), dy.as_mut_slice());
         self.arm
-            .first_order(
-                y.as_slice(),
-                self.u,
-                self.friction,
-                self.ws,
-                dy.as_mut_slice(),
-            )
+            .first_order(y, self.u, self.friction, self.ws, dy)
             .map_err(|e| format!("at t = {t}: {e}"))
+    }
+
+    /// The exact Jacobian for the Rosenbrock methods: one evaluation over dual numbers per
+    /// state, seeded along it (forward-mode automatic differentiation).
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &DVector<f64>,
+        jac: &mut DMatrix<f64>,
+    ) -> Option<Result<(), String>> {
+        let m = y.len();
+        let mut ws = Workspace::<Dual64>::of(self.arm);
+        let u: Vec<Dual64> = self.u.iter().map(|x| Dual64::from_re(*x)).collect();
+        let mut yd: Vec<Dual64> = y.iter().map(|x| Dual64::from_re(*x)).collect();
+        let mut dy = vec![Dual64::from_re(0.0); m];
+        for j in 0..m {
+            yd[j].eps = 1.0;
+            let r = self
+                .arm
+                .first_order(&yd, &u, self.friction, &mut ws, &mut dy);
+            if let Err(e) = r {
+                return Some(Err(format!("at t = {t}: {e}")));
+            }
+            yd[j].eps = 0.0;
+            for (i, d) in dy.iter().enumerate() {
+                jac[(i, j)] = d.eps;
+            }
+        }
+        Some(Ok(()))
+    }
+
+    /// The torques are held: `f` does not depend on time.
+    fn autonomous(&self) -> bool {
+        true
     }
 }
 

@@ -233,3 +233,122 @@ fn resting_on_a_stop_refuses_derivatives_with_a_discard() {
     assert_eq!(e.status, fmu_export::Status::Discard, "{e}");
     assert!(e.message.contains("joint 1 rests on its end stop"), "{e}");
 }
+
+/// The right-hand side the Rosenbrock methods see: its exact Jacobian equals central
+/// differences, and with it ROS2 and RODAS3 give the results of their finite-difference
+/// Jacobians within the tolerance, evaluating `f` 2 (ROS2) and 3 (RODAS3) times per step
+/// attempt instead of n + 1 more per step (the columns and df/dt).
+#[test]
+fn the_rosenbrock_methods_use_the_exact_jacobian() {
+    use fmu_plant::arm::{Arm, ArmRhs, JointFriction, Workspace};
+    use nalgebra::{DMatrix, DVector};
+    use ode::{integrate, Method, Rhs, Solver};
+
+    /// The arm's right-hand side, counting evaluations, with or without its Jacobian.
+    struct Counted<'a> {
+        rhs: ArmRhs<'a>,
+        exact: bool,
+        evals: usize,
+    }
+    impl Rhs for Counted<'_> {
+        type Error = String;
+        fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
+            self.evals += 1;
+            self.rhs.eval(t, y, dy)
+        }
+        fn jacobian(
+            &mut self,
+            t: f64,
+            y: &DVector<f64>,
+            j: &mut DMatrix<f64>,
+        ) -> Option<Result<(), String>> {
+            if self.exact {
+                self.rhs.jacobian(t, y, j)
+            } else {
+                None
+            }
+        }
+        fn autonomous(&self) -> bool {
+            self.exact && self.rhs.autonomous()
+        }
+    }
+
+    let arm = Arm::new(&arm("DeLucaSicilianoArm").params()).unwrap();
+    let n = 2 * arm.ndof();
+    let friction = [JointFriction {
+        viscous: 0.2,
+        coulomb: 0.1,
+        velocity_scale: 0.3,
+    }; 2];
+    let u = [0.3, -0.1];
+    let y0 = DVector::from_fn(n, |i, _| {
+        if i < 2 {
+            0.4 - 0.3 * i as f64
+        } else {
+            0.002 * (i as f64).sin()
+        }
+    });
+    let mut ws = Workspace::new(&arm);
+    let mut rhs = ArmRhs {
+        arm: &arm,
+        ws: &mut ws,
+        u: &u,
+        friction: &friction,
+    };
+    let mut jac = DMatrix::zeros(n, n);
+    rhs.jacobian(0.0, &y0, &mut jac).unwrap().unwrap();
+    let (mut fp, mut fm) = (DVector::zeros(n), DVector::zeros(n));
+    for j in 0..n {
+        let h = 1e-6 * y0[j].abs().max(1e-2);
+        let (mut yp, mut ym) = (y0.clone(), y0.clone());
+        yp[j] += h;
+        ym[j] -= h;
+        rhs.eval(0.0, &yp, &mut fp).unwrap();
+        rhs.eval(0.0, &ym, &mut fm).unwrap();
+        for i in 0..n {
+            let d = (fp[i] - fm[i]) / (2.0 * h);
+            assert!(
+                (jac[(i, j)] - d).abs() <= 1e-5 * jac.row(i).amax().max(1e-9),
+                "J[{i}][{j}]"
+            );
+        }
+    }
+    for (method, stages) in [(Method::Rosenbrock, 2), (Method::Rodas3, 3)] {
+        let solver = Solver {
+            method,
+            max_step: 0.1,
+            tolerance: 1e-7,
+        };
+        let mut results = Vec::new();
+        for exact in [false, true] {
+            let mut ws = Workspace::new(&arm);
+            let rhs = ArmRhs {
+                arm: &arm,
+                ws: &mut ws,
+                u: &u,
+                friction: &friction,
+            };
+            let mut c = Counted {
+                rhs,
+                exact,
+                evals: 0,
+            };
+            let mut y = y0.clone();
+            let steps = integrate(&mut c, &mut y, 0.0, 0.5, &solver).unwrap();
+            let per_step = c.evals as f64 / steps as f64;
+            eprintln!("{method}: exact Jacobian {exact}: {steps} steps, {per_step:.2} evaluations per step");
+            // Stage evaluations per attempt, and a few rejected attempts.
+            let jacobian = if exact { 0.0 } else { (n + 1) as f64 };
+            assert!(
+                per_step >= stages as f64 + jacobian && per_step < 1.2 * stages as f64 + jacobian,
+                "{method} exact {exact}: {per_step} evaluations per step"
+            );
+            results.push(y);
+        }
+        let diff = (&results[0] - &results[1]).amax();
+        assert!(
+            diff < 1e-5,
+            "{method}: exact and difference Jacobians differ by {diff:e}"
+        );
+    }
+}

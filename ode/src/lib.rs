@@ -4,7 +4,10 @@
 //!
 //! - [`Method::Rk4`]: classical RK4 with a fixed number of sub-steps (the papers' integrator);
 //! - [`Method::Dopri5`]: Dormand-Prince 5(4) with error control (non-stiff, tight tolerances);
-//! - [`Method::Rosenbrock`]: the L-stable ROS2 (stiff: steps follow accuracy, not stiffness).
+//! - [`Method::Rosenbrock`]: the L-stable ROS2 (stiff: steps follow accuracy, not stiffness);
+//! - [`Method::Rodas3`]: the third-order L-stable RODAS3 (stiff, tight tolerances).
+//!
+//! The Rosenbrock methods use the model's exact Jacobian when its [`Rhs`] offers one.
 //!
 //! Errors are typed ([`Error`]) and name no caller's variables: a caller (an FMU, the master)
 //! adds what its user knows the settings by.
@@ -16,7 +19,7 @@ pub mod events;
 mod rk4;
 mod rosenbrock;
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector};
 use std::fmt;
 
 /// Which integrator advances the state.
@@ -26,10 +29,14 @@ pub enum Method {
     Rk4,
     /// Dormand-Prince 5(4), steps of at most `max_step`, local error below `tolerance`.
     Dopri5,
-    /// The L-stable 2-stage Rosenbrock method ROS2 (Verwer et al. 1999) with a
-    /// finite-difference Jacobian and an embedded first-order error estimate: its step follows
-    /// the accuracy asked for, not the highest eigenvalue.
+    /// The L-stable 2-stage Rosenbrock method ROS2 (Verwer et al. 1999) with the model's
+    /// Jacobian (or a finite-difference one) and an embedded first-order error estimate: its
+    /// step follows the accuracy asked for, not the highest eigenvalue.
     Rosenbrock,
+    /// RODAS3 (Sandu et al. 1997): a 4-stage, third-order, stiffly accurate L-stable
+    /// Rosenbrock method with an embedded second-order estimate, for tight tolerances on
+    /// stiff models (fewer steps than ROS2 where ROS2's second order is the limit).
+    Rodas3,
 }
 
 /// An integrator and its settings.
@@ -68,6 +75,24 @@ pub fn substeps(h: f64, max_step: f64) -> f64 {
 pub trait Rhs {
     type Error;
     fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), Self::Error>;
+
+    /// The Jacobian `df/dy` at `(t, y)` into `jac`, for the Rosenbrock methods: `None` (the
+    /// default) when the right-hand side has none, and they take forward differences (one
+    /// evaluation per state). A model with exact derivatives returns `Some`.
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _y: &DVector<f64>,
+        _jac: &mut DMatrix<f64>,
+    ) -> Option<Result<(), Self::Error>> {
+        None
+    }
+
+    /// Whether `f` does not depend on `t` (the Rosenbrock methods then skip `df/dt`, one
+    /// evaluation per step). The default assumes it may.
+    fn autonomous(&self) -> bool {
+        false
+    }
 }
 
 /// Why an integration failed. `E` is the right-hand side's own error.
@@ -103,6 +128,7 @@ impl fmt::Display for Method {
             Method::Rk4 => "RK4",
             Method::Dopri5 => "Dormand-Prince",
             Method::Rosenbrock => "Rosenbrock",
+            Method::Rodas3 => "RODAS3",
         })
     }
 }
@@ -207,6 +233,7 @@ pub fn integrate_with<F: Rhs>(
         Method::Rk4 => rk4::rk4(f, y, t0, h, needed as usize, scratch),
         Method::Dopri5 => dopri5::dopri5(f, y, t0, h, s, scratch),
         Method::Rosenbrock => rosenbrock::rosenbrock(f, y, t0, h, s),
+        Method::Rodas3 => rosenbrock::rodas3(f, y, t0, h, s),
     }
 }
 

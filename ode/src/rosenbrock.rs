@@ -1,10 +1,12 @@
-//! ROS2, the L-stable 2-stage Rosenbrock method with a finite-difference Jacobian.
+//! The Rosenbrock methods: ROS2 (2 stages, second order) and RODAS3 (4 stages, third order),
+//! both L-stable, with the model's Jacobian when it has one (else forward differences).
 
 use crate::{check_finite, rms, scale, tolerance, Error, Method, Rhs, Solver};
 use crate::{MAX_STEPS_PER_CALL, SUBSTEP_SLACK};
 use nalgebra::{DMatrix, DVector};
 
-/// `J = df/dy` at `(t, y)` by forward differences (n evaluations); `f0 = f(t, y)`.
+/// `J = df/dy` at `(t, y)`: the model's own, or by forward differences (n evaluations);
+/// `f0 = f(t, y)`.
 fn jacobian<F: Rhs>(
     f: &mut F,
     t: f64,
@@ -14,6 +16,9 @@ fn jacobian<F: Rhs>(
     yp: &mut DVector<f64>,
     fp: &mut DVector<f64>,
 ) -> Result<(), Error<F::Error>> {
+    if let Some(r) = f.jacobian(t, y, jac) {
+        return r.map_err(Error::Rhs);
+    }
     yp.copy_from(y);
     for j in 0..y.len() {
         let d = f64::EPSILON.sqrt() * y[j].abs().max(1e-3);
@@ -24,6 +29,25 @@ fn jacobian<F: Rhs>(
         }
         yp[j] = y[j];
     }
+    Ok(())
+}
+
+/// `f_t = df/dt` at `(t, y)` by a forward difference (0 for an autonomous model).
+fn time_derivative<F: Rhs>(
+    f: &mut F,
+    t: f64,
+    y: &DVector<f64>,
+    f0: &DVector<f64>,
+    ft: &mut DVector<f64>,
+) -> Result<(), Error<F::Error>> {
+    if f.autonomous() {
+        ft.fill(0.0);
+        return Ok(());
+    }
+    let dtime = f64::EPSILON.sqrt() * t.abs().max(1.0);
+    f.eval(t + dtime, y, ft)?;
+    *ft -= f0;
+    *ft /= dtime;
     Ok(())
 }
 
@@ -66,10 +90,7 @@ pub(crate) fn rosenbrock<F: Rhs>(
         }
         f.eval(t, y, &mut f0)?;
         jacobian(f, t, y, &f0, &mut jac, &mut yp, &mut fp)?;
-        let dtime = f64::EPSILON.sqrt() * t.abs().max(1.0);
-        f.eval(t + dtime, y, &mut ft)?;
-        ft -= &f0;
-        ft /= dtime;
+        time_derivative(f, t, y, &f0, &mut ft)?;
         loop {
             let last = t + dt >= t_end - SUBSTEP_SLACK * dt;
             if last {
@@ -118,6 +139,133 @@ pub(crate) fn rosenbrock<F: Rhs>(
             if dt < 1e-14 * t.abs().max(1.0) {
                 return Err(Error::StepTooSmall {
                     method: Method::Rosenbrock,
+                    t,
+                    dt,
+                });
+            }
+        }
+    }
+    Ok(steps)
+}
+
+/// RODAS3's coefficients (Sandu et al., Atmos. Environ. 31, 1997), in the form
+/// `(I/(gamma h) - J) k_i = f(t + alpha_i h, y + sum_j a_ij k_j) + sum_j c_ij / h k_j +
+/// gamma_i h f_t`, `y1 = y + sum m_i k_i`, error `sum e_i k_i`. Row `i` of `a` and `c` holds
+/// the coefficients of stages before `i`; `NEW_F[i]`: whether stage `i` evaluates `f` (else
+/// it reuses the last evaluation).
+const RODAS3_GAMMA: f64 = 0.5;
+const A: [[f64; 3]; 4] = [[0.0; 3], [0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [2.0, 0.0, 1.0]];
+const C: [[f64; 3]; 4] = [
+    [0.0; 3],
+    [4.0, 0.0, 0.0],
+    [1.0, -1.0, 0.0],
+    [1.0, -1.0, -8.0 / 3.0],
+];
+const NEW_F: [bool; 4] = [true, false, true, true];
+const M: [f64; 4] = [2.0, 0.0, 1.0, 1.0];
+const E: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+const ALPHA: [f64; 4] = [0.0, 0.0, 1.0, 1.0];
+const GAMMA: [f64; 4] = [0.5, 1.5, 0.0, 0.0];
+
+/// RODAS3 over `[t0, t0 + h]` with error control (the error estimate is second order: the
+/// step factor uses its third root).
+pub(crate) fn rodas3<F: Rhs>(
+    f: &mut F,
+    y: &mut DVector<f64>,
+    t0: f64,
+    h: f64,
+    s: &Solver,
+) -> Result<usize, Error<F::Error>> {
+    let tol = tolerance(s)?;
+    let m = y.len();
+    let t_end = t0 + h;
+    let (mut t, mut dt, mut steps) = (t0, h.min(s.max_step), 0);
+    let mut jac = DMatrix::zeros(m, m);
+    let (mut f0, mut ft, mut yp, mut fp, mut fs) = (
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+        DVector::zeros(m),
+    );
+    let mut k: Vec<DVector<f64>> = (0..4).map(|_| DVector::zeros(m)).collect();
+    if m == 0 {
+        f.eval(t0, y, &mut f0)?;
+        return Ok(1);
+    }
+    while t < t_end {
+        if steps >= MAX_STEPS_PER_CALL {
+            return Err(Error::StepLimit {
+                method: Method::Rodas3,
+                t,
+            });
+        }
+        f.eval(t, y, &mut f0)?;
+        jacobian(f, t, y, &f0, &mut jac, &mut yp, &mut fp)?;
+        time_derivative(f, t, y, &f0, &mut ft)?;
+        loop {
+            let last = t + dt >= t_end - SUBSTEP_SLACK * dt;
+            if last {
+                dt = t_end - t;
+            }
+            let w = DMatrix::identity(m, m) / (RODAS3_GAMMA * dt) - &jac;
+            let lu = w.lu();
+            fs.copy_from(&f0);
+            for i in 0..4 {
+                if i > 0 && NEW_F[i] {
+                    yp.copy_from(y);
+                    for (j, kj) in k.iter().enumerate().take(i) {
+                        if A[i][j] != 0.0 {
+                            yp.axpy(A[i][j], kj, 1.0);
+                        }
+                    }
+                    f.eval(t + ALPHA[i] * dt, &yp, &mut fs)?;
+                }
+                let mut rhs = fs.clone();
+                for (j, kj) in k.iter().enumerate().take(i) {
+                    if C[i][j] != 0.0 {
+                        rhs.axpy(C[i][j] / dt, kj, 1.0);
+                    }
+                }
+                if GAMMA[i] != 0.0 {
+                    rhs.axpy(GAMMA[i] * dt, &ft, 1.0);
+                }
+                k[i] = lu.solve(&rhs).ok_or(Error::Singular { t })?;
+            }
+            let mut err = 0.0;
+            for i in 0..m {
+                let step: f64 = (0..4).map(|j| M[j] * k[j][i]).sum();
+                let e: f64 = (0..4).map(|j| E[j] * k[j][i]).sum();
+                err += (e / scale(tol, y[i], y[i] + step)).powi(2);
+            }
+            let err = rms(err, m);
+            if !err.is_finite() {
+                return Err(Error::NonFinite {
+                    t,
+                    state: y.as_slice().to_vec(),
+                });
+            }
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 / err.cbrt()).clamp(0.2, 5.0)
+            };
+            if err <= 1.0 {
+                for (j, kj) in k.iter().enumerate() {
+                    if M[j] != 0.0 {
+                        y.axpy(M[j], kj, 1.0);
+                    }
+                }
+                check_finite(t + dt, y)?;
+                t = if last { t_end } else { t + dt };
+                steps += 1;
+                dt = (dt * factor).min(s.max_step);
+                break;
+            }
+            dt *= factor;
+            if dt < 1e-14 * t.abs().max(1.0) {
+                return Err(Error::StepTooSmall {
+                    method: Method::Rodas3,
                     t,
                     dt,
                 });

@@ -126,7 +126,12 @@ impl Rhs for Empty {
 
 #[test]
 fn every_method_works_without_states() {
-    for method in [Method::Rk4, Method::Dopri5, Method::Rosenbrock] {
+    for method in [
+        Method::Rk4,
+        Method::Dopri5,
+        Method::Rosenbrock,
+        Method::Rodas3,
+    ] {
         let mut y = DVector::zeros(0);
         let mut f = Empty(0);
         let steps = integrate(&mut f, &mut y, 0.0, 1.0, &solver(method, 0.25, 1e-8))
@@ -178,4 +183,104 @@ fn settings_and_rhs_errors_are_typed() {
         &solver(Method::Rk4, 0.5, 1e-6),
     );
     assert_eq!(e, Err(Error::Rhs("no")));
+}
+
+/// The oscillator with its exact Jacobian, autonomous: the Rosenbrock methods then evaluate
+/// `f` only for their stages.
+struct OscJ(usize);
+impl Rhs for OscJ {
+    type Error = String;
+    fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
+        Osc(0).eval(t, y, dy)?;
+        self.0 += 1;
+        Ok(())
+    }
+    fn jacobian(
+        &mut self,
+        _t: f64,
+        _y: &DVector<f64>,
+        jac: &mut nalgebra::DMatrix<f64>,
+    ) -> Option<Result<(), String>> {
+        jac.copy_from_slice(&[0.0, -1.0, 1.0, 0.0]);
+        Some(Ok(()))
+    }
+    fn autonomous(&self) -> bool {
+        true
+    }
+}
+
+/// Every step accepted at `max_step` (a tolerance nothing exceeds): the error of the fixed
+/// step at the end of [0, 1].
+fn fixed_step_error(method: Method, f: &mut impl Rhs<Error = String>, n: usize) -> f64 {
+    let mut y = DVector::from_vec(vec![1.0, 0.0]);
+    let s = solver(method, 1.0 / n as f64, 1e10);
+    integrate(f, &mut y, 0.0, 1.0, &s).unwrap();
+    (y[0] - 1f64.cos()).abs()
+}
+
+#[test]
+fn rodas3_is_third_order_and_ros2_second() {
+    for (method, order) in [(Method::Rodas3, 3.0), (Method::Rosenbrock, 2.0)] {
+        let ratio =
+            fixed_step_error(method, &mut Osc(0), 20) / fixed_step_error(method, &mut Osc(0), 40);
+        assert!(
+            (ratio.log2() - order).abs() < 0.25,
+            "{method}: order {}",
+            ratio.log2()
+        );
+        // The exact Jacobian gives the same method (to the finite differences' error).
+        let exact = fixed_step_error(method, &mut OscJ(0), 40);
+        let fd = fixed_step_error(method, &mut Osc(0), 40);
+        assert!(
+            (exact - fd).abs() < 1e-3 * fd,
+            "{method}: {exact:e} vs {fd:e}"
+        );
+    }
+}
+
+#[test]
+fn the_rosenbrock_methods_are_l_stable() {
+    // y' = lambda (y - cos t) - sin t, y = cos t: one step of 0.5 with lambda = -1e12 lands on
+    // the solution (R(inf) = 0), where an explicit method explodes.
+    struct Stiff;
+    impl Rhs for Stiff {
+        type Error = String;
+        fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
+            dy[0] = -1e12 * (y[0] - t.cos()) - t.sin();
+            Ok(())
+        }
+    }
+    for method in [Method::Rosenbrock, Method::Rodas3] {
+        let mut y = DVector::from_vec(vec![2.0]);
+        integrate(&mut Stiff, &mut y, 0.0, 0.5, &solver(method, 0.5, 1e10)).unwrap();
+        assert!((y[0] - 0.5f64.cos()).abs() < 0.1, "{method}: {}", y[0]);
+    }
+}
+
+#[test]
+fn an_exact_jacobian_saves_the_difference_evaluations() {
+    // Per accepted step of the 2-state oscillator: ROS2 evaluates f0, its second stage and,
+    // with differences, 2 Jacobian columns and df/dt; RODAS3 f0, stages 3 and 4 (+ 3).
+    for (method, exact_per_step) in [(Method::Rosenbrock, 2), (Method::Rodas3, 3)] {
+        let s = solver(method, 1e-2, 1e10);
+        let mut y = DVector::from_vec(vec![1.0, 0.0]);
+        let (mut fd, mut ex) = (Osc(0), OscJ(0));
+        let steps = integrate(&mut fd, &mut y, 0.0, 1.0, &s).unwrap();
+        let mut y = DVector::from_vec(vec![1.0, 0.0]);
+        integrate(&mut ex, &mut y, 0.0, 1.0, &s).unwrap();
+        assert_eq!(ex.0, exact_per_step * steps, "{method}");
+        assert_eq!(fd.0, (exact_per_step + 3) * steps, "{method}");
+    }
+}
+
+#[test]
+fn rodas3_meets_tight_tolerances_in_fewer_steps_than_ros2() {
+    let steps = |method: Method, tol: f64| {
+        let mut y = DVector::from_vec(vec![1.0, 0.0]);
+        let n = integrate(&mut OscJ(0), &mut y, 0.0, 10.0, &solver(method, 10.0, tol)).unwrap();
+        let err = (y[0] - 10f64.cos()).abs();
+        assert!(err < 300.0 * tol, "{method} tol {tol}: error {err:e}");
+        n
+    };
+    assert!(steps(Method::Rodas3, 1e-9) * 3 < steps(Method::Rosenbrock, 1e-9));
 }

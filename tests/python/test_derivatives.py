@@ -164,3 +164,67 @@ def test_bad_derivative_calls_are_refused_with_a_message():
     assert np.isfinite(fmu.getDirectionalDerivative([tip], [angle], [1.0])[0])
     fmu.terminate()
     fmu.freeInstance()
+
+
+def test_flexarm_linearize_writes_the_matrices_modes_and_a_bode_plot(tmp_path):
+    """`flexarm linearize` as the README runs it: the JSON's A is the FMU's Jacobian as FMPy
+    computes it by central differences (a second importer), its eigenvalues are A's, and the
+    Bode plot of the torque-to-tip-deflection path is drawn."""
+    import json
+    import subprocess
+    from conftest import ROOT
+
+    flexarm = ROOT / "target" / "release" / "flexarm"
+    path = fmu_path("DeLucaSicilianoArm")
+    out = tmp_path / "lin.json"
+    r = subprocess.run([flexarm, "linearize", path, "--set", "joint[1].angle=0.3", "--set",
+                        "joint[2].angle=0.7", "-o", out], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert "frequency [Hz]" in r.stdout and "damping" in r.stdout
+    lin = json.loads(out.read_text())
+    assert lin["jacobian"] == "directional derivatives"
+    a = np.array(lin["A"])
+    n = len(lin["states"])
+    assert a.shape == (n, n) and np.array(lin["B"]).shape == (n, len(lin["inputs"]))
+    ev = np.array([e["re"] + 1j * e["im"] for e in lin["eigenvalues"]])
+    assert np.allclose(np.sort_complex(ev), np.sort_complex(np.linalg.eigvals(a)), rtol=1e-9, atol=1e-9)
+
+    # FMPy, Model Exchange, central differences of fmi2GetDerivatives at the same point.
+    md = read_model_description(path)
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(path),
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="fd")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu.setReal([vr["joint[1].angle"], vr["joint[2].angle"]], [0.3, 0.7])
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.enterContinuousTimeMode()
+    x = (ctypes.c_double * n)()
+    fmu.getContinuousStates(x, n)
+    x0 = np.array(x[:])
+    dx = (ctypes.c_double * n)()
+    fd = np.zeros((n, n))
+    for j in range(n):
+        h = 1e-6 * max(abs(x0[j]), 1e-2)
+        cols = []
+        for s in (h, -h):
+            x[:] = list(x0 + s * (np.arange(n) == j))
+            fmu.setContinuousStates(x, n)
+            fmu.getDerivatives(dx, n)
+            cols.append(np.array(dx[:]))
+        fd[:, j] = (cols[0] - cols[1]) / (2 * h)
+    fmu.terminate()
+    fmu.freeInstance()
+    assert np.abs(a - fd).max() <= 1e-5 * np.abs(a).max()
+
+    png = tmp_path / "bode.png"
+    r = subprocess.run([flexarm, "linearize", path, "--bode", "joint[1].torque:link[2].tip.deflection",
+                        "-o", png], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # Bad requests: a clear error, exit 1.
+    for args in (["--bode", "joint[1].torque:noSuch"], ["--set", "noSuch=1"], ["--inputs", "link[1].length"]):
+        r = subprocess.run([flexarm, "linearize", path, *args, "-o", tmp_path / "x.json"],
+                           capture_output=True, text=True)
+        assert r.returncode == 1 and r.stderr.startswith("flexarm: error:"), (args, r.stderr)

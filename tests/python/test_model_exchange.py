@@ -61,15 +61,17 @@ def test_the_arm_in_model_exchange_equals_its_co_simulation(name):
 
 
 @pytest.mark.parametrize("name", PLANTS)
-def test_the_implicit_solver_agrees_with_rk4(name):
-    """solver.method = 3 (Rosenbrock ROS2, the implicit option for arms with many modes)
-    against RK4 at 0.1 ms, 5 s of the spun-up arm."""
+def test_the_implicit_solvers_agree_with_rk4(name):
+    """solver.method = 3 (ROS2) and 4 (RODAS3), the implicit options for arms with many modes,
+    both with the exact Jacobian, against RK4 at 0.1 ms, 5 s of the spun-up arm."""
     stop = 5.0
     runs = {}
-    for method, extra in ((1, {"solver.maxStep": 1e-4}), (3, {"solver.tolerance": 1e-7, "solver.maxStep": 0.01})):
+    implicit = {"solver.tolerance": 1e-7, "solver.maxStep": 0.01}
+    for method, extra in ((1, {"solver.maxStep": 1e-4}), (3, implicit), (4, implicit)):
         runs[method] = simulate_fmu(fmu_path(name), fmi_type="CoSimulation", input=torque(stop), stop_time=stop,
                                     output_interval=0.01, start_values={"solver.method": method, **extra},
                                     output=ANGLES)
-    diff = max(np.max(np.abs(runs[1][a] - runs[3][a])) for a in ANGLES)
-    print(f"{name}: |Rosenbrock - RK4| = {diff:.2e} rad")
-    assert diff < 1e-5
+    for method in (3, 4):
+        diff = max(np.max(np.abs(runs[1][a] - runs[method][a])) for a in ANGLES)
+        print(f"{name}: |method {method} - RK4| = {diff:.2e} rad")
+        assert diff < 1e-5

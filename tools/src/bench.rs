@@ -241,6 +241,119 @@ pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), Strin
     if section(5) {
         large_systems(&b)?;
     }
+    if section(6) {
+        stiff_integrators(&b)?;
+    }
+    Ok(())
+}
+
+/// The arm's right-hand side with or without its exact Jacobian, counting evaluations.
+struct Counted<'a> {
+    rhs: ArmRhs<'a>,
+    exact: bool,
+    evals: usize,
+}
+
+impl Rhs for Counted<'_> {
+    type Error = String;
+    fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
+        self.evals += 1;
+        self.rhs.eval(t, y, dy)
+    }
+    fn jacobian(
+        &mut self,
+        t: f64,
+        y: &DVector<f64>,
+        jac: &mut nalgebra::DMatrix<f64>,
+    ) -> Option<Result<(), String>> {
+        self.exact.then(|| self.rhs.jacobian(t, y, jac))?
+    }
+    fn autonomous(&self) -> bool {
+        self.exact
+    }
+}
+
+/// Section 6: what each adaptive method costs to reach 1e-8 (max error of the state after 1
+/// simulated second, against Dormand-Prince at 1e-13) on the 2-link x 8-mode arm of section
+/// 4 driven by a torque: for each method the loosest tolerance of 1e-5 ... 1e-12 that gets
+/// there, its steps, right-hand-side evaluations (the exact Jacobian's dual-number passes
+/// counted apart) and time.
+fn stiff_integrators(b: &Bench) -> Result<(), String> {
+    let short = b.short;
+    println!("\n6. adaptive integrators to 1e-8 on the 2-link x 8-mode arm (1 simulated s)");
+    let arm = Arm::new(&growth_arm(2, 8))?;
+    let n = 2 * arm.ndof();
+    let u = [0.01, 0.0];
+    let sim = if short { 0.05 } else { 1.0 };
+    let run = |method: Method,
+               exact: bool,
+               tolerance: f64|
+     -> Result<(DVector<f64>, usize, usize), String> {
+        let mut ws = Workspace::new(&arm);
+        let rhs = ArmRhs {
+            arm: &arm,
+            ws: &mut ws,
+            u: &u,
+            friction: &[],
+        };
+        let mut c = Counted {
+            rhs,
+            exact,
+            evals: 0,
+        };
+        let mut y = DVector::zeros(n);
+        let s = Solver {
+            method,
+            max_step: 0.01,
+            tolerance,
+        };
+        let steps = integrate(&mut c, &mut y, 0.0, sim, &s).map_err(|e| e.to_string())?;
+        Ok((y, steps, c.evals))
+    };
+    let (reference, _, _) = run(Method::Dopri5, false, 1e-13)?;
+    println!(
+        "  {:<24} {:>9} {:>8} {:>11} {:>10} {:>13} {:>10}",
+        "method", "tolerance", "steps", "f evals", "J passes", "per sim. s", "error"
+    );
+    let target = 1e-8;
+    let mut costs = Vec::new();
+    for (label, method, exact) in [
+        ("Dormand-Prince 5(4)", Method::Dopri5, false),
+        ("ROS2, difference J", Method::Rosenbrock, false),
+        ("ROS2, exact J", Method::Rosenbrock, true),
+        ("RODAS3, difference J", Method::Rodas3, false),
+        ("RODAS3, exact J", Method::Rodas3, true),
+    ] {
+        let mut chosen = None;
+        for k in 5..=12 {
+            let tol = 10f64.powi(-k);
+            let (y, steps, evals) = run(method, exact, tol)?;
+            let err = (&y - &reference).amax();
+            if err <= target || k == 12 {
+                chosen = Some((tol, steps, evals, err));
+                break;
+            }
+        }
+        let (tol, steps, evals, err) = chosen.expect("the loop ends with a choice");
+        let timing = measure(if short { 1 } else { 5 }, || {
+            run(method, exact, tol).expect("integration");
+        });
+        // The exact Jacobian: one dual-number pass per state per step.
+        let passes = if exact { steps * n } else { 0 };
+        println!(
+            "  {label:<24} {tol:>9.0e} {steps:>8} {evals:>11} {passes:>10} {:>10.2} ms {err:>10.1e}",
+            timing.median / sim * 1e3
+        );
+        costs.push((label, timing.median, err <= target));
+    }
+    let dp = costs[0].1;
+    for (label, t, ok) in &costs[1..] {
+        println!(
+            "  {label}: {:.2}x Dormand-Prince's time{}",
+            t / dp,
+            if *ok { "" } else { " (did not reach 1e-8)" }
+        );
+    }
     Ok(())
 }
 

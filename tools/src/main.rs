@@ -198,8 +198,8 @@ enum Cmd {
         #[arg(long)]
         short: bool,
         /// Run only these sections (1 right-hand side, 2 fmi2DoStep, 3 closed loop, 4 cost
-        /// growth, 5 building large systems); all when omitted.
-        #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=5))]
+        /// growth, 5 building large systems, 6 stiff integrators); all when omitted.
+        #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=6))]
         only: Vec<u8>,
         /// Simulated seconds of section 3's loop (default 8, 0.5 with --short): a profiler
         /// counting instructions compares two lengths to separate one step from start-up.

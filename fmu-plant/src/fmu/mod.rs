@@ -13,7 +13,7 @@ use ode::{integrate_with, Method, Rhs, Scratch, Solver};
 
 mod variables;
 
-use variables::{table, Vrs, METHOD_DOPRI5, METHOD_RK4, METHOD_ROSENBROCK};
+use variables::{table, Vrs, METHOD_DOPRI5, METHOD_RK4, METHOD_RODAS3, METHOD_ROSENBROCK};
 
 /// Value references of one link's variables, gathered from the table's entries.
 #[derive(Clone, Debug)]
@@ -130,9 +130,10 @@ impl PlantFmu {
             METHOD_RK4 => Method::Rk4,
             METHOD_DOPRI5 => Method::Dopri5,
             METHOD_ROSENBROCK => Method::Rosenbrock,
+            METHOD_RODAS3 => Method::Rodas3,
             other => {
                 return Err(format!(
-                "solver.method must be 1 (RK4), 2 (Dormand-Prince) or 3 (Rosenbrock), got {other}"
+                "solver.method must be 1 (RK4), 2 (Dormand-Prince), 3 (ROS2) or 4 (RODAS3), got {other}"
             ))
             }
         };

@@ -11,6 +11,7 @@ use model_description::{DefaultExperiment, ModelDescription, ScalarVariable};
 pub(super) const METHOD_RK4: i32 = 1;
 pub(super) const METHOD_DOPRI5: i32 = 2;
 pub(super) const METHOD_ROSENBROCK: i32 = 3;
+pub(super) const METHOD_RODAS3: i32 = 4;
 
 /// `der(x)` of every state `x` of the state vector `[q; q']` (joint angles, modal coordinates
 /// link by link, then their rates), in its order: `q'` is the rates (a constant factor),
@@ -132,8 +133,8 @@ fmu_export::variables! {
             .tunable(1e-6).positive(),
         method = integer(
             "solver.method",
-            "Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock (ROS2, finite-difference Jacobian) for stiff arms",
-        ).tunable(Value::Integer(METHOD_RK4)).min(1.0).max(3.0),
+            "Integrator: 1 = RK4 with fixed sub-steps of solver.maxStep, 2 = adaptive Dormand-Prince 5(4), 3 = adaptive L-stable Rosenbrock ROS2 and 4 = RODAS3 (third order) for stiff arms, both with the exact Jacobian",
+        ).tunable(Value::Integer(METHOD_RK4)).min(1.0).max(4.0),
         frequency: Vec<Vec<u32>>[c.links.len()] = |i| (1..=modes_of(c, i)).map(|j| real(
             &format!("link[{i}].mode[{j}].frequency"),
             &format!("Natural frequency of mode {j} of link {i} (clamped at its base)"),

@@ -182,34 +182,16 @@ pub fn linearize_fmu(path: &Path, opts: &Options) -> Result<Linearization> {
         .copied()
         .chain(outputs.iter().map(|v| v.value_reference))
         .collect();
-    let knowns: Vec<u32> = states
-        .iter()
-        .chain(&inputs)
-        .map(|v| v.value_reference)
-        .collect();
     let (m, p) = (inputs.len(), outputs.len());
-    let mut jac = DMatrix::zeros(unknowns.len(), knowns.len());
-    let mut col = vec![0.0; unknowns.len()];
-    for j in 0..knowns.len() {
-        match method {
-            Method::Exact => {
-                let mut seed = vec![0.0; knowns.len()];
-                seed[j] = 1.0;
-                inst.directional_derivative(&unknowns, &knowns, &seed, &mut col)?;
-            }
-            Method::CentralDifferences => {
-                let base = if j < n { x[j] } else { u0[j - n] };
-                let h = 1e-6 * base.abs().max(1.0);
-                let plus = perturbed(&mut inst, (&x, &u0, &inputs), j, base + h, &unknowns)?;
-                let minus = perturbed(&mut inst, (&x, &u0, &inputs), j, base - h, &unknowns)?;
-                perturbed(&mut inst, (&x, &u0, &inputs), j, base, &unknowns)?;
-                for (c, (a, b)) in col.iter_mut().zip(plus.iter().zip(&minus)) {
-                    *c = (a - b) / (2.0 * h);
-                }
-            }
-        }
-        jac.set_column(j, &DVector::from_column_slice(&col));
-    }
+    let input_vrs: Vec<u32> = inputs.iter().map(|v| v.value_reference).collect();
+    let state_vrs: Vec<u32> = states.iter().map(|v| v.value_reference).collect();
+    let jac = jacobian(
+        &mut inst,
+        (&state_vrs, &x),
+        (&input_vrs, &u0),
+        &unknowns,
+        method,
+    )?;
     inst.terminate()?;
     let names = |vars: &[&Variable]| vars.iter().map(|v| v.name.clone()).collect();
     Ok(Linearization {
@@ -283,30 +265,54 @@ fn advance(inst: &mut Instance, x: Vec<f64>, at: f64) -> Result<Vec<f64>> {
     Ok(y.as_slice().to_vec())
 }
 
-/// The unknowns with known `j` (a state, then the inputs) set to `value`, the others at the
-/// point.
-fn perturbed(
+/// The Jacobian of `unknowns` over the knowns, the continuous states (value references and
+/// values `x` at the point) then the `inputs` (at `u`), of one instance in continuous-time
+/// mode: its directional derivatives, or central differences of its unknowns (restored to
+/// the point afterwards).
+pub(crate) fn jacobian(
     inst: &mut Instance,
-    (x, u, inputs): (&[f64], &[f64], &[&Variable]),
-    j: usize,
-    value: f64,
+    (state_vrs, x): (&[u32], &[f64]),
+    (input_vrs, u): (&[u32], &[f64]),
     unknowns: &[u32],
-) -> Result<Vec<f64>> {
+    method: Method,
+) -> Result<DMatrix<f64>> {
     let n = x.len();
-    if j < n {
-        let mut xs = x.to_vec();
-        xs[j] = value;
-        inst.set_continuous_states(&xs)?;
-    } else {
-        inst.set_continuous_states(x)?;
-        inst.set_real(&[inputs[j - n].value_reference], &[value])?;
+    let knowns: Vec<u32> = state_vrs.iter().chain(input_vrs).copied().collect();
+    let mut jac = DMatrix::zeros(unknowns.len(), knowns.len());
+    let mut col = vec![0.0; unknowns.len()];
+    let at = |inst: &mut Instance, j: usize, value: f64| -> Result<Vec<f64>> {
+        if j < n {
+            let mut xs = x.to_vec();
+            xs[j] = value;
+            inst.set_continuous_states(&xs)?;
+        } else {
+            inst.set_real(&[input_vrs[j - n]], &[value])?;
+        }
+        let mut out = vec![0.0; unknowns.len()];
+        inst.get_real(unknowns, &mut out)?;
+        Ok(out)
+    };
+    for j in 0..knowns.len() {
+        match method {
+            Method::Exact => {
+                let mut seed = vec![0.0; knowns.len()];
+                seed[j] = 1.0;
+                inst.directional_derivative(unknowns, &knowns, &seed, &mut col)?;
+            }
+            Method::CentralDifferences => {
+                let base = if j < n { x[j] } else { u[j - n] };
+                let h = 1e-6 * base.abs().max(1.0);
+                let plus = at(inst, j, base + h)?;
+                let minus = at(inst, j, base - h)?;
+                at(inst, j, base)?;
+                for (c, (a, b)) in col.iter_mut().zip(plus.iter().zip(&minus)) {
+                    *c = (a - b) / (2.0 * h);
+                }
+            }
+        }
+        jac.set_column(j, &DVector::from_column_slice(&col));
     }
-    let mut out = vec![0.0; unknowns.len()];
-    inst.get_real(unknowns, &mut out)?;
-    if j >= n {
-        inst.set_real(&[inputs[j - n].value_reference], &[u[j - n]])?;
-    }
-    Ok(out)
+    Ok(jac)
 }
 
 impl Linearization {

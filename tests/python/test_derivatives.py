@@ -223,6 +223,15 @@ def test_flexarm_linearize_writes_the_matrices_modes_and_a_bode_plot(tmp_path):
                         "-o", png], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # A whole system, through its connections: the Khorrami loop with its outer loop is stable.
+    sys_json = tmp_path / "sys.json"
+    r = subprocess.run([flexarm, "linearize", ROOT / "scenarios" / "khorrami-fig4-outer.ssd",
+                        "--outputs", "arm.link[2].tip.deflectionRate", "-o", sys_json],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    lin = json.loads(sys_json.read_text())
+    assert len(lin["states"]) == 8 and lin["states"][0] == "arm.joint[1].angle"
+    assert max(e["re"] for e in lin["eigenvalues"]) < 0, "the closed loop is stable"
     # Bad requests: a clear error, exit 1.
     for args in (["--bode", "joint[1].torque:noSuch"], ["--set", "noSuch=1"], ["--inputs", "link[1].length"]):
         r = subprocess.run([flexarm, "linearize", path, *args, "-o", tmp_path / "x.json"],

@@ -4,20 +4,23 @@
 
 use crate::plot::{self, Panel, Series};
 use flexarm_master::linearize::{linearize_fmu, Linearization, Method, Options as At};
-use flexarm_master::ParamValue;
+use flexarm_master::system::Coupling;
+use flexarm_master::{ParamValue, RunOptions, System};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
 #[derive(clap::Args)]
 pub struct Options {
-    /// The Model Exchange FMU (.fmu or unpacked folder).
+    /// The Model Exchange FMU (.fmu or unpacked folder), or a system of them (.ssd, .ssp)
+    /// linearised as a whole through its connections.
     fmu: PathBuf,
     /// Time of the operating point: the state reached from the initial state with the inputs
     /// held (default: the initial state).
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     at: f64,
     /// Set a parameter, start value or input before initialisation: variable=value, the FMU's
-    /// own names (e.g. 'joint[1].angle=0.3'; repeatable).
+    /// own names (e.g. 'joint[1].angle=0.3'), instance.variable=value for a system
+    /// (repeatable).
     #[arg(long = "set", value_name = "VAR=VALUE")]
     set: Vec<String>,
     /// The inputs u, comma separated (default: every continuous Real input).
@@ -94,14 +97,35 @@ pub fn run(o: Options) -> Result<(), String> {
                 .ok_or(format!("--bode '{b}' is not INPUT:OUTPUT"))?,
         ),
     };
-    let at = At {
-        at: o.at,
-        sets,
-        inputs: o.inputs.clone(),
-        outputs: o.outputs.clone(),
-        finite_differences: o.finite_differences,
+    let system = o
+        .fmu
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssd") || e.eq_ignore_ascii_case("ssp"));
+    let lin = if system {
+        let mut sys =
+            System::from_file_coupled(&o.fmu, Coupling::Continuous).map_err(|e| e.to_string())?;
+        let run = RunOptions {
+            overrides: sets,
+            quiet: true,
+            ..RunOptions::default()
+        };
+        sys.linearize(
+            &run,
+            o.at,
+            (o.inputs.as_deref(), o.outputs.as_deref()),
+            o.finite_differences,
+        )
+        .map_err(|e| e.to_string())?
+    } else {
+        let at = At {
+            at: o.at,
+            sets,
+            inputs: o.inputs.clone(),
+            outputs: o.outputs.clone(),
+            finite_differences: o.finite_differences,
+        };
+        linearize_fmu(&o.fmu, &at).map_err(|e| e.to_string())?
     };
-    let lin = linearize_fmu(&o.fmu, &at).map_err(|e| e.to_string())?;
     print_modes(&o.fmu, &lin);
     let response = match &pair {
         None => None,

@@ -198,3 +198,75 @@ fn fmi3_adjoint_derivatives_are_the_transpose_of_forward_ones() {
         assert!((out[j] - want[j]).abs() <= 1e-12 * want.amax().max(1.0));
     }
 }
+
+/// The Khorrami loop (arm + InnerLoop + reference, `scenarios/khorrami-fig3-inner.ssd`)
+/// linearised as a system through its connections, at rest at the final configuration, from
+/// the outer-loop input w to the relative tip velocity: the outer-loop design's own analytic
+/// linearisation (`fmu_controller::lq::linearise`, Eqs. 39-43) to 1e-8.
+#[test]
+fn the_khorrami_loop_linearised_through_its_connections_is_the_designs() {
+    use flexarm_master::system::Coupling;
+    use flexarm_master::{RunOptions, System};
+    use fmu_controller::lq::{linearise, Scaling};
+
+    let theta_f = [30f64.to_radians(), 30f64.to_radians()];
+    let ssd = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/khorrami-fig3-inner.ssd");
+    let mut sys = System::from_file_coupled(&ssd, Coupling::Continuous).unwrap();
+    let mut overrides = Vec::new();
+    for (i, t) in theta_f.iter().enumerate() {
+        overrides.push((format!("arm.joint[{}].angle", i + 1), ParamValue::Real(*t)));
+        overrides.push((
+            format!("reference.joint[{}].start", i + 1),
+            ParamValue::Real(*t),
+        ));
+    }
+    let run = RunOptions {
+        overrides,
+        quiet: true,
+        ..RunOptions::default()
+    };
+    let inputs = [
+        "controller.joint[1].w".to_string(),
+        "controller.joint[2].w".to_string(),
+    ];
+    let outputs = ["arm.link[2].tip.deflectionRate".to_string()];
+    let lin = sys
+        .linearize(&run, 0.0, (Some(&inputs), Some(&outputs)), false)
+        .unwrap();
+
+    let plant = ArmConfig::presets()
+        .into_iter()
+        .find(|c| c.model_identifier == "KhorramiZhengArm")
+        .unwrap()
+        .params();
+    let mut nominal = plant.clone();
+    for l in &mut nominal.links {
+        l.modes = 0;
+    }
+    let design = linearise(
+        &plant,
+        &nominal,
+        &[100.0, 100.0],
+        &[20.0, 20.0],
+        &theta_f,
+        Scaling::Consistent,
+        &[0.0, 0.0],
+    )
+    .unwrap();
+    for (name, ours, theirs) in [
+        ("A", &lin.a, &design.a),
+        ("B", &lin.b, &design.b),
+        ("C", &lin.c, &design.c),
+    ] {
+        assert_eq!(ours.shape(), theirs.shape(), "{name}");
+        let rel = (ours - theirs).amax() / theirs.amax();
+        assert!(
+            rel <= 1e-8,
+            "{name}: the system's and the design's linearisations differ by {rel:e}"
+        );
+    }
+    assert!(
+        lin.d.amax() == 0.0,
+        "no feedthrough from w to the tip velocity"
+    );
+}

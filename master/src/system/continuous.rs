@@ -118,6 +118,24 @@ impl System {
         Ok(())
     }
 
+    /// Model Exchange right after initialisation at `t`: the event iteration and
+    /// continuous-time mode (for [`System::linearize`]); an FMU that asks to terminate
+    /// there is an error.
+    pub(super) fn enter_continuous(&mut self, t: f64) -> Result<()> {
+        let mut st = Continuous {
+            t,
+            x: DVector::zeros(self.state_counts.iter().sum()),
+            z: Vec::new(),
+            next_time: None,
+            last_row: Some(t),
+            rows: 1,
+        };
+        match self.start_continuous(&mut st)? {
+            After::Continue => Ok(()),
+            After::Terminated => Err("an FMU asked to terminate at initialisation".into()),
+        }
+    }
+
     /// Model Exchange after initialisation: the event iteration, continuous-time mode, the
     /// initial states and event indicators.
     fn start_continuous(&mut self, st: &mut Continuous) -> Result<After> {

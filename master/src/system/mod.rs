@@ -12,6 +12,7 @@ mod build;
 mod continuous;
 mod cosim;
 mod experiment;
+mod linearize;
 mod record;
 
 pub use record::{atomic_file, CsvWriter, Recorder, Results, DEFAULT_MAX_ROWS};
@@ -317,6 +318,16 @@ impl System {
 
     /// Runs the system, handing every recorded row to `rec` as it is taken.
     pub fn run_into(&mut self, o: &RunOptions, rec: &mut dyn Recorder) -> Result<()> {
+        self.run_until_stop(o, rec)?;
+        for c in &mut self.components {
+            c.instance.terminate()?;
+        }
+        rec.finish()
+    }
+
+    /// [`System::run_into`] without the end: the instances stay where the stop time left
+    /// them (for [`System::linearize`]).
+    fn run_until_stop(&mut self, o: &RunOptions, rec: &mut dyn Recorder) -> Result<()> {
         let first = self.components.first().map(|c| &c.fmu.info);
         let x = Experiment::resolve(o, &self.settings, first)?;
         let mut sampler = Sampler::new(self, o.outputs.as_deref())?;
@@ -333,10 +344,7 @@ impl System {
             }
         }
         progress.done(&self.name);
-        for c in &mut self.components {
-            c.instance.terminate()?;
-        }
-        rec.finish()
+        Ok(())
     }
 }
 

@@ -280,11 +280,11 @@ impl Rhs for Counted<'_> {
 /// counted apart) and time.
 fn stiff_integrators(b: &Bench) -> Result<(), String> {
     let short = b.short;
-    println!("\n6. adaptive integrators to 1e-8 on the 2-link x 8-mode arm (1 simulated s)");
+    let sim = if short { 0.05 } else { 1.0 };
+    println!("\n6. adaptive integrators to 1e-8 on the 2-link x 8-mode arm ({sim} simulated s)");
     let arm = Arm::new(&growth_arm(2, 8))?;
     let n = 2 * arm.ndof();
     let u = [0.01, 0.0];
-    let sim = if short { 0.05 } else { 1.0 };
     let run = |method: Method,
                exact: bool,
                tolerance: f64|

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test: formatting and lints, the generated files up to date, packages the FMUs,
 # the Rust unit and integration tests, then the Python suite against the packaged FMUs
-# (fmpy validate/simulate, controllers, closed loops, the master, C-ABI robustness).
+# (fmpy validate/simulate, controllers, closed loops, the master, C-ABI robustness, and the
+# documents' commands, paths, options and quoted numbers: tests/python/test_docs.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
@@ -15,8 +16,8 @@ RUSTDOCFLAGS="-D warnings" cargo doc -q --no-deps -p fmu-export -p model-descrip
 echo "== model descriptions and scenarios up to date"
 cargo run -q --release -p flexarm-tools -- xml --check
 cargo run -q --release -p flexarm-tools -- scenarios --check
-echo "== package the FMUs"
-cargo run -q --release -p flexarm-tools -- package
+echo "== package the FMUs and reproduce the papers (out/reproduce/report.md, which the README quotes)"
+cargo run -q --release -p flexarm-tools -- reproduce -q
 echo "== cargo test (the master's long run uses the packaged FMUs)"
 cargo test --workspace --release
 echo "== pytest"

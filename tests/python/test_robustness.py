@@ -63,3 +63,6 @@ def test_summary_table():
     out.mkdir(exist_ok=True)
     (out / "robustness-summary.md").write_text(table + "\n")
     assert total["crashes"] == 0 and total["hangs"] == 0 and total["failed"] == 0
+    # docs/robustness.md quotes this table: it must be this run's (a drifted quote fails).
+    doc = (ROOT / "docs" / "robustness.md").read_text()
+    assert table in doc, "docs/robustness.md's summary table is not this run's: copy out/robustness-summary.md"

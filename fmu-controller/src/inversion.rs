@@ -67,6 +67,7 @@ fmu_export::variables! {
             .tunable(c.kd[i - 1]).unit("1/s"),
         params: ArmParameters = |md| ArmParameters::declare(md, arm, true, NOMINAL),
         gravity: (u32, u32) = |md| params.declare_gravity(md, NOMINAL),
+        stiffening: Vec<Option<u32>> = |md| params.declare_stiffening(md, NOMINAL),
     }
 }
 
@@ -355,6 +356,7 @@ fmu_export::variables! {
         // that the references above stay as they were.
         der: Vec<u32> = |md| deflection_derivatives(md, &delta, &delta_rate, &reference.acceleration),
         gravity: (u32, u32) = |md| arm_params.declare_gravity(md, NOMINAL),
+        stiffening: Vec<Option<u32>> = |md| arm_params.declare_stiffening(md, NOMINAL),
     }
 }
 

@@ -12,7 +12,7 @@
 
 use crate::dense::{dot, dot_c, ldlt_in_place, ldlt_solve};
 use crate::math::{cos, sin};
-use crate::modes::{link_modes, LinkModes, TipLoad};
+use crate::modes::{geometric_stiffness, link_modes, LinkModes, TipLoad};
 use crate::scalar::Real;
 use fmu_export::derivatives::Dual64;
 use nalgebra::{DMatrix, DVector};
@@ -39,6 +39,9 @@ pub struct LinkParams {
     pub shapes: ModeShapes,
     /// Modal damping `D_jj = factor * sqrt(K_jj)`.
     pub damping_factor: f64,
+    /// The foreshortening term that stiffens the link as it spins (docs/model-notes.md,
+    /// "Geometric stiffening"); `false` is the papers' model.
+    pub geometric_stiffening: bool,
 }
 
 /// A lumped body: mass and rotary inertia about its own axis.
@@ -79,6 +82,9 @@ pub struct Link {
     /// joints up to this one and the modes of the links before it (the frame moves with
     /// nothing distal). `mass_and_bias` runs over these only.
     support: Vec<usize>,
+    /// With geometric stiffening: `G` (column-major, `modes x modes`), the link's geometric
+    /// stiffness per unit squared rate of its frame.
+    geometric: Option<Vec<f64>>,
 }
 
 impl Link {
@@ -279,7 +285,15 @@ impl Arm {
                 }
                 None => DVector::zeros(0),
             };
+            let geometric = match &modes {
+                Some(m) if lp.geometric_stiffening => {
+                    let g = geometric_stiffness(m, lp.length, rho, distal_load(p, i).mass);
+                    Some(g.as_slice().to_vec())
+                }
+                _ => None,
+            };
             links.push(Link {
+                geometric,
                 params: lp.clone(),
                 mass: rho * lp.length,
                 s1: rho * lp.length.powi(2) / 2.0,
@@ -397,6 +411,9 @@ impl Arm {
             let (at0, at1) = f.add_bias(link, om, tm, &sums, g);
             if let Some(m) = &modes {
                 f.add_modal_rows(link, (tm, ip), om, (at1, g.map_or(zero, |g| g.1)), m);
+            }
+            if let Some(g) = &link.geometric {
+                f.add_geometric(link, g, om, q);
             }
             if i == last {
                 f.tip(link, tip, sums.wl, modes.as_ref().map(|m| m.phi));
@@ -987,6 +1004,22 @@ struct Frame<'w, T: Real> {
 // product of a constant and a number is written `number * constant` (the same bits as the
 // other order for f64).
 impl<T: Real> Frame<'_, T> {
+    /// Geometric stiffening of `link` (docs/model-notes.md, "Geometric stiffening"): the
+    /// foreshortening of the bent link turning with its frame adds `-Omega^2 delta' G delta /
+    /// 2` to the kinetic energy (`Omega = a . q'`, the frame's rate); kept to first order in
+    /// the deflection, as Kane, Ryan and Banerjee's equations do, it is the force `Omega^2 G
+    /// delta` in the link's modal rows of h. (Its second-order parts, in B and the joint rows,
+    /// make B indefinite at deflections the papers' manoeuvres reach: docs/model-notes.md.)
+    fn add_geometric(&mut self, link: &Link, g: &[f64], om: T, q: &[T]) {
+        let (o, mu) = (link.offset, link.mode_count());
+        let d = &q[o..o + mu];
+        let om2 = om * om;
+        for j in 0..mu {
+            // G is symmetric: row j is column j.
+            self.h[o + j] += dot_c(&g[j * mu..(j + 1) * mu], d) * om2;
+        }
+    }
+
     /// The link's inertia in the basis G: a point at abscissa x has local Jacobian rows
     /// jo0 - w(x) a (tangential), jo1 + x a + E' phi(x) (normal); the tip mass `tm` sits at
     /// x = L, the rotors turn with a (hub i, inertia `hub`) and with the tip's tangent

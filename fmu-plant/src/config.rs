@@ -45,6 +45,10 @@ pub struct LinkConfig {
     pub mode_shapes: ShapesConfig,
     #[serde(default)]
     pub damping_factor: f64,
+    /// The foreshortening term that stiffens a spinning link (docs/model-notes.md, "Geometric
+    /// stiffening"); off by default, as in both papers' models.
+    #[serde(default)]
+    pub geometric_stiffening: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -140,6 +144,7 @@ impl ArmConfig {
                     modes: l.modes,
                     shapes: l.mode_shapes.into(),
                     damping_factor: l.damping_factor,
+                    geometric_stiffening: l.geometric_stiffening,
                 })
                 .collect(),
             hubs: self

@@ -286,6 +286,25 @@ pub fn link_modes(
     })
 }
 
+/// The geometric stiffness of a link spinning about its base, per unit squared rate:
+/// `G_jk = int_0^L N(x) phi_j'(x) phi_k'(x) dx`, with `N(x) = rho (L^2 - x^2) / 2 + m_d L` the
+/// axial force per unit `Omega^2` at `x` (the link's own mass beyond `x` and the distal mass
+/// `m_d` lumped at its tip, turning about the base). Symmetric, positive semidefinite.
+pub fn geometric_stiffness(md: &LinkModes, l: f64, rho: f64, distal_mass: f64) -> DMatrix<f64> {
+    let count = md.shapes.len();
+    let mut g = DMatrix::zeros(count, count);
+    for (x, w) in quadrature(l, 16 + 8 * count) {
+        let n = rho * (l * l - x * x) / 2.0 + distal_mass * l;
+        let slopes: Vec<f64> = md.shapes.iter().map(|s| s.eval(x).1).collect();
+        for j in 0..count {
+            for k in 0..count {
+                g[(j, k)] += w * n * slopes[j] * slopes[k];
+            }
+        }
+    }
+    g
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

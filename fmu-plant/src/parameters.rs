@@ -73,6 +73,9 @@ pub struct ArmParameters {
     refs: Refs,
     /// `gravity` and `gravityDirection`, when declared (see [`ArmParameters::declare_gravity`]).
     gravity: Option<(u32, u32)>,
+    /// `link[i].geometricStiffening` of each flexible link, when declared
+    /// ([`ArmParameters::declare_stiffening`]).
+    stiffening: Vec<Option<u32>>,
 }
 
 fn real(x: f64) -> Value {
@@ -94,7 +97,38 @@ impl ArmParameters {
             flexible,
             refs: Refs::declare(md, config, flexible, what),
             gravity: None,
+            stiffening: Vec::new(),
         }
+    }
+
+    /// Adds `link[i].geometricStiffening` for every flexible link (off by default: the papers'
+    /// models), after the FMU's existing variables as [`ArmParameters::declare_gravity`] does.
+    pub fn declare_stiffening(
+        &mut self,
+        md: &mut ModelDescription,
+        what: &str,
+    ) -> Vec<Option<u32>> {
+        self.stiffening = self
+            .config
+            .links
+            .iter()
+            .enumerate()
+            .map(|(k, l)| {
+                (self.flexible && l.modes > 0).then(|| {
+                    md.add(
+                        Var::boolean(
+                            &format!("link[{}].geometricStiffening", k + 1),
+                            &format!(
+                                "Whether link {}'s bending stiffens as it spins{what}: the foreshortening term of the axial displacement (docs/model-notes.md)",
+                                k + 1
+                            ),
+                        )
+                        .fixed(l.geometric_stiffening),
+                    )
+                })
+            })
+            .collect();
+        self.stiffening.clone()
     }
 
     /// Adds `gravity` [m/s2] (default 0: the papers' horizontal arms) and `gravityDirection`
@@ -141,6 +175,11 @@ impl ArmParameters {
                     SHAPES_CLAMPED_MASS => ModeShapes::ClampedMass,
                     other => return Err(format!("modeShapes must be 1 or 2, got {other}")),
                 };
+            }
+        }
+        for (lp, vr) in p.links.iter_mut().zip(&self.stiffening) {
+            if let Some(vr) = vr {
+                lp.geometric_stiffening = v.boolean(*vr);
             }
         }
         for (k, h) in p.hubs.iter_mut().enumerate() {

@@ -27,6 +27,7 @@ fn mixed() -> ArmParams {
         modes,
         shapes,
         damping_factor: 0.0,
+        geometric_stiffening: false,
     };
     let body = |mass, inertia| Body { mass, inertia };
     ArmParams {
@@ -190,6 +191,7 @@ fn one_link(modes: usize, shapes: ModeShapes, payload: f64) -> ArmParams {
             modes,
             shapes,
             damping_factor: 0.0,
+            geometric_stiffening: false,
         }],
         hubs: vec![Body {
             mass: 1.0,

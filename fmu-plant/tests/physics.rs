@@ -30,6 +30,7 @@ fn mixed() -> ArmParams {
         modes,
         shapes,
         damping_factor: 0.0,
+        geometric_stiffening: false,
     };
     ArmParams {
         links: vec![

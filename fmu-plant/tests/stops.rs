@@ -26,6 +26,7 @@ fn rigid_link() -> (ArmParams, f64) {
             modes: 0,
             shapes: ModeShapes::ClampedMass,
             damping_factor: 0.0,
+            geometric_stiffening: false,
         }],
         hubs: vec![Body {
             mass: 0.0,

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="InversionFeedback" instantiationToken="{c8728b2b-aa61-55af-b78e-3697a7abb24d}" description="De Luca &amp; Siciliano joint-based inversion feedback (Eqs. 19 and 22, clamped case) on the full measured state, with its own nominal arm" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="InversionFeedback" instantiationToken="{fee009ff-558d-5f7f-8b32-562e46171946}" description="De Luca &amp; Siciliano joint-based inversion feedback (Eqs. 19 and 22, clamped case) on the full measured state, with its own nominal arm" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="InversionFeedback" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="InversionFeedback" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -57,7 +57,7 @@
     <Category name="logAll" description="All messages, including informational ones (fmi2OK)"/>
   </LogCategories>
   <ModelVariables>
-    <Float64 name="time" valueReference="43" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="45" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="joint[1].angle" valueReference="0" description="Measured angle of joint 1" causality="input" variability="continuous" start="0.0" unit="rad" displayUnit="deg"/>
     <Float64 name="joint[2].angle" valueReference="1" description="Measured angle of joint 2" causality="input" variability="continuous" start="0.0" unit="rad" displayUnit="deg"/>
     <Float64 name="joint[1].rate" valueReference="2" description="Measured rate of joint 1" causality="input" variability="continuous" start="0.0" unit="rad/s" displayUnit="deg/s"/>
@@ -100,7 +100,9 @@
     <Float64 name="payload.inertia" valueReference="39" description="Payload inertia about its centre, at the last tip (the controller&apos;s nominal model)" causality="parameter" variability="fixed" initial="exact" start="0.0005" unit="kg.m2" min="0.0"/>
     <Float64 name="gravity" valueReference="40" description="Gravitational acceleration in the plane of the arm (the controller&apos;s nominal model) (0: a horizontal arm)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s2" min="0.0"/>
     <Float64 name="gravityDirection" valueReference="41" description="Direction of gravity in the base frame, from its x axis (the controller&apos;s nominal model) (-90 deg: a vertical plane, y up)" causality="parameter" variability="fixed" initial="exact" start="-1.5707963267948966" unit="rad" displayUnit="deg"/>
-    <Float64 name="samplePeriod" valueReference="42" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
+    <Boolean name="link[1].geometricStiffening" valueReference="42" description="Whether link 1&apos;s bending stiffens as it spins (the controller&apos;s nominal model): the foreshortening term of the axial displacement (docs/model-notes.md)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="link[2].geometricStiffening" valueReference="43" description="Whether link 2&apos;s bending stiffens as it spins (the controller&apos;s nominal model): the foreshortening term of the axial displacement (docs/model-notes.md)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="samplePeriod" valueReference="44" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="18" dependencies="0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="InversionFeedforward" instantiationToken="{d424ae3d-94f9-5e03-9872-bf47a548cee6}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="InversionFeedforward" instantiationToken="{daae6f11-aa5b-5ff8-b5b4-c4f94d86343c}" description="De Luca &amp; Siciliano inversion feedforward (Eqs. 33-37) from joint measurements only: nominal deflections integrated from Eq. 43 with constant diagonal B_dd and constant B_td estimates" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="InversionFeedforward" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="InversionFeedforward" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -51,7 +51,7 @@
     <Category name="logAll" description="All messages, including informational ones (fmi2OK)"/>
   </LogCategories>
   <ModelVariables>
-    <Float64 name="time" valueReference="53" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="55" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="joint[1].angle" valueReference="0" description="Measured angle of joint 1" causality="input" variability="continuous" start="0.0" unit="rad" displayUnit="deg"/>
     <Float64 name="joint[2].angle" valueReference="1" description="Measured angle of joint 2" causality="input" variability="continuous" start="0.0" unit="rad" displayUnit="deg"/>
     <Float64 name="joint[1].rate" valueReference="2" description="Measured rate of joint 1" causality="input" variability="continuous" start="0.0" unit="rad/s" displayUnit="deg/s"/>
@@ -104,7 +104,9 @@
     <Float64 name="der(link[2].mode[2].rateDesired)" valueReference="49" description="Time derivative of link[2].mode[2].rateDesired" causality="local" variability="continuous" initial="calculated" unit="m/s2" derivative="19"/>
     <Float64 name="gravity" valueReference="50" description="Gravitational acceleration in the plane of the arm (the controller&apos;s nominal model) (0: a horizontal arm)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="m/s2" min="0.0"/>
     <Float64 name="gravityDirection" valueReference="51" description="Direction of gravity in the base frame, from its x axis (the controller&apos;s nominal model) (-90 deg: a vertical plane, y up)" causality="parameter" variability="fixed" initial="exact" start="-1.5707963267948966" unit="rad" displayUnit="deg"/>
-    <Float64 name="samplePeriod" valueReference="52" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
+    <Boolean name="link[1].geometricStiffening" valueReference="52" description="Whether link 1&apos;s bending stiffens as it spins (the controller&apos;s nominal model): the foreshortening term of the axial displacement (docs/model-notes.md)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="link[2].geometricStiffening" valueReference="53" description="Whether link 2&apos;s bending stiffens as it spins (the controller&apos;s nominal model): the foreshortening term of the axial displacement (docs/model-notes.md)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="samplePeriod" valueReference="54" description="Sample period of the law: 0 = continuous (the outputs follow the inputs at once); T &gt; 0 = a digital controller, its inputs sampled at multiples of T and its outputs held in between (time events in Model Exchange)" causality="parameter" variability="fixed" initial="exact" start="0.0" unit="s" min="0.0"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="10" dependencies="0 1 2 3 4 5 6 7 8 9 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

@@ -75,3 +75,32 @@ def test_the_implicit_solvers_agree_with_rk4(name):
         diff = max(np.max(np.abs(runs[1][a] - runs[method][a])) for a in ANGLES)
         print(f"{name}: |method {method} - RK4| = {diff:.2e} rad")
         assert diff < 1e-5
+
+
+def test_geometric_stiffening_in_both_interfaces():
+    """link[2].geometricStiffening on the Khorrami arm driven hard (joint 1 spun up to several
+    rad/s): the forearm deflects less than without (the foreshortening stiffens it), and
+    FMPy's CVode through Model Exchange agrees with the Co-Simulation step."""
+    stop, tau = 3.0, 2.0
+    u = np.array([(0.0, tau, 0.0), (stop, tau, 0.0)],
+                 dtype=[("time", float), ("joint[1].torque", float), ("joint[2].torque", float)])
+    out = ["link[2].tip.deflection", "joint[1].rate"]
+    path = fmu_path("KhorramiZhengArm")
+    runs = {}
+    for on in (False, True):
+        start = {"link[2].geometricStiffening": on, "solver.method": 2, "solver.tolerance": 1e-10,
+                 "solver.maxStep": 1e-3}
+        runs[on] = simulate_fmu(path, fmi_type="CoSimulation", input=u, stop_time=stop, output_interval=1e-3,
+                                start_values=start, output=out)
+    diff = {}
+    for rtol in (1e-8, 1e-10):
+        me = simulate_fmu(path, fmi_type="ModelExchange", input=u, stop_time=stop, output_interval=1e-3,
+                          start_values={"link[2].geometricStiffening": True}, output=out, relative_tolerance=rtol)
+        diff[rtol] = np.abs(me["link[2].tip.deflection"] - runs[True]["link[2].tip.deflection"]).max()
+    assert runs[True]["joint[1].rate"].max() > 3.0, "the arm spins up"
+    soft, stiff = (np.abs(runs[k]["link[2].tip.deflection"]).max() for k in (False, True))
+    print(f"max forearm tip deflection: {soft:.4f} m without stiffening, {stiff:.4f} m with")
+    assert stiff < soft
+    # The CS step is converged (1e-10 vs 1e-12: 2e-9 m); CVode's error shrinks with its tolerance.
+    print(f"|ME - CS|: {diff[1e-8]:.1e} m at rtol 1e-8, {diff[1e-10]:.1e} m at 1e-10")
+    assert diff[1e-10] < 1e-5 and diff[1e-10] < diff[1e-8] / 5

@@ -188,6 +188,7 @@ fn growth_arm(links: usize, modes: usize) -> ArmParams {
         modes,
         shapes: ModeShapes::ClampedMass,
         damping_factor: 0.1,
+        geometric_stiffening: false,
     };
     ArmParams {
         links: vec![link; links],

@@ -175,6 +175,8 @@ fmu_export::variables! {
             real(&format!("joint[{i}].limit.upperEvent"), &format!("Event indicator of joint {i}'s upper stop: the distance to it, or while resting on it minus the contact torque"))
                 .event_indicator(),
         ),
+        /// Geometric stiffening per flexible link (off by default: the papers' model).
+        stiffening: Vec<Option<u32>> = |md| arm.declare_stiffening(md, ""),
     }
 }
 

@@ -51,25 +51,32 @@ fn time_derivative<F: Rhs>(
     Ok(())
 }
 
-/// ROS2: `W = I - gamma h J`, `W k1 = f(t, y) + gamma h f_t`,
-/// `W k2 = f(t + h, y + h k1) - 2 k1 - gamma h f_t`, `y1 = y + h (3/2 k1 + 1/2 k2)`,
-/// `gamma = 1 + 1/sqrt(2)` (`f_t` by a forward difference); the error is `y1` minus the
-/// first-order `y + h k1`, controlled like Dormand-Prince's (mixed absolute/relative).
-pub(crate) fn rosenbrock<F: Rhs>(
+/// What one attempt of a step gives: the new state and the scaled RMS error estimate.
+type Attempt<E> = Result<(DVector<f64>, f64), Error<E>>;
+
+/// The step control both methods share: per step `f(t, y)`, the Jacobian and `df/dt` once,
+/// then attempts of `dt` (`attempt(f, t, dt, (y, f0, jac, ft))`) until one's error is within
+/// the tolerance, the step factor `0.9 / root(err)` clamped to [0.2, 5], `root` the square or
+/// cube root for an error estimate of first or second order.
+fn adaptive<F: Rhs>(
     f: &mut F,
     y: &mut DVector<f64>,
-    t0: f64,
-    h: f64,
+    (t0, h): (f64, f64),
     s: &Solver,
+    (method, root): (Method, fn(f64) -> f64),
+    mut attempt: impl FnMut(
+        &mut F,
+        f64,
+        f64,
+        (&DVector<f64>, &DVector<f64>, &DMatrix<f64>, &DVector<f64>),
+    ) -> Attempt<F::Error>,
 ) -> Result<usize, Error<F::Error>> {
-    let tol = tolerance(s)?;
-    let gamma = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+    tolerance::<F::Error>(s)?;
     let m = y.len();
     let t_end = t0 + h;
     let (mut t, mut dt, mut steps) = (t0, h.min(s.max_step), 0);
     let mut jac = DMatrix::zeros(m, m);
-    let (mut f0, mut f1, mut ft, mut yp, mut fp) = (
-        DVector::zeros(m),
+    let (mut f0, mut ft, mut yp, mut fp) = (
         DVector::zeros(m),
         DVector::zeros(m),
         DVector::zeros(m),
@@ -83,10 +90,7 @@ pub(crate) fn rosenbrock<F: Rhs>(
     }
     while t < t_end {
         if steps >= MAX_STEPS_PER_CALL {
-            return Err(Error::StepLimit {
-                method: Method::Rosenbrock,
-                t,
-            });
+            return Err(Error::StepLimit { method, t });
         }
         f.eval(t, y, &mut f0)?;
         jacobian(f, t, y, &f0, &mut jac, &mut yp, &mut fp)?;
@@ -96,25 +100,7 @@ pub(crate) fn rosenbrock<F: Rhs>(
             if last {
                 dt = t_end - t;
             }
-            let w = DMatrix::identity(m, m) - &jac * (gamma * dt);
-            let lu = w.lu();
-            f1.copy_from(&f0);
-            f1.axpy(gamma * dt, &ft, 1.0);
-            let k1 = lu.solve(&f1).ok_or(Error::Singular { t })?;
-            yp.copy_from(y);
-            yp.axpy(dt, &k1, 1.0);
-            f.eval(t + dt, &yp, &mut f1)?;
-            f1.axpy(-2.0, &k1, 1.0);
-            f1.axpy(-gamma * dt, &ft, 1.0);
-            let k2 = lu.solve(&f1).ok_or(Error::Singular { t })?;
-            // y_new = y + dt (1.5 k1 + 0.5 k2); error = y_new - (y + dt k1).
-            let mut err = 0.0;
-            for i in 0..m {
-                let e = dt * 0.5 * (k1[i] + k2[i]);
-                let y_new = y[i] + dt * (1.5 * k1[i] + 0.5 * k2[i]);
-                err += (e / scale(tol, y[i], y_new)).powi(2);
-            }
-            let err = rms(err, m);
+            let (y_new, err) = attempt(f, t, dt, (y, &f0, &jac, &ft))?;
             if !err.is_finite() {
                 return Err(Error::NonFinite {
                     t,
@@ -124,11 +110,10 @@ pub(crate) fn rosenbrock<F: Rhs>(
             let factor = if err == 0.0 {
                 5.0
             } else {
-                (0.9 / err.sqrt()).clamp(0.2, 5.0)
+                (0.9 / root(err)).clamp(0.2, 5.0)
             };
             if err <= 1.0 {
-                y.axpy(1.5 * dt, &k1, 1.0);
-                y.axpy(0.5 * dt, &k2, 1.0);
+                y.copy_from(&y_new);
                 check_finite(t + dt, y)?;
                 t = if last { t_end } else { t + dt };
                 steps += 1;
@@ -137,15 +122,57 @@ pub(crate) fn rosenbrock<F: Rhs>(
             }
             dt *= factor;
             if dt < 1e-14 * t.abs().max(1.0) {
-                return Err(Error::StepTooSmall {
-                    method: Method::Rosenbrock,
-                    t,
-                    dt,
-                });
+                return Err(Error::StepTooSmall { method, t, dt });
             }
         }
     }
     Ok(steps)
+}
+
+/// ROS2: `W = I - gamma h J`, `W k1 = f(t, y) + gamma h f_t`,
+/// `W k2 = f(t + h, y + h k1) - 2 k1 - gamma h f_t`, `y1 = y + h (3/2 k1 + 1/2 k2)`,
+/// `gamma = 1 + 1/sqrt(2)`; the error is `y1` minus the first-order `y + h k1`, controlled
+/// like Dormand-Prince's (mixed absolute/relative).
+pub(crate) fn rosenbrock<F: Rhs>(
+    f: &mut F,
+    y: &mut DVector<f64>,
+    t0: f64,
+    h: f64,
+    s: &Solver,
+) -> Result<usize, Error<F::Error>> {
+    let tol = s.tolerance;
+    let gamma = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+    let mut f1 = DVector::zeros(y.len());
+    let mut yp = DVector::zeros(y.len());
+    let step =
+        |f: &mut F,
+         t: f64,
+         dt: f64,
+         (y, f0, jac, ft): (&DVector<f64>, &DVector<f64>, &DMatrix<f64>, &DVector<f64>)| {
+            let m = y.len();
+            let lu = (DMatrix::identity(m, m) - jac * (gamma * dt)).lu();
+            f1.copy_from(f0);
+            f1.axpy(gamma * dt, ft, 1.0);
+            let k1 = lu.solve(&f1).ok_or(Error::Singular { t })?;
+            yp.copy_from(y);
+            yp.axpy(dt, &k1, 1.0);
+            f.eval(t + dt, &yp, &mut f1)?;
+            f1.axpy(-2.0, &k1, 1.0);
+            f1.axpy(-gamma * dt, ft, 1.0);
+            let k2 = lu.solve(&f1).ok_or(Error::Singular { t })?;
+            // y_new = y + dt (1.5 k1 + 0.5 k2); error = y_new - (y + dt k1).
+            let mut err = 0.0;
+            for i in 0..m {
+                let e = dt * 0.5 * (k1[i] + k2[i]);
+                let y_new = y[i] + dt * (1.5 * k1[i] + 0.5 * k2[i]);
+                err += (e / scale(tol, y[i], y_new)).powi(2);
+            }
+            let mut y_new = y.clone();
+            y_new.axpy(1.5 * dt, &k1, 1.0);
+            y_new.axpy(0.5 * dt, &k2, 1.0);
+            Ok((y_new, rms(err, m)))
+        };
+    adaptive(f, y, (t0, h), s, (Method::Rosenbrock, f64::sqrt), step)
 }
 
 /// RODAS3's coefficients (Sandu et al., Atmos. Environ. 31, 1997), in the form
@@ -176,41 +203,17 @@ pub(crate) fn rodas3<F: Rhs>(
     h: f64,
     s: &Solver,
 ) -> Result<usize, Error<F::Error>> {
-    let tol = tolerance(s)?;
+    let tol = s.tolerance;
     let m = y.len();
-    let t_end = t0 + h;
-    let (mut t, mut dt, mut steps) = (t0, h.min(s.max_step), 0);
-    let mut jac = DMatrix::zeros(m, m);
-    let (mut f0, mut ft, mut yp, mut fp, mut fs) = (
-        DVector::zeros(m),
-        DVector::zeros(m),
-        DVector::zeros(m),
-        DVector::zeros(m),
-        DVector::zeros(m),
-    );
+    let (mut yp, mut fs) = (DVector::zeros(m), DVector::zeros(m));
     let mut k: Vec<DVector<f64>> = (0..4).map(|_| DVector::zeros(m)).collect();
-    if m == 0 {
-        f.eval(t0, y, &mut f0)?;
-        return Ok(1);
-    }
-    while t < t_end {
-        if steps >= MAX_STEPS_PER_CALL {
-            return Err(Error::StepLimit {
-                method: Method::Rodas3,
-                t,
-            });
-        }
-        f.eval(t, y, &mut f0)?;
-        jacobian(f, t, y, &f0, &mut jac, &mut yp, &mut fp)?;
-        time_derivative(f, t, y, &f0, &mut ft)?;
-        loop {
-            let last = t + dt >= t_end - SUBSTEP_SLACK * dt;
-            if last {
-                dt = t_end - t;
-            }
-            let w = DMatrix::identity(m, m) / (RODAS3_GAMMA * dt) - &jac;
-            let lu = w.lu();
-            fs.copy_from(&f0);
+    let step =
+        |f: &mut F,
+         t: f64,
+         dt: f64,
+         (y, f0, jac, ft): (&DVector<f64>, &DVector<f64>, &DMatrix<f64>, &DVector<f64>)| {
+            let lu = (DMatrix::identity(m, m) / (RODAS3_GAMMA * dt) - jac).lu();
+            fs.copy_from(f0);
             for i in 0..4 {
                 if i > 0 && NEW_F[i] {
                     yp.copy_from(y);
@@ -228,7 +231,7 @@ pub(crate) fn rodas3<F: Rhs>(
                     }
                 }
                 if GAMMA[i] != 0.0 {
-                    rhs.axpy(GAMMA[i] * dt, &ft, 1.0);
+                    rhs.axpy(GAMMA[i] * dt, ft, 1.0);
                 }
                 k[i] = lu.solve(&rhs).ok_or(Error::Singular { t })?;
             }
@@ -238,39 +241,13 @@ pub(crate) fn rodas3<F: Rhs>(
                 let e: f64 = (0..4).map(|j| E[j] * k[j][i]).sum();
                 err += (e / scale(tol, y[i], y[i] + step)).powi(2);
             }
-            let err = rms(err, m);
-            if !err.is_finite() {
-                return Err(Error::NonFinite {
-                    t,
-                    state: y.as_slice().to_vec(),
-                });
-            }
-            let factor = if err == 0.0 {
-                5.0
-            } else {
-                (0.9 / err.cbrt()).clamp(0.2, 5.0)
-            };
-            if err <= 1.0 {
-                for (j, kj) in k.iter().enumerate() {
-                    if M[j] != 0.0 {
-                        y.axpy(M[j], kj, 1.0);
-                    }
+            let mut y_new = y.clone();
+            for (j, kj) in k.iter().enumerate() {
+                if M[j] != 0.0 {
+                    y_new.axpy(M[j], kj, 1.0);
                 }
-                check_finite(t + dt, y)?;
-                t = if last { t_end } else { t + dt };
-                steps += 1;
-                dt = (dt * factor).min(s.max_step);
-                break;
             }
-            dt *= factor;
-            if dt < 1e-14 * t.abs().max(1.0) {
-                return Err(Error::StepTooSmall {
-                    method: Method::Rodas3,
-                    t,
-                    dt,
-                });
-            }
-        }
-    }
-    Ok(steps)
+            Ok((y_new, rms(err, m)))
+        };
+    adaptive(f, y, (t0, h), s, (Method::Rodas3, f64::cbrt), step)
 }

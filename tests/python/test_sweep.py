@@ -125,8 +125,11 @@ def test_a_killed_worker_costs_only_the_batch_it_was_running(tmp_path, client):
     cases = [r["case"] for r in rows]
     assert sorted(cases) == sorted(set(cases)) and len(cases) == 9, "every case exactly once"
     assert all(r["status"] == "ok" for r in rows)
-    # One thread per worker: the victim was running at most one batch; nothing finished is rerun.
-    assert 9 <= runs(count) <= 10, f"{runs(count)} runs for 9 batches"
+    # One thread per worker: the victim loses at most the batch it was running and one it had
+    # just finished whose result was still on its way to the client (the kill follows the
+    # client's 6th result, not the worker's); nothing the client had received is rerun (the
+    # old code reran every batch the victim had finished: 13).
+    assert 9 <= runs(count) <= 11, f"{runs(count)} runs for 9 batches"
 
 
 def test_a_failing_case_is_recorded_and_a_worker_that_cannot_run_fails_only_its_batches(tmp_path, client):

@@ -35,7 +35,46 @@ fn is_real(v: &Variable) -> bool {
     v.base_type == Some(BaseType::Real)
 }
 
+/// A variable of the system: its component, value reference and `instance.variable` name.
+type Named = (usize, u32, String);
+
 impl System {
+    /// The variables `names` (each checked by `allowed`), or every one `default` takes.
+    fn pick(
+        &self,
+        names: Option<&[String]>,
+        what: &str,
+        default: impl Fn(usize, &Variable) -> bool,
+        allowed: impl Fn(usize, &Variable) -> bool,
+    ) -> Result<Vec<Named>> {
+        match names {
+            Some(names) => names
+                .iter()
+                .map(|n| {
+                    let (c, v) = self.resolve(n)?;
+                    if !allowed(c, v) {
+                        return Err(format!("{n} is not {what} of the system").into());
+                    }
+                    Ok((c, v.value_reference, n.clone()))
+                })
+                .collect(),
+            None => Ok(self
+                .components
+                .iter()
+                .enumerate()
+                .flat_map(|(c, comp)| {
+                    let default = &default;
+                    comp.fmu
+                        .info
+                        .variables
+                        .iter()
+                        .filter(move |v| default(c, v))
+                        .map(move |v| (c, v.value_reference, format!("{}.{}", comp.name, v.name)))
+                })
+                .collect()),
+        }
+    }
+
     /// `instance.variable` into (component, variable).
     fn resolve(&self, full: &str) -> Result<(usize, &Variable)> {
         let (inst, var) = full
@@ -77,65 +116,20 @@ impl System {
             connected_in[l.dst].extend(&l.dst_vrs);
             connected_out[l.src].extend(&l.src_vrs);
         }
-        let ext: Vec<(usize, u32, String)> = match inputs {
-            Some(names) => names
-                .iter()
-                .map(|n| {
-                    let (c, v) = self.resolve(n)?;
-                    if !(is_real(v) && v.causality == Causality::Input) {
-                        return Err(format!("{n} is not a Real input").into());
-                    }
-                    if connected_in[c].contains(&v.value_reference) {
-                        return Err(format!("{n} is connected: not an input of the system").into());
-                    }
-                    Ok((c, v.value_reference, n.clone()))
-                })
-                .collect::<Result<_>>()?,
-            None => self
-                .components
-                .iter()
-                .enumerate()
-                .flat_map(|(c, comp)| {
-                    let conn = &connected_in[c];
-                    comp.fmu
-                        .info
-                        .variables
-                        .iter()
-                        .filter(move |v| {
-                            is_real(v)
-                                && v.causality == Causality::Input
-                                && v.variability == Variability::Continuous
-                                && !conn.contains(&v.value_reference)
-                        })
-                        .map(move |v| (c, v.value_reference, format!("{}.{}", comp.name, v.name)))
-                })
-                .collect(),
+        // The system's inputs: unconnected Real inputs; its outputs: any Real outputs.
+        let is_input = |c: usize, v: &Variable| {
+            is_real(v)
+                && v.causality == Causality::Input
+                && !connected_in[c].contains(&v.value_reference)
         };
-        let sel: Vec<(usize, u32, String)> = match outputs {
-            Some(names) => names
-                .iter()
-                .map(|n| {
-                    let (c, v) = self.resolve(n)?;
-                    if !(is_real(v) && v.causality == Causality::Output) {
-                        return Err(format!("{n} is not a Real output").into());
-                    }
-                    Ok((c, v.value_reference, n.clone()))
-                })
-                .collect::<Result<_>>()?,
-            None => self
-                .components
-                .iter()
-                .enumerate()
-                .flat_map(|(c, comp)| {
-                    comp.fmu
-                        .info
-                        .variables
-                        .iter()
-                        .filter(|v| is_real(v) && v.causality == Causality::Output)
-                        .map(move |v| (c, v.value_reference, format!("{}.{}", comp.name, v.name)))
-                })
-                .collect(),
-        };
+        let ext = self.pick(
+            inputs,
+            "an unconnected Real input",
+            |c, v| is_input(c, v) && v.variability == Variability::Continuous,
+            is_input,
+        )?;
+        let is_output = |_: usize, v: &Variable| is_real(v) && v.causality == Causality::Output;
+        let sel = self.pick(outputs, "a Real output", is_output, is_output)?;
 
         // The operating point.
         if at > 0.0 {
@@ -282,7 +276,7 @@ impl System {
         let b_sys = (&b + &b * &lm * &d) * &e;
         let c_sys = &s * &mm * &c;
         let d_sys = &s * &mm * &d * &e;
-        let read = |sys: &mut System, list: &[(usize, u32, String)]| -> Result<Vec<f64>> {
+        let read = |sys: &mut System, list: &[Named]| -> Result<Vec<f64>> {
             list.iter()
                 .map(|(c, vr, _)| {
                     let mut v = [0.0];

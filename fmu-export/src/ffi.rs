@@ -184,7 +184,13 @@ pub(crate) unsafe fn with<M: FmuModel>(
     // the registry before they are freed.
     let inst = unsafe { &mut *(c as *mut Instance<M>) };
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
-        Ok(Ok(())) => Status::Ok,
+        Ok(Ok(())) => match inst.take_model_warning() {
+            Some(w) => {
+                inst.logger.log(Status::Warning, &format!("{func}: {w}"));
+                Status::Warning
+            }
+            None => Status::Ok,
+        },
         Ok(Err(Error { status, message })) => {
             inst.logger.log(status, &format!("{func}: {message}"));
             status

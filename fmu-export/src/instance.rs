@@ -222,6 +222,11 @@ impl<M: FmuModel> Instance<M> {
         &self.values
     }
 
+    /// What the model warns of after a call (see `FmuModel::take_warning`).
+    pub(crate) fn take_model_warning(&mut self) -> Option<String> {
+        self.model.take_warning()
+    }
+
     pub(crate) fn enter_error(&mut self) {
         self.mode = Mode::Error;
     }

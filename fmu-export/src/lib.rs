@@ -266,6 +266,13 @@ pub trait FmuModel: Send + Sized + 'static {
         })
     }
 
+    /// A warning the last call raised (a result outside the model's range of validity, say):
+    /// the ABI logs it (always, as it does errors) and the call returns fmi2Warning /
+    /// fmi3Warning instead of OK. Called after every call that succeeded; the default has none.
+    fn take_warning(&mut self) -> Option<String> {
+        None
+    }
+
     /// Internal state beyond the variable values (for FMU state get/set/serialize).
     fn internal_state(&self) -> Vec<f64> {
         Vec::new()

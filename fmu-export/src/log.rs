@@ -146,11 +146,14 @@ impl Logger {
         Ok(())
     }
 
-    /// Sends `message` with `status`. Errors are always reported (they explain a returned
-    /// error status); other messages only when their category is enabled.
+    /// Sends `message` with `status`. Errors and warnings are always reported (they explain a
+    /// returned error or warning status); other messages only when their category is enabled.
     pub fn log(&self, status: Status, message: &str) {
         let category = Category::of_status(status);
-        let always = matches!(category, Category::Error | Category::Fatal);
+        let always = matches!(
+            category,
+            Category::Error | Category::Fatal | Category::Warning
+        );
         if !(always || self.enabled[category.index()] || self.enabled[Category::All.index()]) {
             return;
         }

@@ -25,6 +25,14 @@ impl log::Log for Collector {
         if record.module_path() != Some("logger") {
             return; // only the FMUs' messages
         }
+        if record.level() == log::Level::Warn {
+            // A warning comes with a call that succeeded: nothing else would show it.
+            eprintln!(
+                "flexarm: warning from {}: {}",
+                record.target(),
+                record.args()
+            );
+        }
         let mut guard = MESSAGES.lock().unwrap_or_else(|p| p.into_inner());
         let queue = guard
             .get_or_insert_with(HashMap::new)

@@ -91,3 +91,19 @@ def test_our_master_agrees_under_both_couplings(tmp_path, model_exchange, coupli
     t = np.arange(0, STOP + 5e-4, 1e-3)
     err = np.max(np.abs(on_grid(res, t) - on_grid(model_exchange, t)))
     assert err < 1e-6, f"{coupling}: {err} rad from FMPy's Model Exchange"
+
+
+def test_the_validity_guard_warns_beyond_a_tenth_of_the_length_and_not_in_de_lucas_scenarios(tmp_path):
+    """The plant warns (fmi2Warning, logged) when a tip deflection passes 10 % of its link's
+    length: De Luca's joint 1 through 90 deg in 2 s (PD) reaches 21 % on link 1, the paper's
+    8 s manoeuvres stay below 3 %."""
+    fig5 = ROOT / "scenarios" / "deluca-fig5.ssd"
+    fast = run([FLEXARM, "run", fig5, "-q", "-o", tmp_path / "fast.csv", "--set", "reference.joint[1].end=1.5707963",
+                "--set", "reference.travelTime=2"])
+    assert fast.returncode == 0, fast.stderr
+    warnings = [l for l in fast.stderr.splitlines() if l.startswith("flexarm: warning from arm")]
+    assert warnings and "the tip of link 1 deflects" in warnings[0] and "of its length" in warnings[0], fast.stderr
+    assert len(warnings) <= 3, "at most once per simulated second"
+    for name in ("deluca-fig3", "deluca-fig4", "deluca-fig5", "deluca-fig6", "deluca-fig7"):
+        r = run([FLEXARM, "run", ROOT / "scenarios" / f"{name}.ssd", "-q", "-o", tmp_path / "x.csv"])
+        assert r.returncode == 0 and "warning" not in r.stderr, (name, r.stderr)

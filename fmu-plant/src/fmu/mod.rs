@@ -11,6 +11,7 @@ use model_description::ModelDescription;
 use nalgebra::DVector;
 use ode::{integrate_with, Method, Rhs, Scratch, Solver};
 
+mod validity;
 mod variables;
 
 use variables::{table, Vrs, METHOD_DOPRI5, METHOD_RK4, METHOD_RODAS3, METHOD_ROSENBROCK};
@@ -80,6 +81,8 @@ pub struct PlantFmu {
     y: DVector<f64>,
     u: Vec<f64>,
     scratch: Scratch,
+    /// The tip deflections watched against the model's range of validity.
+    validity: validity::Validity,
 }
 
 impl PlantFmu {
@@ -122,6 +125,7 @@ impl PlantFmu {
             y: DVector::zeros(0),
             u: Vec::new(),
             scratch: Scratch::default(),
+            validity: validity::Validity::default(),
         }
     }
 
@@ -230,6 +234,18 @@ impl PlantFmu {
         }
         self.indicators_stale = true;
         Ok(())
+    }
+
+    /// The state's tip deflections against the model's range of validity.
+    fn check_validity(&mut self, y: &[f64], time: f64) -> Result<(), String> {
+        let (arm, _) = self.arm.as_ref().expect("arm built before a check");
+        let tips = arm.links.iter().enumerate().filter_map(|(k, l)| {
+            let md = l.modes.as_ref()?;
+            let d = &y[l.offset..l.offset + l.mode_count()];
+            let w: f64 = md.tip.iter().zip(d).map(|(a, b)| a * b).sum();
+            Some((k + 1, w, l.params.length))
+        });
+        self.validity.check(tips.collect::<Vec<_>>(), time)
     }
 
     /// The state `[q; q']` from the state outputs.
@@ -421,7 +437,7 @@ impl FmuModel for PlantFmu {
         for (r, x) in self.vrs.der.iter().zip(dy.iter()) {
             v.set_real(*r, *x);
         }
-        Ok(())
+        Ok(self.check_validity(y.as_slice(), time)?)
     }
 
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> fmu_export::Result {
@@ -462,8 +478,9 @@ impl FmuModel for PlantFmu {
         if result.is_ok() {
             self.write_state(v, &y);
         }
+        let checked = result.and_then(|()| self.check_validity(y.as_slice(), time + h));
         self.y = y;
-        result?;
+        checked?;
         self.derived_stale = true;
         self.indicators_stale = self.stops.active();
         Ok(())
@@ -516,6 +533,11 @@ impl FmuModel for PlantFmu {
         x.set_real(vrs.kinetic, ek);
         x.set_real(vrs.potential, ep);
         Ok(true)
+    }
+
+    /// A tip deflection beyond a tenth of its link's length (see `validity`).
+    fn take_warning(&mut self) -> Option<String> {
+        self.validity.take()
     }
 
     /// Where each joint stands with respect to its stops.

@@ -133,13 +133,14 @@ def test_a_killed_worker_costs_only_the_batch_it_was_running(tmp_path, client):
 
 
 def test_a_failing_case_is_recorded_and_a_worker_that_cannot_run_fails_only_its_batches(tmp_path, client):
-    # controller.joint[2].kp = 1e6 drives the arm unstable: the plant stops with an error.
+    # controller.joint[2].kp = 1e6 drives the arm unstable: the plant stops with an error (its
+    # validity guard, when a tip passes the link's length).
     grid = {"controller.joint[2].kp": [0.04, 1e6], "arm.payload.mass": [0.0, 0.1]}
     spec = Spec(write_spec(tmp_path, "fail", grid, batch_size=1, stop=2.0))
     rows = sweep(spec, tmp_path / "fail.parquet", client, flexarm=str(FLEXARM), progress=False).to_pylist()
     failed = [r for r in rows if r["status"] != "ok"]
     assert len(rows) == 4 and len(failed) == 2, rows
-    assert all(r["set:controller.joint[2].kp"] == 1e6 and "positive definite" in r["message"]
+    assert all(r["set:controller.joint[2].kp"] == 1e6 and "beyond the link's length" in r["message"]
                and math.isnan(r[METRICS[0]]) for r in failed), failed
     # A binary that crashes on every worker: each batch tried 1 + RETRIES times, then recorded.
     crash, count = wrapper(tmp_path, "crash", then="kill -SEGV $$")

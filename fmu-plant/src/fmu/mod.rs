@@ -245,7 +245,10 @@ impl PlantFmu {
             let w: f64 = md.tip.iter().zip(d).map(|(a, b)| a * b).sum();
             Some((k + 1, w, l.params.length))
         });
-        self.validity.check(tips.collect::<Vec<_>>(), time)
+        let n = arm.ndof();
+        self.validity
+            .check(tips.collect::<Vec<_>>(), time)
+            .map_err(|e| format!("{e} (state q = {:?})", &y[..n]))
     }
 
     /// The state `[q; q']` from the state outputs.

@@ -215,3 +215,28 @@ def test_shlex_parses_every_command():
         if is_shell(b[2], b[3]):
             for cmd in commands(b[3]):
                 shlex.split(cmd)
+
+
+# --- numbers the docs copy from the tools --------------------------------------------------
+
+def test_the_frequency_table_is_what_flexarm_modes_prints():
+    """docs/model-notes.md's flexarm column and modal stiffnesses are `flexarm modes`' output."""
+    out = subprocess.run([FLEXARM, "modes", "--arm", "DeLucaSicilianoArm"], capture_output=True, text=True).stdout
+    rows = re.findall(r"^\s+(\d+)\s+(\d+)\s+([\d.]+)\s+([\d.]+)\s*$", out, re.M)
+    assert len(rows) == 4, out
+    doc = (ROOT / "docs" / "model-notes.md").read_text()
+    for link, mode, freq, k in rows:
+        assert re.search(rf"^\| {link}, {mode} \| [\d.]+ \| {re.escape(freq)} \|", doc, re.M), (link, mode, freq)
+        assert k in doc, f"modal stiffness {k} is not quoted"
+
+
+def test_the_design_table_is_what_the_design_tool_prints():
+    """docs/controllers.md's table of designs is `flexarm design-outer-loop --table`'s, row for
+    row (the bold marks of the default aside)."""
+    out = subprocess.run([FLEXARM, "design-outer-loop", "--table", "--compare=-0.0652,-9.4429"],
+                         capture_output=True, text=True).stdout
+    rows = [l for l in out.split("\n") if l.startswith("|")]
+    assert len(rows) == 18, out
+    doc = (ROOT / "docs" / "controllers.md").read_text().replace("**", "")
+    missing = [r for r in rows if r not in doc]
+    assert not missing, f"docs/controllers.md lacks the tool's rows: {missing}"

@@ -139,9 +139,14 @@ def named_paths(path):
             yield t, (path.parent / t)
 
 
+def generated(path):
+    """An output the repository ignores (a sweep's results, say): named, not committed."""
+    return subprocess.run(["git", "check-ignore", "-q", path], cwd=ROOT).returncode == 0
+
+
 @pytest.mark.parametrize("doc", DOCS, ids=lambda p: str(p.relative_to(ROOT)))
 def test_every_path_named_exists(doc):
-    missing = sorted({t for t, p in named_paths(doc) if not p.exists()})
+    missing = sorted({t for t, p in named_paths(doc) if not p.exists() and not generated(p)})
     assert not missing, f"{doc.relative_to(ROOT)} names paths that are not in the repository: {missing}"
 
 

@@ -145,23 +145,19 @@ pub fn linearize_fmu(path: &Path, opts: &Options) -> Result<Linearization> {
     let mut x = vec![0.0; n];
     inst.get_continuous_states(&mut x)?;
     if opts.at > 0.0 {
-        if next_event.is_some_and(|t| t <= opts.at) || info.event_indicators > 0 {
-            // A point after events would need the event handling of `flexarm run`; refuse
-            // rather than give the point of another trajectory.
-            let z0 = indicators(&mut inst, info.event_indicators)?;
-            x = advance(&mut inst, x, opts.at)?;
-            let z1 = indicators(&mut inst, info.event_indicators)?;
-            let crossed = z0.iter().zip(&z1).any(|(a, b)| (*a > 0.0) != (*b > 0.0));
-            if crossed || next_event.is_some_and(|t| t <= opts.at) {
-                return Err(format!(
-                    "the FMU has an event before --at {}: linearize about the initial state, or \
-                     about a state of your own (--set the states)",
-                    opts.at
-                )
-                .into());
-            }
-        } else {
-            x = advance(&mut inst, x, opts.at)?;
+        // A point after events would need the event handling of `flexarm run`; refuse rather
+        // than give the point of another trajectory.
+        let z0 = indicators(&mut inst, info.event_indicators)?;
+        x = advance(&mut inst, x, opts.at)?;
+        let z1 = indicators(&mut inst, info.event_indicators)?;
+        let crossed = z0.iter().zip(&z1).any(|(a, b)| (*a > 0.0) != (*b > 0.0));
+        if crossed || next_event.is_some_and(|t| t <= opts.at) {
+            return Err(format!(
+                "the FMU has an event before --at {}: linearize about the initial state, or \
+                 about a state of your own (--set the states)",
+                opts.at
+            )
+            .into());
         }
     }
     let read = |inst: &mut Instance, vars: &[&Variable]| -> Result<Vec<f64>> {

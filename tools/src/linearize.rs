@@ -5,7 +5,7 @@
 use crate::plot::{self, Panel, Series};
 use flexarm_master::linearize::{linearize_fmu, Linearization, Method, Options as At};
 use flexarm_master::system::Coupling;
-use flexarm_master::{ParamValue, RunOptions, System};
+use flexarm_master::{RunOptions, System};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -42,14 +42,6 @@ pub struct Options {
     out: PathBuf,
 }
 
-fn parse_set(s: &str) -> Result<(String, ParamValue), String> {
-    let (name, value) = s
-        .split_once('=')
-        .ok_or(format!("--set '{s}' is not variable=value"))?;
-    let v = flexarm_master::batch::parse_value(&format!("--set {}", name.trim()), value)?;
-    Ok((name.trim().to_string(), v))
-}
-
 /// `n` angular frequencies [rad/s], log-spaced over the modes' range (a decade beyond each
 /// end), or 0.1 to 1000 rad/s without modes.
 fn frequencies(lin: &Linearization, n: usize) -> Vec<f64> {
@@ -77,10 +69,19 @@ fn rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
 }
 
 pub fn run(o: Options) -> Result<(), String> {
+    let system = o
+        .fmu
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ssd") || e.eq_ignore_ascii_case("ssp"));
+    let form = if system {
+        "instance.variable"
+    } else {
+        "variable"
+    };
     let sets = o
         .set
         .iter()
-        .map(|s| parse_set(s))
+        .map(|s| crate::parse_set(s, form))
         .collect::<Result<Vec<_>, _>>()?;
     let plot_out = o
         .out
@@ -97,10 +98,6 @@ pub fn run(o: Options) -> Result<(), String> {
                 .ok_or(format!("--bode '{b}' is not INPUT:OUTPUT"))?,
         ),
     };
-    let system = o
-        .fmu
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("ssd") || e.eq_ignore_ascii_case("ssp"));
     let lin = if system {
         let mut sys =
             System::from_file_coupled(&o.fmu, Coupling::Continuous).map_err(|e| e.to_string())?;

@@ -334,7 +334,7 @@ fn run_system(a: RunArgs) -> Result<(), String> {
     }
     let overrides = set
         .iter()
-        .map(|s| parse_override(s))
+        .map(|s| parse_set(s, "instance.variable"))
         .collect::<Result<Vec<_>, _>>()?;
     let opts = RunOptions {
         start,
@@ -577,11 +577,12 @@ fn generated(
     }
 }
 
-/// `instance.variable=value`: a Real, or an Integer, or true/false.
-fn parse_override(s: &str) -> Result<(String, ParamValue), String> {
+/// `--set NAME=VALUE` (`form` says what NAME is, for the message): a Real, or an Integer, or
+/// true/false.
+fn parse_set(s: &str, form: &str) -> Result<(String, ParamValue), String> {
     let (name, value) = s
         .split_once('=')
-        .ok_or(format!("--set '{s}' is not instance.variable=value"))?;
+        .ok_or(format!("--set '{s}' is not {form}=value"))?;
     let pv = batch::parse_value(&format!("--set {}", name.trim()), value)?;
     Ok((name.trim().to_string(), pv))
 }

@@ -247,7 +247,7 @@ impl PlantFmu {
         });
         let n = arm.ndof();
         self.validity
-            .check(tips.collect::<Vec<_>>(), time)
+            .check(tips, time)
             .map_err(|e| format!("{e} (state q = {:?})", &y[..n]))
     }
 

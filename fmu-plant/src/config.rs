@@ -65,6 +65,86 @@ pub struct ExperimentConfig {
     pub step_size: f64,
 }
 
+/// Gravity in the plane of the arm: the start values of the FMU's `gravity` and
+/// `gravityDirection`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "camelCase")]
+pub struct GravityConfig {
+    /// [m/s2], >= 0.
+    pub acceleration: f64,
+    /// Direction of the gravity vector in the base frame, from its x axis [rad]; -pi/2 (the
+    /// default) is a vertical plane with y up.
+    #[serde(default = "GravityConfig::down")]
+    pub direction: f64,
+}
+
+impl GravityConfig {
+    fn down() -> f64 {
+        -std::f64::consts::FRAC_PI_2
+    }
+}
+
+impl Default for GravityConfig {
+    /// The papers' horizontal arms: none.
+    fn default() -> Self {
+        GravityConfig {
+            acceleration: 0.0,
+            direction: Self::down(),
+        }
+    }
+}
+
+/// A joint's friction and end stops: the start values of its `joint[i].*` parameters. Every
+/// field is optional; the defaults are the papers' frictionless joints without stops.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "camelCase", default)]
+pub struct JointConfig {
+    /// [N.m.s/rad], >= 0.
+    pub viscous_friction: f64,
+    /// [N.m], >= 0.
+    pub coulomb_friction: f64,
+    /// Rate scale of the smoothed Coulomb friction [rad/s], > 0.
+    pub friction_velocity: f64,
+    /// End stops, when the joint has them.
+    pub limit: Option<LimitConfig>,
+}
+
+impl Default for JointConfig {
+    fn default() -> Self {
+        JointConfig {
+            viscous_friction: 0.0,
+            coulomb_friction: 0.0,
+            friction_velocity: 1e-3,
+            limit: None,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "camelCase")]
+pub struct LimitConfig {
+    /// [rad]
+    pub lower: f64,
+    /// [rad], > lower.
+    pub upper: f64,
+    /// Coefficient of restitution in [0, 1] (default 0.5).
+    #[serde(default = "LimitConfig::half")]
+    pub restitution: f64,
+}
+
+impl LimitConfig {
+    fn half() -> f64 {
+        0.5
+    }
+}
+
+/// The stops' start values when a joint has none (`joint[i].limit.enabled` false).
+pub const NO_LIMIT: LimitConfig = LimitConfig {
+    lower: -std::f64::consts::PI,
+    upper: std::f64::consts::PI,
+    restitution: 0.5,
+};
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "camelCase")]
 pub struct ArmConfig {
@@ -74,6 +154,12 @@ pub struct ArmConfig {
     pub hubs: Vec<BodyConfig>,
     pub payload: BodyConfig,
     pub default_experiment: Option<ExperimentConfig>,
+    /// None: no gravity (the papers' horizontal arms).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<GravityConfig>,
+    /// One per link when given; none: frictionless joints without stops.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub joints: Vec<JointConfig>,
 }
 
 /// Most modes per link the frequency solver is asked for.
@@ -106,6 +192,14 @@ impl ArmConfig {
                 c.model_identifier
             ));
         }
+        if !c.joints.is_empty() && c.joints.len() != c.links.len() {
+            return Err(format!(
+                "invalid arm configuration: {} links need {} joints (or none), got {}",
+                c.links.len(),
+                c.links.len(),
+                c.joints.len()
+            ));
+        }
         for (i, l) in c.links.iter().enumerate() {
             if l.modes > MAX_MODES {
                 return Err(format!(
@@ -122,6 +216,74 @@ impl ArmConfig {
             }
         }
         Ok(c)
+    }
+
+    /// The configuration as an FMU would start from it: the structure ([`ArmConfig::from_json`])
+    /// and every value, so that a packager can refuse a bad arm before it is built (each
+    /// message names the field).
+    pub fn check(&self) -> Result<(), String> {
+        let bad = |what: String| Err(format!("invalid arm configuration: {what}"));
+        for (i, j) in self.joints().iter().enumerate() {
+            let i = i + 1;
+            let ok = |x: f64| x.is_finite() && x >= 0.0;
+            if !ok(j.viscous_friction) || !ok(j.coulomb_friction) {
+                return bad(format!(
+                    "joint {i}'s viscousFriction and coulombFriction must be finite and >= 0, got {} and {}",
+                    j.viscous_friction, j.coulomb_friction
+                ));
+            }
+            if !(j.friction_velocity.is_finite() && j.friction_velocity > 0.0) {
+                return bad(format!(
+                    "joint {i}'s frictionVelocity must be finite and > 0, got {}",
+                    j.friction_velocity
+                ));
+            }
+            if let Some(l) = j.limit {
+                if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
+                    return bad(format!(
+                        "joint {i}'s limit needs finite lower < upper, got {} and {}",
+                        l.lower, l.upper
+                    ));
+                }
+                if !(0.0..=1.0).contains(&l.restitution) {
+                    return bad(format!(
+                        "joint {i}'s limit.restitution must be in [0, 1], got {}",
+                        l.restitution
+                    ));
+                }
+            }
+        }
+        let g = self.gravity.unwrap_or_default();
+        if !(g.acceleration.is_finite() && g.acceleration >= 0.0 && g.direction.is_finite()) {
+            return bad(format!(
+                "gravity.acceleration must be finite and >= 0 and gravity.direction finite, got {} and {}",
+                g.acceleration, g.direction
+            ));
+        }
+        if let Some(e) = self.default_experiment {
+            if !(e.stop_time.is_finite()
+                && e.stop_time > 0.0
+                && e.step_size.is_finite()
+                && e.step_size > 0.0)
+            {
+                return bad(format!(
+                    "defaultExperiment needs stopTime > 0 and stepSize > 0, got {} and {}",
+                    e.stop_time, e.step_size
+                ));
+            }
+        }
+        crate::arm::Arm::new(&self.params())
+            .map(|_| ())
+            .map_err(|e| format!("invalid arm configuration: {e}"))
+    }
+
+    /// Every joint's friction and stops (the defaults when the file gives none).
+    pub fn joints(&self) -> Vec<JointConfig> {
+        if self.joints.is_empty() {
+            vec![JointConfig::default(); self.links.len()]
+        } else {
+            self.joints.clone()
+        }
     }
 
     pub fn presets() -> Vec<ArmConfig> {

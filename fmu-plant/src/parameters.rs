@@ -133,16 +133,17 @@ impl ArmParameters {
 
     /// Adds `gravity` [m/s2] (default 0: the papers' horizontal arms) and `gravityDirection`
     /// (the direction of the gravity vector in the base frame, from its x axis; default -90
-    /// deg: a vertical plane with y up). Separate from [`ArmParameters::declare`] so that each
+    /// deg: a vertical plane with y up), started at the configuration's `gravity`. Separate from [`ArmParameters::declare`] so that each
     /// FMU can append them after its existing variables, keeping their value references.
     /// Returns their references.
     pub fn declare_gravity(&mut self, md: &mut ModelDescription, what: &str) -> (u32, u32) {
+        let gravity = self.config.gravity.unwrap_or_default();
         let magnitude = md.add(
             Var::real(
                 "gravity",
                 &format!("Gravitational acceleration in the plane of the arm{what} (0: a horizontal arm)"),
             )
-            .fixed(real(0.0))
+            .fixed(real(gravity.acceleration))
             .unit("m/s2")
             .min(0.0),
         );
@@ -151,7 +152,7 @@ impl ArmParameters {
                 "gravityDirection",
                 &format!("Direction of gravity in the base frame, from its x axis{what} (-90 deg: a vertical plane, y up)"),
             )
-            .fixed(real(-std::f64::consts::FRAC_PI_2))
+            .fixed(real(gravity.direction))
             .unit("rad"),
         );
         self.gravity = Some((magnitude, direction));

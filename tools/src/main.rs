@@ -152,6 +152,14 @@ enum Cmd {
         /// Use the libraries already built instead of running cargo build.
         #[arg(long)]
         no_build: bool,
+        /// Package only the arm this file describes (the format of an arm FMU's
+        /// resources/arm.json: docs/arms.md), as FMI 2.0 and 3.0 FMUs of its own.
+        #[arg(long, value_name = "ARM.json")]
+        arm: Option<PathBuf>,
+        /// With --arm: the FMU's model identifier (its file and library name) in place of the
+        /// file's modelIdentifier.
+        #[arg(long, requires = "arm")]
+        id: Option<String>,
         #[command(flatten)]
         build: BuildArgs,
     },
@@ -232,9 +240,16 @@ fn run(cli: Cli) -> Result<(), String> {
         Cmd::Package {
             out,
             no_build,
+            arm,
+            id,
             build,
         } => {
-            for path in package::package_all(&out_dir(out), &build.build(), no_build)? {
+            let (out, build) = (out_dir(out), build.build());
+            let written = match arm {
+                Some(file) => package::package_arm(&file, id.as_deref(), &out, &build, no_build)?,
+                None => package::package_all(&out, &build, no_build)?,
+            };
+            for path in written {
                 println!("wrote {}", path.display());
             }
             Ok(())

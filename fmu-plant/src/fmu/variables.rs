@@ -3,7 +3,7 @@
 //! order; what later rounds added (derivatives, friction, gravity, strain gauges) comes after
 //! what was there, so that old references stay as they were.
 
-use crate::config::ArmConfig;
+use crate::config::{ArmConfig, NO_LIMIT};
 use crate::parameters::ArmParameters;
 use model_description::{DefaultExperiment, ModelDescription, ScalarVariable};
 
@@ -143,14 +143,17 @@ fmu_export::variables! {
         der: Vec<u32> = |md| derivatives(md, (&state.0, &state.1), &torque, c.links.len()),
         /// Joint friction (off by default: the papers' arms have none): viscous, Coulomb,
         /// and the rate scale of the smoothed Coulomb friction.
-        friction: Vec<(u32, u32, u32)>[c.links.len()] = |i| (
-            real(&format!("joint[{i}].viscousFriction"), &format!("Viscous friction b of joint {i}: torque -b theta'"))
-                .fixed(0.0).unit("N.m.s/rad").min(0.0),
-            real(&format!("joint[{i}].coulombFriction"), &format!("Coulomb friction F_c of joint {i}: torque -F_c tanh(theta' / frictionVelocity)"))
-                .fixed(0.0).unit("N.m").min(0.0),
-            real(&format!("joint[{i}].frictionVelocity"), &format!("Rate scale v_s of joint {i}'s smoothed Coulomb friction (tanh)"))
-                .fixed(1e-3).unit("rad/s").positive(),
-        ),
+        friction: Vec<(u32, u32, u32)>[c.links.len()] = |i| {
+            let j = c.joints()[i - 1];
+            (
+                real(&format!("joint[{i}].viscousFriction"), &format!("Viscous friction b of joint {i}: torque -b theta'"))
+                    .fixed(j.viscous_friction).unit("N.m.s/rad").min(0.0),
+                real(&format!("joint[{i}].coulombFriction"), &format!("Coulomb friction F_c of joint {i}: torque -F_c tanh(theta' / frictionVelocity)"))
+                    .fixed(j.coulomb_friction).unit("N.m").min(0.0),
+                real(&format!("joint[{i}].frictionVelocity"), &format!("Rate scale v_s of joint {i}'s smoothed Coulomb friction (tanh)"))
+                    .fixed(j.friction_velocity).unit("rad/s").positive(),
+            )
+        },
         gravity: (u32, u32) = |md| arm.declare_gravity(md, ""),
         /// The strain gauge at the clamp of each flexible link.
         root_moment: Vec<Option<u32>>[c.links.len()] = |i| (modes_of(c, i) > 0).then(|| real(
@@ -158,16 +161,20 @@ fmu_export::variables! {
             &format!("Bending moment EI w''(0) at the clamp of link {i}, as a strain gauge there measures (positive when the link bends towards its frame's +y)"),
         ).output(modes[i - 1].0.clone()).unit("N.m")),
         /// Joint end stops (off by default: no limits); docs/model-notes.md, "End stops".
-        limits: Vec<(u32, u32, u32, u32)>[c.links.len()] = |i| (
-            boolean(&format!("joint[{i}].limit.enabled"), &format!("Whether joint {i} has end stops"))
-                .fixed(false),
-            real(&format!("joint[{i}].limit.lower"), &format!("Lower end stop of joint {i} (when enabled)"))
-                .fixed(-std::f64::consts::PI).unit("rad"),
-            real(&format!("joint[{i}].limit.upper"), &format!("Upper end stop of joint {i} (when enabled)"))
-                .fixed(std::f64::consts::PI).unit("rad"),
-            real(&format!("joint[{i}].limit.restitution"), &format!("Coefficient of restitution of joint {i}'s end stops: the rate after an impact is minus this times the rate before"))
-                .fixed(0.5).min(0.0).max(1.0),
-        ),
+        limits: Vec<(u32, u32, u32, u32)>[c.links.len()] = |i| {
+            let limit = c.joints()[i - 1].limit;
+            let l = limit.unwrap_or(NO_LIMIT);
+            (
+                boolean(&format!("joint[{i}].limit.enabled"), &format!("Whether joint {i} has end stops"))
+                    .fixed(limit.is_some()),
+                real(&format!("joint[{i}].limit.lower"), &format!("Lower end stop of joint {i} (when enabled)"))
+                    .fixed(l.lower).unit("rad"),
+                real(&format!("joint[{i}].limit.upper"), &format!("Upper end stop of joint {i} (when enabled)"))
+                    .fixed(l.upper).unit("rad"),
+                real(&format!("joint[{i}].limit.restitution"), &format!("Coefficient of restitution of joint {i}'s end stops: the rate after an impact is minus this times the rate before"))
+                    .fixed(l.restitution).min(0.0).max(1.0),
+            )
+        },
         /// The end stops' event indicators (Model Exchange): lower and upper per joint.
         stop_indicators: Vec<(u32, u32)>[c.links.len()] = |i| (
             real(&format!("joint[{i}].limit.lowerEvent"), &format!("Event indicator of joint {i}'s lower stop: the distance to it, or while resting on it the contact torque"))

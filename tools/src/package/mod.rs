@@ -602,6 +602,45 @@ pub fn package_crate(dir: &Path, out: &Path, build: &Build) -> Result<Vec<PathBu
     write_fmus(&fmus, out, build)
 }
 
+/// `flexarm package --arm FILE [--id ID]`: an arm of the user's own, the plant's crate with
+/// `FILE` as its `resources/arm.json` (its `modelIdentifier` replaced by `id` when given),
+/// checked before anything is built.
+pub fn package_arm(
+    file: &Path,
+    id: Option<&str>,
+    out: &Path,
+    build: &Build,
+    no_build: bool,
+) -> Result<Vec<PathBuf>, String> {
+    let text = std::fs::read_to_string(file)
+        .map_err(|e| format!("cannot read the arm configuration {}: {e}", file.display()))?;
+    let at = |e: String| format!("{}: {e}", file.display());
+    let staged = flexarm_master::temp::TempDir::new("flexarm-arm-")?;
+    let text = match id {
+        None => text,
+        Some(id) => {
+            // Only the identifier changes: the rest of the file goes in as the user wrote it.
+            let mut v: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| at(format!("invalid arm configuration: {e}")))?;
+            match v.get_mut("modelIdentifier") {
+                Some(m) => *m = serde_json::Value::String(id.to_string()),
+                None => return Err(at("invalid arm configuration: no modelIdentifier".into())),
+            }
+            serde_json::to_string_pretty(&v).map_err(|e| at(e.to_string()))?
+        }
+    };
+    let config = fmu_plant::config::ArmConfig::from_json(&text).map_err(at)?;
+    config.check().map_err(at)?;
+    let to = staged.path().join(fmu_plant::config::RESOURCE_FILE);
+    std::fs::write(&to, &text).map_err(|e| format!("cannot write {}: {e}", to.display()))?;
+    let entry = Entry {
+        crate_dir: workspace_root().join("fmu-plant/fmu"),
+        resources: vec![(fmu_plant::config::RESOURCE_FILE.to_string(), to)],
+    };
+    let fmus = build_and_describe(&[entry], build, no_build)?;
+    write_fmus(&fmus, out, build)
+}
+
 /// Builds (unless `no_build`) and writes every shipped FMU into `out`, and every paper
 /// scenario as a self-contained `.ssp` into the sibling folder `ssp/`; returns the files
 /// written.

@@ -296,6 +296,22 @@ pub trait FmuModel: Send + Sized + 'static {
     }
 }
 
+/// What an FMU's binary exports: the FMI functions and the packager's describe hook
+/// ([`export_fmu!`]), nothing else. `flexarm package` links every binary so, and its tests
+/// read every export table against this.
+pub fn is_fmu_export(symbol: &str) -> bool {
+    FMU_EXPORT_PREFIXES.iter().any(|p| symbol.starts_with(p))
+}
+
+/// The prefixes of [`is_fmu_export`]'s names.
+pub const FMU_EXPORT_PREFIXES: &[&str] = &["fmi2", "fmi3", "fmu_export_"];
+
+/// The C symbols our dependencies define with `#[no_mangle]`, which rustc exports from every
+/// `cdylib` that links them (rust-lang/rust#73958): fmi-sys's logger callback. The packager
+/// hides them (an ELF version script; on Windows its linker wrapper keeps only
+/// [`is_fmu_export`] names in rustc's export list).
+pub const FOREIGN_EXPORTS: &[&str] = &["callback_log"];
+
 /// Everything an FMU crate exports: the FMI 2.0 and FMI 3.0 entry points of `$model` and the
 /// `fmu_export_describe` query with which `flexarm package-crate` writes the model description
 /// from the binary's own table ([`abi::describe_text`]). Use it once, in the `cdylib`.

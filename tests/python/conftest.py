@@ -1,6 +1,7 @@
 """Shared fixtures: the packaged FMUs in target/fmus (made by `flexarm package`)."""
 
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -40,3 +41,21 @@ def run(args, **kw):
 
 
 FMPY = [sys.executable, "-m", "fmpy"]
+
+
+# What an FMU's binary may export: the FMI functions and the packager's describe hook
+# (fmu_export::is_fmu_export); rustc would also export every #[no_mangle] of every dependency.
+FMU_EXPORT = re.compile(r"(fmi2|fmi3|fmu_export_)\w+")
+
+
+def exports(lib):
+    """The names a shared library exports, read from its export table (ELF .dynsym, PE export
+    directory) with the platform's own binutils."""
+    if lib.suffix == ".dll":
+        dump = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", lib], capture_output=True, text=True,
+                              check=True).stdout
+        table = dump.split("[Ordinal/Name Pointer] Table")[1].split("\n\n")[0]
+        return set(re.findall(r"\[\s*\d+\]\s+(\S+)", table))
+    nm = "aarch64-linux-gnu-nm" if "aarch64" in str(lib.parent) else "nm"
+    out = subprocess.run([nm, "-D", "--defined-only", lib], capture_output=True, text=True, check=True).stdout
+    return {line.split()[-1] for line in out.splitlines() if line.split()[1:2] not in (["w"], ["v"])}

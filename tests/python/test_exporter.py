@@ -14,7 +14,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT, run
+from conftest import FMU_EXPORT, ROOT, exports, run
 from slave import Slave
 
 FLEXARM = ROOT / "target" / "release" / "flexarm"
@@ -44,6 +44,17 @@ def test_both_archives_validate_and_carry_both_platforms(motor):
         for folder, ext in zip(folders, ("so", "dll")):
             assert f"binaries/{folder}/DcMotor.{ext}" in names
         assert "documentation/index.html" in names
+
+
+def test_a_users_binaries_export_only_the_fmi_functions(motor, tmp_path):
+    """package-crate links a user's crate as it links ours (rustc alone would also export
+    every #[no_mangle] of its dependencies, e.g. fmi-sys's callback_log)."""
+    for version, path in motor.items():
+        zipfile.ZipFile(path).extractall(tmp_path / str(version))
+        for lib in (tmp_path / str(version) / "binaries").glob("*/*"):
+            names = exports(lib)
+            assert "fmu_export_describe" in names, lib
+            assert all(FMU_EXPORT.fullmatch(n) for n in names), (lib, sorted(names))
 
 
 @pytest.mark.parametrize("version", [2, 3])

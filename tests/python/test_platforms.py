@@ -13,7 +13,7 @@ import zipfile
 import pytest
 from fmpy import read_model_description
 
-from conftest import ALL, ROOT, fmu_path
+from conftest import ALL, FMU_EXPORT, ROOT, exports, fmu_path
 
 IMPORTER = ROOT / "tests" / "c" / "importer" / "importer.c"
 PRNG = ROOT / "tests" / "c" / "wine-prng" / "prng.c"
@@ -64,6 +64,18 @@ def test_win64_imports_only_windows_itself(name, tmp_path):
     imports = {m.lower() for m in re.findall(r"DLL Name: (\S+)", dump)}
     assert "kernel32.dll" in imports
     assert imports <= SYSTEM_DLLS, imports - SYSTEM_DLLS
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("name", ALL)
+def test_every_binary_exports_only_the_fmi_functions(name, fmi, tmp_path):
+    libs = [p for p in (unpack(name, tmp_path, fmi) / "binaries").glob("*/*") if p.suffix in (".so", ".dll")]
+    assert len(libs) == (2 if fmi == 2 else 3), libs
+    for lib in libs:
+        names = exports(lib)
+        assert {"fmi2Instantiate", "fmi3InstantiateCoSimulation", "fmu_export_describe"} <= names, lib
+        stray = {n for n in names if not FMU_EXPORT.fullmatch(n)}
+        assert not stray, f"{lib.relative_to(tmp_path)} exports {sorted(stray)}"
 
 
 @pytest.fixture(scope="module")

@@ -222,15 +222,134 @@ fn run_cargo(mut cmd: Command, what: &str) -> Result<(), String> {
     }
 }
 
-/// The host's own cargo, building for the host.
-fn build_native(select: &[String], what: &str) -> Result<(), String> {
+/// How a platform's binaries are linked to export only the FMI functions and the describe
+/// hook (`fmu_export::is_fmu_export`): rustc exports every `#[no_mangle]` of every crate.
+#[derive(Clone, Copy)]
+enum Exports {
+    /// ELF: a version script of the FMI names. zig's linker takes it in place of rustc's,
+    /// rust-lld merges both (rustc's exact names then win over a wildcard): it also names
+    /// `fmu_export::FOREIGN_EXPORTS` local.
+    VersionScript,
+    /// PE: rustc's linker wrapped (`mingw_linker`), its `.def` export list cut to FMI names.
+    Wrapped,
+}
+
+fn link_dir() -> Result<PathBuf, String> {
+    let dir = target_dir().join("link");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    Ok(dir)
+}
+
+fn write_if_changed(path: &Path, text: &str) -> Result<(), String> {
+    if std::fs::read_to_string(path).ok().as_deref() != Some(text) {
+        std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// FNV-1a of `text`: a file name that changes with its contents.
+fn fnv(text: &str) -> u64 {
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
+    })
+}
+
+/// The rustc arguments of `exports`.
+fn export_args(exports: Exports) -> Result<Vec<String>, String> {
+    Ok(match exports {
+        Exports::VersionScript => {
+            let globals: String = fmu_export::FMU_EXPORT_PREFIXES
+                .iter()
+                .map(|p| format!("{p}*; "))
+                .collect();
+            let text = format!(
+                "{{\n  global: {globals}\n  local: {}; *;\n}};\n",
+                fmu_export::FOREIGN_EXPORTS.join("; ")
+            );
+            // The text in the name: cargo relinks when the arguments change, not the file.
+            let map = link_dir()?.join(format!("fmi-exports-{:016x}.map", fnv(&text)));
+            write_if_changed(&map, &text)?;
+            vec![
+                "-C".into(),
+                format!("link-arg=-Wl,--version-script={}", map.display()),
+            ]
+        }
+        Exports::Wrapped => Vec::new(),
+    })
+}
+
+/// The win64 linker: `gcc` after cutting rustc's `.def` export list (GNU ld's
+/// `--exclude-symbols` does not reach names a `.def` lists) to the FMI names.
+fn mingw_linker(gcc: &Path) -> Result<PathBuf, String> {
+    let pattern = fmu_export::FMU_EXPORT_PREFIXES.join("|");
+    let script = format!(
+        "#!/bin/sh\n# Written by flexarm package: links with {gcc}, exporting only the FMI functions\n\
+         # and the describe hook (rustc's .def lists every #[no_mangle] of every crate).\n\
+         set -e\nfor a in \"$@\"; do\n  case \"$a\" in\n    *.def)\n      f=\"${{a#-Wl,}}\"\n      \
+         awk '/^EXPORTS/ {{ e = 1; print; next }} e && $1 !~ /^\"?({pattern})/ {{ next }} {{ print }}' \"$f\" > \"$f.fmi\"\n      \
+         mv \"$f.fmi\" \"$f\" ;;\n  esac\ndone\nexec {gcc} \"$@\"\n",
+        gcc = gcc.display()
+    );
+    let path = link_dir()?.join(format!("win64-linker-{:016x}.sh", fnv(&script)));
+    write_if_changed(&path, &script)?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755))
+            .map_err(|e| format!("cannot make {} executable: {e}", path.display()))?;
+    }
+    Ok(path)
+}
+
+/// Runs `make()` + `rustc <selection> -p <package> -- <export args>` once per package of
+/// `select`: `cargo rustc` passes link arguments to that package's cdylib only (its
+/// dependencies are built as `cargo build` would).
+fn run_rustc(
+    make: impl Fn() -> Command,
+    select: &[String],
+    exports: Exports,
+    what: &str,
+) -> Result<(), String> {
+    let (manifest, packages): (Vec<&String>, Vec<&String>) = {
+        let mut manifest = Vec::new();
+        let mut packages = Vec::new();
+        let mut it = select.iter();
+        while let Some(a) = it.next() {
+            match (a.as_str(), it.next()) {
+                ("-p", Some(p)) => packages.push(p),
+                (_, Some(v)) => manifest.extend([a, v]),
+                (_, None) => manifest.push(a),
+            }
+        }
+        (manifest, packages)
+    };
+    let args = export_args(exports)?;
+    for p in packages {
+        let mut cmd = make();
+        cmd.args(&manifest).args(["-p", p]).arg("--").args(&args);
+        run_cargo(cmd, what)?;
+    }
+    Ok(())
+}
+
+/// The host's own cargo, building for the host: `shipped` binaries linked to export only the
+/// FMI names, the others (describing a library) as `cargo build` links them.
+fn build_native(select: &[String], what: &str, shipped: bool) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(workspace_root())
-        .args(["build", "--release", "--lib", "--target-dir"])
-        .arg(target_dir())
-        .args(select);
-    run_cargo(cmd, what)
+    let make = |sub: &str| {
+        let mut cmd = Command::new(&cargo);
+        cmd.current_dir(workspace_root())
+            .args([sub, "--release", "--lib", "--target-dir"])
+            .arg(target_dir());
+        cmd
+    };
+    if shipped {
+        run_rustc(|| make("rustc"), select, Exports::VersionScript, what)
+    } else {
+        let mut cmd = make("build");
+        cmd.args(select);
+        run_cargo(cmd, what)
+    }
 }
 
 /// bindgen (in fmi-sys) parses the FMI headers with libclang; under zigbuild it needs clang's
@@ -268,7 +387,7 @@ fn cargo_zigbuild(platform: &str, otherwise: &str) -> Result<(PathBuf, PathBuf),
 fn build_linux64(select: &[String], native: bool) -> Result<(), String> {
     let root = workspace_root();
     if native {
-        return build_native(select, "linux64 (native glibc)");
+        return build_native(select, "linux64 (native glibc)", true);
     }
     let (zigbuild, venv) = cargo_zigbuild(
         "linux64 for glibc 2.17",
@@ -279,20 +398,27 @@ fn build_linux64(select: &[String], native: bool) -> Result<(), String> {
         &std::env::var_os("PATH").unwrap_or_default(),
     )))
     .map_err(|e| format!("PATH: {e}"))?;
-    let mut cmd = Command::new(zigbuild);
-    cmd.current_dir(&root)
-        .env("PATH", path)
-        .args(["zigbuild", "--release", "--lib", "--target"])
-        .arg(format!("{LINUX_TARGET}.{LINUX_GLIBC}"))
-        .arg("--target-dir")
-        .arg(target_dir())
-        .args(select);
-    bindgen_headers(
-        &mut cmd,
-        LINUX_TARGET,
-        &["/usr/include/x86_64-linux-gnu", "/usr/include"],
-    );
-    run_cargo(cmd, "linux64 (glibc 2.17, cargo-zigbuild)")
+    let make = || {
+        let mut cmd = Command::new(&zigbuild);
+        cmd.current_dir(&root)
+            .env("PATH", &path)
+            .args(["rustc", "--release", "--lib", "--target"])
+            .arg(format!("{LINUX_TARGET}.{LINUX_GLIBC}"))
+            .arg("--target-dir")
+            .arg(target_dir());
+        bindgen_headers(
+            &mut cmd,
+            LINUX_TARGET,
+            &["/usr/include/x86_64-linux-gnu", "/usr/include"],
+        );
+        cmd
+    };
+    run_rustc(
+        make,
+        select,
+        Exports::VersionScript,
+        "linux64 (glibc 2.17, cargo-zigbuild)",
+    )
 }
 
 /// win64: a rustup-installed `x86_64-pc-windows-gnu` target if there is one; else Debian's
@@ -316,41 +442,45 @@ fn build_win64(select: &[String]) -> Result<(), String> {
     let debian_std = Path::new("/usr/lib/rustlib/src/rust/library").is_dir()
         && Path::new("/usr/bin/rustc").exists()
         && Path::new("/usr/bin/cargo").exists();
-    let mut cmd = if rustup_target {
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let mut c = Command::new(cargo);
-        c.args(["build", "--release", "--lib", "--target", WINDOWS_TARGET]);
-        c
-    } else if debian_std {
-        let mut c = Command::new("/usr/bin/cargo");
-        // RUSTC_BOOTSTRAP: -Z build-std on a stable compiler, for this build only.
-        c.env("RUSTC", "/usr/bin/rustc")
-            .env("RUSTC_BOOTSTRAP", "1")
-            .env_remove("RUSTUP_TOOLCHAIN")
-            .args(["build", "--release", "--lib", "--target", WINDOWS_TARGET])
-            .args(["-Z", "build-std=std,panic_unwind"]);
-        c
-    } else {
+    if !rustup_target && !debian_std {
         return Err(
             "cannot build win64: neither a rustup target x86_64-pc-windows-gnu nor \
                     Debian's rustc-web + cargo-web + rust-web-src is installed (tools/setup.sh \
                     installs the latter); or package linux64 only with --platforms linux64"
                 .into(),
         );
-    };
-    cmd.current_dir(&root)
-        .arg("--target-dir")
-        .arg(cross_dir())
-        .env("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", &gcc)
-        .args(select);
-    // bindgen needs the mingw headers (mm_malloc.h) for the Windows target.
-    if let Some(inc) = newest_include("/usr/lib/gcc/x86_64-w64-mingw32", "include") {
-        cmd.env(
-            format!("BINDGEN_EXTRA_CLANG_ARGS_{WINDOWS_TARGET}"),
-            format!("-I{}", inc.display()),
-        );
     }
-    run_cargo(cmd, "win64")
+    let linker = mingw_linker(&gcc)?;
+    let make = || {
+        let mut cmd = if rustup_target {
+            let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+            let mut c = Command::new(cargo);
+            c.args(["rustc", "--release", "--lib", "--target", WINDOWS_TARGET]);
+            c
+        } else {
+            let mut c = Command::new("/usr/bin/cargo");
+            // RUSTC_BOOTSTRAP: -Z build-std on a stable compiler, for this build only.
+            c.env("RUSTC", "/usr/bin/rustc")
+                .env("RUSTC_BOOTSTRAP", "1")
+                .env_remove("RUSTUP_TOOLCHAIN")
+                .args(["rustc", "--release", "--lib", "--target", WINDOWS_TARGET])
+                .args(["-Z", "build-std=std,panic_unwind"]);
+            c
+        };
+        cmd.current_dir(&root)
+            .arg("--target-dir")
+            .arg(cross_dir())
+            .env("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", &linker);
+        // bindgen needs the mingw headers (mm_malloc.h) for the Windows target.
+        if let Some(inc) = newest_include("/usr/lib/gcc/x86_64-w64-mingw32", "include") {
+            cmd.env(
+                format!("BINDGEN_EXTRA_CLANG_ARGS_{WINDOWS_TARGET}"),
+                format!("-I{}", inc.display()),
+            );
+        }
+        cmd
+    };
+    run_rustc(make, select, Exports::Wrapped, "win64")
 }
 
 /// aarch64-linux: Debian's Rust compiling std for the target (`-Z build-std`, as for win64),
@@ -386,20 +516,27 @@ fn build_aarch64(select: &[String]) -> Result<(), String> {
         std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
     ))
     .map_err(|e| format!("PATH: {e}"))?;
-    let mut cmd = Command::new(zigbuild);
-    cmd.current_dir(&root)
-        .env("PATH", path)
-        .env("CARGO", "/usr/bin/cargo")
-        .env("RUSTC", "/usr/bin/rustc")
-        .env("RUSTC_BOOTSTRAP", "1")
-        .env_remove("RUSTUP_TOOLCHAIN")
-        .args(["zigbuild", "--release", "--lib", "--target"])
-        .arg(format!("{ARM_TARGET}.{LINUX_GLIBC}"))
-        .args(["-Z", "build-std=std,panic_unwind", "--target-dir"])
-        .arg(cross_dir())
-        .args(select);
-    bindgen_headers(&mut cmd, ARM_TARGET, &[&headers.to_string_lossy()]);
-    run_cargo(cmd, "aarch64-linux (glibc 2.17, build-std, cargo-zigbuild)")
+    let make = || {
+        let mut cmd = Command::new(&zigbuild);
+        cmd.current_dir(&root)
+            .env("PATH", &path)
+            .env("CARGO", "/usr/bin/cargo")
+            .env("RUSTC", "/usr/bin/rustc")
+            .env("RUSTC_BOOTSTRAP", "1")
+            .env_remove("RUSTUP_TOOLCHAIN")
+            .args(["rustc", "--release", "--lib", "--target"])
+            .arg(format!("{ARM_TARGET}.{LINUX_GLIBC}"))
+            .args(["-Z", "build-std=std,panic_unwind", "--target-dir"])
+            .arg(cross_dir());
+        bindgen_headers(&mut cmd, ARM_TARGET, &[&headers.to_string_lossy()]);
+        cmd
+    };
+    run_rustc(
+        make,
+        select,
+        Exports::VersionScript,
+        "aarch64-linux (glibc 2.17, build-std, cargo-zigbuild)",
+    )
 }
 
 /// Builds the release shared libraries of `crates` for every platform of `build`.
@@ -419,7 +556,9 @@ pub fn build_selected(select: &[String], build: &Build) -> Result<(), String> {
             Platform::Linux64 => build_linux64(packages, build.native_linux)?,
             Platform::Win64 => build_win64(packages)?,
             Platform::Aarch64Linux => build_aarch64(packages)?,
-            Platform::Darwin64 if cfg!(target_os = "macos") => build_native(packages, "darwin64")?,
+            Platform::Darwin64 if cfg!(target_os = "macos") => {
+                build_native(packages, "darwin64", false)?
+            }
             Platform::Darwin64 => {
                 return Err(
                     "darwin64 can only be built on a Mac (no macOS SDK here): run \
@@ -564,7 +703,7 @@ pub fn describe_native(entries: &[Entry]) -> Result<Vec<Fmu>, String> {
         entries,
         |crates| {
             for select in selections(crates) {
-                build_native(&select, "native")?;
+                build_native(&select, "native", false)?;
             }
             Ok(())
         },

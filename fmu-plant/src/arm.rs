@@ -82,9 +82,10 @@ pub struct Link {
     /// joints up to this one and the modes of the links before it (the frame moves with
     /// nothing distal). `mass_and_bias` runs over these only.
     support: Vec<usize>,
-    /// With geometric stiffening: `G` (column-major, `modes x modes`), the link's geometric
-    /// stiffness per unit squared rate of its frame.
-    geometric: Option<Vec<f64>>,
+    /// With geometric stiffening: the link's geometric stiffness (column-major, `modes x
+    /// modes`) per unit squared rate of its frame and per unit axial acceleration of its base
+    /// ([`geometric_stiffness`]).
+    geometric: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl Link {
@@ -197,6 +198,25 @@ fn check_non_negative(name: &str, x: f64) -> Result<(), String> {
     }
 }
 
+/// Mass and first moment about joint `i+1` of everything distal to link `i`, the distal links
+/// straight: what pulls on link i's tip as the chain turns with it.
+fn distal_moments(p: &ArmParams, i: usize) -> (f64, f64) {
+    let mut mass = 0.0;
+    let mut moment = 0.0;
+    let mut d = 0.0; // distance from joint i+1 along the straightened chain
+    for k in i + 1..p.links.len() {
+        mass += p.hubs[k].mass;
+        moment += p.hubs[k].mass * d;
+        let l = &p.links[k];
+        mass += l.mass_per_length * l.length;
+        moment += l.mass_per_length * (d * l.length + l.length.powi(2) / 2.0);
+        d += l.length;
+    }
+    mass += p.payload.mass;
+    moment += p.payload.mass * d;
+    (mass, moment)
+}
+
 /// Mass and rotary inertia about joint `i+1` of everything distal to link `i` with the
 /// distal links straight and rigid: the clamped-mass tip load of link i.
 fn distal_load(p: &ArmParams, i: usize) -> TipLoad {
@@ -287,8 +307,8 @@ impl Arm {
             };
             let geometric = match &modes {
                 Some(m) if lp.geometric_stiffening => {
-                    let g = geometric_stiffness(m, lp.length, rho, distal_load(p, i).mass);
-                    Some(g.as_slice().to_vec())
+                    let (spin, base) = geometric_stiffness(m, lp.length, rho, distal_moments(p, i));
+                    Some((spin.as_slice().to_vec(), base.as_slice().to_vec()))
                 }
                 _ => None,
             };
@@ -412,8 +432,8 @@ impl Arm {
             if let Some(m) = &modes {
                 f.add_modal_rows(link, (tm, ip), om, (at1, g.map_or(zero, |g| g.1)), m);
             }
-            if let Some(g) = &link.geometric {
-                f.add_geometric(link, g, om, q);
+            if let Some(geometric) = &link.geometric {
+                f.add_geometric(link, geometric, om, g.map_or(zero, |g| g.0), q);
             }
             if i == last {
                 f.tip(link, tip, sums.wl, modes.as_ref().map(|m| m.phi));
@@ -1005,18 +1025,31 @@ struct Frame<'w, T: Real> {
 // other order for f64).
 impl<T: Real> Frame<'_, T> {
     /// Geometric stiffening of `link` (docs/model-notes.md, "Geometric stiffening"): the
-    /// foreshortening of the bent link turning with its frame adds `-Omega^2 delta' G delta /
-    /// 2` to the kinetic energy (`Omega = a . q'`, the frame's rate); kept to first order in
-    /// the deflection, as Kane, Ryan and Banerjee's equations do, it is the force `Omega^2 G
-    /// delta` in the link's modal rows of h. (Its second-order parts, in B and the joint rows,
-    /// make B indefinite at deflections the papers' manoeuvres reach: docs/model-notes.md.)
-    fn add_geometric(&mut self, link: &Link, g: &[f64], om: T, q: &[T]) {
+    /// foreshortening of the bent link under its axial force `N` adds `-delta' G delta / 2`
+    /// (`G = int N phi' phi'`) to the potential of the inertial and gravity forces; kept to
+    /// first order in the deflection, as Kane, Ryan and Banerjee's equations do, it is the
+    /// force `G delta` in the link's modal rows of h. `N` is the axial force of the straight
+    /// chain under the velocity-product accelerations (no q'': the force stays explicit): the
+    /// spin `Omega = a . q'` of the link's frame, and its base's axial acceleration `al0` less
+    /// gravity's `g0` (link 1's spin pulling on link 2, gravity on a hanging link). (The second
+    /// order parts, in B and the joint rows, make B indefinite at deflections the papers'
+    /// manoeuvres reach: docs/model-notes.md.)
+    fn add_geometric(
+        &mut self,
+        link: &Link,
+        (spin, base): &(Vec<f64>, Vec<f64>),
+        om: T,
+        g0: T,
+        q: &[T],
+    ) {
         let (o, mu) = (link.offset, link.mode_count());
         let d = &q[o..o + mu];
         let om2 = om * om;
+        let pull = g0 - self.al0;
         for j in 0..mu {
             // G is symmetric: row j is column j.
-            self.h[o + j] += dot_c(&g[j * mu..(j + 1) * mu], d) * om2;
+            let row = j * mu..(j + 1) * mu;
+            self.h[o + j] += dot_c(&spin[row.clone()], d) * om2 + dot_c(&base[row], d) * pull;
         }
     }
 

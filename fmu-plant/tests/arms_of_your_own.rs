@@ -64,7 +64,7 @@ fn a_configuration_becomes_the_fmus_start_values() {
     assert_eq!(start("joint[1].frictionVelocity"), Some(Value::Real(1e-3)));
     assert_eq!(start("joint[1].limit.enabled"), Some(Value::Boolean(false)));
     assert_eq!(start("joint[2].limit.enabled"), Some(Value::Boolean(true)));
-    assert_eq!(start("joint[2].limit.lower"), Some(Value::Real(-2.0)));
+    assert_eq!(start("joint[2].limit.lower"), Some(Value::Real(-0.8)));
     assert_eq!(start("joint[2].limit.restitution"), Some(Value::Real(0.3)));
     assert_eq!(start("joint[3].limit.restitution"), Some(Value::Real(0.5)));
     assert_eq!(start("payload.mass"), Some(Value::Real(0.1)));

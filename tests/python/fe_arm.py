@@ -14,8 +14,8 @@ import math
 import numpy as np
 import exudyn as exu
 from exudyn.beams import GenerateStraightLineANCFCable2D
-from exudyn.utilities import (Cable2D, CoordinateConstraint, GenericJoint, LoadTorqueVector,
-                              MarkerBodyRigid, MarkerNodeCoordinate, MarkerNodePosition,
+from exudyn.utilities import (Cable2D, CoordinateConstraint, GenericJoint, LoadMassProportional,
+                              LoadTorqueVector, MarkerBodyMass, MarkerBodyRigid, MarkerNodeCoordinate, MarkerNodePosition,
                               MarkerNodeRigid, NodePointGround, ObjectGround, RevoluteJoint2D,
                               RigidBodyInertia, SensorNode)
 
@@ -28,9 +28,11 @@ class Arm:
     """The FE model of `config` (a dict as in arm.json) with `elements` per flexible link (a
     rigid link is one rigid body), driven by
     `torques(t) -> [u_1 .. u_N]`. `spin`: instead of a torque, joint 1 follows the angle
-    `spin(t)` (a hub too heavy to slow)."""
+    `spin(t)` (a hub too heavy to slow). `gravity`: the gravity vector [m/s2] in the base frame.
+    The arm starts straight along the base frame's x axis, at rest."""
 
-    def __init__(self, config, torques=None, elements=8, spin=None):
+    def __init__(self, config, torques=None, elements=8, spin=None, gravity=(0.0, 0.0)):
+        self.gravity = [gravity[0], gravity[1], 0.0]
         self.sc = exu.SystemContainer()
         mbs = self.mbs = self.sc.AddSystem()
         ground = mbs.AddObject(ObjectGround())
@@ -43,7 +45,8 @@ class Arm:
                 ei = link["EI"]
                 cable = Cable2D(physicsMassPerLength=rho, physicsBendingStiffness=ei,
                                 physicsAxialStiffness=AXIAL * ei / length ** 2, useReducedOrderIntegration=0)
-                nodes = GenerateStraightLineANCFCable2D(mbs, [x0, 0, 0], [x0 + length, 0, 0], elements, cable)[0]
+                nodes = GenerateStraightLineANCFCable2D(mbs, [x0, 0, 0], [x0 + length, 0, 0], elements, cable,
+                                                        massProportionalLoad=self.gravity)[0]
                 base = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[0]))
                 base_point = mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[0]))
                 end = (mbs.AddMarker(MarkerNodePosition(nodeNumber=nodes[-1])),
@@ -95,11 +98,15 @@ class Arm:
         mbs.Assemble()
 
     def _body(self, at, mass, inertia, scale):
-        """A planar rigid body; a zero mass or inertia (a body that has only the other) becomes
-        1e-6 of the link's, which the constraints that carry it make immaterial."""
-        return self.mbs.CreateRigidBody(
+        """A planar rigid body under gravity; a zero mass or inertia (a body that has only the
+        other) becomes 1e-6 of the link's, which the constraints that carry it make immaterial."""
+        body = self.mbs.CreateRigidBody(
             referencePosition=at, create2D=True, returnDict=True,
             inertia=RigidBodyInertia(mass=mass or 1e-6 * scale, inertiaTensor=np.diag([1, 1, inertia or 1e-6 * scale * 1e-2])))
+        if mass and any(self.gravity):
+            self.mbs.AddLoad(LoadMassProportional(markerNumber=self.mbs.AddMarker(MarkerBodyMass(bodyNumber=body["bodyNumber"])),
+                                                  loadVector=self.gravity))
+        return body
 
     def _sensor(self, node):
         return self.mbs.AddSensor(SensorNode(nodeNumber=node, storeInternal=True,

@@ -181,12 +181,43 @@ def test_the_spinning_forearm_stiffens_as_finite_elements_say(tmp_path, arms_wit
     assert not missing, "docs/model-notes.md should read:\n" + "\n".join(rows)
 
 
+def test_gravity_stiffens_a_hanging_link_and_softens_a_standing_one(tmp_path):
+    """Khorrami & Zheng's forearm clamped on a held hub in a vertical plane, hanging from it and
+    standing on it (gravity 9.81 along and against the link): with geometric stiffening the
+    axial force of its weight moves the first frequency as the FE model's moves, within 0.1 %;
+    without it the frequency is the horizontal arm's. The table in docs/model-notes.md is this."""
+    c = preset("KhorramiZhengArm")
+    forearm = {"links": [c["links"][1]], "hubs": [{"mass": 0.0, "inertia": 1.0}], "payload": c["payload"]}
+
+    def wiggle(t):  # the hub turned by 3 deg and back in 0.3 s, then held
+        return 0.05 * math.sin(math.pi * t / 0.3) ** 2 if t < 0.3 else 0.0
+    text = NOTES.read_text()
+    rows = []
+    for name, direction in (("hanging", 0.0), ("standing", math.pi)):
+        g = (9.81 * math.cos(direction), 9.81 * math.sin(direction))
+        t, w = fe_arm.Arm(forearm, spin=wiggle, gravity=g).simulate(8.0)
+        fe = fe_arm.frequency(t, w[:, 0], after=0.5)
+        ours = {}
+        for stiffening in (True, False):
+            out = tmp_path / f"{name}-{stiffening}.json"
+            r = run([FLEXARM, "linearize", fmu_path("KhorramiZhengArm"), "--set", "hub[1].inertia=1e9",
+                     "--set", "hub[2].inertia=1e9", "--set", "gravity=9.81", "--set", f"gravityDirection={direction}",
+                     "--set", f"link[2].geometricStiffening={str(stiffening).lower()}", "-o", out])
+            assert r.returncode == 0, r.stderr
+            ours[stiffening] = min(m["frequency_hz"] for m in json.loads(out.read_text())["modes"]
+                                   if m["frequency_hz"] > 0.01)
+        assert abs(ours[True] / fe - 1) < 1e-3, (name, ours, fe)
+        assert abs(ours[False] / fe - 1) > 0.05, (name, ours, fe)
+        rows.append(quoted([name, f"{ours[False]:.4f}", f"{ours[True]:.4f}", f"{fe:.4f}"]))
+    missing = [r for r in rows if r not in text]
+    assert not missing, "docs/model-notes.md should read:\n" + "\n".join(rows)
+
+
 def test_fast_manoeuvres_stiffening_halves_the_gap():
     """De Luca & Siciliano's arm turned through 90 deg: the faster, the further the linear
-    assumed-modes model falls from finite elements; stiffening closes half of the gap on
-    link 1 (its own spin), less on link 2, whose axial force from link 1's spin the first-order
-    term leaves out (docs/model-notes.md quotes the numbers; the 3 % of issue 28 at 3 s is not
-    reached)."""
+    assumed-modes model falls from finite elements; stiffening closes at least half of the gap
+    on link 1, less on link 2 at 3 s, where link 1 deflects 14 % of its length
+    (docs/model-notes.md quotes the numbers; the 3 % of issue 28 at 3 s is not reached)."""
     c = preset("DeLucaSicilianoArm")
     text = NOTES.read_text()
     rows = []

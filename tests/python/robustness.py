@@ -858,6 +858,9 @@ def cases(f):
         f.step(d, 0.0)
         if d != c:
             expect(f.step(c, 1e-3), ERROR, "a freed handle after a new instantiate")
+            # Not counted: whether the allocator hands d the freed address varies from build to
+            # build, and docs/robustness.md quotes the totals.
+            CALLS["error"] -= 1
         f.lib.fmi2FreeInstance(d)
 
     return out

@@ -10,6 +10,7 @@ import hashlib
 import os
 import shutil
 import subprocess
+import sys
 import time
 import zipfile
 
@@ -32,6 +33,27 @@ def tree_size(path):
     return total
 
 
+# Starts the command in argv[2:] and writes its peak RSS [kB] to argv[1]. A process's
+# ru_maxrss starts from the RSS of the process it was forked from (Linux keeps the high-water
+# mark across exec), so flexarm forked by pytest (which holds Exudyn, numpy, FMPy: 200 MB
+# after the FE tests) would be charged with pytest's memory; forked by this small helper it is
+# charged at most the helper's ~10 MB. The helper passes the exit code (or signal) on.
+MEASURE = """
+import os, signal, sys
+pid = os.fork()
+if pid == 0:
+    os.execv(sys.argv[2], sys.argv[2:])
+signal.signal(signal.SIGTERM, lambda *_: (os.kill(pid, signal.SIGKILL), sys.exit(137)))
+_, status, usage = os.wait4(pid, 0)
+open(sys.argv[1], "w").write(str(usage.ru_maxrss))
+code = os.waitstatus_to_exitcode(status)
+if code < 0:
+    signal.signal(-code, signal.SIG_DFL)
+    os.kill(os.getpid(), -code)
+sys.exit(code)
+"""
+
+
 class Run:
     """One `flexarm` process: exit code, stderr, peak RSS (MB), and the disk it left behind."""
 
@@ -44,20 +66,16 @@ class Run:
                "HOME": str(tmp_path)}
         err_path = tmp_path / "stderr.txt"
         with open(err_path, "w") as err:
-            p = subprocess.Popen([str(FLEXARM), *map(str, args)], stdout=subprocess.DEVNULL, stderr=err,
-                                 env=env, cwd=tmp_path)
-            start = time.monotonic()
-            while True:
-                pid, status, usage = os.wait4(p.pid, os.WNOHANG)
-                if pid:
-                    break
-                if time.monotonic() - start > timeout:
-                    p.kill()
-                    os.wait4(p.pid, 0)
-                    raise AssertionError(f"flexarm {args} hung for {timeout} s")
-                time.sleep(0.02)
-        self.code = os.waitstatus_to_exitcode(status)
-        self.rss_mb = usage.ru_maxrss / 1024
+            rss = tmp_path / "rss.txt"
+            p = subprocess.Popen([sys.executable, "-c", MEASURE, str(rss), str(FLEXARM), *map(str, args)],
+                                 stdout=subprocess.DEVNULL, stderr=err, env=env, cwd=tmp_path)
+            try:
+                self.code = p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                p.terminate()
+                p.wait()
+                raise AssertionError(f"flexarm {args} hung for {timeout} s")
+        self.rss_mb = int(rss.read_text()) / 1024
         self.stderr = err_path.read_text()
         self.disk = tree_size(self.cache) + tree_size(self.tmp)
 

@@ -245,3 +245,52 @@ def test_the_design_table_is_what_the_design_tool_prints():
     doc = (ROOT / "docs" / "controllers.md").read_text().replace("**", "")
     missing = [r for r in rows if r not in doc]
     assert not missing, f"docs/controllers.md lacks the tool's rows: {missing}"
+
+
+# --- the results docs/sweeps.md quotes -----------------------------------------------------
+
+def words(text):
+    """The text with every run of whitespace one space: prose wraps where it likes."""
+    return " ".join(text.split())
+
+
+def test_the_sweep_results_quoted_are_the_sweeps(scratch):
+    """docs/sweeps.md's "What they show here": the numbers are those of the two shipped sweeps
+    that its command block ran above (their parquet files in the scratch folder), and of the EI
+    study in out/reproduce/report.md."""
+    import math
+    import pyarrow.parquet as pq
+
+    found = {s: scratch / "sweeps" / f"{s}.parquet" for s in ("khorrami-payload", "deluca-mismatch")}
+    for path in found.values():
+        assert path.exists(), f"{path.name} is missing: the sweeps block of docs/sweeps.md did not run"
+    payload = pq.read_table(found["khorrami-payload"]).to_pylist()
+
+    def at(gain, fraction, metric):
+        row = next(r for r in payload if math.isclose(r["var:gain_scale"], gain)
+                   and math.isclose(r["var:payload_fraction"], fraction))
+        assert row["status"] == "ok", row
+        return row[metric]
+    rms = "rms(arm.link[2].tip.deflection, after=1.5)"
+    err = "max_abs(arm.joint[2].angle - reference.joint[2].angle)"
+    mismatch = pq.read_table(found["deluca-mismatch"]).to_pylist()
+    lost = [r for r in mismatch if r["status"] != "ok"]
+    softer = sum(1 for r in lost if r["var:f_ei1"] < 1.0)
+    report = (ROOT / "out" / "reproduce" / "report.md").read_text()
+    rows = {m.group(1): m.group(2) for m in re.finditer(r"^\| ([+-]\d\.\d) % \| ([^|]+) \|", report, re.M)}
+    softest_kept = min(float(k) for k, v in rows.items() if not v.startswith("stops"))
+    stops_from = max(float(k) for k, v in rows.items() if v.startswith("stops") and float(k) < softest_kept)
+    quotes = [
+        f"from {at(0, 0, rms):.3f} m at no payload to {at(0, 0.3, rms):.3f} m at 30 %",
+        f"at our designed gain (1) from {at(1, 0, rms):.3f} to {at(1, 0.3, rms):.3f} m",
+        f"at twice the gain from {at(2, 0, rms):.3f} to {at(2, 0.3, rms):.3f} m",
+        f"({at(1, 0, err):.2f} rad at gain 1, {at(2, 0, err):.2f} rad at gain 2, no payload)",
+        f"{len(lost)} of {len(mismatch)} cases diverge",
+        f"{softer} of them with a softer first link",
+        f"softer than the controller's model by {-stops_from:.1f} % or more loses the arm",
+        f"stiffer by 1 % raises the joint 2 error from {float(rows['+0.0'].strip()):.1f} to "
+        f"{float(rows['+1.0'].strip()):.0f} deg",
+    ]
+    text = words((ROOT / "docs" / "sweeps.md").read_text())
+    missing = [q for q in quotes if q not in text]
+    assert not missing, "docs/sweeps.md should say:\n" + "\n".join(missing)

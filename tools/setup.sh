@@ -5,14 +5,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# libclang-dev: bindgen in fmi-sys; fonts-dejavu-core: text in the reproduce figures;
+# libclang-dev: bindgen in fmi-sys; fonts-dejavu-core: text in the reproduce figures; unzip: a
+# docs command (docs/master.md);
 # gcc: the tests compile a third-party FMU written in C; valgrind: the memory-check test;
 # rustc-web, cargo-web, rust-web-src, gcc-mingw-w64-x86-64: the win64 FMU binaries (Debian's
 # Rust compiles std for x86_64-pc-windows-gnu, mingw-w64 links); wine64: the Windows tests;
 # gcc-aarch64-linux-gnu (the target's C headers for bindgen, and the test importer) and
 # qemu-user: the aarch64-linux binaries of the FMI 3.0 archives and their tests.
 missing=""
-for p in libclang-dev fonts-dejavu-core gcc valgrind rustc-web cargo-web rust-web-src \
+for p in libclang-dev fonts-dejavu-core gcc valgrind unzip rustc-web cargo-web rust-web-src \
     gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu qemu-user; do
     dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
 done

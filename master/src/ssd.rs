@@ -190,6 +190,73 @@ fn parameter_set(set: roxmltree::Node) -> Result<Vec<(String, ParamValue)>> {
     Ok(out)
 }
 
+/// The parameters of the `.ssv` file `path` (an `ssv:ParameterSet`), read within the same
+/// size limit as a bound set.
+pub fn read_parameter_set(path: &Path) -> Result<Vec<(String, ParamValue)>> {
+    let text = crate::archive::read_text(path, "parameter set", MAX_PARAMETER_SET)?;
+    let doc = roxmltree::Document::parse(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "ParameterSet" {
+        return Err(format!(
+            "{}: not an SSP parameter set (its root is <{}>, not <ssv:ParameterSet>)",
+            path.display(),
+            root.tag_name().name()
+        )
+        .into());
+    }
+    Ok(parameter_set(root).map_err(|e| format!("{}: {e}", path.display()))?)
+}
+
+/// An `ssv:ParameterSet` named `name` holding `parameters`, its lines indented by `indent`;
+/// `standalone` makes it a document of its own (an `.ssv` file).
+fn parameter_set_xml(
+    name: &str,
+    parameters: &[(String, ParamValue)],
+    indent: &str,
+    standalone: bool,
+) -> String {
+    use std::fmt::Write;
+    let mut x = String::new();
+    if standalone {
+        let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    }
+    let ns = if standalone {
+        format!(r#" xmlns:ssv="{NS_SSV}""#)
+    } else {
+        String::new()
+    };
+    let _ = writeln!(
+        x,
+        r#"{indent}<ssv:ParameterSet{ns} version="1.0" name="{}">"#,
+        esc(name)
+    );
+    let _ = writeln!(x, "{indent}  <ssv:Parameters>");
+    for (n, v) in parameters {
+        let value = match v {
+            ParamValue::Real(r) => format!(r#"<ssv:Real value="{r:?}"/>"#),
+            ParamValue::Integer(i) => format!(r#"<ssv:Integer value="{i}"/>"#),
+            ParamValue::Boolean(b) => format!(r#"<ssv:Boolean value="{b}"/>"#),
+        };
+        let _ = writeln!(
+            x,
+            r#"{indent}    <ssv:Parameter name="{}">{value}</ssv:Parameter>"#,
+            esc(n)
+        );
+    }
+    let _ = writeln!(
+        x,
+        "{indent}  </ssv:Parameters>\n{indent}</ssv:ParameterSet>"
+    );
+    x
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
 impl SystemDescription {
     /// Parses an `.ssd`; `base` is the folder external `.ssv` sources are relative to.
     pub fn parse(xml: &str, base: &Path) -> Result<Self> {
@@ -359,15 +426,30 @@ impl SystemDescription {
         Ok((sys, origin, None))
     }
 
-    /// The description as SSP 1.0 XML.
+    /// The description as SSP 1.0 XML, every component's parameters inline.
     pub fn to_xml(&self) -> String {
+        self.to_xml_bound(&|_| None)
+    }
+
+    /// Each component's parameters as an `.ssv` document of their own, `(component, text)`,
+    /// for the components that have parameters.
+    pub fn parameter_sets(&self) -> Vec<(String, String)> {
+        self.components
+            .iter()
+            .filter(|c| !c.parameters.is_empty())
+            .map(|c| {
+                (
+                    c.name.clone(),
+                    parameter_set_xml(&c.name, &c.parameters, "", true),
+                )
+            })
+            .collect()
+    }
+
+    /// The description as SSP 1.0 XML; a component for which `source(name)` is a path binds
+    /// its parameters from that `.ssv` file (`ParameterBinding source`), the others inline.
+    pub fn to_xml_bound(&self, source: &dyn Fn(&str) -> Option<String>) -> String {
         use std::fmt::Write;
-        let esc = |s: &str| {
-            s.replace('&', "&amp;")
-                .replace('<', "&lt;")
-                .replace('>', "&gt;")
-                .replace('"', "&quot;")
-        };
         let s = &self.settings;
         let mut x = String::new();
         let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
@@ -397,31 +479,25 @@ impl SystemDescription {
                 );
             }
             let _ = writeln!(x, "        </ssd:Connectors>");
-            if !c.parameters.is_empty() {
-                let _ = writeln!(x, "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>");
-                let _ = writeln!(
-                    x,
-                    r#"              <ssv:ParameterSet version="1.0" name="{}">"#,
-                    esc(&c.name)
-                );
-                let _ = writeln!(x, "                <ssv:Parameters>");
-                for (n, v) in &c.parameters {
-                    let value = match v {
-                        ParamValue::Real(r) => format!(r#"<ssv:Real value="{r:?}"/>"#),
-                        ParamValue::Integer(i) => format!(r#"<ssv:Integer value="{i}"/>"#),
-                        ParamValue::Boolean(b) => format!(r#"<ssv:Boolean value="{b}"/>"#),
-                    };
+            match (c.parameters.is_empty(), source(&c.name)) {
+                (true, _) => {}
+                (false, Some(file)) => {
                     let _ = writeln!(
                         x,
-                        r#"                  <ssv:Parameter name="{}">{value}</ssv:Parameter>"#,
-                        esc(n)
+                        "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding source=\"{}\"/>\n        </ssd:ParameterBindings>",
+                        esc(&file)
                     );
                 }
-                let _ = writeln!(
-                    x,
-                    "                </ssv:Parameters>\n              </ssv:ParameterSet>"
-                );
-                let _ = writeln!(x, "            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>");
+                (false, None) => {
+                    let _ = writeln!(x, "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>");
+                    x.push_str(&parameter_set_xml(
+                        &c.name,
+                        &c.parameters,
+                        "              ",
+                        false,
+                    ));
+                    let _ = writeln!(x, "            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>");
+                }
             }
             let _ = writeln!(x, "      </ssd:Component>");
         }
@@ -520,6 +596,34 @@ mod tests {
             SystemDescription::parse(&s.to_xml(), Path::new(".")).unwrap(),
             s
         );
+    }
+
+    /// Parameters bound from `.ssv` files of their own read back as the inline ones, and a
+    /// standalone set reads as itself.
+    #[test]
+    fn parameter_sets_round_trip_through_files() {
+        let s = sample();
+        let dir = tempfile::tempdir().unwrap();
+        let sets = s.parameter_sets();
+        assert_eq!(sets.len(), 1);
+        for (component, text) in &sets {
+            std::fs::write(dir.path().join(format!("{component}.ssv")), text).unwrap();
+        }
+        let xml = s.to_xml_bound(&|c| Some(format!("{c}.ssv")));
+        assert!(
+            xml.contains(r#"<ssd:ParameterBinding source="plant.ssv"/>"#),
+            "{xml}"
+        );
+        assert!(!xml.contains("ssv:ParameterSet"), "{xml}");
+        let back = SystemDescription::parse(&xml, dir.path()).unwrap();
+        assert_eq!(back.components, s.components);
+        assert_eq!(
+            read_parameter_set(&dir.path().join("plant.ssv")).unwrap(),
+            s.components[0].parameters
+        );
+        std::fs::write(dir.path().join("x.ssv"), "<Parameters/>").unwrap();
+        let e = read_parameter_set(&dir.path().join("x.ssv")).unwrap_err();
+        assert!(e.to_string().contains("not an SSP parameter set"), "{e}");
     }
 
     #[test]

@@ -3,6 +3,8 @@ unique and always removed, no abort on absurd options, SSD connectors checked ag
 FMUs, archive sources confined to the archive, and clear messages."""
 
 import os
+import pathlib
+import re
 import signal
 import subprocess
 import time
@@ -192,3 +194,38 @@ def test_check_runs_nothing_and_list_variables_describes_the_system(tmp_path):
                            (["--metric", "rms(arm.joint[2].angle, after=1, before=0.5)"], "before")]:
         r = run(ok + extra)
         assert r.returncode == 1 and message in r.stderr, (extra, r.stderr)
+
+
+def test_a_bundles_own_parameter_sets_and_another_set(tmp_path):
+    """`--parameters INSTANCE=SET.ssv`: a bundle's own sets (its resources/<instance>.ssv)
+    reproduce its run to the byte; a changed set is the same as the `--set` it stands for; a set
+    of instance.variable names needs no INSTANCE=; a bad set is one line naming the file."""
+    bundle = SSP / "khorrami-fig4-outer.ssp"
+    with zipfile.ZipFile(bundle) as z:
+        own = [n for n in z.namelist() if n.endswith(".ssv")]
+        z.extractall(tmp_path / "bundle", own)
+    assert {"resources/reference.ssv", "resources/controller.ssv", "resources/outer.ssv"} <= set(own)
+
+    def csv(*args):
+        out = tmp_path / f"run{len(list(tmp_path.glob('run*.csv')))}.csv"
+        r = run([FLEXARM, "run", bundle, "-q", "--stop", "1", "-o", out, *args])
+        assert r.returncode == 0, r.stderr
+        return out.read_bytes()
+    plain = csv()
+    sets = [f"{pathlib.Path(n).stem}={tmp_path / 'bundle' / n}" for n in own]
+    assert csv(*[a for s in sets for a in ("--parameters", s)]) == plain
+    outer = (tmp_path / "bundle" / "resources" / "outer.ssv").read_text()
+    gain = re.search(r'name="joint\[1\]\.gain"><ssv:Real value="([^"]+)"', outer).group(1)
+    halved = tmp_path / "halved.ssv"
+    halved.write_text(outer.replace(f'value="{gain}"', f'value="{float(gain) / 2!r}"', 1))
+    changed = csv("--parameters", f"outer={halved}")
+    assert changed != plain
+    assert changed == csv("--set", f"outer.joint[1].gain={float(gain) / 2!r}")
+    system_level = tmp_path / "system.ssv"
+    system_level.write_text(halved.read_text().replace('name="joint[', 'name="outer.joint['))
+    assert csv("--parameters", str(system_level)) == changed
+    (tmp_path / "bad.ssv").write_text("<Parameters/>")
+    err = refused(tmp_path, bundle, "--parameters", f"outer={tmp_path / 'bad.ssv'}")
+    assert "bad.ssv" in err and "not an SSP parameter set" in err, err
+    err = refused(tmp_path, bundle, "--parameters", f"outer={tmp_path / 'none.ssv'}")
+    assert "none.ssv" in err and "cannot read" in err, err

@@ -74,6 +74,45 @@ def test_libcosim_runs_every_ssp_as_it_is(ssp):
     assert np.max(np.abs(rows[:, 3])) > 0.0
 
 
+def bound_sets(ssp):
+    """Each component's parameter set in an .ssp: {component: {name: (type, value)}}, read from
+    the resources/<component>.ssv its SystemStructure.ssd binds by source."""
+    ssv = "{http://ssp-standard.org/SSP1/SystemStructureParameterValues}"
+    out = {}
+    with zipfile.ZipFile(ssp) as z:
+        root = ET.fromstring(z.read("SystemStructure.ssd"))
+        for c in root.iter("{http://ssp-standard.org/SSP1/SystemStructureDescription}Component"):
+            for b in c.iter("{http://ssp-standard.org/SSP1/SystemStructureDescription}ParameterBinding"):
+                source = b.get("source")
+                assert source == f"resources/{c.get('name')}.ssv", (ssp.name, source)
+                assert not list(b), f"{ssp.name}: {c.get('name')} has inline values beside its .ssv"
+                pset = ET.fromstring(z.read(source))
+                out[c.get("name")] = {p.get("name"): (v.tag.removeprefix(ssv), v.get("value"))
+                                      for p in pset.iter(f"{ssv}Parameter") for v in p}
+    return out
+
+
+@pytest.mark.parametrize("ssp", ssp_files(), ids=lambda p: p.stem)
+def test_libcosim_applies_each_bundles_parameter_sets(ssp):
+    """Every component's parameters travel as resources/<component>.ssv bound by source, and
+    libcosim, reading the bundle as it is, starts each component with those values."""
+    sets = bound_sets(ssp)
+    assert sets, f"{ssp.name} binds no parameter set"
+    c = Cosim(ssp, step_of(ssp))
+    assert c.ex.step()
+    for component, values in sets.items():
+        index = c.ex.slave_index_from_instance_name(component)
+        vrs = {v.name.decode(): v.reference for v in c.ex.slave_variables(index)}
+        for name, (ty, text) in values.items():
+            if ty == "Real":
+                got, want = c.obs.last_real_values(index, [vrs[name]])[0], float(text)
+            elif ty == "Integer":
+                got, want = c.obs.last_integer_values(index, [vrs[name]])[0], int(text)
+            else:
+                got, want = bool(c.obs.last_boolean_values(index, [vrs[name]])[0]), text in ("true", "1")
+            assert got == want, (ssp.name, component, name, got, want)
+
+
 def write_ssp(path, ssd, fmus):
     with zipfile.ZipFile(path, "w") as z:
         z.writestr("SystemStructure.ssd", ssd)

@@ -109,6 +109,11 @@ struct RunArgs {
     /// Set a variable before initialisation: instance.variable=value (repeatable).
     #[arg(long = "set", value_name = "INSTANCE.VAR=VALUE")]
     set: Vec<String>,
+    /// Apply an SSP parameter set before initialisation (and before --set):
+    /// `INSTANCE=SET.ssv` for a set of one instance's variables (e.g. a bundle's own
+    /// resources/<instance>.ssv), or `SET.ssv` whose names are instance.variable (repeatable).
+    #[arg(long = "parameters", value_name = "[INSTANCE=]SET.ssv")]
+    parameters: Vec<String>,
     /// Record only these instance.variable (repeatable); default all outputs.
     #[arg(long = "output")]
     outputs: Vec<String>,
@@ -325,6 +330,7 @@ fn run_system(a: RunArgs) -> Result<(), String> {
         output_interval,
         algorithm,
         set,
+        parameters,
         outputs,
         out,
         quiet,
@@ -347,10 +353,13 @@ fn run_system(a: RunArgs) -> Result<(), String> {
             ..limits
         });
     }
-    let overrides = set
-        .iter()
-        .map(|s| parse_set(s, "instance.variable"))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut overrides = Vec::new();
+    for p in &parameters {
+        overrides.extend(parameter_file(p)?);
+    }
+    for s in &set {
+        overrides.push(parse_set(s, "instance.variable")?);
+    }
     let opts = RunOptions {
         start,
         stop,
@@ -594,6 +603,26 @@ fn generated(
 
 /// `--set NAME=VALUE` (`form` says what NAME is, for the message): a Real, or an Integer, or
 /// true/false.
+/// `--parameters [INSTANCE=]SET.ssv`: the set's values as `instance.variable` overrides.
+fn parameter_file(arg: &str) -> Result<Vec<(String, ParamValue)>, String> {
+    // INSTANCE= only when what precedes '=' is a name, not part of a path.
+    let (instance, path) = match arg.split_once('=') {
+        Some((i, p)) if !i.is_empty() && !i.contains(['/', '\\']) && !i.ends_with(".ssv") => {
+            (Some(i), p)
+        }
+        _ => (None, arg),
+    };
+    let set = flexarm_master::ssd::read_parameter_set(std::path::Path::new(path))
+        .map_err(|e| format!("--parameters: {e}"))?;
+    Ok(set
+        .into_iter()
+        .map(|(name, v)| match instance {
+            Some(i) => (format!("{i}.{name}"), v),
+            None => (name, v),
+        })
+        .collect())
+}
+
 fn parse_set(s: &str, form: &str) -> Result<(String, ParamValue), String> {
     let (name, value) = s
         .split_once('=')

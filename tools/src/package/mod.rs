@@ -808,8 +808,8 @@ pub fn identifier(name: &str) -> String {
 
 /// Writes `<out>/<name>.ssp`: a self-contained SSP archive of `system` with
 /// `SystemStructure.ssd` at its root and every FMU it uses, copied from `fmus`, under
-/// `resources/`; system and component names made identifiers. Other tools (libcosim,
-/// OMSimulator) run it as it is.
+/// `resources/`, with each component's parameters as `resources/<component>.ssv`; system and
+/// component names made identifiers. Other tools (libcosim, OMSimulator) run it as it is.
 pub fn write_ssp(
     name: &str,
     system: &SystemDescription,
@@ -853,10 +853,24 @@ pub fn write_ssp(
     let stored = SimpleFileOptions::default().compression_method(CompressionMethod::Stored);
     let deflated = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated);
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+    // Each component's parameters travel as an SSP parameter set of its own,
+    // resources/<component>.ssv, bound by source: a user swaps a set without editing the .ssd
+    // (`flexarm run --parameters`, libcosim, OMSimulator).
+    let sets = ssd.parameter_sets();
+    let set_of = |component: &str| {
+        sets.iter()
+            .any(|(c, _)| c == component)
+            .then(|| format!("resources/{component}.ssv"))
+    };
     zip.start_file("SystemStructure.ssd", deflated)
         .map_err(|e| err(&e))?;
-    zip.write_all(ssd.to_xml().as_bytes())
+    zip.write_all(ssd.to_xml_bound(&set_of).as_bytes())
         .map_err(|e| err(&e))?;
+    for (component, text) in &sets {
+        zip.start_file(format!("resources/{component}.ssv"), deflated)
+            .map_err(|e| err(&e))?;
+        zip.write_all(text.as_bytes()).map_err(|e| err(&e))?;
+    }
     for f in &files {
         let src = fmus.join(f);
         let bytes = std::fs::read(&src).map_err(|e| {

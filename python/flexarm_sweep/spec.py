@@ -33,6 +33,7 @@ import ast
 import itertools
 import math
 import pathlib
+import posixpath
 import tomllib
 import zipfile
 import xml.etree.ElementTree as ET
@@ -89,7 +90,8 @@ def _draw(distribution, rng):
 
 
 class SystemBase:
-    """The values an .ssp gives its variables: SSD parameter bindings, else FMU start values."""
+    """The values an .ssp gives its variables: SSD parameter bindings (inline or an .ssv of the
+    archive), else FMU start values."""
 
     def __init__(self, ssp):
         self.values = {}
@@ -108,10 +110,20 @@ class SystemBase:
                             self.values[f"{name}.{sv.get('name')}"] = float(start)
                 except (KeyError, zipfile.BadZipFile):
                     pass  # an FMU outside the archive: its start values are unknown here
-                for p in comp.iter(f"{{{ns['ssv']}}}Parameter"):
-                    for v in p:
-                        if v.get("value") is not None and v.tag.endswith(("Real", "Integer")):
-                            self.values[f"{name}.{p.get('name')}"] = float(v.get("value"))
+                # Inline parameter sets, and those bound from an .ssv in the archive by source.
+                sets = [comp]
+                for b in comp.iter(f"{{{ns['ssd']}}}ParameterBinding"):
+                    src = b.get("source")
+                    if src:
+                        try:
+                            sets.append(ET.fromstring(z.read(posixpath.normpath(src))))
+                        except KeyError:
+                            raise SpecError(f"{ssp}: component {name}'s parameter set {src} is not in the archive")
+                for pset in sets:
+                    for p in pset.iter(f"{{{ns['ssv']}}}Parameter"):
+                        for v in p:
+                            if v.get("value") is not None and v.tag.endswith(("Real", "Integer")):
+                                self.values[f"{name}.{p.get('name')}"] = float(v.get("value"))
 
     def __call__(self, name):
         if name not in self.values:

@@ -2,6 +2,7 @@
 
 mod animate;
 mod bench;
+mod compat;
 mod design;
 mod ei_robustness;
 mod linearize;
@@ -235,6 +236,9 @@ enum Cmd {
     Animate(animate::Options),
     /// Design the outer-loop gain K of Khorrami & Zheng (output-feedback LQ, Eqs. 39-47).
     DesignOuterLoop(design::Options),
+    /// Write the FMI compatibility information of every packaged FMU in fmi-standard.org's
+    /// layout (reference results from this master, inputs, options, a ReadMe per model).
+    Compat(compat::Options),
     /// Linearise a Model Exchange FMU about an operating point: A, B, C, D as JSON (its exact
     /// directional derivatives), its modes on stdout, a Bode plot with --bode.
     Linearize(linearize::Options),
@@ -313,6 +317,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Cmd::Run(args) => run_system(*args),
         Cmd::DesignOuterLoop(options) => design::run(options),
+        Cmd::Compat(o) => compat::run(o),
         Cmd::Linearize(options) => linearize::run(options),
         Cmd::Cache { what } => cache(what),
         Cmd::Animate(options) => animate::run(&options),

@@ -246,6 +246,27 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
+def write_sets(spec, directory):
+    """Each case's values as an SSP parameter set, `directory/<case>.ssv` (names
+    `instance.variable`): `flexarm run SYSTEM --parameters <case>.ssv` runs that case alone, and
+    other SSP tools read it. Returns the files written."""
+    from xml.sax.saxutils import quoteattr
+    directory = pathlib.Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    written = []
+    for case, _, values in spec.cases():
+        lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+                 '<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" '
+                 f'version="1.0" name={quoteattr(case)}>', "  <ssv:Parameters>"]
+        lines += [f'    <ssv:Parameter name={quoteattr(k)}><ssv:Real value="{float(v)!r}"/></ssv:Parameter>'
+                  for k, v in values.items()]
+        lines += ["  </ssv:Parameters>", "</ssv:ParameterSet>", ""]
+        path = directory / f"{case}.ssv"
+        path.write_text("\n".join(lines))
+        written.append(path)
+    return written
+
+
 def main(argv=None):
     p = _Parser(prog="flexarm-sweep", description=__doc__.split("\n\n")[0])
     p.add_argument("spec", help="the sweep spec (TOML; docs/sweeps.md)")
@@ -262,9 +283,13 @@ def main(argv=None):
     p.add_argument("--flexarm", help="the flexarm binary (default: $FLEXARM, this checkout's "
                                      "target/release/flexarm, then PATH)")
     p.add_argument("--no-plot", action="store_true")
+    p.add_argument("--sets", metavar="DIR", help="also write each case's values as DIR/<case>.ssv, "
+                                                 "an SSP parameter set (`flexarm run --parameters`)")
     a = p.parse_args(argv)
     try:
         spec = Spec(a.spec)
+        if a.sets:
+            print(f"wrote {len(write_sets(spec, a.sets))} parameter sets into {a.sets}")
         out = pathlib.Path(a.out) if a.out else spec.path.with_suffix(".parquet")
         plan = Plan(spec, out, resume=a.resume, force=a.force, flexarm=a.flexarm)
         with _client(a) as client:

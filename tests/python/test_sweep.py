@@ -276,3 +276,27 @@ def test_a_bad_spec_or_option_is_one_line_and_leaves_nothing(tmp_path, what, key
     assert 1 <= len(lines) <= 3 and "Traceback" not in r.stderr, (what, r.stderr)
     assert word.lower() in r.stderr.lower(), (what, word, r.stderr)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.toml"], f"{what}: left files behind"
+
+
+def test_a_cases_parameter_set_runs_that_case(tmp_path):
+    """`--sets DIR` writes each case as an SSP parameter set; `flexarm run --parameters` with it
+    is the case run by `--set`, byte for byte."""
+    from flexarm_sweep.cli import write_sets
+    spec = Spec(write_spec(tmp_path, "sets", {"controller.joint[2].kp": [0.02, 0.04],
+                                              "arm.payload.mass": [0.0, 0.1]}))
+    files = write_sets(spec, tmp_path / "sets")
+    assert [f.name for f in files] == [f"c{k:06d}.ssv" for k in range(4)]
+    for case, _, values in spec.cases()[1:3]:
+        outs = []
+        for how in ("parameters", "set"):
+            out = tmp_path / f"{case}-{how}.csv"
+            args = [FLEXARM, "run", SSP / "deluca-fig5.ssp", "-q", "--stop", "1", "-o", out]
+            if how == "parameters":
+                args += ["--parameters", tmp_path / "sets" / f"{case}.ssv"]
+            else:
+                for k, v in values.items():
+                    args += ["--set", f"{k}={v!r}"]
+            r = run(args)
+            assert r.returncode == 0, r.stderr
+            outs.append(out.read_bytes())
+        assert outs[0] == outs[1], case

@@ -218,63 +218,27 @@ impl ArmConfig {
         Ok(c)
     }
 
-    /// The configuration as an FMU would start from it: the structure ([`ArmConfig::from_json`])
-    /// and every value, so that a packager can refuse a bad arm before it is built (each
-    /// message names the field).
+    /// The configuration as an FMU would start from it, checked by what the FMU checks: the
+    /// arm's physics (`Arm::new`), the end stops (`Stops::new`) and every start value against
+    /// its variable's range in the FMU's table, so that a packager refuses a bad arm before it
+    /// is built (each message names the variable).
     pub fn check(&self) -> Result<(), String> {
-        let bad = |what: String| Err(format!("invalid arm configuration: {what}"));
-        for (i, j) in self.joints().iter().enumerate() {
-            let i = i + 1;
-            let ok = |x: f64| x.is_finite() && x >= 0.0;
-            if !ok(j.viscous_friction) || !ok(j.coulomb_friction) {
-                return bad(format!(
-                    "joint {i}'s viscousFriction and coulombFriction must be finite and >= 0, got {} and {}",
-                    j.viscous_friction, j.coulomb_friction
-                ));
-            }
-            if !(j.friction_velocity.is_finite() && j.friction_velocity > 0.0) {
-                return bad(format!(
-                    "joint {i}'s frictionVelocity must be finite and > 0, got {}",
-                    j.friction_velocity
-                ));
-            }
-            if let Some(l) = j.limit {
-                if !(l.lower.is_finite() && l.upper.is_finite() && l.lower < l.upper) {
-                    return bad(format!(
-                        "joint {i}'s limit needs finite lower < upper, got {} and {}",
-                        l.lower, l.upper
-                    ));
-                }
-                if !(0.0..=1.0).contains(&l.restitution) {
-                    return bad(format!(
-                        "joint {i}'s limit.restitution must be in [0, 1], got {}",
-                        l.restitution
-                    ));
-                }
-            }
-        }
-        let g = self.gravity.unwrap_or_default();
-        if !(g.acceleration.is_finite() && g.acceleration >= 0.0 && g.direction.is_finite()) {
-            return bad(format!(
-                "gravity.acceleration must be finite and >= 0 and gravity.direction finite, got {} and {}",
-                g.acceleration, g.direction
-            ));
-        }
-        if let Some(e) = self.default_experiment {
-            if !(e.stop_time.is_finite()
-                && e.stop_time > 0.0
-                && e.step_size.is_finite()
-                && e.step_size > 0.0)
-            {
-                return bad(format!(
-                    "defaultExperiment needs stopTime > 0 and stepSize > 0, got {} and {}",
-                    e.stop_time, e.step_size
-                ));
-            }
-        }
-        crate::arm::Arm::new(&self.params())
-            .map(|_| ())
-            .map_err(|e| format!("invalid arm configuration: {e}"))
+        let bad = |e: String| format!("invalid arm configuration: {e}");
+        crate::arm::Arm::new(&self.params()).map_err(bad)?;
+        let limits = self
+            .joints()
+            .iter()
+            .map(|j| {
+                j.limit
+                    .map_or(crate::stops::JointStop::NONE, |l| crate::stops::JointStop {
+                        lower: l.lower,
+                        upper: l.upper,
+                        restitution: l.restitution,
+                    })
+            })
+            .collect();
+        crate::stops::Stops::new(limits).map_err(bad)?;
+        crate::model_description(self).validate().map_err(bad)
     }
 
     /// Every joint's friction and stops (the defaults when the file gives none).

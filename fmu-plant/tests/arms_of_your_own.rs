@@ -82,7 +82,7 @@ fn bad_configurations_say_which_field() {
     let cases = [
         (
             with(r#""gravity": {"acceleration": -9.81}"#),
-            "gravity.acceleration",
+            "variable 'gravity': start value -9.81 outside [0, inf]",
         ),
         (
             with(r#""gravity": {"acceleration": 9.81, "direction": 1e999}"#),
@@ -91,19 +91,19 @@ fn bad_configurations_say_which_field() {
         (with(r#""joints": [{}]"#), "2 links need 2 joints"),
         (
             with(r#""joints": [{}, {"viscousFriction": -1}]"#),
-            "joint 2's viscousFriction",
+            "variable 'joint[2].viscousFriction': start value -1 outside [0, inf]",
         ),
         (
             with(r#""joints": [{"frictionVelocity": 0}, {}]"#),
-            "joint 1's frictionVelocity",
+            "variable 'joint[1].frictionVelocity': start value 0 outside",
         ),
         (
             with(r#""joints": [{}, {"limit": {"lower": 1, "upper": -1}}]"#),
-            "joint 2's limit needs finite lower < upper",
+            "joint[2].limit.lower (1) must be below joint[2].limit.upper (-1)",
         ),
         (
             with(r#""joints": [{}, {"limit": {"lower": -1, "upper": 1, "restitution": 2}}]"#),
-            "limit.restitution",
+            "joint[2].limit.restitution must be in [0, 1], got 2",
         ),
         (
             with(r#""joints": [{"stiction": 1}, {}]"#),
@@ -116,7 +116,7 @@ fn bad_configurations_say_which_field() {
         (base.replacen("\"mass\": 0.1", "\"mass\": -0.1", 1), "mass"),
         (
             base.replacen("\"stopTime\": ", "\"stopTime\": -", 1),
-            "defaultExperiment",
+            "DefaultExperiment needs a finite startTime < stopTime",
         ),
     ];
     for (text, says) in cases {

@@ -412,7 +412,13 @@ impl ModelDescription {
                         return Err(ctx("start value is not finite"));
                     }
                     if v.min.is_some_and(|m| *x < m) || v.max.is_some_and(|m| *x > m) {
-                        return Err(ctx("start value outside [min, max]"));
+                        let bound =
+                            |b: Option<f64>, none: &str| b.map_or(none.into(), |b| format!("{b}"));
+                        return Err(ctx(&format!(
+                            "start value {x} outside [{}, {}]",
+                            bound(v.min, "-inf"),
+                            bound(v.max, "inf")
+                        )));
                     }
                 }
             }
@@ -500,6 +506,19 @@ impl ModelDescription {
                 if v.constant_in.iter().any(|c| !deps.contains(c)) {
                     return Err(ctx("a constant dependency is not among its dependencies"));
                 }
+            }
+        }
+        if let Some(e) = &self.default_experiment {
+            let positive = |x: f64| x.is_finite() && x > 0.0;
+            if !(e.start_time.is_finite()
+                && e.stop_time.is_finite()
+                && e.stop_time > e.start_time
+                && positive(e.step_size))
+            {
+                return Err(format!(
+                    "DefaultExperiment needs a finite startTime < stopTime and a stepSize > 0, got {}, {} and {}",
+                    e.start_time, e.stop_time, e.step_size
+                ));
             }
         }
         Ok(())

@@ -103,7 +103,7 @@ def test_id_names_the_fmu(tmp_path):
 
 @pytest.mark.parametrize("change, says", [
     (('"length": 0.4', '"length": -0.4'), "link[1].length must be finite and > 0"),
-    (('"restitution": 0.3', '"restitution": 1.3'), "joint 2's limit.restitution"),
+    (('"restitution": 0.3', '"restitution": 1.3'), "joint[2].limit.restitution must be in [0, 1], got 1.3"),
     (('"dampingFactor": 0.01 }', '"dampingFator": 0.01 }'), "unknown field `dampingFator`"),
     (('"modelIdentifier": "ThreeLinkArm"', '"modelIdentifier": "Three Link"'), "not a C identifier"),
 ])

@@ -37,7 +37,7 @@ class Arm:
         mbs = self.mbs = self.sc.AddSystem()
         ground = mbs.AddObject(ObjectGround())
         links, hubs, payload = config["links"], config["hubs"], config["payload"]
-        self.links, self.sensors = [], []
+        self.sensors = []
         x0, tip = 0.0, None  # tip: the previous link's tip as (position marker, rigid marker)
         for i, (link, hub) in enumerate(zip(links, hubs)):
             length, rho = link["length"], link["massPerLength"]
@@ -59,7 +59,6 @@ class Arm:
                                                                   localPosition=[-length / 2, 0, 0]))
                 m = mbs.AddMarker(MarkerBodyRigid(bodyNumber=body["bodyNumber"], localPosition=[length / 2, 0, 0]))
                 end = (m, m)
-                nodes = [body["nodeNumber"]]
                 self.sensors.append(None)
             # The hub: a rigid body at the joint turning with the link's base tangent (none where
             # the joint has no hub: the link's base is then the joint's body). Joint 1's hub is
@@ -86,7 +85,6 @@ class Arm:
                 mbs.AddLoad(LoadTorqueVector(markerNumber=m_hub, loadVector=[0, 0, 0], loadVectorUserFunction=on_hub))
                 if tip is not None:
                     mbs.AddLoad(LoadTorqueVector(markerNumber=tip[1], loadVector=[0, 0, 0], loadVectorUserFunction=on_tip))
-            self.links.append(nodes)
             x0 += length
             tip = end
         if payload["mass"] > 0 or payload["inertia"] > 0:

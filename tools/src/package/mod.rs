@@ -157,31 +157,43 @@ fn cross_dir() -> PathBuf {
     target_dir().join("cross")
 }
 
-/// The cargo arguments that build `crates`, one selection per workspace:
-/// `--manifest-path <workspace>/Cargo.toml -p <package>...`.
-fn selections(crates: &[&CrateInfo]) -> Vec<Vec<String>> {
+/// What one cargo invocation builds: packages of one workspace.
+struct Selection {
+    /// `<workspace>/Cargo.toml`.
+    manifest: String,
+    packages: Vec<String>,
+}
+
+impl Selection {
+    /// The arguments that build every package at once: `--manifest-path M -p A -p B ...`.
+    fn args(&self) -> Vec<String> {
+        let mut a = vec!["--manifest-path".to_string(), self.manifest.clone()];
+        for p in &self.packages {
+            a.extend(["-p".to_string(), p.clone()]);
+        }
+        a
+    }
+}
+
+/// The selections that build `crates`, one per workspace.
+fn selections(crates: &[&CrateInfo]) -> Vec<Selection> {
     let mut roots: Vec<&PathBuf> = crates.iter().map(|c| &c.workspace_root).collect();
     roots.sort();
     roots.dedup();
     roots
         .into_iter()
         .map(|root| {
-            let mut packages: Vec<&str> = crates
+            let mut packages: Vec<String> = crates
                 .iter()
                 .filter(|c| &c.workspace_root == root)
-                .map(|c| c.package.as_str())
+                .map(|c| c.package.clone())
                 .collect();
             packages.sort_unstable();
             packages.dedup();
-            let manifest = root.join("Cargo.toml").to_string_lossy().into_owned();
-            ["--manifest-path".to_string(), manifest]
-                .into_iter()
-                .chain(
-                    packages
-                        .into_iter()
-                        .flat_map(|p| ["-p".to_string(), p.to_string()]),
-                )
-                .collect()
+            Selection {
+                manifest: root.join("Cargo.toml").to_string_lossy().into_owned(),
+                packages,
+            }
         })
         .collect()
 }
@@ -301,32 +313,21 @@ fn mingw_linker(gcc: &Path) -> Result<PathBuf, String> {
     Ok(path)
 }
 
-/// Runs `make()` + `rustc <selection> -p <package> -- <export args>` once per package of
-/// `select`: `cargo rustc` passes link arguments to that package's cdylib only (its
+/// Runs `make()` + `rustc --manifest-path M -p <package> -- <export args>` once per package
+/// of `select`: `cargo rustc` passes link arguments to that package's cdylib only (its
 /// dependencies are built as `cargo build` would).
 fn run_rustc(
     make: impl Fn() -> Command,
-    select: &[String],
+    select: &Selection,
     exports: Exports,
     what: &str,
 ) -> Result<(), String> {
-    let (manifest, packages): (Vec<&String>, Vec<&String>) = {
-        let mut manifest = Vec::new();
-        let mut packages = Vec::new();
-        let mut it = select.iter();
-        while let Some(a) = it.next() {
-            match (a.as_str(), it.next()) {
-                ("-p", Some(p)) => packages.push(p),
-                (_, Some(v)) => manifest.extend([a, v]),
-                (_, None) => manifest.push(a),
-            }
-        }
-        (manifest, packages)
-    };
     let args = export_args(exports)?;
-    for p in packages {
+    for p in &select.packages {
         let mut cmd = make();
-        cmd.args(&manifest).args(["-p", p]).arg("--").args(&args);
+        cmd.args(["--manifest-path", &select.manifest, "-p", p])
+            .arg("--")
+            .args(&args);
         run_cargo(cmd, what)?;
     }
     Ok(())
@@ -334,7 +335,7 @@ fn run_rustc(
 
 /// The host's own cargo, building for the host: `shipped` binaries linked to export only the
 /// FMI names, the others (describing a library) as `cargo build` links them.
-fn build_native(select: &[String], what: &str, shipped: bool) -> Result<(), String> {
+fn build_native(select: &Selection, what: &str, shipped: bool) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let make = |sub: &str| {
         let mut cmd = Command::new(&cargo);
@@ -347,7 +348,7 @@ fn build_native(select: &[String], what: &str, shipped: bool) -> Result<(), Stri
         run_rustc(|| make("rustc"), select, Exports::VersionScript, what)
     } else {
         let mut cmd = make("build");
-        cmd.args(select);
+        cmd.args(select.args());
         run_cargo(cmd, what)
     }
 }
@@ -384,7 +385,7 @@ fn cargo_zigbuild(platform: &str, otherwise: &str) -> Result<(PathBuf, PathBuf),
 
 /// linux64: cargo-zigbuild with the glibc 2.17 baseline (zig from the `ziglang` wheel; both
 /// installed into `.venv` by tools/setup.sh), or the host's cargo with `native_linux`.
-fn build_linux64(select: &[String], native: bool) -> Result<(), String> {
+fn build_linux64(select: &Selection, native: bool) -> Result<(), String> {
     let root = workspace_root();
     if native {
         return build_native(select, "linux64 (native glibc)", true);
@@ -424,7 +425,7 @@ fn build_linux64(select: &[String], native: bool) -> Result<(), String> {
 /// win64: a rustup-installed `x86_64-pc-windows-gnu` target if there is one; else Debian's
 /// Rust (`rustc-web`, `cargo-web`, `rust-web-src`) compiling std for the target
 /// (`-Z build-std`); both link with mingw-w64.
-fn build_win64(select: &[String]) -> Result<(), String> {
+fn build_win64(select: &Selection) -> Result<(), String> {
     let root = workspace_root();
     let gcc = find_program(MINGW_GCC).ok_or(
         "cannot build win64: the mingw-w64 linker x86_64-w64-mingw32-gcc is missing \
@@ -486,7 +487,7 @@ fn build_win64(select: &[String]) -> Result<(), String> {
 /// aarch64-linux: Debian's Rust compiling std for the target (`-Z build-std`, as for win64),
 /// linked by cargo-zigbuild against the glibc 2.17 symbols (zig from the venv), with the
 /// target's C headers from Debian's cross compiler for bindgen.
-fn build_aarch64(select: &[String]) -> Result<(), String> {
+fn build_aarch64(select: &Selection) -> Result<(), String> {
     let root = workspace_root();
     let (zigbuild, venv) = cargo_zigbuild(
         "aarch64-linux",
@@ -547,10 +548,9 @@ pub fn build_crates(crates: &[&CrateInfo], build: &Build) -> Result<(), String> 
     Ok(())
 }
 
-/// Builds what the cargo arguments `select` name (`-p ...`, or `--manifest-path ...` for a
-/// crate of a user's) for every platform of `build`, into this workspace's target folders.
-pub fn build_selected(select: &[String], build: &Build) -> Result<(), String> {
-    let packages = select;
+/// Builds the packages of `select` (ours, or a user's crate in its own workspace) for every
+/// platform of `build`, into this workspace's target folders.
+fn build_selected(packages: &Selection, build: &Build) -> Result<(), String> {
     for p in &build.platforms {
         match p {
             Platform::Linux64 => build_linux64(packages, build.native_linux)?,

@@ -11,10 +11,12 @@ cd "$(dirname "$0")/.."
 # rustc-web, cargo-web, rust-web-src, gcc-mingw-w64-x86-64: the win64 FMU binaries (Debian's
 # Rust compiles std for x86_64-pc-windows-gnu, mingw-w64 links); wine64: the Windows tests;
 # gcc-aarch64-linux-gnu (the target's C headers for bindgen, and the test importer) and
-# qemu-user: the aarch64-linux binaries of the FMI 3.0 archives and their tests.
+# qemu-user: the aarch64-linux binaries of the FMI 3.0 archives and their tests; lld-22 (LLVM's
+# Mach-O linker) and llvm-22 (llvm-lipo, llvm-objdump, llvm-nm): the macOS binaries and their
+# structural checks.
 missing=""
 for p in libclang-dev fonts-dejavu-core gcc valgrind unzip rustc-web cargo-web rust-web-src \
-    gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu qemu-user; do
+    gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu qemu-user lld-22 llvm-22; do
     dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
 done
 if [ -n "$missing" ]; then

@@ -48,9 +48,23 @@ FMPY = [sys.executable, "-m", "fmpy"]
 FMU_EXPORT = re.compile(r"(fmi2|fmi3|fmu_export_)\w+")
 
 
+def llvm_tool(name):
+    """Debian's newest versioned LLVM tool (`/usr/bin/llvm-nm-22`), else `name` on PATH."""
+    versioned = sorted(((int(p.name.rsplit("-", 1)[1]), p) for p in pathlib.Path("/usr/bin").glob(f"{name}-*")
+                        if p.name.rsplit("-", 1)[1].isdigit()), key=lambda v: v[0])
+    return str(versioned[-1][1]) if versioned else name
+
+
 def exports(lib):
     """The names a shared library exports, read from its export table (ELF .dynsym, PE export
-    directory) with the platform's own binutils."""
+    directory, Mach-O external symbols of every architecture) with the platform's own
+    binutils, or LLVM's for Mach-O."""
+    if lib.suffix == ".dylib":
+        out = subprocess.run([llvm_tool("llvm-nm"), "--arch=all", "--defined-only", "--extern-only", "-j", lib],
+                             capture_output=True, text=True, check=True).stdout
+        # Mach-O spells a C name with a leading underscore; a name without one is stray.
+        names = [n for n in out.splitlines() if n and not n.endswith(":")]
+        return {n[1:] if n.startswith("_") else n for n in names}
     if lib.suffix == ".dll":
         dump = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", lib], capture_output=True, text=True,
                               check=True).stdout

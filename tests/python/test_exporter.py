@@ -26,8 +26,8 @@ R, L, K, N, ETA, LIMIT = 1.0, 0.01, 0.05, 10.0, 0.9, 2.0
 
 @pytest.fixture(scope="module")
 def motor():
-    """`flexarm package-crate examples/dc-motor` as a user runs it (linux64 for glibc 2.17 and
-    win64, the default platforms)."""
+    """`flexarm package-crate examples/dc-motor` as a user runs it (the default platforms:
+    linux64 for glibc 2.17, win64, aarch64-linux, darwin64)."""
     r = run([FLEXARM, "package-crate", CRATE, "--out", OUT])
     assert r.returncode == 0, r.stderr
     paths = {2: OUT / "DcMotor.fmu", 3: OUT / "fmi3" / "DcMotor.fmu"}
@@ -36,12 +36,14 @@ def motor():
     return paths
 
 
-def test_both_archives_validate_and_carry_both_platforms(motor):
+def test_both_archives_validate_and_carry_every_platform(motor):
     for version, path in motor.items():
         assert validate_fmu(str(path)) == [], version
         names = zipfile.ZipFile(path).namelist()
-        folders = ("linux64", "win64") if version == 2 else ("x86_64-linux", "x86_64-windows")
-        for folder, ext in zip(folders, ("so", "dll")):
+        folders = {2: [("linux64", "so"), ("win64", "dll"), ("darwin64", "dylib")],
+                   3: [("x86_64-linux", "so"), ("x86_64-windows", "dll"), ("aarch64-linux", "so"),
+                       ("x86_64-darwin", "dylib"), ("aarch64-darwin", "dylib")]}[version]
+        for folder, ext in folders:
             assert f"binaries/{folder}/DcMotor.{ext}" in names
         assert "documentation/index.html" in names
 

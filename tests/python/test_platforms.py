@@ -24,13 +24,14 @@ SYSTEM_DLLS = {"kernel32.dll", "ntdll.dll", "msvcrt.dll", "bcryptprimitives.dll"
 
 
 @pytest.mark.parametrize("name", ALL)
-def test_every_fmu_carries_linux64_and_win64(name):
+def test_every_fmu_carries_linux64_win64_and_darwin64(name):
     with zipfile.ZipFile(fmu_path(name)) as z:
         files = set(z.namelist())
     md = read_model_description(fmu_path(name))
     ident = md.coSimulation.modelIdentifier
     assert f"binaries/linux64/{ident}.so" in files
     assert f"binaries/win64/{ident}.dll" in files
+    assert f"binaries/darwin64/{ident}.dylib" in files  # checked in test_darwin.py
     # The FMI 3.0 archive: the same two binaries under FMI 3.0's platform tuples.
     with zipfile.ZipFile(fmu_path(name, 3)) as z3:
         assert z3.read(f"binaries/x86_64-linux/{ident}.so") == zipfile.ZipFile(fmu_path(name)).read(
@@ -69,8 +70,11 @@ def test_win64_imports_only_windows_itself(name, tmp_path):
 @pytest.mark.parametrize("fmi", [2, 3])
 @pytest.mark.parametrize("name", ALL)
 def test_every_binary_exports_only_the_fmi_functions(name, fmi, tmp_path):
-    libs = [p for p in (unpack(name, tmp_path, fmi) / "binaries").glob("*/*") if p.suffix in (".so", ".dll")]
-    assert len(libs) == (2 if fmi == 2 else 3), libs
+    libs = [p for p in (unpack(name, tmp_path, fmi) / "binaries").glob("*/*")
+            if p.suffix in (".so", ".dll", ".dylib")]
+    # FMI 2.0: linux64, win64, darwin64 (universal); FMI 3.0: x86_64-linux, x86_64-windows,
+    # aarch64-linux, x86_64-darwin, aarch64-darwin.
+    assert len(libs) == (3 if fmi == 2 else 5), libs
     for lib in libs:
         names = exports(lib)
         assert {"fmi2Instantiate", "fmi3InstantiateCoSimulation", "fmu_export_describe"} <= names, lib

@@ -35,11 +35,11 @@ struct Cli {
 #[derive(clap::Args)]
 struct BuildArgs {
     /// Platforms to build and package (linux64, win64, aarch64-linux: FMI 3.0 archives
-    /// only), comma separated.
+    /// only, darwin64: x86_64 + arm64 macOS), comma separated.
     #[arg(
         long,
         value_delimiter = ',',
-        default_value = "linux64,win64,aarch64-linux"
+        default_value = "linux64,win64,aarch64-linux,darwin64"
     )]
     platforms: Vec<package::Platform>,
     /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).

@@ -4,10 +4,12 @@
 //!
 //! - [`catalogue`]: what to package (crate + resources);
 //! - [`crates`]: cargo's description of a crate, and the built library's own table;
+//! - [`darwin`]: the macOS binaries, built on Linux;
 //! - this module: the build routes per platform, the archives.
 
 pub mod catalogue;
 pub mod crates;
+pub mod darwin;
 
 use catalogue::Entry;
 use crates::{describe, CrateInfo, Described};
@@ -41,7 +43,7 @@ pub enum Platform {
     Linux64,
     /// x86-64 Windows.
     Win64,
-    /// macOS (the FMI 2.0 folder name for 64-bit Darwin): built natively, on a Mac only.
+    /// macOS 10.13+ on Intel and 11.0+ on Apple silicon, cross-built on Linux ([`darwin`]).
     Darwin64,
     /// 64-bit ARM Linux (glibc 2.17 and newer): FMI 3.0's `aarch64-linux`; FMI 2.0 has no
     /// folder for it, so only the FMI 3.0 archives carry it.
@@ -57,7 +59,7 @@ impl std::str::FromStr for Platform {
             "darwin64" => Ok(Platform::Darwin64),
             "aarch64-linux" => Ok(Platform::Aarch64Linux),
             other => Err(format!(
-                "unknown platform '{other}' (linux64, win64, aarch64-linux, or darwin64 on a Mac)"
+                "unknown platform '{other}' (linux64, win64, aarch64-linux, darwin64)"
             )),
         }
     }
@@ -82,45 +84,41 @@ pub fn version_dir(version: FmiVersion, out: &Path) -> PathBuf {
 }
 
 impl Platform {
-    /// The folder under `binaries/`: FMI 2.0's platform names or FMI 3.0's platform tuples;
-    /// `None` where the version has no name for the platform.
-    pub fn folder(self, version: FmiVersion) -> Option<&'static str> {
-        Some(match (version, self) {
-            (FmiVersion::Fmi2, Platform::Aarch64Linux) => return None,
-            (FmiVersion::Fmi3, Platform::Aarch64Linux) => "aarch64-linux",
-            (FmiVersion::Fmi2, Platform::Linux64) => "linux64",
-            (FmiVersion::Fmi2, Platform::Win64) => "win64",
-            (FmiVersion::Fmi2, Platform::Darwin64) => "darwin64",
-            (FmiVersion::Fmi3, Platform::Linux64) => "x86_64-linux",
-            (FmiVersion::Fmi3, Platform::Win64) => "x86_64-windows",
-            (FmiVersion::Fmi3, Platform::Darwin64) if cfg!(target_arch = "aarch64") => {
-                "aarch64-darwin"
+    /// The binaries of the library `stem` that an archive of `version` carries for this
+    /// platform: (folder under `binaries/`, the built file). FMI 2.0 has no folder for
+    /// aarch64-linux, and one (`darwin64`, a universal binary) for both macOS architectures.
+    pub fn binaries(
+        self,
+        version: FmiVersion,
+        stem: &str,
+        native_linux: bool,
+    ) -> Vec<(&'static str, PathBuf)> {
+        let cross =
+            |target: &str, file: String| cross_dir().join(target).join("release").join(file);
+        let one = |folder, path| vec![(folder, path)];
+        match (version, self) {
+            (FmiVersion::Fmi2, Platform::Linux64) => {
+                one("linux64", linux_library(stem, native_linux))
             }
-            (FmiVersion::Fmi3, Platform::Darwin64) => "x86_64-darwin",
-        })
-    }
-
-    /// The shared library cargo writes for `stem`, and the file name it takes in an FMU.
-    pub fn library(self, stem: &str, native_linux: bool) -> PathBuf {
-        match self {
-            Platform::Linux64 if native_linux => {
-                target_dir().join("release").join(format!("lib{stem}.so"))
+            (FmiVersion::Fmi3, Platform::Linux64) => {
+                one("x86_64-linux", linux_library(stem, native_linux))
             }
-            Platform::Linux64 => target_dir()
-                .join(LINUX_TARGET)
-                .join("release")
-                .join(format!("lib{stem}.so")),
-            Platform::Win64 => cross_dir()
-                .join(WINDOWS_TARGET)
-                .join("release")
-                .join(format!("{stem}.dll")),
-            Platform::Darwin64 => target_dir()
-                .join("release")
-                .join(format!("lib{stem}.dylib")),
-            Platform::Aarch64Linux => cross_dir()
-                .join(ARM_TARGET)
-                .join("release")
-                .join(format!("lib{stem}.so")),
+            (FmiVersion::Fmi2, Platform::Win64) => {
+                one("win64", cross(WINDOWS_TARGET, format!("{stem}.dll")))
+            }
+            (FmiVersion::Fmi3, Platform::Win64) => one(
+                "x86_64-windows",
+                cross(WINDOWS_TARGET, format!("{stem}.dll")),
+            ),
+            (FmiVersion::Fmi2, Platform::Aarch64Linux) => Vec::new(),
+            (FmiVersion::Fmi3, Platform::Aarch64Linux) => {
+                one("aarch64-linux", cross(ARM_TARGET, format!("lib{stem}.so")))
+            }
+            (FmiVersion::Fmi2, Platform::Darwin64) => one("darwin64", darwin::universal(stem)),
+            (FmiVersion::Fmi3, Platform::Darwin64) => darwin::Arch::ALL
+                .iter()
+                .map(|&a| (a.fmi3_folder(), darwin::library(a, stem)))
+                .collect(),
         }
     }
 
@@ -131,6 +129,17 @@ impl Platform {
             Platform::Darwin64 => "dylib",
         }
     }
+}
+
+/// The linux64 `lib<stem>.so`: the glibc 2.17 build, or this machine's with `native_linux`
+/// (the library the packager loads to describe an FMU).
+pub fn linux_library(stem: &str, native_linux: bool) -> PathBuf {
+    let dir = if native_linux {
+        target_dir()
+    } else {
+        target_dir().join(LINUX_TARGET)
+    };
+    dir.join("release").join(format!("lib{stem}.so"))
 }
 
 /// What `flexarm package` builds.
@@ -145,7 +154,12 @@ pub struct Build {
 impl Default for Build {
     fn default() -> Self {
         Build {
-            platforms: vec![Platform::Linux64, Platform::Win64, Platform::Aarch64Linux],
+            platforms: vec![
+                Platform::Linux64,
+                Platform::Win64,
+                Platform::Aarch64Linux,
+                Platform::Darwin64,
+            ],
             native_linux: false,
         }
     }
@@ -162,6 +176,8 @@ struct Selection {
     /// `<workspace>/Cargo.toml`.
     manifest: String,
     packages: Vec<String>,
+    /// The packages' library stems (`CrateInfo::library`).
+    libraries: Vec<String>,
 }
 
 impl Selection {
@@ -183,16 +199,16 @@ fn selections(crates: &[&CrateInfo]) -> Vec<Selection> {
     roots
         .into_iter()
         .map(|root| {
-            let mut packages: Vec<String> = crates
-                .iter()
-                .filter(|c| &c.workspace_root == root)
-                .map(|c| c.package.clone())
-                .collect();
-            packages.sort_unstable();
-            packages.dedup();
+            let of_root = || crates.iter().filter(|c| &c.workspace_root == root);
+            let sorted = |mut v: Vec<String>| {
+                v.sort_unstable();
+                v.dedup();
+                v
+            };
             Selection {
                 manifest: root.join("Cargo.toml").to_string_lossy().into_owned(),
-                packages,
+                packages: sorted(of_root().map(|c| c.package.clone()).collect()),
+                libraries: sorted(of_root().map(|c| c.library.clone()).collect()),
             }
         })
         .collect()
@@ -237,13 +253,16 @@ fn run_cargo(mut cmd: Command, what: &str) -> Result<(), String> {
 /// How a platform's binaries are linked to export only the FMI functions and the describe
 /// hook (`fmu_export::is_fmu_export`): rustc exports every `#[no_mangle]` of every crate.
 #[derive(Clone, Copy)]
-enum Exports {
+enum Exports<'a> {
     /// ELF: a version script of the FMI names. zig's linker takes it in place of rustc's,
     /// rust-lld merges both (rustc's exact names then win over a wildcard): it also names
     /// `fmu_export::FOREIGN_EXPORTS` local.
     VersionScript,
     /// PE: rustc's linker wrapped (`mingw_linker`), its `.def` export list cut to FMI names.
     Wrapped,
+    /// Mach-O: this linker wrapper (`darwin::linker`) cuts rustc's exported-symbols list, then
+    /// runs `ld64.lld`.
+    MachO(&'a Path),
 }
 
 fn link_dir() -> Result<PathBuf, String> {
@@ -287,6 +306,13 @@ fn export_args(exports: Exports) -> Result<Vec<String>, String> {
             ]
         }
         Exports::Wrapped => Vec::new(),
+        Exports::MachO(linker) => vec![
+            "-C".into(),
+            format!("linker={}", linker.display()),
+            // rustc then speaks ld64's options, to lld (`-flavor darwin`).
+            "-C".into(),
+            "linker-flavor=ld64.lld".into(),
+        ],
     })
 }
 
@@ -556,16 +582,7 @@ fn build_selected(packages: &Selection, build: &Build) -> Result<(), String> {
             Platform::Linux64 => build_linux64(packages, build.native_linux)?,
             Platform::Win64 => build_win64(packages)?,
             Platform::Aarch64Linux => build_aarch64(packages)?,
-            Platform::Darwin64 if cfg!(target_os = "macos") => {
-                build_native(packages, "darwin64", false)?
-            }
-            Platform::Darwin64 => {
-                return Err(
-                    "darwin64 can only be built on a Mac (no macOS SDK here): run \
-                            `flexarm package --platforms darwin64` there"
-                        .into(),
-                )
-            }
+            Platform::Darwin64 => darwin::build(packages)?,
         }
     }
     Ok(())
@@ -592,13 +609,11 @@ pub fn write_archive(
     let out = &version_dir(version, out);
     let mut binaries = Vec::new();
     for p in &build.platforms {
-        let Some(folder) = p.folder(version) else {
-            continue;
-        };
-        let lib = p.library(a.library, build.native_linux);
-        let bytes = std::fs::read(&lib)
-            .map_err(|e| format!("cannot read {} (build it first): {e}", lib.display()))?;
-        binaries.push((format!("binaries/{folder}/{id}.{}", p.extension()), bytes));
+        for (folder, lib) in p.binaries(version, a.library, build.native_linux) {
+            let bytes = std::fs::read(&lib)
+                .map_err(|e| format!("cannot read {} (build it first): {e}", lib.display()))?;
+            binaries.push((format!("binaries/{folder}/{id}.{}", p.extension()), bytes));
+        }
     }
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let path = out.join(format!("{id}.fmu"));
@@ -692,7 +707,7 @@ pub fn build_and_describe(
                 build_crates(crates, build)
             }
         },
-        |c| Platform::Linux64.library(&c.library, build.native_linux),
+        |c| linux_library(&c.library, build.native_linux),
     )
 }
 
@@ -707,7 +722,7 @@ pub fn describe_native(entries: &[Entry]) -> Result<Vec<Fmu>, String> {
             }
             Ok(())
         },
-        |c| Platform::Linux64.library(&c.library, true),
+        |c| linux_library(&c.library, true),
     )
 }
 

@@ -153,9 +153,10 @@ def test_a_good_fmu_runs_and_is_kept_once(tmp_path):
 
 def test_a_zip_bomb_is_refused_before_it_is_unpacked(tmp_path):
     bomb = zeros_bomb(tmp_path)
-    # A bomb: the archive (our FMU's binaries plus the compressed zeros) under 1 % of what it
-    # unpacks to.
-    assert os.path.getsize(bomb) < 300 * MB / 100
+    # A bomb: its zeros compressed to under 1 % of what they unpack to (the limit is per entry;
+    # the archive as a whole also carries our FMU's binaries, 3.2 MB of them).
+    zeros = zipfile.ZipFile(bomb).getinfo("resources/zeros.bin")
+    assert zeros.file_size == 300 * MB and zeros.compress_size < zeros.file_size / 100
     r = Run(tmp_path, "run", ssd(tmp_path, bomb), "-q", "-o", tmp_path / "out.csv")
     r.refused("FLEXARM_MAX_RATIO").bounded(bomb)
     assert not r.cached_entries(), "nothing kept that failed its checks"

@@ -412,7 +412,8 @@ impl<M: FmuModel> Instance<M> {
     /// copies (this runs on every get of every step).
     pub(crate) fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> Outcome {
         self.require(Call::Get)?;
-        if !self.all_known(vrs, BaseType::Real) && self.version == FmiVersion::Fmi3 {
+        // FMI 3.0's `time` is no entry of the table: looked for only when a reference is unknown.
+        if self.version == FmiVersion::Fmi3 && !self.all_known(vrs, BaseType::Real) {
             let time_vr = self.description().independent_reference();
             if vrs.contains(&time_vr) {
                 return self.get_reals_with_time(vrs, out, time_vr);

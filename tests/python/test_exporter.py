@@ -144,3 +144,34 @@ def test_clear_errors_for_crates_that_are_not_fmus(tmp_path):
     assert r.returncode != 0 and "no Cargo.toml" in r.stderr
     r = run([FLEXARM, "package-crate", ROOT / "tools", "--out", tmp_path / "o", "--platforms", "linux64"])
     assert r.returncode != 0 and "no cdylib target" in r.stderr
+
+
+@pytest.fixture(scope="module")
+def c_motor(tmp_path_factory):
+    """tests/c/DcMotor, the C twin `flexarm bench` times our export layer against, as an FMU."""
+    d = tmp_path_factory.mktemp("c-motor")
+    src = ROOT / "tests" / "c" / "DcMotor"
+    lib = d / "DcMotor.so"
+    import subprocess
+    subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-o", lib,
+                    src / "dcmotor.c", "-lm"], check=True)
+    path = d / "DcMotor.fmu"
+    with zipfile.ZipFile(path, "w") as z:
+        z.write(src / "modelDescription.xml", "modelDescription.xml")
+        z.write(lib, "binaries/linux64/DcMotor.so")
+    return path
+
+
+def test_the_c_twin_of_the_bench_is_the_same_motor(motor, c_motor):
+    """The bench's per-call baseline computes what ours computes, or its timings compare
+    different work: the same outputs to the last bits under the same inputs, through the
+    current limit (2 A, reached at 12 V) and the back EMF."""
+    assert validate_fmu(str(c_motor)) == []
+    signals = np.array([(0.0, 0.0, 0.0), (0.02, 12.0, 0.0), (0.05, 12.0, 3.0), (0.08, -4.0, -1.0)],
+                       dtype=[("time", np.float64), ("voltage", np.float64), ("shaft.rate", np.float64)])
+    runs = [simulate_fmu(str(p), fmi_type="CoSimulation", stop_time=0.1, output_interval=1e-3, input=signals,
+                         output=["current", "shaft.torque"]) for p in (motor[2], c_motor)]
+    ours, theirs = runs
+    assert abs(ours["current"]).max() > LIMIT, "the run must pass the current limit"
+    for name in ("current", "shaft.torque"):
+        assert np.max(np.abs(ours[name] - theirs[name])) < 1e-12, name

@@ -211,9 +211,10 @@ enum Cmd {
         /// Everything once and briefly (for CI): checks the harness, not the speed.
         #[arg(long)]
         short: bool,
-        /// Run only these sections (1 right-hand side, 2 fmi2DoStep, 3 closed loop, 4 cost
-        /// growth, 5 building large systems, 6 stiff integrators); all when omitted.
-        #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=6))]
+        /// Run only these sections (1 right-hand side, 2 fmi2DoStep, 3 closed loop and its
+        /// peers libcosim and FMPy, 4 cost growth, 5 building large systems, 6 stiff
+        /// integrators, 7 the export layer per call against a C FMU); all when omitted.
+        #[arg(long, value_delimiter = ',', value_parser = clap::value_parser!(u8).range(1..=7))]
         only: Vec<u8>,
         /// Simulated seconds of section 3's loop (default 8, 0.5 with --short): a profiler
         /// counting instructions compares two lengths to separate one step from start-up.

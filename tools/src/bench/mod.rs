@@ -14,12 +14,25 @@ use nalgebra::DVector;
 use ode::{integrate, integrate_with, Method, Rhs, Scratch, Solver};
 use std::time::Instant;
 
+mod peers;
+
 /// Median and spread (min, max) of repeated measurements, in seconds.
 #[derive(Clone, Copy, Debug)]
 pub struct Timing {
     pub median: f64,
     pub min: f64,
     pub max: f64,
+}
+
+impl Timing {
+    /// The same timing per one of `n` repetitions.
+    fn per(self, n: f64) -> Timing {
+        Timing {
+            median: self.median / n,
+            min: self.min / n,
+            max: self.max / n,
+        }
+    }
 }
 
 fn measure(repeats: usize, mut f: impl FnMut()) -> Timing {
@@ -106,68 +119,6 @@ pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
     vec![y[0], y[1]]
 }
 
-/// Wall time of one child process, which must succeed.
-fn time_process(cmd: &mut std::process::Command) -> Result<f64, String> {
-    let start = Instant::now();
-    let out = cmd
-        .output()
-        .map_err(|e| format!("cannot run {cmd:?}: {e}"))?;
-    let wall = start.elapsed().as_secs_f64();
-    if !out.status.success() {
-        return Err(format!(
-            "{cmd:?} failed: {}",
-            String::from_utf8_lossy(&out.stderr)
-        ));
-    }
-    Ok(wall)
-}
-
-/// What a user waits for: the whole `flexarm run` process (start, unpack cache lookup, load,
-/// run, every output written to a CSV) against a whole Python process that imports FMPy
-/// and runs the same loop, alternated so that both see the same machine state.
-fn whole_processes(
-    root: &std::path::Path,
-    scenario: &std::path::Path,
-    python: &std::path::Path,
-    stop: f64,
-    reps: usize,
-) -> Result<(), String> {
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
-    let csv = std::env::temp_dir().join(format!("flexarm-bench-{}.csv", std::process::id()));
-    let (mut ours, mut theirs) = (Vec::new(), Vec::new());
-    for _ in 0..reps {
-        ours.push(time_process(
-            std::process::Command::new(&exe)
-                .arg("run")
-                .arg(scenario)
-                .args(["--stop", &format!("{stop}"), "-q", "-o"])
-                .arg(&csv),
-        )?);
-        if python.exists() {
-            theirs.push(time_process(
-                std::process::Command::new(python)
-                    .current_dir(root.join("tests").join("python"))
-                    .args(["bench_fmpy.py", &format!("{stop}"), "1"]),
-            )?);
-        }
-    }
-    let _ = std::fs::remove_file(&csv);
-    let ours = timings(ours);
-    println!(
-        "  whole process: flexarm run --stop {stop} -q -o out.csv {}",
-        fmt(ours, 1.0, "ms", 1e3)
-    );
-    if !theirs.is_empty() {
-        let theirs = timings(theirs);
-        println!(
-            "  whole process: python bench_fmpy.py {stop} 1 {}   flexarm is {:.1}x faster",
-            fmt(theirs, 1.0, "ms", 1e3),
-            theirs.median / ours.median
-        );
-    }
-    Ok(())
-}
-
 /// Least-squares slope of log(y) against log(x).
 fn slope(points: &[(f64, f64)]) -> f64 {
     let m = points.len() as f64;
@@ -244,6 +195,9 @@ pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), Strin
     }
     if section(6) {
         stiff_integrators(&b)?;
+    }
+    if section(7) {
+        peers::export_layer(&b)?;
     }
     Ok(())
 }
@@ -358,33 +312,6 @@ fn stiff_integrators(b: &Bench) -> Result<(), String> {
     Ok(())
 }
 
-/// The C FMU of tests/c/Integrator compiled into an unpacked FMU folder under `dir` (a
-/// third-party FMU whose instantiation costs next to nothing), or why not.
-fn c_integrator(
-    root: &std::path::Path,
-    dir: &std::path::Path,
-) -> Result<std::path::PathBuf, String> {
-    let fmu = dir.join("Integrator");
-    let bin = fmu.join("binaries").join("linux64");
-    std::fs::create_dir_all(&bin).map_err(|e| e.to_string())?;
-    let src = root.join("tests").join("c").join("Integrator");
-    std::fs::copy(
-        src.join("modelDescription.xml"),
-        fmu.join("modelDescription.xml"),
-    )
-    .map_err(|e| e.to_string())?;
-    let status = std::process::Command::new("gcc")
-        .args(["-shared", "-fPIC", "-O2", "-o"])
-        .arg(bin.join("Integrator.so"))
-        .arg(src.join("integrator.c"))
-        .status()
-        .map_err(|e| format!("gcc: {e}"))?;
-    status
-        .success()
-        .then_some(fmu)
-        .ok_or_else(|| "gcc failed".to_string())
-}
-
 /// Section 5, building a system of many components: a chain, each one's feedthrough output into the
 /// next one's input (the evaluation order is the whole chain), and the same number
 /// unconnected. Our JointPD (its instantiation included) and a C FMU that costs next to nothing
@@ -402,7 +329,7 @@ fn large_systems(b: &Bench) -> Result<(), String> {
         b.root.join("target").join("fmus").join("JointPD.fmu"),
         ("joint[1].torque", "joint[1].angle"),
     )];
-    match c_integrator(&b.root, dir.path()) {
+    match peers::c_fmu(&b.root, dir.path(), "Integrator", "integrator.c") {
         Ok(p) => fmus.push(("C Integrator", p, ("z", "u"))),
         Err(e) => println!("  (the C FMU is left out: {e})"),
     }
@@ -565,29 +492,6 @@ fn closed_loop(b: &Bench, loop_stop: Option<f64>) -> Result<(), String> {
     }
     let (load, master, mono) = (timings(load), timings(runs), timings(floor));
     let python = root.join(".venv").join("bin").join("python");
-    let fmpy = if python.exists() {
-        let out = std::process::Command::new(&python)
-            .current_dir(root.join("tests").join("python"))
-            .args([
-                "bench_fmpy.py",
-                &format!("{stop}"),
-                &format!("{}", if short { 1 } else { 5 }),
-            ])
-            .output()
-            .map_err(|e| format!("cannot run the fmpy baseline: {e}"))?;
-        let text = String::from_utf8_lossy(&out.stdout);
-        let v: Vec<f64> = text
-            .split_whitespace()
-            .filter_map(|x| x.parse().ok())
-            .collect();
-        (v.len() == 3).then(|| Timing {
-            median: v[0],
-            min: v[1],
-            max: v[2],
-        })
-    } else {
-        None
-    };
     let same = master_result
         .iter()
         .zip(&mono_result)
@@ -602,14 +506,6 @@ fn closed_loop(b: &Bench, loop_stop: Option<f64>) -> Result<(), String> {
         "  flexarm master, loading the 3 FMUs {}",
         fmt(load, 1.0, "ms", 1e3)
     );
-    match fmpy {
-        Some(f) => println!(
-            "  fmpy scripted loop      {}   master is {:.1}x faster",
-            fmt(f, 1.0, "ms", 1e3),
-            f.median / master.median
-        ),
-        None => println!("  fmpy scripted loop      not run (no .venv; run tools/setup.sh)"),
-    }
     println!(
         "  real-time factor of the master: {:.0}x; master and floor agree: {same}",
         stop / master.median
@@ -619,7 +515,7 @@ fn closed_loop(b: &Bench, loop_stop: Option<f64>) -> Result<(), String> {
             "the master ({master_result:?}) and the monolithic loop ({mono_result:?}) disagree"
         ));
     }
-    whole_processes(root, &scenario, &python, stop, if short { 1 } else { 7 })?;
+    peers::whole_processes(b, &python, stop, if short { 1 } else { 7 })?;
     Ok(())
 }
 

@@ -283,6 +283,18 @@ fn check_directory<R: Read + std::io::Seek>(
 /// Unpacks the archive `path` (`what`: "an .fmu", "an .ssp") into the existing empty folder
 /// `dest`, within `limits`.
 pub fn unpack(path: &Path, dest: &Path, what: &str, limits: &Limits) -> Result<()> {
+    unpack_some(path, dest, what, limits, |_| true)
+}
+
+/// [`unpack`] writing only the entries whose names `wanted` accepts (the limits still apply
+/// to the whole archive).
+pub fn unpack_some(
+    path: &Path,
+    dest: &Path,
+    what: &str,
+    limits: &Limits,
+    wanted: impl Fn(&str) -> bool,
+) -> Result<()> {
     regular_file(path, "archive")?;
     let bad = |why: String| Error::Invalid(format!("{} ({what}): {why}", path.display()));
     let mut file = std::fs::File::open(path)
@@ -306,6 +318,10 @@ pub fn unpack(path: &Path, dest: &Path, what: &str, limits: &Limits) -> Result<(
                 String::from_utf8_lossy(e.name_raw())
             ))
         })?;
+        // The entry's name in the archive ('/'-separated), already checked to stay inside.
+        if !wanted(&String::from_utf8_lossy(e.name_raw())) {
+            continue;
+        }
         let to = dest.join(rel);
         if e.is_dir() {
             std::fs::create_dir_all(&to).map_err(|source| Error::Io {

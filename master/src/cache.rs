@@ -180,7 +180,7 @@ pub fn unpacked_in(
     }
     if !dir.is_dir() {
         let tmp = TempDir::new_in(root, ".unpacking-")?;
-        archive::unpack(&canonical, tmp.path(), "an .fmu", &archive::limits()?)?;
+        crate::fmu::unpack_fmu(&canonical, tmp.path())?;
         check(tmp.path())?;
         write_atomic(&tmp.path().join(MANIFEST), &manifest(tmp.path())?).map_err(ctx)?;
         if let Err(e) = tmp.persist(&dir) {

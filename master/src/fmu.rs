@@ -43,6 +43,26 @@ pub(crate) fn unpack(archive: &Path, prefix: &str, what: &str) -> Result<TempDir
     Ok(temp)
 }
 
+/// Unpacks the FMU `archive` into `dest` without the binaries of other platforms: nothing
+/// here loads them, and every later use of a cached FMU re-hashes what was unpacked (an FMU of
+/// ours carries three platforms' binaries for FMI 2.0, five for FMI 3.0).
+pub(crate) fn unpack_fmu(archive: &Path, dest: &Path) -> Result<()> {
+    let ours = [FmiVersion::Fmi2, FmiVersion::Fmi3].map(|v| platform_binary(v).0);
+    crate::archive::unpack_some(
+        archive,
+        dest,
+        "an .fmu",
+        &crate::archive::limits()?,
+        |name| match name
+            .strip_prefix("binaries/")
+            .and_then(|rest| rest.split_once('/'))
+        {
+            Some((folder, _)) => ours.contains(&folder),
+            None => true,
+        },
+    )
+}
+
 /// The largest model description read (a bigger one is not an FMU's).
 const MAX_MODEL_DESCRIPTION: u64 = 64 << 20;
 
@@ -246,7 +266,8 @@ impl Fmu {
                 None,
             )
         } else {
-            let t = unpack(path, "flexarm-fmu-", "an .fmu")?;
+            let t = TempDir::new("flexarm-fmu-")?;
+            unpack_fmu(path, t.path())?;
             (t.path().to_path_buf(), Some(t))
         };
         let (info, model_identifier, lib) = check_unpacked(&dir, path)?;

@@ -149,6 +149,11 @@ def test_a_good_fmu_runs_and_is_kept_once(tmp_path):
     assert len(r.cached_entries()) == 1
     Run(tmp_path, "run", system, "-q", "-o", tmp_path / "out.csv")
     assert len(r.cached_entries()) == 1
+    # Kept without the binaries of other platforms (every use re-hashes what is kept).
+    entry = r.cached_entries()[0]
+    kept = sorted(str(p.relative_to(entry)) for p in (entry / "binaries").rglob("*") if p.is_file())
+    assert kept == ["binaries/linux64/JointPD.so"], kept
+    assert (entry / "resources").is_dir() and (entry / "documentation" / "index.html").is_file()
 
 
 def test_a_zip_bomb_is_refused_before_it_is_unpacked(tmp_path):

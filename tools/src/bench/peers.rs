@@ -24,6 +24,15 @@ fn time_process(cmd: &mut Command) -> Result<(f64, String), String> {
     Ok((wall, String::from_utf8_lossy(&out.stdout).into_owned()))
 }
 
+/// Whether `file` exists; if not, says which command makes it (the section is not run).
+fn present(file: &Path, made_by: &str) -> bool {
+    let there = file.exists();
+    if !there {
+        println!("  not run: {} is missing (`{made_by}`)", file.display());
+    }
+    there
+}
+
 /// The `k`-th number a helper script printed.
 fn printed(text: &str, k: usize) -> Result<f64, String> {
     text.split_whitespace()
@@ -40,11 +49,7 @@ fn printed(text: &str, k: usize) -> Result<f64, String> {
 /// are also timed inside their processes, without Python's start and imports.
 pub fn whole_processes(b: &Bench, python: &Path, stop: f64, reps: usize) -> Result<(), String> {
     let ssp = b.root.join("target").join("ssp").join("deluca-fig4.ssp");
-    if !ssp.exists() {
-        println!(
-            "  peers: not run ({} is missing: run `flexarm package`)",
-            ssp.display()
-        );
+    if !present(&ssp, "flexarm package") {
         return Ok(());
     }
     let exe = std::env::current_exe().map_err(|e| format!("cannot find this program: {e}"))?;
@@ -169,11 +174,10 @@ pub fn export_layer(b: &Bench) -> Result<(), String> {
         "\n7. the export layer per FMI call: our DcMotor (fmu-export) against the same model in C"
     );
     let ours = b.root.join("target").join("user-fmus").join("DcMotor.fmu");
-    if !ours.exists() {
-        println!(
-            "  not run: {} is missing (`flexarm package-crate examples/dc-motor --out target/user-fmus`)",
-            ours.display()
-        );
+    if !present(
+        &ours,
+        "flexarm package-crate examples/dc-motor --out target/user-fmus",
+    ) {
         return Ok(());
     }
     let dir = flexarm_master::temp::TempDir::new("flexarm-bench-")?;

@@ -9,7 +9,7 @@
 
 use super::{
     bindgen_headers, cargo_zigbuild, cross_dir, find_program, fnv, link_dir, run_rustc,
-    write_if_changed, Exports, Selection,
+    write_if_changed, write_script, Exports, Selection,
 };
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -159,15 +159,7 @@ fn linker(lld: &Path) -> Result<PathBuf, String> {
          exec {lld} \"$@\" -install_name \"@rpath/${{out##*/}}\"\n",
         lld = lld.display()
     );
-    let path = link_dir()?.join(format!("darwin-linker-{:016x}.sh", fnv(&script)));
-    write_if_changed(&path, &script)?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755))
-            .map_err(|e| format!("cannot make {} executable: {e}", path.display()))?;
-    }
-    Ok(path)
+    write_script("darwin-linker", &script)
 }
 
 const OTHERWISE: &str = "or leave the platform out with --platforms linux64,win64,aarch64-linux";

@@ -328,8 +328,14 @@ fn mingw_linker(gcc: &Path) -> Result<PathBuf, String> {
          mv \"$f.fmi\" \"$f\" ;;\n  esac\ndone\nexec {gcc} \"$@\"\n",
         gcc = gcc.display()
     );
-    let path = link_dir()?.join(format!("win64-linker-{:016x}.sh", fnv(&script)));
-    write_if_changed(&path, &script)?;
+    write_script("win64-linker", &script)
+}
+
+/// Writes the linker wrapper `script` as `target/link/<stem>-<hash of the text>.sh`,
+/// executable (the text in the name: cargo relinks when the arguments change, not the file).
+fn write_script(stem: &str, script: &str) -> Result<PathBuf, String> {
+    let path = link_dir()?.join(format!("{stem}-{:016x}.sh", fnv(script)));
+    write_if_changed(&path, script)?;
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;

@@ -11,8 +11,9 @@
 //! - Every use verifies the entry against its manifest (a few megabytes hashed: well under a
 //!   millisecond); a damaged entry is removed and unpacked again.
 //! - A small index maps an archive's path, size, modification and change times and inode to its
-//!   hash, so that a repeated run reads no archive at all; archives inside unpacked `.ssp`
-//!   bundles (temporary paths) are not indexed.
+//!   hash, so that a repeated run reads no archive at all; an FMU inside an `.ssp` is indexed by
+//!   the bundle's stamp and its name there ([`unpacked_member`]): a repeated run of a bundle
+//!   neither copies its FMUs out nor hashes them.
 //! - The cache is bounded ([`max_size`]): after adding an entry, the least recently used ones
 //!   are removed until the total fits.
 //!
@@ -148,31 +149,83 @@ pub fn unpacked_in(
     remember: bool,
     check: impl Fn(&Path) -> Result<()>,
 ) -> Result<PathBuf> {
-    let ctx = |e: std::io::Error| Error::Invalid(format!("FMU cache {}: {e}", root.display()));
     archive::regular_file(archive, "FMU")?;
-    std::fs::create_dir_all(root.join("index")).map_err(ctx)?;
     let canonical = archive
         .canonicalize()
         .map_err(|e| format!("cannot open {}: {e}", archive.display()))?;
     let stamp = stamp(&canonical).filter(|_| remember);
-    let index = stamp.as_ref().map(|s| {
-        root.join("index")
-            .join(format!("{:016x}", xxhash_rust::xxh3::xxh3_64(s.as_bytes())))
-    });
-    // The fast path: the archive has not changed since it was last unpacked, and its entry
-    // is intact.
-    if let (Some(stamp), Some(index)) = (&stamp, &index) {
-        if let Ok(text) = std::fs::read_to_string(index) {
-            if let Some((key, recorded)) = text.split_once('\n') {
-                let dir = root.join(key);
-                if recorded == stamp && archive::is_plain_relative(key) && intact(&dir) {
-                    touch(&dir);
-                    return Ok(dir);
-                }
+    if let Some(dir) = indexed(root, stamp.as_deref())? {
+        return Ok(dir);
+    }
+    keep(root, &canonical, stamp, check)
+}
+
+/// [`unpacked_in`] for the FMU `member` of the zip archive `bundle` (an `.ssp`), indexed by
+/// the bundle's stamp and the member's name: a repeated run of the same bundle finds its FMUs
+/// without reading them; otherwise only this member is copied out, within the limits.
+pub fn unpacked_member(
+    root: &Path,
+    bundle: &Path,
+    member: &str,
+    check: impl Fn(&Path) -> Result<()>,
+) -> Result<PathBuf> {
+    let stamp = stamp(bundle).map(|s| format!("{s} member {member}"));
+    if let Some(dir) = indexed(root, stamp.as_deref())? {
+        return Ok(dir);
+    }
+    let tmp = TempDir::new_in(root, ".member-")?;
+    let limits = archive::limits()?;
+    archive::unpack_some(bundle, tmp.path(), "an .ssp", &limits, |name| {
+        name == member
+    })?;
+    let file = tmp.path().join(member);
+    if !file.is_file() {
+        return Err(Error::Invalid(format!(
+            "{}: no FMU '{member}' in the archive",
+            bundle.display()
+        )));
+    }
+    keep(root, &file, stamp, check)
+}
+
+/// The index's file for `stamp`.
+fn index_file(root: &Path, stamp: &str) -> PathBuf {
+    root.join("index").join(format!(
+        "{:016x}",
+        xxhash_rust::xxh3::xxh3_64(stamp.as_bytes())
+    ))
+}
+
+/// The fast path: the entry the index names for `stamp`, if the archive has not changed since
+/// it was unpacked and the entry is intact.
+fn indexed(root: &Path, stamp: Option<&str>) -> Result<Option<PathBuf>> {
+    let ctx = |e: std::io::Error| Error::Invalid(format!("FMU cache {}: {e}", root.display()));
+    std::fs::create_dir_all(root.join("index")).map_err(ctx)?;
+    let Some(stamp) = stamp else {
+        return Ok(None);
+    };
+    if let Ok(text) = std::fs::read_to_string(index_file(root, stamp)) {
+        if let Some((key, recorded)) = text.split_once('\n') {
+            let dir = root.join(key);
+            if recorded == stamp && archive::is_plain_relative(key) && intact(&dir) {
+                touch(&dir);
+                return Ok(Some(dir));
             }
         }
     }
-    let key = format!("{:032x}", hash_file(&canonical)?);
+    Ok(None)
+}
+
+/// The entry of the archive `file` (keyed by its content), unpacked and checked if it is not
+/// there yet, and indexed under `stamp` when there is one.
+fn keep(
+    root: &Path,
+    file: &Path,
+    stamp: Option<String>,
+    check: impl Fn(&Path) -> Result<()>,
+) -> Result<PathBuf> {
+    let ctx = |e: std::io::Error| Error::Invalid(format!("FMU cache {}: {e}", root.display()));
+    let key = format!("{:032x}", hash_file(file)?);
     let dir = root.join(&key);
     if dir.is_dir() && !intact(&dir) {
         // Damaged (or from an older layout): unpacked again.
@@ -180,7 +233,7 @@ pub fn unpacked_in(
     }
     if !dir.is_dir() {
         let tmp = TempDir::new_in(root, ".unpacking-")?;
-        crate::fmu::unpack_fmu(&canonical, tmp.path())?;
+        crate::fmu::unpack_fmu(file, tmp.path())?;
         check(tmp.path())?;
         write_atomic(&tmp.path().join(MANIFEST), &manifest(tmp.path())?).map_err(ctx)?;
         if let Err(e) = tmp.persist(&dir) {
@@ -192,9 +245,9 @@ pub fn unpacked_in(
         evict(root, &dir, max_size()?);
     }
     touch(&dir);
-    if let (Some(stamp), Some(index)) = (stamp, index) {
+    if let Some(stamp) = stamp {
         // Best effort: a missing index only costs a re-hash next time.
-        let _ = write_atomic(&index, &format!("{key}\n{stamp}"));
+        let _ = write_atomic(&index_file(root, &stamp), &format!("{key}\n{stamp}"));
     }
     Ok(dir)
 }
@@ -300,6 +353,69 @@ mod tests {
 
     fn ok(_: &Path) -> Result<()> {
         Ok(())
+    }
+
+    /// A bundle holding `fmus` (name, model description) as stored members.
+    fn bundle(path: &Path, fmus: &[(&str, &str)]) {
+        let d = tempfile::tempdir().unwrap();
+        let mut z = zip::ZipWriter::new(std::fs::File::create(path).unwrap());
+        for (name, text) in fmus {
+            let f = d.path().join("m.fmu");
+            archive(&f, text);
+            z.start_file(*name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            z.write_all(&std::fs::read(&f).unwrap()).unwrap();
+        }
+        z.finish().unwrap();
+    }
+
+    #[test]
+    fn a_bundles_fmus_are_found_again_without_being_read() {
+        let d = tempfile::tempdir().unwrap();
+        let cache = d.path().join("cache");
+        let ssp = d.path().join("s.ssp");
+        bundle(
+            &ssp,
+            &[("resources/a.fmu", "<a/>"), ("resources/b.fmu", "<b/>")],
+        );
+        let a = unpacked_member(&cache, &ssp, "resources/a.fmu", ok).unwrap();
+        let b = unpacked_member(&cache, &ssp, "resources/b.fmu", ok).unwrap();
+        assert_ne!(a, b);
+        assert_eq!(
+            std::fs::read_to_string(a.join("modelDescription.xml")).unwrap(),
+            "<a/>"
+        );
+        // Repeated: found through the index, by the bundle's stamp and the member's name.
+        let stamp = format!("{} member resources/a.fmu", stamp(&ssp).unwrap());
+        let recorded = std::fs::read_to_string(index_file(&cache, &stamp)).unwrap();
+        assert_eq!(
+            recorded,
+            format!("{}\n{stamp}", a.file_name().unwrap().to_string_lossy())
+        );
+        assert_eq!(indexed(&cache, Some(&stamp)).unwrap(), Some(a.clone()));
+        assert_eq!(
+            unpacked_member(&cache, &ssp, "resources/a.fmu", ok).unwrap(),
+            a
+        );
+        // The same FMU as a plain file is the same entry (keyed by content).
+        let plain = d.path().join("a.fmu");
+        archive(&plain, "<a/>");
+        assert_eq!(unpacked_in(&cache, &plain, true, ok).unwrap(), a);
+        // A rewritten bundle is looked at again; a name it lacks is an error.
+        bundle(&ssp, &[("resources/a.fmu", "<a2/>")]);
+        let a2 = unpacked_member(&cache, &ssp, "resources/a.fmu", ok).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(a2.join("modelDescription.xml")).unwrap(),
+            "<a2/>"
+        );
+        let e = unpacked_member(&cache, &ssp, "resources/b.fmu", ok).unwrap_err();
+        assert!(e.to_string().contains("no FMU 'resources/b.fmu'"), "{e}");
+        let left: Vec<_> = std::fs::read_dir(&cache)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with('.'))
+            .collect();
+        assert!(left.is_empty(), "temporary folders left: {left:?}");
     }
 
     #[test]

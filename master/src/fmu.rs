@@ -35,14 +35,6 @@ pub struct Fmu {
     binding: Arc<Binding>,
 }
 
-/// Unpacks a zip archive (an `.fmu` or `.ssp`) into a new temporary folder, within the limits
-/// of [`crate::archive`].
-pub(crate) fn unpack(archive: &Path, prefix: &str, what: &str) -> Result<TempDir> {
-    let temp = TempDir::new(prefix)?;
-    crate::archive::unpack(archive, temp.path(), what, &crate::archive::limits()?)?;
-    Ok(temp)
-}
-
 /// Unpacks the FMU `archive` into `dest` without the binaries of other platforms: nothing
 /// here loads them, and every later use of a cached FMU re-hashes what was unpacked (an FMU of
 /// ours carries three platforms' binaries for FMI 2.0, five for FMI 3.0).
@@ -270,6 +262,22 @@ impl Fmu {
             unpack_fmu(path, t.path())?;
             (t.path().to_path_buf(), Some(t))
         };
+        Self::from_dir(path, dir, temp)
+    }
+
+    /// The FMU `member` of the `.ssp` `archive` (shown as `shown`), unpacked through the cache
+    /// without copying it out of the archive first.
+    pub(crate) fn load_member(archive: &Path, member: &str, shown: &Path) -> Result<Fmu> {
+        let root = crate::cache::root()
+            .ok_or("an FMU left inside its bundle needs the unpack cache (FLEXARM_CACHE_DIR)")?;
+        let check = |d: &Path| check_unpacked(d, shown).map(|_| ());
+        let dir = crate::cache::unpacked_member(&root, archive, member, check)?;
+        Self::from_dir(shown, dir, None)
+    }
+
+    /// The FMU unpacked at `dir` (from `path`), checked and its binary loaded; `temp` is
+    /// the folder to remove with it.
+    fn from_dir(path: &Path, dir: PathBuf, temp: Option<TempDir>) -> Result<Fmu> {
         let (info, model_identifier, lib) = check_unpacked(&dir, path)?;
         let load_error = |e: &dyn std::fmt::Display| {
             format!("{}: cannot load {}: {e}", path.display(), lib.display())

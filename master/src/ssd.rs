@@ -3,7 +3,6 @@
 //! flexarm annotation that other tools ignore.
 
 use crate::error::{Error, Result};
-use crate::fmu::unpack;
 use crate::temp::TempDir;
 use std::path::{Path, PathBuf};
 
@@ -19,12 +18,27 @@ pub const NS_OMS: &str =
 /// every path a description names.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Origin {
-    /// Inside an unpacked `.ssp` bundle (its root): relative paths of plain components that
-    /// resolve inside it. A bundle is self-contained.
-    Bundle(PathBuf),
+    /// Inside an unpacked `.ssp` bundle: relative paths of plain components that resolve
+    /// inside it. A bundle is self-contained.
+    Bundle(Bundle),
     /// Beside an `.ssd` (its folder): relative to it, or absolute (a description on disk is
     /// the user's own file, and may name files anywhere).
     Folder(PathBuf),
+}
+
+/// An `.ssp` unpacked into `root`. With the unpack cache on, the FMUs it holds stay in the
+/// archive (`fmus_inside`): each is loaded through the cache as a member of `archive`, so that
+/// a repeated run neither copies nor re-hashes megabytes of FMUs.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Bundle {
+    pub root: PathBuf,
+    pub archive: PathBuf,
+    pub fmus_inside: bool,
+}
+
+/// Whether an archive entry is an FMU (left inside a bundle when the cache is on).
+fn is_fmu_entry(name: &str) -> bool {
+    name.to_ascii_lowercase().ends_with(".fmu")
 }
 
 /// The largest `.ssv` parameter set read.
@@ -35,7 +49,7 @@ impl Origin {
     pub fn resolve(&self, source: &str, what: &str) -> Result<PathBuf> {
         match self {
             Origin::Folder(base) => Ok(base.join(source)),
-            Origin::Bundle(root) => {
+            Origin::Bundle(Bundle { root, .. }) => {
                 let outside = || {
                     Error::Invalid(format!(
                         "{what} '{source}' is outside the archive; an .ssp must contain every \
@@ -61,6 +75,24 @@ impl Origin {
     /// Whether the files come from a bundle (an archive's unpacked copy at a temporary path).
     pub fn is_bundle(&self) -> bool {
         matches!(self, Origin::Bundle(_))
+    }
+
+    /// The archive and entry name of the FMU `source` when it was left inside its bundle.
+    pub fn member(&self, source: &str) -> Option<(&Path, String)> {
+        match self {
+            Origin::Bundle(b) if b.fmus_inside && is_fmu_entry(source) => {
+                // The entry's name: `source`'s plain components ('./' dropped), '/'-joined.
+                let name: Vec<String> = Path::new(source)
+                    .components()
+                    .filter_map(|c| match c {
+                        std::path::Component::Normal(n) => Some(n.to_string_lossy().into_owned()),
+                        _ => None,
+                    })
+                    .collect();
+                Some((&b.archive, name.join("/")))
+            }
+            _ => None,
+        }
     }
 }
 
@@ -396,8 +428,20 @@ impl SystemDescription {
     pub fn read(path: &Path) -> Result<(Self, Origin, Option<TempDir>)> {
         let is_ssp = path.extension().is_some_and(|e| e == "ssp");
         if is_ssp {
-            let dir = unpack(path, "flexarm-ssp-", "an .ssp")?;
-            let origin = Origin::Bundle(dir.path().to_path_buf());
+            let fmus_inside = crate::cache::root().is_some();
+            let dir = TempDir::new("flexarm-ssp-")?;
+            let limits = crate::archive::limits()?;
+            crate::archive::unpack_some(path, dir.path(), "an .ssp", &limits, |name| {
+                !(fmus_inside && is_fmu_entry(name))
+            })?;
+            let archive = path
+                .canonicalize()
+                .map_err(|e| format!("cannot open {}: {e}", path.display()))?;
+            let origin = Origin::Bundle(Bundle {
+                root: dir.path().to_path_buf(),
+                archive,
+                fmus_inside,
+            });
             let ssd = dir.path().join("SystemStructure.ssd");
             let text = crate::archive::read_text(&ssd, "system description", MAX_PARAMETER_SET)
                 .map_err(|e| {

@@ -298,14 +298,26 @@ def test_the_cache_verifies_what_it_serves(tmp_path):
         data[len(data) // 2] ^= 0xFF
         lib.write_bytes(bytes(data))
     assert first_torque()
-    # Runs of a bundle do not add index files (its FMUs sit at temporary paths).
+    # A bundle's FMU is indexed once, by the bundle and its name there: repeated runs of the
+    # bundle add nothing to the index, and find the entry its plain twin made (same content).
     bundle = ssp(tmp_path, ssd(tmp_path, "resources/JointPD.fmu", name="inner.ssd"),
                  [("resources/JointPD.fmu", fmu)])
     index = tmp_path / "cache" / "index"
     count = len(list(index.iterdir()))
+    entries = len(Run(tmp_path, "cache", "list").cached_entries())
     for _ in range(3):
         assert Run(tmp_path, "run", bundle, "-q", "-o", out).code == 0
-    assert len(list(index.iterdir())) == count
+    assert len(list(index.iterdir())) == count + 1
+    assert len(Run(tmp_path, "cache", "list").cached_entries()) == entries
+    # A damaged entry is noticed through the bundle's index too.
+    for e in Run(tmp_path, "cache", "list").cached_entries():
+        lib = e / "binaries" / "linux64" / "JointPD.so"
+        lib.write_bytes(lib.read_bytes()[:-1])
+    r = Run(tmp_path, "run", bundle, "-q", "-o", out)
+    assert r.code == 0, r.stderr
+    lib = [e / "binaries" / "linux64" / "JointPD.so" for e in r.cached_entries()]
+    assert any(p.stat().st_size == zipfile.ZipFile(fmu).getinfo("binaries/linux64/JointPD.so").file_size
+               for p in lib), "the damaged entry was served"
 
 
 def test_the_cache_is_listed_bounded_and_cleaned(tmp_path):

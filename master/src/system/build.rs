@@ -87,7 +87,11 @@ fn components(
             Some(f) => f.clone(),
             None => {
                 let path = origin.resolve(&c.source, "source").map_err(in_component)?;
-                let f = Fmu::load_from(&path, !origin.is_bundle()).map_err(in_component)?;
+                let f = match origin.member(&c.source) {
+                    Some((archive, member)) => Fmu::load_member(archive, &member, &path),
+                    None => Fmu::load_from(&path, !origin.is_bundle()),
+                }
+                .map_err(in_component)?;
                 let f = Arc::new(f);
                 fmus.insert(&c.source, f.clone());
                 f

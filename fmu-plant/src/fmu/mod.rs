@@ -55,6 +55,19 @@ fn solver_error(e: ode::Error<String>) -> String {
     }
 }
 
+/// The derived outputs in two groups, each computed when one of its outputs is read: a loop
+/// that feeds back a tip's deflection rate (Khorrami's outer loop) pays for the kinematics
+/// only, not for the right-hand side the accelerometer and the energies need.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Derived {
+    /// Tips, deflections, root moments: from the state alone.
+    Kinematics = 0,
+    /// Accelerometer and energies: the accelerations, one right-hand side.
+    Dynamics = 1,
+}
+
+const ALL_DERIVED: [bool; 2] = [true; 2];
+
 /// One instance of an arm FMU.
 pub struct PlantFmu {
     md: ModelDescription,
@@ -62,17 +75,17 @@ pub struct PlantFmu {
     links: Vec<LinkVrs>,
     /// Built from the parameter values at initialisation (and after a state restore).
     arm: Option<(Arm, Workspace)>,
-    /// The derived outputs are computed lazily, when one of them is read, from the current
-    /// state and torque.
-    derived_stale: bool,
+    /// The derived outputs are computed lazily, when one of their group is read, from the
+    /// current state and torque: `derived_stale[group]`.
+    derived_stale: [bool; 2],
     /// Joint friction from the parameters (empty when there is none: the papers' arms).
     friction: Vec<JointFriction>,
     /// The joints' end stops from the parameters, and where each joint stands.
     stops: Stops,
     /// The end stops' event indicators are computed lazily too, when read.
     indicators_stale: bool,
-    /// `derived[vr]`: whether `vr` is a derived output.
-    derived: Vec<bool>,
+    /// `derived[vr]`: the group of `vr` if it is a derived output.
+    derived: Vec<Option<Derived>>,
     /// The value references of the state `[q; q']`, in order (joint angles, modal
     /// coordinates link by link, then their rates).
     state_vrs: Vec<u32>,
@@ -91,16 +104,11 @@ impl PlantFmu {
         let (md, vrs) = table(&config);
         let links = LinkVrs::all(&vrs);
         let state_vrs = [&vrs.state.0[..], &vrs.state.1].concat();
-        let mut derived = vec![false; md.variables().len()];
+        let mut derived = vec![None; md.variables().len()];
         for l in &links {
-            derived[l.tip_x as usize] = true;
-            derived[l.tip_y as usize] = true;
-            if let Some((d, dr)) = l.deflection {
-                derived[d as usize] = true;
-                derived[dr as usize] = true;
-            }
-            if let Some(m) = l.root_moment {
-                derived[m as usize] = true;
+            let deflection = l.deflection.map_or(vec![], |(d, dr)| vec![d, dr]);
+            for r in [l.tip_x, l.tip_y].into_iter().chain(deflection).chain(l.root_moment) {
+                derived[r as usize] = Some(Derived::Kinematics);
             }
         }
         for r in [
@@ -109,14 +117,14 @@ impl PlantFmu {
             vrs.kinetic,
             vrs.potential,
         ] {
-            derived[r as usize] = true;
+            derived[r as usize] = Some(Derived::Dynamics);
         }
         PlantFmu {
             md,
             vrs,
             links,
             arm: None,
-            derived_stale: false,
+            derived_stale: [false; 2],
             derived,
             friction: Vec::new(),
             stops: Stops::default(),
@@ -230,7 +238,7 @@ impl PlantFmu {
         };
         if stops::handle_event(&mut self.stops, &mut rhs, time, &mut y)? {
             self.write_state(v, &y);
-            self.derived_stale = true;
+            self.derived_stale = ALL_DERIVED;
         }
         self.indicators_stale = true;
         Ok(())
@@ -288,41 +296,44 @@ impl PlantFmu {
         }
     }
 
-    /// Writes the outputs derived from the state and the torque (tips, deflections,
-    /// accelerometer, energies).
-    fn write_derived(&mut self, v: &mut Values) -> Result<(), String> {
+    /// Writes the outputs derived from the state and the torque of the groups `which`
+    /// (`[kinematics, dynamics]`, [`Derived`]).
+    fn write_derived(&mut self, v: &mut Values, which: [bool; 2]) -> Result<(), String> {
         let y = self.state(v);
-        let u = self.torques(v);
-        let u = u.as_slice();
+        let dynamics = which[Derived::Dynamics as usize];
+        let u = if dynamics { self.torques(v) } else { Vec::new() };
         let (arm, ws) = self.arm.as_mut().expect("arm built before outputs");
         let n = arm.ndof();
-        let q = y.rows(0, n).into_owned();
-        let qd = y.rows(n, n).into_owned();
-        // The accelerations of the state derivative: with joint friction, if any.
-        let mut dy = vec![0.0; 2 * n];
-        arm.first_order(y.as_slice(), u, &self.friction, ws, &mut dy)?;
-        let qdd = DVector::from_column_slice(&dy[n..]);
-        let (at, an) = arm.tip_acceleration(&qdd, ws);
-        let (ek, ep) = arm.energies(&q, &qd, ws);
-        let kin = arm.kinematics(&q, &qd);
-        let moments = arm.root_moments(&q);
+        let (q, qd) = y.as_slice().split_at(n);
         let vr = &self.vrs;
-        for (k, l) in self.links.iter().enumerate() {
-            v.set_real(l.tip_x, kin.tips[k].0);
-            v.set_real(l.tip_y, kin.tips[k].1);
-            if let Some((d, dr)) = l.deflection {
-                v.set_real(d, kin.deflection[k].0);
-                v.set_real(dr, kin.deflection[k].1);
+        if which[Derived::Kinematics as usize] {
+            let (tips, deflection) = arm.kinematics_of(q, qd);
+            let moments = arm.root_moments_of(q);
+            for (k, l) in self.links.iter().enumerate() {
+                v.set_real(l.tip_x, tips[k].0);
+                v.set_real(l.tip_y, tips[k].1);
+                if let Some((d, dr)) = l.deflection {
+                    v.set_real(d, deflection[k].0);
+                    v.set_real(dr, deflection[k].1);
+                }
+                if let Some(m) = l.root_moment {
+                    v.set_real(m, moments[k]);
+                }
             }
-            if let Some(m) = l.root_moment {
-                v.set_real(m, moments[k]);
-            }
+            self.derived_stale[Derived::Kinematics as usize] = false;
         }
-        v.set_real(vr.acc_tangential, at);
-        v.set_real(vr.acc_normal, an);
-        v.set_real(vr.kinetic, ek);
-        v.set_real(vr.potential, ep);
-        self.derived_stale = false;
+        if dynamics {
+            // The accelerations of the state derivative: with joint friction, if any.
+            let mut dy = vec![0.0; 2 * n];
+            arm.first_order(y.as_slice(), &u, &self.friction, ws, &mut dy)?;
+            let (at, an) = arm.tip_acceleration_of(&dy[n..], ws);
+            let (ek, ep) = arm.energies_of(q, qd, ws);
+            v.set_real(vr.acc_tangential, at);
+            v.set_real(vr.acc_normal, an);
+            v.set_real(vr.kinetic, ek);
+            v.set_real(vr.potential, ep);
+            self.derived_stale[Derived::Dynamics as usize] = false;
+        }
         Ok(())
     }
 }
@@ -372,7 +383,7 @@ impl FmuModel for PlantFmu {
         let y = self.state(v);
         self.write_state(v, &y);
         self.write_indicators(v, time)?;
-        Ok(self.write_derived(v)?)
+        Ok(self.write_derived(v, ALL_DERIVED)?)
     }
 
     fn update_outputs(
@@ -381,8 +392,13 @@ impl FmuModel for PlantFmu {
         time: f64,
         requested: &[u32],
     ) -> fmu_export::Result<bool> {
-        let derived = |r: &u32| self.derived.get(*r as usize) == Some(&true);
-        let want_derived = self.derived_stale && requested.iter().any(derived);
+        let mut want = [false; 2];
+        for r in requested {
+            if let Some(Some(g)) = self.derived.get(*r as usize) {
+                want[*g as usize] = self.derived_stale[*g as usize];
+            }
+        }
+        let want_derived = want.contains(&true);
         let want_indicators = self.indicators_stale
             && requested.iter().any(|r| {
                 self.vrs
@@ -394,16 +410,16 @@ impl FmuModel for PlantFmu {
             self.build_arm(v)?;
         }
         if want_derived {
-            self.write_derived(v)?;
+            self.write_derived(v, want)?;
         }
         if want_indicators {
             self.write_indicators(v, time)?;
         }
-        Ok(!self.derived_stale && !self.indicators_stale)
+        Ok(!self.derived_stale.contains(&true) && !self.indicators_stale)
     }
 
     fn invalidate(&mut self) {
-        self.derived_stale = true;
+        self.derived_stale = ALL_DERIVED;
         // Without stops the indicators are constants.
         self.indicators_stale = self.stops.active();
     }
@@ -484,7 +500,7 @@ impl FmuModel for PlantFmu {
         let checked = result.and_then(|()| self.check_validity(y.as_slice(), time + h));
         self.y = y;
         checked?;
-        self.derived_stale = true;
+        self.derived_stale = ALL_DERIVED;
         self.indicators_stale = self.stops.active();
         Ok(())
     }
@@ -560,7 +576,7 @@ impl FmuModel for PlantFmu {
             _ => return Err("the FMU state's end-stop contacts are not this arm's".into()),
         }
         self.arm = None;
-        self.derived_stale = true;
+        self.derived_stale = ALL_DERIVED;
         self.indicators_stale = true;
         Ok(())
     }

@@ -352,3 +352,53 @@ fn the_rosenbrock_methods_use_the_exact_jacobian() {
         );
     }
 }
+
+/// The derived outputs come in two groups (kinematics; accelerometer and energies), each
+/// computed when one of its outputs is read: any order of reads gives what reading all of
+/// them at once gives, bit for bit, and a read of one group leaves the other stale.
+#[test]
+fn derived_output_groups_agree_with_one_read_of_all() {
+    for name in ["DeLucaSicilianoArm", "KhorramiZhengArm"] {
+        let c = arm(name);
+        let (mut m, mut v) = instance(&c, &[], 7);
+        let md = m.description().clone();
+        let vr = |n: &str| md.by_name(n).unwrap().value_reference;
+        let kinematics = [
+            vr("link[2].tip.deflection"),
+            vr("link[2].tip.deflectionRate"),
+            vr("link[2].tip.x"),
+        ];
+        let dynamics = [vr("tip.acceleration.tangential"), vr("energy.kinetic")];
+        let all: Vec<u32> = kinematics.iter().chain(&dynamics).copied().collect();
+        // (whether every output is up to date afterwards, the values read)
+        let read = |m: &mut PlantFmu, v: &mut Values, which: &[u32]| {
+            let fresh = m.update_outputs(v, 0.0, which).unwrap();
+            (
+                fresh,
+                which.iter().map(|r| v.real(*r)).collect::<Vec<f64>>(),
+            )
+        };
+        m.invalidate();
+        let (fresh, together) = read(&mut m, &mut v, &all);
+        assert!(fresh, "{name}");
+        // Kinematics first: the dynamics are left for their own read.
+        m.invalidate();
+        for r in &all {
+            v.set_real(*r, f64::NAN);
+        }
+        let (fresh, k) = read(&mut m, &mut v, &kinematics);
+        assert!(!fresh, "{name}: the dynamics should still be stale");
+        assert!(
+            dynamics.iter().all(|r| v.real(*r).is_nan()),
+            "{name}: dynamics computed early"
+        );
+        let (fresh, d) = read(&mut m, &mut v, &dynamics);
+        assert!(fresh, "{name}");
+        assert_eq!([k, d].concat(), together, "{name}");
+        // Dynamics first.
+        m.invalidate();
+        let (_, d) = read(&mut m, &mut v, &dynamics);
+        let (_, k) = read(&mut m, &mut v, &kinematics);
+        assert_eq!([k, d].concat(), together, "{name}");
+    }
+}

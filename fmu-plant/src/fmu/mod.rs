@@ -107,7 +107,11 @@ impl PlantFmu {
         let mut derived = vec![None; md.variables().len()];
         for l in &links {
             let deflection = l.deflection.map_or(vec![], |(d, dr)| vec![d, dr]);
-            for r in [l.tip_x, l.tip_y].into_iter().chain(deflection).chain(l.root_moment) {
+            for r in [l.tip_x, l.tip_y]
+                .into_iter()
+                .chain(deflection)
+                .chain(l.root_moment)
+            {
                 derived[r as usize] = Some(Derived::Kinematics);
             }
         }
@@ -301,7 +305,11 @@ impl PlantFmu {
     fn write_derived(&mut self, v: &mut Values, which: [bool; 2]) -> Result<(), String> {
         let y = self.state(v);
         let dynamics = which[Derived::Dynamics as usize];
-        let u = if dynamics { self.torques(v) } else { Vec::new() };
+        let u = if dynamics {
+            self.torques(v)
+        } else {
+            Vec::new()
+        };
         let (arm, ws) = self.arm.as_mut().expect("arm built before outputs");
         let n = arm.ndof();
         let (q, qd) = y.as_slice().split_at(n);

@@ -86,6 +86,41 @@ pub struct Link {
     /// modes`) per unit squared rate of its frame and per unit axial acceleration of its base
     /// ([`geometric_stiffness`]).
     geometric: Option<(Vec<f64>, Vec<f64>)>,
+    /// The constant coefficients of the link's modal rows, with what its tip carries.
+    modal_rows: Option<ModalRows>,
+}
+
+/// A flexible link's modal rows' coefficients that depend on the model only, computed once
+/// (`Arm::new`) in the order `add_modal_rows` evaluated them on every call before, so the
+/// same bits: with `tm`, `ip` the mass and rotor inertia at the tip,
+/// `block[k * mu + j] = M_kj + tm phi_j phi_k + ip phi'_j phi'_k` (k <= j), `x1[j] = c_j +
+/// tm phi_j` and `x2[j] = v_j + tm L phi_j + ip phi'_j` (the coupling to `jo1` and `a`).
+#[derive(Clone, Debug)]
+struct ModalRows {
+    block: Vec<f64>,
+    x1: Vec<f64>,
+    x2: Vec<f64>,
+}
+
+impl ModalRows {
+    fn of(md: &LinkModes, l: f64, (tm, ip): (f64, f64)) -> ModalRows {
+        let mu = md.c.len();
+        let (mm, c, v) = (md.mass.as_slice(), md.c.as_slice(), md.v.as_slice());
+        let (phi, dphi) = (md.tip.as_slice(), md.tip_slope.as_slice());
+        let mut block = vec![0.0; mu * mu];
+        for j in 0..mu {
+            for k in 0..=j {
+                block[k * mu + j] = mm[k * mu + j] + tm * phi[j] * phi[k] + ip * dphi[j] * dphi[k];
+            }
+        }
+        ModalRows {
+            block,
+            x1: (0..mu).map(|j| c[j] + tm * phi[j]).collect(),
+            x2: (0..mu)
+                .map(|j| v[j] + tm * l * phi[j] + ip * dphi[j])
+                .collect(),
+        }
+    }
 }
 
 impl Link {
@@ -312,7 +347,17 @@ impl Arm {
                 }
                 _ => None,
             };
+            // What the tip of link i carries: the next hub's mass, or the payload.
+            let tip_load = if i + 1 == n {
+                (p.payload.mass, p.payload.inertia)
+            } else {
+                (p.hubs[i + 1].mass, 0.0)
+            };
+            let modal_rows = modes
+                .as_ref()
+                .map(|m| ModalRows::of(m, lp.length, tip_load));
             links.push(Link {
+                modal_rows,
                 geometric,
                 params: lp.clone(),
                 mass: rho * lp.length,
@@ -430,7 +475,7 @@ impl Arm {
             });
             let (at0, at1) = f.add_bias(link, om, tm, &sums, g);
             if let Some(m) = &modes {
-                f.add_modal_rows(link, (tm, ip), om, (at1, g.map_or(zero, |g| g.1)), m);
+                f.add_modal_rows(link, tm, om, (at1, g.map_or(zero, |g| g.1)), m);
             }
             if let Some(geometric) = &link.geometric {
                 f.add_geometric(link, geometric, om, g.map_or(zero, |g| g.0), q);
@@ -957,9 +1002,7 @@ impl<T: Real> ModalSums<T> {
 
 /// A flexible link's modal integrals and `M delta`, as `mass_and_bias` reads them.
 struct ModalRefs<'a, T: Real> {
-    mm: &'a [f64],
     c: &'a [f64],
-    v: &'a [f64],
     phi: &'a [f64],
     dphi: &'a [f64],
     mdel: &'a [T],
@@ -996,9 +1039,7 @@ fn modal_sums<'a, T: Real>(
         sl: dot_c(dphi, d),
     };
     let refs = ModalRefs {
-        mm,
         c,
-        v,
         phi,
         dphi,
         mdel: &*mdel,
@@ -1121,27 +1162,22 @@ impl<T: Real> Frame<'_, T> {
     /// every proximal coordinate, so these are below the diagonal). `at1` is the tip's normal
     /// velocity-product acceleration, `gy` gravity's normal component.
     #[inline(always)]
-    fn add_modal_rows(
-        &mut self,
-        link: &Link,
-        (tm, ip): (f64, f64),
-        om: T,
-        (at1, gy): (T, T),
-        m: &ModalRefs<T>,
-    ) {
-        let (off, mu, n, l) = (link.offset, link.mode_count(), self.n, link.params.length);
+    fn add_modal_rows(&mut self, link: &Link, tm: f64, om: T, (at1, gy): (T, T), m: &ModalRefs<T>) {
+        let (off, mu, n) = (link.offset, link.mode_count(), self.n);
+        let rows = link
+            .modal_rows
+            .as_ref()
+            .expect("a flexible link has its modal rows");
         let om2 = om * om;
         for j in 0..mu {
             let r = off + j;
-            let x1 = m.c[j] + tm * m.phi[j];
-            let x2 = m.v[j] + tm * l * m.phi[j] + ip * m.dphi[j];
+            let (x1, x2) = (rows.x1[j], rows.x2[j]);
             for &c in &link.support {
                 self.b[c * n + r] += self.jo1[c] * x1 + self.a[c] * x2;
             }
             for k in 0..=j {
                 let i = (off + k) * n + r;
-                self.b[i] = self.b[i]
-                    + (m.mm[k * mu + j] + tm * m.phi[j] * m.phi[k] + ip * m.dphi[j] * m.dphi[k]);
+                self.b[i] = self.b[i] + rows.block[k * mu + j];
             }
             self.h[r] += (self.al1 - gy) * m.c[j] - om2 * m.mdel[j] + (at1 - gy) * tm * m.phi[j];
         }

@@ -6,7 +6,7 @@
 //! printed Eq. 22 as a named variant (docs/controllers.md).
 
 use crate::config::{per_joint, InnerLoopConfig, Scaling};
-use crate::signals::{read, Measured, Reference};
+use crate::signals::{Measured, Reference};
 use crate::Law;
 use fmu_export::derivatives::{DualValues, Real, Variables as Vars};
 use fmu_export::Values;
@@ -42,6 +42,9 @@ pub struct InnerLoop {
     reference: Reference,
     v: Variables,
     nominal: LazyArm,
+    /// theta, theta', v and u of the last evaluation: kept so that an evaluation allocates
+    /// nothing.
+    buffers: [Vec<f64>; 4],
 }
 
 impl InnerLoop {
@@ -71,6 +74,7 @@ impl InnerLoop {
             reference,
             v,
             nominal,
+            buffers: Default::default(),
         })
     }
 }
@@ -89,11 +93,14 @@ impl Law for InnerLoop {
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        self.law(v)
+        let mut buffers = std::mem::take(&mut self.buffers);
+        let result = self.law(v, &mut buffers);
+        self.buffers = buffers;
+        result
     }
 
     fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
-        self.law(v).map(|()| true)
+        self.law(v, &mut Default::default()).map(|()| true)
     }
 
     fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
@@ -104,28 +111,31 @@ impl Law for InnerLoop {
 
 impl InnerLoop {
     /// Eqs. 34-37, once, in the scalar of the evaluation.
-    fn law<T: Real>(&mut self, v: &mut impl Vars<T>) -> Result<(), String>
+    fn law<T: Real>(
+        &mut self,
+        v: &mut impl Vars<T>,
+        [th, w, a, u]: &mut [Vec<T>; 4],
+    ) -> Result<(), String>
     where
         LazyArm: NominalArm<T>,
     {
         let printed = v.values().integer(self.v.scaling) == SCALING_PRINTED;
-        let th = read(v, &self.measured.angle);
-        let w = read(v, &self.measured.rate);
-        let (th_r, w_r, a_r) = (
-            read(v, &self.reference.angle),
-            read(v, &self.reference.rate),
-            read(v, &self.reference.acceleration),
-        );
-        let corr = read(v, &self.v.w);
-        let a: Vec<T> = (0..th.len())
-            .map(|k| {
-                let (k1, k2) = (v.values().real(self.v.k1[k]), v.values().real(self.v.k2[k]));
-                a_r[k] - (th[k] - th_r[k]) * k1 - (w[k] - w_r[k]) * k2 + corr[k]
-            })
-            .collect();
+        let (m, r) = (&self.measured, &self.reference);
+        th.clear();
+        th.extend(m.angle.iter().map(|k| v.real(*k)));
+        w.clear();
+        w.extend(m.rate.iter().map(|k| v.real(*k)));
+        a.clear();
+        a.extend((0..th.len()).map(|k| {
+            let (k1, k2) = (v.values().real(self.v.k1[k]), v.values().real(self.v.k2[k]));
+            let (th_r, w_r) = (v.real(r.angle[k]), v.real(r.rate[k]));
+            v.real(r.acceleration[k]) - (th[k] - th_r) * k1 - (w[k] - w_r) * k2
+                + v.real(self.v.w[k])
+        }));
         let (arm, ws) = self.nominal.arm_in(v.values())?;
-        let mut u = vec![T::from_f64(0.0); a.len()];
-        arm.inversion_torque(&th, &w, &a, ws, &mut u)?;
+        u.clear();
+        u.resize(a.len(), T::from_f64(0.0));
+        arm.inversion_torque(th, w, a, ws, u)?;
         if printed {
             let rho = arm.links[1].params.mass_per_length / arm.links[0].params.mass_per_length;
             u[0] *= T::from_f64(rho);

@@ -68,6 +68,30 @@ enum Derived {
 
 const ALL_DERIVED: [bool; 2] = [true; 2];
 
+/// The kinematics group of the derived outputs (tips, deflections, root moments) at `(q, q')`,
+/// in the scalar of the evaluation.
+fn write_kinematics<T: fmu_export::derivatives::Real>(
+    arm: &Arm,
+    links: &[LinkVrs],
+    q: &[T],
+    qd: &[T],
+    x: &mut impl Variables<T>,
+) {
+    let (tips, deflection) = arm.kinematics_of(q, qd);
+    let moments = arm.root_moments_of(q);
+    for (k, l) in links.iter().enumerate() {
+        x.set_real(l.tip_x, tips[k].0);
+        x.set_real(l.tip_y, tips[k].1);
+        if let Some((d, dr)) = l.deflection {
+            x.set_real(d, deflection[k].0);
+            x.set_real(dr, deflection[k].1);
+        }
+        if let Some(m) = l.root_moment {
+            x.set_real(m, moments[k]);
+        }
+    }
+}
+
 /// One instance of an arm FMU.
 pub struct PlantFmu {
     md: ModelDescription,
@@ -315,19 +339,7 @@ impl PlantFmu {
         let (q, qd) = y.as_slice().split_at(n);
         let vr = &self.vrs;
         if which[Derived::Kinematics as usize] {
-            let (tips, deflection) = arm.kinematics_of(q, qd);
-            let moments = arm.root_moments_of(q);
-            for (k, l) in self.links.iter().enumerate() {
-                v.set_real(l.tip_x, tips[k].0);
-                v.set_real(l.tip_y, tips[k].1);
-                if let Some((d, dr)) = l.deflection {
-                    v.set_real(d, deflection[k].0);
-                    v.set_real(dr, deflection[k].1);
-                }
-                if let Some(m) = l.root_moment {
-                    v.set_real(m, moments[k]);
-                }
-            }
+            write_kinematics(arm, &self.links, q, qd, v);
             self.derived_stale[Derived::Kinematics as usize] = false;
         }
         if dynamics {
@@ -539,19 +551,7 @@ impl FmuModel for PlantFmu {
         }
         let n = arm.ndof();
         let (q, qd) = y.split_at(n);
-        let (tips, deflection) = arm.kinematics_of(q, qd);
-        let moments = arm.root_moments_of(q);
-        for (k, l) in self.links.iter().enumerate() {
-            x.set_real(l.tip_x, tips[k].0);
-            x.set_real(l.tip_y, tips[k].1);
-            if let Some((d, dr)) = l.deflection {
-                x.set_real(d, deflection[k].0);
-                x.set_real(dr, deflection[k].1);
-            }
-            if let Some(m) = l.root_moment {
-                x.set_real(m, moments[k]);
-            }
-        }
+        write_kinematics(arm, &self.links, q, qd, x);
         // `first_order` left B(q) and the tip's Jacobian in `ws`.
         let (at, an) = arm.tip_acceleration_of(&dy[n..], &ws);
         let (ek, ep) = arm.energies_of(q, qd, &ws);

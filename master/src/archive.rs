@@ -164,6 +164,19 @@ pub fn hash_file(path: &Path) -> Result<u128> {
     }
 }
 
+/// `name` (an entry's name, or a relative path naming one) as its plain components,
+/// '/'-joined: `./resources/a.fmu` and `resources/a.fmu` are the same entry.
+pub fn entry_name(name: &str) -> String {
+    Path::new(name)
+        .components()
+        .filter_map(|c| match c {
+            Component::Normal(n) => Some(n.to_string_lossy().into_owned()),
+            _ => None,
+        })
+        .collect::<Vec<_>>()
+        .join("/")
+}
+
 /// Whether `name` is a relative path of plain components (no root, no `..`, no prefix).
 pub fn is_plain_relative(name: &str) -> bool {
     !name.is_empty()

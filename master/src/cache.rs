@@ -176,7 +176,7 @@ pub fn unpacked_member(
     let tmp = TempDir::new_in(root, ".member-")?;
     let limits = archive::limits()?;
     archive::unpack_some(bundle, tmp.path(), "an .ssp", &limits, |name| {
-        name == member
+        archive::entry_name(name) == member
     })?;
     let file = tmp.path().join(member);
     if !file.is_file() {
@@ -410,6 +410,14 @@ mod tests {
         );
         let e = unpacked_member(&cache, &ssp, "resources/b.fmu", ok).unwrap_err();
         assert!(e.to_string().contains("no FMU 'resources/b.fmu'"), "{e}");
+        // An entry spelled `./resources/c.fmu` is the member `resources/c.fmu` (what
+        // `Origin::member` names for a source written either way).
+        bundle(&ssp, &[("./resources/c.fmu", "<c/>")]);
+        let c = unpacked_member(&cache, &ssp, "resources/c.fmu", ok).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(c.join("modelDescription.xml")).unwrap(),
+            "<c/>"
+        );
         let left: Vec<_> = std::fs::read_dir(&cache)
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

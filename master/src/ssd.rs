@@ -81,15 +81,7 @@ impl Origin {
     pub fn member(&self, source: &str) -> Option<(&Path, String)> {
         match self {
             Origin::Bundle(b) if b.fmus_inside && is_fmu_entry(source) => {
-                // The entry's name: `source`'s plain components ('./' dropped), '/'-joined.
-                let name: Vec<String> = Path::new(source)
-                    .components()
-                    .filter_map(|c| match c {
-                        std::path::Component::Normal(n) => Some(n.to_string_lossy().into_owned()),
-                        _ => None,
-                    })
-                    .collect();
-                Some((&b.archive, name.join("/")))
+                Some((&b.archive, crate::archive::entry_name(source)))
             }
             _ => None,
         }

@@ -10,6 +10,7 @@ import subprocess
 import zipfile
 
 import pytest
+from fmpy import read_model_description
 
 from conftest import ALL, fmu_path, llvm_tool
 
@@ -21,32 +22,27 @@ def tool(name, *args):
     return subprocess.run([llvm_tool(name), *map(str, args)], capture_output=True, text=True, check=True).stdout
 
 
-def load_commands(lib, arch):
-    """Each load command of `lib`'s `arch` slice as {"cmd": ..., field: value}, parsed from
-    `llvm-objdump --macho --private-headers`."""
+def private_headers(lib, arch):
+    """The Mach header of `lib`'s `arch` slice as (file type, flags), and each load command as
+    {"cmd": ..., field: value}: one `llvm-objdump --macho --private-headers`."""
     text = tool("llvm-objdump", "--macho", "--private-headers", f"--arch={arch}", lib)
+    header, *blocks = re.split(r"^Load command \d+$", text, flags=re.M)
+    fields = header.strip().splitlines()[-1].split()
     commands = []
-    for block in re.split(r"^Load command \d+$", text, flags=re.M)[1:]:
-        fields = {}
+    for block in blocks:
+        command = {}
         for line in block.splitlines():
             parts = line.split(None, 1)
-            if len(parts) == 2 and parts[0] not in fields:
-                fields[parts[0]] = parts[1]
-        commands.append(fields)
-    return commands
-
-
-def header(lib, arch):
-    """(file type, flags) of the Mach header of `lib`'s `arch` slice."""
-    text = tool("llvm-objdump", "--macho", "--private-header", f"--arch={arch}", lib)
-    fields = text.strip().splitlines()[-1].split()
-    return fields[4], set(fields[7:])
+            if len(parts) == 2 and parts[0] not in command:
+                command[parts[0]] = parts[1]
+        commands.append(command)
+    return (fields[4], set(fields[7:])), commands
 
 
 def binaries(name, tmp_path):
     """(the FMI 2.0 universal dylib, {arch: the FMI 3.0 thin dylib}) of FMU `name`."""
     with zipfile.ZipFile(fmu_path(name)) as z2, zipfile.ZipFile(fmu_path(name, 3)) as z3:
-        ident = z2.read("modelDescription.xml").decode().split('modelIdentifier="')[1].split('"')[0]
+        ident = read_model_description(fmu_path(name)).coSimulation.modelIdentifier
         universal = tmp_path / "darwin64.dylib"
         universal.write_bytes(z2.read(f"binaries/darwin64/{ident}.dylib"))
         thin = {}
@@ -74,7 +70,7 @@ def test_darwin_load_commands(name, tmp_path):
     build path), for macOS 10.13+ on x86_64 and 11.0+ on arm64."""
     universal, _ = binaries(name, tmp_path)
     for arch, (_, minos) in ARCHS.items():
-        commands = load_commands(universal, arch)
+        (filetype, flags), commands = private_headers(universal, arch)
         kinds = [c["cmd"] for c in commands]
         ident = next(c for c in commands if c["cmd"] == "LC_ID_DYLIB")["name"].split(" (offset")[0]
         assert re.fullmatch(r"@rpath/lib\w+\.dylib", ident), (arch, ident)
@@ -89,7 +85,6 @@ def test_darwin_load_commands(name, tmp_path):
         if v["cmd"] == "LC_BUILD_VERSION":
             assert v["platform"] == "macos", (arch, v)
         # Every undefined symbol bound to its library (two-level namespace), none left open.
-        filetype, flags = header(universal, arch)
         assert filetype == "DYLIB" and {"TWOLEVEL", "NOUNDEFS"} <= flags, (arch, filetype, flags)
 
 

@@ -130,7 +130,7 @@ impl PlantFmu {
         let state_vrs = [&vrs.state.0[..], &vrs.state.1].concat();
         let mut derived = vec![None; md.variables().len()];
         for l in &links {
-            let deflection = l.deflection.map_or(vec![], |(d, dr)| vec![d, dr]);
+            let deflection = l.deflection.into_iter().flat_map(|(d, dr)| [d, dr]);
             for r in [l.tip_x, l.tip_y]
                 .into_iter()
                 .chain(deflection)

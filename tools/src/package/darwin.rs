@@ -8,8 +8,8 @@
 //! (`llvm-lipo`); FMI 3.0 has one folder per architecture.
 
 use super::{
-    bindgen_headers, cargo_zigbuild, cross_dir, find_program, fnv, link_dir, run_rustc,
-    write_if_changed, write_script, Exports, Selection,
+    bindgen_headers, cross_dir, find_program, fnv, link_dir, run_rustc, write_if_changed,
+    write_script, Exports, Selection, ZigBuildStd,
 };
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -167,15 +167,7 @@ const OTHERWISE: &str = "or leave the platform out with --platforms linux64,win6
 /// Builds `select` for both Apple architectures and joins each library into a universal one.
 pub(super) fn build(select: &Selection) -> Result<(), String> {
     let missing = |what: &str| format!("cannot build darwin64: {what}; {OTHERWISE}");
-    let (zigbuild, venv) = cargo_zigbuild("darwin64", OTHERWISE)?;
-    if !(Path::new("/usr/lib/rustlib/src/rust/library").is_dir()
-        && Path::new("/usr/bin/cargo").exists())
-    {
-        return Err(missing(
-            "Debian's rustc-web, cargo-web and rust-web-src are missing (tools/setup.sh \
-             installs them)",
-        ));
-    }
+    let route = ZigBuildStd::find("darwin64", OTHERWISE)?;
     let lld = llvm_tool("ld64.lld").ok_or_else(|| {
         missing(
             "LLVM's Mach-O linker ld64.lld is missing (Debian: lld-22; tools/setup.sh installs it)",
@@ -184,30 +176,17 @@ pub(super) fn build(select: &Selection) -> Result<(), String> {
     let lipo = llvm_tool("llvm-lipo").ok_or_else(|| {
         missing("llvm-lipo is missing (Debian: llvm-22; tools/setup.sh installs it)")
     })?;
-    let zig = zig_lib(&venv).ok_or_else(|| {
+    let zig = zig_lib(&route.venv).ok_or_else(|| {
         missing("zig's Darwin stubs are missing (the ziglang wheel; tools/setup.sh installs it)")
     })?;
     let sdk = sdk_root(&zig)?;
     let linker = linker(&lld)?;
     let headers = zig.join("libc/include/any-darwin-any");
-    let path = std::env::join_paths([venv, PathBuf::from("/usr/bin")].into_iter().chain(
-        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
-    ))
-    .map_err(|e| format!("PATH: {e}"))?;
     for arch in Arch::ALL {
         let make = || {
-            let mut cmd = Command::new(&zigbuild);
-            cmd.current_dir(super::workspace_root())
-                .env("PATH", &path)
-                .env("CARGO", "/usr/bin/cargo")
-                .env("RUSTC", "/usr/bin/rustc")
-                .env("RUSTC_BOOTSTRAP", "1")
-                .env("SDKROOT", &sdk)
-                .env("MACOSX_DEPLOYMENT_TARGET", arch.deployment_target())
-                .env_remove("RUSTUP_TOOLCHAIN")
-                .args(["rustc", "--release", "--lib", "--target", arch.target()])
-                .args(["-Z", "build-std=std,panic_unwind", "--target-dir"])
-                .arg(cross_dir());
+            let mut cmd = route.command(arch.target());
+            cmd.env("SDKROOT", &sdk)
+                .env("MACOSX_DEPLOYMENT_TARGET", arch.deployment_target());
             bindgen_headers(&mut cmd, arch.target(), &[&headers.to_string_lossy()]);
             cmd
         };

@@ -520,21 +520,10 @@ fn build_win64(select: &Selection) -> Result<(), String> {
 /// linked by cargo-zigbuild against the glibc 2.17 symbols (zig from the venv), with the
 /// target's C headers from Debian's cross compiler for bindgen.
 fn build_aarch64(select: &Selection) -> Result<(), String> {
-    let root = workspace_root();
-    let (zigbuild, venv) = cargo_zigbuild(
+    let route = ZigBuildStd::find(
         "aarch64-linux",
         "or leave the platform out with --platforms linux64,win64",
     )?;
-    if !(Path::new("/usr/lib/rustlib/src/rust/library").is_dir()
-        && Path::new("/usr/bin/cargo").exists())
-    {
-        return Err(
-            "cannot build aarch64-linux: Debian's rustc-web, cargo-web and \
-                    rust-web-src are missing (tools/setup.sh installs them); or leave the \
-                    platform out with --platforms linux64,win64"
-                .into(),
-        );
-    }
     let headers = Path::new("/usr/aarch64-linux-gnu/include");
     if !headers.is_dir() {
         return Err(
@@ -543,24 +532,8 @@ fn build_aarch64(select: &Selection) -> Result<(), String> {
                 .into(),
         );
     }
-    // The venv first (cargo-zigbuild finds zig as `python -m ziglang`), then Debian's cargo
-    // and rustc before any other: cargo-zigbuild runs `cargo`.
-    let path = std::env::join_paths([venv, PathBuf::from("/usr/bin")].into_iter().chain(
-        std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
-    ))
-    .map_err(|e| format!("PATH: {e}"))?;
     let make = || {
-        let mut cmd = Command::new(&zigbuild);
-        cmd.current_dir(&root)
-            .env("PATH", &path)
-            .env("CARGO", "/usr/bin/cargo")
-            .env("RUSTC", "/usr/bin/rustc")
-            .env("RUSTC_BOOTSTRAP", "1")
-            .env_remove("RUSTUP_TOOLCHAIN")
-            .args(["rustc", "--release", "--lib", "--target"])
-            .arg(format!("{ARM_TARGET}.{LINUX_GLIBC}"))
-            .args(["-Z", "build-std=std,panic_unwind", "--target-dir"])
-            .arg(cross_dir());
+        let mut cmd = route.command(&format!("{ARM_TARGET}.{LINUX_GLIBC}"));
         bindgen_headers(&mut cmd, ARM_TARGET, &[&headers.to_string_lossy()]);
         cmd
     };
@@ -570,6 +543,59 @@ fn build_aarch64(select: &Selection) -> Result<(), String> {
         Exports::VersionScript,
         "aarch64-linux (glibc 2.17, build-std, cargo-zigbuild)",
     )
+}
+
+/// The route of aarch64-linux and darwin64: cargo-zigbuild (the C compiler and, for ELF, the
+/// linker) driving Debian's Rust, which compiles std for the target (`-Z build-std`).
+struct ZigBuildStd {
+    zigbuild: PathBuf,
+    /// The venv first (cargo-zigbuild finds zig as `python -m ziglang`), then Debian's cargo
+    /// and rustc before any other: cargo-zigbuild runs `cargo`.
+    path: std::ffi::OsString,
+    /// The venv's `bin`.
+    venv: PathBuf,
+}
+
+impl ZigBuildStd {
+    /// The route's parts for building `platform`, or what is missing (and `otherwise`, what
+    /// the user can do instead).
+    fn find(platform: &str, otherwise: &str) -> Result<ZigBuildStd, String> {
+        let (zigbuild, venv) = cargo_zigbuild(platform, otherwise)?;
+        if !(Path::new("/usr/lib/rustlib/src/rust/library").is_dir()
+            && Path::new("/usr/bin/cargo").exists())
+        {
+            return Err(format!(
+                "cannot build {platform}: Debian's rustc-web, cargo-web and rust-web-src are \
+                 missing (tools/setup.sh installs them); {otherwise}"
+            ));
+        }
+        let path =
+            std::env::join_paths([venv.clone(), PathBuf::from("/usr/bin")].into_iter().chain(
+                std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default()),
+            ))
+            .map_err(|e| format!("PATH: {e}"))?;
+        Ok(ZigBuildStd {
+            zigbuild,
+            path,
+            venv,
+        })
+    }
+
+    /// `cargo-zigbuild rustc --release --lib --target <target>` with std compiled for it, into
+    /// the cross folder.
+    fn command(&self, target: &str) -> Command {
+        let mut cmd = Command::new(&self.zigbuild);
+        cmd.current_dir(workspace_root())
+            .env("PATH", &self.path)
+            .env("CARGO", "/usr/bin/cargo")
+            .env("RUSTC", "/usr/bin/rustc")
+            .env("RUSTC_BOOTSTRAP", "1")
+            .env_remove("RUSTUP_TOOLCHAIN")
+            .args(["rustc", "--release", "--lib", "--target", target])
+            .args(["-Z", "build-std=std,panic_unwind", "--target-dir"])
+            .arg(cross_dir());
+        cmd
+    }
 }
 
 /// Builds the release shared libraries of `crates` for every platform of `build`.

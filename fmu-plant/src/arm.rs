@@ -14,6 +14,7 @@ use crate::dense::{dot, dot_c, ldlt_in_place, ldlt_solve};
 use crate::math::{cos, sin};
 use crate::modes::{geometric_stiffness, link_modes, LinkModes, TipLoad};
 use crate::scalar::Real;
+use crate::shape::{for_support, Dynamic, LinkVisitor, Shape, Support, TwoLinks};
 use fmu_export::derivatives::Dual64;
 use nalgebra::{DMatrix, DVector};
 
@@ -78,10 +79,6 @@ pub struct Link {
     damping: DVector<f64>,
     /// `EI phi_j''(0)`: the root bending moment per unit modal coordinate.
     root_moment: DVector<f64>,
-    /// Where this link's frame Jacobian G = (jo0, jo1, a) can be nonzero, ascending: the
-    /// joints up to this one and the modes of the links before it (the frame moves with
-    /// nothing distal). `mass_and_bias` runs over these only.
-    support: Vec<usize>,
     /// With geometric stiffening: the link's geometric stiffness (column-major, `modes x
     /// modes`) per unit squared rate of its frame and per unit axial acceleration of its base
     /// ([`geometric_stiffness`]).
@@ -138,6 +135,51 @@ pub struct Arm {
     /// Gravity in the base frame, `None` when it is zero.
     gravity: Option<[f64; 2]>,
     ndof: usize,
+    /// `(offset, modes)` of every link, and whether the layout is one of the papers' (then
+    /// the right-hand side runs a copy of its code with the sizes constant).
+    layout: Vec<(usize, usize)>,
+    kernel: Kernel,
+}
+
+/// Which instantiation of the right-hand side's code an arm runs ([`crate::shape`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kernel {
+    /// Two links with two modes each (De Luca & Siciliano).
+    TwoTwo,
+    /// A rigid link then one with two modes (Khorrami & Zheng).
+    ZeroTwo,
+    /// Two rigid links (the inner loop's nominal arm).
+    ZeroZero,
+    /// Any other layout: the sizes read from `layout`.
+    Any,
+}
+
+/// Runs `$body` with `$s` bound to the arm's [`Shape`]: a constant one for the papers'
+/// layouts, else the arm's own (one source of code, instantiated per layout).
+macro_rules! with_shape {
+    ($arm:expr, $s:ident => $body:expr) => {
+        match $arm.kernel {
+            Kernel::TwoTwo => {
+                let $s = TwoLinks::<2, 2>;
+                $body
+            }
+            Kernel::ZeroTwo => {
+                let $s = TwoLinks::<0, 2>;
+                $body
+            }
+            Kernel::ZeroZero => {
+                let $s = TwoLinks::<0, 0>;
+                $body
+            }
+            Kernel::Any => {
+                let $s = Dynamic {
+                    n: $arm.ndof,
+                    links: &$arm.layout,
+                };
+                $body
+            }
+        }
+    };
 }
 
 /// Kinematic quantities of the last link's tip: its Jacobian and velocity-product
@@ -367,17 +409,43 @@ impl Arm {
                 modes,
                 damping,
                 root_moment,
-                support: (0..=i).chain(n..offset).collect(),
             });
             offset += lp.modes;
         }
+        let layout: Vec<(usize, usize)> =
+            links.iter().map(|l| (l.offset, l.mode_count())).collect();
+        let modes: Vec<usize> = layout.iter().map(|l| l.1).collect();
+        let kernel = match modes.as_slice() {
+            [2, 2] => Kernel::TwoTwo,
+            [0, 2] => Kernel::ZeroTwo,
+            [0, 0] => Kernel::ZeroZero,
+            _ => Kernel::Any,
+        };
         Ok(Arm {
             links,
             hubs: p.hubs.clone(),
             payload: p.payload,
             gravity: (p.gravity != [0.0, 0.0]).then_some(p.gravity),
             ndof: offset,
+            layout,
+            kernel,
         })
+    }
+
+    /// The same arm running the right-hand side's code with its sizes read from the layout,
+    /// whatever the layout (for the test that the constant instantiations agree with it).
+    #[cfg(test)]
+    pub(crate) fn with_dynamic_shape(&self) -> Arm {
+        Arm {
+            kernel: Kernel::Any,
+            ..self.clone()
+        }
+    }
+
+    /// Whether this arm's right-hand side runs a copy with the sizes constant.
+    #[cfg(test)]
+    pub(crate) fn has_constant_shape(&self) -> bool {
+        self.kernel != Kernel::Any
     }
 
     /// Number of generalised coordinates, `N + M`.
@@ -413,19 +481,14 @@ impl Arm {
     /// loops, because nalgebra's dynamically sized operations cost more than the arithmetic
     /// on vectors of 4-24 entries (docs/performance.md).
     pub fn mass_and_bias<T: Real>(&self, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
-        // The papers' arms (4 and 6 coordinates; 2 for the rigid nominal of the inner loop)
-        // get a copy of the code with the size a constant, which the compiler unrolls; every
-        // other size runs the same code with the size a variable.
-        match self.ndof {
-            2 => self.mass_and_bias_n(2, q, qd, ws),
-            4 => self.mass_and_bias_n(4, q, qd, ws),
-            6 => self.mass_and_bias_n(6, q, qd, ws),
-            n => self.mass_and_bias_n(n, q, qd, ws),
-        }
+        // The papers' arms get a copy of the code with every size a constant, which the
+        // compiler unrolls (crate::shape); every other arm runs the same code with the sizes
+        // read from its layout.
+        with_shape!(self, s => self.mass_and_bias_in(s, q, qd, ws))
     }
 
-    #[inline(always)]
-    fn mass_and_bias_n<T: Real>(&self, n: usize, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
+    fn mass_and_bias_in<T: Real, S: Shape>(&self, s: S, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
+        let n = s.n();
         let (q, qd) = (&q[..n], &qd[..n]);
         let Workspace {
             b,
@@ -438,7 +501,7 @@ impl Arm {
             ..
         } = ws;
         // Sliced to the size, so that the compiler sees every index in range.
-        let mut f = Frame {
+        let f = Frame {
             b: &mut b.as_mut_slice()[..n * n], // column-major; the lower triangle until the end
             h: &mut h.as_mut_slice()[..n],
             a: &mut a.as_mut_slice()[..n],
@@ -458,39 +521,18 @@ impl Arm {
         // expressed in the current frame.
         f.jo0.fill(zero);
         f.jo1.fill(zero);
-        let last = self.links.len() - 1;
-        for (i, link) in self.links.iter().enumerate() {
-            let om = dot(f.a, qd);
-            // What the tip of link i carries: the next hub's mass, or the payload.
-            let (tm, ip) = if i == last {
-                (self.payload.mass, self.payload.inertia)
-            } else {
-                (self.hubs[i + 1].mass, 0.0)
-            };
-            let (sums, modes) = modal_sums(link, q, qd, mdel.as_mut_slice());
-            f.add_inertia(link, self.hubs[i].inertia, (tm, ip), &sums);
-            let g = self.gravity.map(|g| {
-                let (s, c) = dot(f.a, q).sincos();
-                (c * g[0] + s * g[1], c * g[1] - s * g[0])
-            });
-            let (at0, at1) = f.add_bias(link, om, tm, &sums, g);
-            if let Some(m) = &modes {
-                f.add_modal_rows(link, tm, om, (at1, g.map_or(zero, |g| g.1)), m);
-            }
-            if let Some(geometric) = &link.geometric {
-                f.add_geometric(link, geometric, om, g.map_or(zero, |g| g.0), q);
-            }
-            if i == last {
-                f.tip(link, tip, sums.wl, modes.as_ref().map(|m| m.phi));
-                (tip.a0, tip.a1, tip.slope) = (at0, at1, sums.sl);
-                tip.g = g.unwrap_or((zero, zero));
-                break;
-            }
-            f.next_frame(link, q[i + 1] + sums.sl, &sums, modes.as_ref(), (at0, at1));
-            f.a[i + 1] += one;
-        }
+        let mut walk = Walk {
+            arm: self,
+            s,
+            f,
+            tip,
+            mdel: mdel.as_mut_slice(),
+            q,
+            qd,
+        };
+        s.each_link(&mut walk);
         // B is symmetric: mirror the lower triangle.
-        let b = f.b;
+        let b = walk.f.b;
         for c in 0..n {
             for r in c + 1..n {
                 b[r * n + c] = b[c * n + r];
@@ -504,18 +546,19 @@ impl Arm {
     }
 
     fn elastic_into<T: Real>(&self, q: &[T], qd: &[T], out: &mut [T]) {
+        with_shape!(self, s => self.elastic_in(s, q, qd, out))
+    }
+
+    fn elastic_in<T: Real, S: Shape>(&self, s: S, q: &[T], qd: &[T], out: &mut [T]) {
+        let out = &mut out[..s.n()];
         out.fill(T::from_f64(0.0));
-        for link in &self.links {
-            if let Some(md) = &link.modes {
-                let (off, mu) = (link.offset, link.mode_count());
-                let k = md.stiffness.as_slice(); // symmetric: column j = row j
-                let d = &q[off..off + mu];
-                let damping = link.damping.as_slice();
-                for j in 0..mu {
-                    out[off + j] = dot_c(&k[j * mu..(j + 1) * mu], d) + qd[off + j] * damping[j];
-                }
-            }
-        }
+        s.each_link(&mut Elastic {
+            arm: self,
+            s,
+            q,
+            qd,
+            out,
+        });
     }
 
     /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` into `out` (`L D L'`: B is
@@ -529,14 +572,27 @@ impl Arm {
         ws: &mut Workspace<T>,
         out: &mut [T],
     ) -> Result<(), String> {
-        let n = self.ndof;
-        self.mass_and_bias(q, qd, ws);
-        self.elastic_into(q, qd, out);
-        for (k, (o, h)) in out.iter_mut().zip(ws.h.iter()).enumerate() {
-            *o = u.get(k).copied().unwrap_or(T::from_f64(0.0)) - (*o + *h);
+        with_shape!(self, s => self.accelerations_in(s, q, qd, u, ws, out))
+    }
+
+    fn accelerations_in<T: Real, S: Shape>(
+        &self,
+        s: S,
+        q: &[T],
+        qd: &[T],
+        u: &[T],
+        ws: &mut Workspace<T>,
+        out: &mut [T],
+    ) -> Result<(), String> {
+        let n = s.n();
+        self.mass_and_bias_in(s, q, qd, ws);
+        self.elastic_in(s, q, qd, out);
+        let (out, h) = (&mut out[..n], &ws.h.as_slice()[..n]);
+        for k in 0..n {
+            out[k] = u.get(k).copied().unwrap_or(T::from_f64(0.0)) - (out[k] + h[k]);
         }
-        let l = ws.l.as_mut_slice();
-        l.copy_from_slice(ws.b.as_slice());
+        let l = &mut ws.l.as_mut_slice()[..n * n];
+        l.copy_from_slice(&ws.b.as_slice()[..n * n]);
         if !ldlt_in_place(l, n) {
             let q: Vec<f64> = q.iter().map(|x| x.re()).collect();
             return Err(format!(
@@ -762,14 +818,28 @@ impl Arm {
         ws: &mut Workspace<T>,
         u: &mut [T],
     ) -> Result<(), String> {
-        let (n, nj) = (self.ndof, self.joints());
+        with_shape!(self, s => self.inversion_torque_in(s, q, qd, a, ws, u))
+    }
+
+    fn inversion_torque_in<T: Real, S: Shape>(
+        &self,
+        s: S,
+        q: &[T],
+        qd: &[T],
+        a: &[T],
+        ws: &mut Workspace<T>,
+        u: &mut [T],
+    ) -> Result<(), String> {
+        let (n, nj) = (s.n(), s.links());
         let m = n - nj;
-        self.mass_and_bias(q, qd, ws);
-        let b = ws.b.as_slice(); // column-major: B[r, c] = b[c n + r]
-        let z = ws.z.as_mut_slice();
-        self.elastic_into(q, qd, z);
+        let a = &a[..nj];
+        self.mass_and_bias_in(s, q, qd, ws);
+        let b = &ws.b.as_slice()[..n * n]; // column-major: B[r, c] = b[c n + r]
+        let h = &ws.h.as_slice()[..n];
+        let z = &mut ws.z.as_mut_slice()[..n];
+        self.elastic_in(s, q, qd, z);
         for r in nj..n {
-            z[r] += ws.h[r] + (0..nj).map(|k| b[k * n + r] * a[k]).sum::<T>();
+            z[r] += h[r] + (0..nj).map(|k| b[k * n + r] * a[k]).sum::<T>();
         }
         let y = &mut z[nj..];
         if m > 0 {
@@ -790,7 +860,7 @@ impl Arm {
                 .enumerate()
                 .map(|(r, yr)| b[(nj + r) * n + i] * *yr)
                 .sum();
-            *ui = btt_a + ws.h[i] - btd_y;
+            *ui = btt_a + h[i] - btd_y;
         }
         Ok(())
     }
@@ -898,9 +968,21 @@ impl Arm {
         ws: &mut Workspace<T>,
         dy: &mut [T],
     ) -> Result<(), String> {
-        let n = self.ndof;
-        let (q, qd) = y.split_at(n);
-        let (dq, dqd) = dy.split_at_mut(n);
+        with_shape!(self, s => self.first_order_in(s, y, u, friction, ws, dy))
+    }
+
+    fn first_order_in<T: Real, S: Shape>(
+        &self,
+        s: S,
+        y: &[T],
+        u: &[T],
+        friction: &[JointFriction],
+        ws: &mut Workspace<T>,
+        dy: &mut [T],
+    ) -> Result<(), String> {
+        let n = s.n();
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
+        let (dq, dqd) = dy[..2 * n].split_at_mut(n);
         dq.copy_from_slice(qd);
         let mut torque = std::mem::take(&mut ws.torque);
         let u: &[T] = if friction.is_empty() {
@@ -911,7 +993,7 @@ impl Arm {
             }
             &torque
         };
-        let result = self.accelerations(q, qd, u, ws, dqd);
+        let result = self.accelerations_in(s, q, qd, u, ws, dqd);
         ws.torque = torque;
         result
     }
@@ -970,6 +1052,30 @@ impl ode::Rhs for ArmRhs<'_> {
     }
 }
 
+/// `elastic_into`'s pass: a link's `K delta + D delta'` into its modal rows.
+struct Elastic<'a, T: Real, S: Shape> {
+    arm: &'a Arm,
+    s: S,
+    q: &'a [T],
+    qd: &'a [T],
+    out: &'a mut [T],
+}
+
+impl<T: Real, S: Shape> LinkVisitor for Elastic<'_, T, S> {
+    #[inline(always)]
+    fn link(&mut self, i: usize) {
+        let (link, off, mu) = (&self.arm.links[i], self.s.offset(i), self.s.modes(i));
+        if let (Some(md), true) = (&link.modes, mu > 0) {
+            let k = &md.stiffness.as_slice()[..mu * mu]; // symmetric: column j = row j
+            let (d, dd) = (&self.q[off..off + mu], &self.qd[off..off + mu]);
+            let damping = &link.damping.as_slice()[..mu];
+            for j in 0..mu {
+                self.out[off + j] = dot_c(&k[j * mu..(j + 1) * mu], d) + dd[j] * damping[j];
+            }
+        }
+    }
+}
+
 /// The modal sums of one link at `(q, q')` (all zero for a rigid link): `c'd`, `v'd`,
 /// `d'Md`, `c'd'`, `(Md)'d'`, the tip deflection `w(L)`, its rate and the tip slope.
 #[derive(Clone, Copy)]
@@ -1011,23 +1117,23 @@ struct ModalRefs<'a, T: Real> {
 #[inline(always)]
 fn modal_sums<'a, T: Real>(
     link: &'a Link,
+    (off, mu): (usize, usize),
     q: &[T],
     qd: &[T],
     mdel: &'a mut [T],
 ) -> (ModalSums<T>, Option<ModalRefs<'a, T>>) {
-    let Some(md) = &link.modes else {
+    let (Some(md), true) = (&link.modes, mu > 0) else {
         return (ModalSums::zero(), None);
     };
-    let (off, mu) = (link.offset, link.mode_count());
     let d = &q[off..off + mu];
     let dd = &qd[off..off + mu];
     let mdel = &mut mdel[..mu];
-    let mm = md.mass.as_slice();
+    let mm = &md.mass.as_slice()[..mu * mu];
     for (j, x) in mdel.iter_mut().enumerate() {
         *x = dot_c(&mm[j * mu..(j + 1) * mu], d); // M symmetric: column j = row j
     }
-    let (c, v) = (md.c.as_slice(), md.v.as_slice());
-    let (phi, dphi) = (md.tip.as_slice(), md.tip_slope.as_slice());
+    let (c, v) = (&md.c.as_slice()[..mu], &md.v.as_slice()[..mu]);
+    let (phi, dphi) = (&md.tip.as_slice()[..mu], &md.tip_slope.as_slice()[..mu]);
     let sums = ModalSums {
         cd: dot_c(c, d),
         vd: dot_c(v, d),
@@ -1045,6 +1151,82 @@ fn modal_sums<'a, T: Real>(
         mdel: &*mdel,
     };
     (sums, Some(refs))
+}
+
+/// `mass_and_bias`'s walk down the chain, one link a visit: the link's inertia, velocity
+/// terms, modal rows and stiffening into B and h, then the frame moved to the link's tip.
+struct Walk<'w, 'a, T: Real, S: Shape> {
+    arm: &'a Arm,
+    s: S,
+    f: Frame<'w, T>,
+    tip: &'w mut TipJacobian<T>,
+    mdel: &'w mut [T],
+    q: &'a [T],
+    qd: &'a [T],
+}
+
+impl<T: Real, S: Shape> LinkVisitor for Walk<'_, '_, T, S> {
+    #[inline(always)]
+    fn link(&mut self, i: usize) {
+        let Walk {
+            arm,
+            s,
+            f,
+            tip,
+            mdel,
+            q,
+            qd,
+        } = self;
+        let (s, q, qd) = (*s, *q, *qd);
+        let (zero, one) = (T::from_f64(0.0), T::from_f64(1.0));
+        let last = s.links() - 1;
+        let link = &arm.links[i];
+        let (off, mu, sup) = (s.offset(i), s.modes(i), s.support(i));
+        let om = dot(f.a, qd);
+        // What the tip of link i carries: the next hub's mass, or the payload.
+        let (tm, ip) = if i == last {
+            (arm.payload.mass, arm.payload.inertia)
+        } else {
+            (arm.hubs[i + 1].mass, 0.0)
+        };
+        let (sums, modes) = modal_sums(link, (off, mu), q, qd, mdel);
+        f.add_inertia(link, &sup, arm.hubs[i].inertia, (tm, ip), &sums);
+        let g = arm.gravity.map(|g| {
+            let (s, c) = dot(f.a, q).sincos();
+            (c * g[0] + s * g[1], c * g[1] - s * g[0])
+        });
+        let (at0, at1) = f.add_bias(link, &sup, om, tm, &sums, g);
+        if let Some(m) = &modes {
+            f.add_modal_rows(
+                link,
+                &sup,
+                (off, mu),
+                tm,
+                om,
+                (at1, g.map_or(zero, |g| g.1)),
+                m,
+            );
+        }
+        if let Some(geometric) = &link.geometric {
+            f.add_geometric((off, mu), geometric, om, g.map_or(zero, |g| g.0), q);
+        }
+        if i == last {
+            f.tip(link, off, tip, sums.wl, modes.as_ref().map(|m| m.phi));
+            (tip.a0, tip.a1, tip.slope) = (at0, at1, sums.sl);
+            tip.g = g.unwrap_or((zero, zero));
+            return;
+        }
+        f.next_frame(
+            link,
+            &sup,
+            off,
+            q[i + 1] + sums.sl,
+            &sums,
+            modes.as_ref(),
+            (at0, at1),
+        );
+        f.a[i + 1] += one;
+    }
 }
 
 /// The frame of the current link while `mass_and_bias` walks the chain: `B` and `h` being
@@ -1077,13 +1259,12 @@ impl<T: Real> Frame<'_, T> {
     /// manoeuvres reach: docs/model-notes.md.)
     fn add_geometric(
         &mut self,
-        link: &Link,
+        (o, mu): (usize, usize),
         (spin, base): &(Vec<f64>, Vec<f64>),
         om: T,
         g0: T,
         q: &[T],
     ) {
-        let (o, mu) = (link.offset, link.mode_count());
         let d = &q[o..o + mu];
         let om2 = om * om;
         let pull = g0 - self.al0;
@@ -1099,7 +1280,14 @@ impl<T: Real> Frame<'_, T> {
     /// x = L, the rotors turn with a (hub i, inertia `hub`) and with the tip's tangent
     /// a + E' phi'(L) (payload, `ip`). Adds `G' M_i G` over the link's support.
     #[inline(always)]
-    fn add_inertia(&mut self, link: &Link, hub: f64, (tm, ip): (f64, f64), s: &ModalSums<T>) {
+    fn add_inertia(
+        &mut self,
+        link: &Link,
+        support: &Support,
+        hub: f64,
+        (tm, ip): (f64, f64),
+        s: &ModalSums<T>,
+    ) {
         let (m, s1, s2, l) = (link.mass, link.s1, link.s2, link.params.length);
         let m00 = m + tm;
         let m11 = m + tm;
@@ -1107,18 +1295,18 @@ impl<T: Real> Frame<'_, T> {
         let m12 = s1 + tm * l;
         let m22 = s.dmd + (hub + s2) + (s.wl * s.wl + l * l) * tm + ip;
         let (g0, g1, g2, n) = (&*self.jo0, &*self.jo1, &*self.a, self.n);
-        let support = link.support.as_slice();
-        for (ci, &c) in support.iter().enumerate() {
+        let b = &mut *self.b;
+        for_support!(support, c => {
             let (x0, x1, x2) = (g0[c], g1[c], g2[c]);
             let p0 = x0 * m00 + m02 * x2;
             let p1 = x1 * m11 + x2 * m12;
             let p2 = m02 * x0 + x1 * m12 + m22 * x2;
-            let col = &mut self.b[c * n..(c + 1) * n];
-            // The rows at or below c: the support is ascending.
-            for &r in &support[ci..] {
+            let col = &mut b[c * n..(c + 1) * n];
+            // The rows at or below c.
+            for_support!(support.from(c), r => {
                 col[r] += g0[r] * p0 + g1[r] * p1 + g2[r] * p2;
-            }
-        }
+            });
+        });
     }
 
     /// Velocity-product accelerations of the point at x in frame i:
@@ -1130,6 +1318,7 @@ impl<T: Real> Frame<'_, T> {
     fn add_bias(
         &mut self,
         link: &Link,
+        support: &Support,
         om: T,
         tm: f64,
         s: &ModalSums<T>,
@@ -1151,9 +1340,10 @@ impl<T: Real> Frame<'_, T> {
             h1 -= gy * (m + tm);
             h2 += (s.cd + s.wl * tm) * gx - gy * (s1 + tm * l);
         }
-        for &k in &link.support {
-            self.h[k] += h0 * self.jo0[k] + h1 * self.jo1[k] + h2 * self.a[k];
-        }
+        let (h, jo0, jo1, a) = (&mut *self.h, &*self.jo0, &*self.jo1, &*self.a);
+        for_support!(support, k => {
+            h[k] += h0 * jo0[k] + h1 * jo1[k] + h2 * a[k];
+        });
         (at0, at1)
     }
 
@@ -1162,31 +1352,44 @@ impl<T: Real> Frame<'_, T> {
     /// every proximal coordinate, so these are below the diagonal). `at1` is the tip's normal
     /// velocity-product acceleration, `gy` gravity's normal component.
     #[inline(always)]
-    fn add_modal_rows(&mut self, link: &Link, tm: f64, om: T, (at1, gy): (T, T), m: &ModalRefs<T>) {
-        let (off, mu, n) = (link.offset, link.mode_count(), self.n);
+    #[allow(clippy::too_many_arguments)] // the per-link sizes and sums, all read in the loop
+    fn add_modal_rows(
+        &mut self,
+        link: &Link,
+        support: &Support,
+        (off, mu): (usize, usize),
+        tm: f64,
+        om: T,
+        (at1, gy): (T, T),
+        m: &ModalRefs<T>,
+    ) {
+        let n = self.n;
         let rows = link
             .modal_rows
             .as_ref()
             .expect("a flexible link has its modal rows");
+        let (x1s, x2s, block) = (&rows.x1[..mu], &rows.x2[..mu], &rows.block[..mu * mu]);
+        let (cs, mdel, phi) = (&m.c[..mu], &m.mdel[..mu], &m.phi[..mu]);
         let om2 = om * om;
+        let (b, jo1, a) = (&mut *self.b, &*self.jo1, &*self.a);
         for j in 0..mu {
             let r = off + j;
-            let (x1, x2) = (rows.x1[j], rows.x2[j]);
-            for &c in &link.support {
-                self.b[c * n + r] += self.jo1[c] * x1 + self.a[c] * x2;
-            }
+            let (x1, x2) = (x1s[j], x2s[j]);
+            for_support!(support, c => {
+                b[c * n + r] += jo1[c] * x1 + a[c] * x2;
+            });
             for k in 0..=j {
                 let i = (off + k) * n + r;
-                self.b[i] = self.b[i] + rows.block[k * mu + j];
+                b[i] = b[i] + block[k * mu + j];
             }
-            self.h[r] += (self.al1 - gy) * m.c[j] - om2 * m.mdel[j] + (at1 - gy) * tm * m.phi[j];
+            self.h[r] += (self.al1 - gy) * cs[j] - om2 * mdel[j] + (at1 - gy) * tm * phi[j];
         }
     }
 
     /// The last link's tip: its Jacobian rows `(jo0 - w(L) a, jo1 + L a + E' phi(L))`.
     #[inline(always)]
-    fn tip(&self, link: &Link, tip: &mut TipJacobian<T>, wl: T, phi: Option<&[f64]>) {
-        let (n, l, off) = (self.n, link.params.length, link.offset);
+    fn tip(&self, link: &Link, off: usize, tip: &mut TipJacobian<T>, wl: T, phi: Option<&[f64]>) {
+        let (n, l) = (self.n, link.params.length);
         let (j0, j1) = (
             &mut tip.j0.as_mut_slice()[..n],
             &mut tip.j1.as_mut_slice()[..n],
@@ -1207,9 +1410,12 @@ impl<T: Real> Frame<'_, T> {
     /// its velocity-product acceleration `(at0, at1)`. One argument reduction for both (the
     /// same kernels as `sin` and `cos`).
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)] // the per-link sizes and sums, all read in the loop
     fn next_frame(
         &mut self,
         link: &Link,
+        support: &Support,
+        off: usize,
         angle: T,
         s: &ModalSums<T>,
         modes: Option<&ModalRefs<T>>,
@@ -1217,14 +1423,14 @@ impl<T: Real> Frame<'_, T> {
     ) {
         let (sn, c) = angle.sincos();
         let l = link.params.length;
-        for &k in &link.support {
-            let t0 = self.jo0[k] - s.wl * self.a[k];
-            let t1 = self.jo1[k] + self.a[k] * l;
-            self.jo0[k] = c * t0 + sn * t1;
-            self.jo1[k] = c * t1 - sn * t0;
-        }
+        let (jo0, jo1, a) = (&mut *self.jo0, &mut *self.jo1, &*self.a);
+        for_support!(support, k => {
+            let t0 = jo0[k] - s.wl * a[k];
+            let t1 = jo1[k] + a[k] * l;
+            jo0[k] = c * t0 + sn * t1;
+            jo1[k] = c * t1 - sn * t0;
+        });
         if let Some(m) = modes {
-            let off = link.offset;
             for j in 0..m.phi.len() {
                 self.jo0[off + j] += sn * m.phi[j];
                 self.jo1[off + j] += c * m.phi[j];

@@ -5,6 +5,7 @@
 //! - [`arm`]: the N-link arm's Lagrangian dynamics, kinematics and energies;
 //! - [`stops`]: joint end stops (impacts, resting on a stop) as state events;
 //! - [`dense`]: small dense kernels on slices (the right-hand side's inner loops);
+//! - `shape`: where each link's coordinates sit, as constants for the papers' arms;
 //! - [`math`]: platform-independent transcendental functions (the same bits on every OS);
 //! - [`scalar`]: the number the equations are written over (`f64`, or dual numbers for exact
 //!   derivatives);
@@ -22,6 +23,7 @@ pub mod math;
 pub mod modes;
 pub mod parameters;
 pub mod scalar;
+mod shape;
 pub mod stops;
 
 pub use fmu::{model_description, PlantFmu};

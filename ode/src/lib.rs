@@ -169,7 +169,7 @@ impl<E: fmt::Display> fmt::Display for Error<E> {
 impl<E: fmt::Debug + fmt::Display> std::error::Error for Error<E> {}
 
 fn check_finite<E>(t: f64, y: &DVector<f64>) -> Result<(), Error<E>> {
-    if y.iter().all(|v| v.is_finite()) {
+    if y.as_slice().iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
         Err(Error::NonFinite {

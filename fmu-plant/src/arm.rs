@@ -619,11 +619,22 @@ impl Arm {
     /// deflection `w_i(L_i)` with its rate (0 for rigid links).
     #[allow(clippy::type_complexity)]
     pub fn kinematics_of<T: Real>(&self, q: &[T], qd: &[T]) -> (Vec<(T, T)>, Vec<(T, T)>) {
+        let mut tips = Vec::with_capacity(self.links.len());
+        let mut deflection = Vec::with_capacity(self.links.len());
+        self.each_tip(q, qd, |_, tip, w| {
+            tips.push(tip);
+            deflection.push(w);
+        });
+        (tips, deflection)
+    }
+
+    /// Calls `f(i, tip, (w, w'))` for every link `i`, proximal first, with what
+    /// [`Arm::kinematics_of`] gives for it, allocating nothing (an FMU's outputs read this on
+    /// every step).
+    pub fn each_tip<T: Real>(&self, q: &[T], qd: &[T], mut f: impl FnMut(usize, (T, T), (T, T))) {
         let zero = T::from_f64(0.0);
         let mut phi = zero;
         let (mut x, mut y) = (zero, zero);
-        let mut tips = Vec::with_capacity(self.links.len());
-        let mut deflection = Vec::with_capacity(self.links.len());
         for (i, link) in self.links.iter().enumerate() {
             phi += q[i];
             let (mut wl, mut wld, mut sl) = (zero, zero, zero);
@@ -637,11 +648,9 @@ impl Arm {
             let (s, c) = phi.sincos();
             x += c * l - s * wl;
             y += s * l + c * wl;
-            tips.push((x, y));
-            deflection.push((wl, wld));
+            f(i, (x, y), (wl, wld));
             phi += sl;
         }
-        (tips, deflection)
     }
 
     /// Points along every link's deformed centre line at configuration `q`, `points + 1` per
@@ -782,13 +791,16 @@ impl Arm {
 
     /// [`Arm::root_moments`] in any scalar.
     pub fn root_moments_of<T: Real>(&self, q: &[T]) -> Vec<T> {
-        self.links
-            .iter()
-            .map(|link| {
-                let d = &q[link.offset..link.offset + link.mode_count()];
-                dot_c(link.root_moment.as_slice(), d)
-            })
+        (0..self.links.len())
+            .map(|i| self.root_moment_of(q, i))
             .collect()
+    }
+
+    /// Link `i`'s root bending moment ([`Arm::root_moments`]).
+    pub fn root_moment_of<T: Real>(&self, q: &[T], i: usize) -> T {
+        let link = &self.links[i];
+        let d = &q[link.offset..link.offset + link.mode_count()];
+        dot_c(link.root_moment.as_slice(), d)
     }
 
     /// Stiffness and damping matrices over all of q (zero rows and columns for the joints).

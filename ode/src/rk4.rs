@@ -25,22 +25,36 @@ pub(crate) fn rk4<F: Rhs>(
         f.eval(t + dt / 2.0, ys, k3)?;
         stage(ys, y, dt, k3);
         f.eval(t + dt, ys, k4)?;
-        add_scaled(y, dt / 6.0, k1);
-        add_scaled(y, dt / 3.0, k2);
-        add_scaled(y, dt / 3.0, k3);
-        add_scaled(y, dt / 6.0, k4);
+        combine(
+            y,
+            [
+                (dt / 6.0, &*k1),
+                (dt / 3.0, k2),
+                (dt / 3.0, k3),
+                (dt / 6.0, k4),
+            ],
+        );
         check_finite(t + dt, y)?;
     }
     Ok(n)
 }
 
-/// `y += a x` on the slices: nalgebra's `axpy(a, x, 1.0)` computes `a x 1 + 1 y` per entry,
-/// the same bits, with its dimension bookkeeping costing more than the arithmetic at the
-/// arm's dozen states (callgrind).
+/// `y += a1 k1 + ... + a4 k4`, added one term at a time as nalgebra's four `axpy(a, k, 1.0)`
+/// did (`a k 1 + 1 y` per entry, the same bits), in one pass over the slices: at the arm's
+/// dozen states its dimension bookkeeping cost more than the arithmetic (callgrind).
 #[inline]
-fn add_scaled(y: &mut DVector<f64>, a: f64, x: &DVector<f64>) {
-    for (yi, xi) in y.as_mut_slice().iter_mut().zip(x.as_slice()) {
-        *yi += a * *xi;
+fn combine(y: &mut DVector<f64>, terms: [(f64, &DVector<f64>); 4]) {
+    let [(a1, k1), (a2, k2), (a3, k3), (a4, k4)] = terms.map(|(a, k)| (a, k.as_slice()));
+    let y = y.as_mut_slice();
+    let m = y.len();
+    let (k1, k2, k3, k4) = (&k1[..m], &k2[..m], &k3[..m], &k4[..m]);
+    for i in 0..m {
+        let mut v = y[i];
+        v += a1 * k1[i];
+        v += a2 * k2[i];
+        v += a3 * k3[i];
+        v += a4 * k4[i];
+        y[i] = v;
     }
 }
 

@@ -77,19 +77,18 @@ fn write_kinematics<T: fmu_export::derivatives::Real>(
     qd: &[T],
     x: &mut impl Variables<T>,
 ) {
-    let (tips, deflection) = arm.kinematics_of(q, qd);
-    let moments = arm.root_moments_of(q);
-    for (k, l) in links.iter().enumerate() {
-        x.set_real(l.tip_x, tips[k].0);
-        x.set_real(l.tip_y, tips[k].1);
+    arm.each_tip(q, qd, |k, tip, deflection| {
+        let l = &links[k];
+        x.set_real(l.tip_x, tip.0);
+        x.set_real(l.tip_y, tip.1);
         if let Some((d, dr)) = l.deflection {
-            x.set_real(d, deflection[k].0);
-            x.set_real(dr, deflection[k].1);
+            x.set_real(d, deflection.0);
+            x.set_real(dr, deflection.1);
         }
         if let Some(m) = l.root_moment {
-            x.set_real(m, moments[k]);
+            x.set_real(m, arm.root_moment_of(q, k));
         }
-    }
+    });
 }
 
 /// One instance of an arm FMU.
@@ -327,7 +326,24 @@ impl PlantFmu {
     /// Writes the outputs derived from the state and the torque of the groups `which`
     /// (`[kinematics, dynamics]`, [`Derived`]).
     fn write_derived(&mut self, v: &mut Values, which: [bool; 2]) -> Result<(), String> {
-        let y = self.state(v);
+        // The step's state buffer (free between steps), so that reading an output allocates
+        // nothing.
+        let mut y = std::mem::replace(&mut self.y, DVector::zeros(0));
+        if y.len() != self.md_state_len() {
+            y = DVector::zeros(self.md_state_len());
+        }
+        self.read_state(v, &mut y);
+        let result = self.write_derived_at(v, &y, which);
+        self.y = y;
+        result
+    }
+
+    fn write_derived_at(
+        &mut self,
+        v: &mut Values,
+        y: &DVector<f64>,
+        which: [bool; 2],
+    ) -> Result<(), String> {
         let dynamics = which[Derived::Dynamics as usize];
         let u = if dynamics {
             self.torques(v)

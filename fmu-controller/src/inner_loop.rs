@@ -6,9 +6,9 @@
 //! printed Eq. 22 as a named variant (docs/controllers.md).
 
 use crate::config::{per_joint, InnerLoopConfig, Scaling};
+use crate::generic_law;
 use crate::signals::{Measured, Reference};
-use crate::Law;
-use fmu_export::derivatives::{DualValues, Real, Variables as Vars};
+use fmu_export::derivatives::{Real, Variables as Vars};
 use fmu_export::Values;
 use fmu_plant::config::ArmConfig;
 use fmu_plant::parameters::{ArmParameters, LazyArm, NominalArm};
@@ -79,37 +79,18 @@ impl InnerLoop {
     }
 }
 
-impl Law for InnerLoop {
-    fn description(&self) -> &ModelDescription {
-        &self.md
-    }
+generic_law!(InnerLoop, nominal);
 
-    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
+impl InnerLoop {
+    /// At initialisation: the nominal arm from the parameters, and the scaling it allows.
+    fn prepare(&mut self, v: &mut Values) -> Result<(), String> {
         let (arm, _) = self.nominal.rebuild(v)?;
         if v.integer(self.v.scaling) == SCALING_PRINTED && arm.joints() != 2 {
             return Err("the printed scaling of Eq. 22 is defined for two links only".into());
         }
-        self.outputs(v, time)
-    }
-
-    fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        let mut buffers = std::mem::take(&mut self.buffers);
-        let result = self.law(v, &mut buffers);
-        self.buffers = buffers;
-        result
-    }
-
-    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
-        self.law(v, &mut Default::default()).map(|()| true)
-    }
-
-    fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
-        self.nominal.invalidate();
         Ok(())
     }
-}
 
-impl InnerLoop {
     /// Eqs. 34-37, once, in the scalar of the evaluation.
     fn law<T: Real>(
         &mut self,

@@ -11,7 +11,7 @@
 
 use crate::config::{per_joint, FeedforwardConfig, FeedforwardGains, InversionConfig};
 use crate::signals::{read, Measured, Reference};
-use crate::Law;
+use crate::{generic_law, Law};
 use fmu_export::derivatives::{Dual64, DualValues, Real, Variables};
 use fmu_export::Values;
 use fmu_plant::arm::{Arm, Workspace};
@@ -121,34 +121,14 @@ impl InversionFeedback {
     }
 }
 
-impl Law for InversionFeedback {
-    fn description(&self) -> &ModelDescription {
-        &self.md
-    }
-
-    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        self.nominal.rebuild(v)?;
-        self.outputs(v, time)
-    }
-
-    fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        let mut buffers = std::mem::take(&mut self.buffers);
-        let result = self.law(v, &mut buffers);
-        self.buffers = buffers;
-        result
-    }
-
-    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
-        self.law(v, &mut Default::default()).map(|()| true)
-    }
-
-    fn restored(&mut self, _v: &Values, _internal: &[f64]) -> Result<(), String> {
-        self.nominal.invalidate();
-        Ok(())
-    }
-}
+generic_law!(InversionFeedback, nominal);
 
 impl InversionFeedback {
+    /// At initialisation: the nominal arm from the parameters.
+    fn prepare(&mut self, v: &mut Values) -> Result<(), String> {
+        self.nominal.rebuild(v).map(|_| ())
+    }
+
     /// Eqs. 19 and 22, once, in the scalar of the evaluation (`buffers`: q, q', a, u, kept
     /// between steps so that a step allocates nothing).
     fn law<T: Real>(

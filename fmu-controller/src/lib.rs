@@ -64,6 +64,70 @@ pub trait Law: Send {
     }
 }
 
+/// `impl Law` for a law written once over any scalar, whose outputs are all it computes:
+/// `generic_law!(Type)` for a memoryless `fn law<T: Real>(&self, v: &mut impl Variables<T>)`;
+/// `generic_law!(Type, nominal)` for a model-based `fn law<T>(&mut self, v, buffers) ->
+/// Result` over its nominal arm (`self.nominal`, rebuilt at initialisation and after a state
+/// restore; `fn prepare(&mut self, v)` checks what else it needs then), its f64 buffers kept
+/// in `self.buffers` so that a step allocates nothing.
+macro_rules! generic_law {
+    ($law:ty) => {
+        impl $crate::Law for $law {
+            fn description(&self) -> &model_description::ModelDescription {
+                &self.md
+            }
+            fn initialize(&mut self, v: &mut fmu_export::Values, time: f64) -> Result<(), String> {
+                self.outputs(v, time)
+            }
+            fn outputs(&mut self, v: &mut fmu_export::Values, _time: f64) -> Result<(), String> {
+                self.law(v);
+                Ok(())
+            }
+            fn dual_equations(
+                &mut self,
+                v: &mut fmu_export::derivatives::DualValues,
+                _t: f64,
+            ) -> Result<bool, String> {
+                self.law(v);
+                Ok(true)
+            }
+        }
+    };
+    ($law:ty, nominal) => {
+        impl $crate::Law for $law {
+            fn description(&self) -> &model_description::ModelDescription {
+                &self.md
+            }
+            fn initialize(&mut self, v: &mut fmu_export::Values, time: f64) -> Result<(), String> {
+                self.prepare(v)?;
+                self.outputs(v, time)
+            }
+            fn outputs(&mut self, v: &mut fmu_export::Values, _time: f64) -> Result<(), String> {
+                let mut buffers = std::mem::take(&mut self.buffers);
+                let result = self.law(v, &mut buffers);
+                self.buffers = buffers;
+                result
+            }
+            fn dual_equations(
+                &mut self,
+                v: &mut fmu_export::derivatives::DualValues,
+                _t: f64,
+            ) -> Result<bool, String> {
+                self.law(v, &mut Default::default()).map(|()| true)
+            }
+            fn restored(
+                &mut self,
+                _v: &fmu_export::Values,
+                _internal: &[f64],
+            ) -> Result<(), String> {
+                self.nominal.invalidate();
+                Ok(())
+            }
+        }
+    };
+}
+pub(crate) use generic_law;
+
 /// Builds the law a configuration names (with the nominal arm for model-based laws).
 pub fn build(config: &ControllerConfig, arm: Option<&ArmConfig>) -> Result<Box<dyn Law>, String> {
     let need_arm = || {

@@ -1,10 +1,9 @@
 //! `JointPD`: `u_i = K_P,i (theta_ref,i - theta_i) + K_D,i (theta_ref,i' - theta_i') + u_ff,i`.
 
 use crate::config::{per_joint, PdConfig};
+use crate::generic_law;
 use crate::signals::{read, Measured, Reference};
-use crate::Law;
-use fmu_export::derivatives::{DualValues, Real, Variables};
-use fmu_export::Values;
+use fmu_export::derivatives::{Real, Variables};
 use model_description::ModelDescription;
 
 fmu_export::variables! {
@@ -48,25 +47,7 @@ impl JointPd {
     }
 }
 
-impl Law for JointPd {
-    fn description(&self) -> &ModelDescription {
-        &self.md
-    }
-
-    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        self.outputs(v, time)
-    }
-
-    fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        self.law(v);
-        Ok(())
-    }
-
-    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
-        self.law(v);
-        Ok(true)
-    }
-}
+generic_law!(JointPd);
 
 impl JointPd {
     /// The law, once, in the scalar of the evaluation.

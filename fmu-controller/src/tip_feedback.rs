@@ -7,9 +7,8 @@
 //! previous link, ... (docs/controllers.md).
 
 use crate::config::{per_joint, TipFeedbackConfig};
-use crate::Law;
-use fmu_export::derivatives::{DualValues, Real, Variables as Vars};
-use fmu_export::Values;
+use crate::generic_law;
+use fmu_export::derivatives::{Real, Variables as Vars};
 use model_description::ModelDescription;
 
 fmu_export::variables! {
@@ -54,25 +53,7 @@ impl TipVelocityFeedback {
     }
 }
 
-impl Law for TipVelocityFeedback {
-    fn description(&self) -> &ModelDescription {
-        &self.md
-    }
-
-    fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        self.outputs(v, time)
-    }
-
-    fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
-        self.law(v);
-        Ok(())
-    }
-
-    fn dual_equations(&mut self, v: &mut DualValues, _t: f64) -> Result<bool, String> {
-        self.law(v);
-        Ok(true)
-    }
-}
+generic_law!(TipVelocityFeedback);
 
 impl TipVelocityFeedback {
     /// `w = K y`, once, in the scalar of the evaluation.

@@ -133,63 +133,31 @@ fn require_symbols(present: &[(&str, bool)], path: &Path) -> Result<()> {
     }
 }
 
+/// `[(name, present)]` for each of the binding's functions `names`.
+macro_rules! symbols {
+    ($b:expr; $($name:ident),+ $(,)?) => {
+        [$((stringify!($name), $b.$name.is_ok())),+]
+    };
+}
+
 /// The FMI 2.0 functions the master calls.
 fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<()> {
-    require_symbols(
-        &[
-            ("fmi2Instantiate", b.fmi2Instantiate.is_ok()),
-            ("fmi2FreeInstance", b.fmi2FreeInstance.is_ok()),
-            ("fmi2SetupExperiment", b.fmi2SetupExperiment.is_ok()),
-            (
-                "fmi2EnterInitializationMode",
-                b.fmi2EnterInitializationMode.is_ok(),
-            ),
-            (
-                "fmi2ExitInitializationMode",
-                b.fmi2ExitInitializationMode.is_ok(),
-            ),
-            ("fmi2Terminate", b.fmi2Terminate.is_ok()),
-            ("fmi2GetReal", b.fmi2GetReal.is_ok()),
-            ("fmi2SetReal", b.fmi2SetReal.is_ok()),
-            ("fmi2GetInteger", b.fmi2GetInteger.is_ok()),
-            ("fmi2SetInteger", b.fmi2SetInteger.is_ok()),
-            ("fmi2GetBoolean", b.fmi2GetBoolean.is_ok()),
-            ("fmi2SetBoolean", b.fmi2SetBoolean.is_ok()),
-            ("fmi2DoStep", b.fmi2DoStep.is_ok()),
-        ],
-        path,
-    )
+    let present = symbols!(b;
+        fmi2Instantiate, fmi2FreeInstance, fmi2SetupExperiment, fmi2EnterInitializationMode,
+        fmi2ExitInitializationMode, fmi2Terminate, fmi2GetReal, fmi2SetReal, fmi2GetInteger,
+        fmi2SetInteger, fmi2GetBoolean, fmi2SetBoolean, fmi2DoStep,
+    );
+    require_symbols(&present, path)
 }
 
 /// The FMI 3.0 functions the master calls.
 fn check_symbols3(b: &sys3::Fmi3Binding, path: &Path) -> Result<()> {
-    require_symbols(
-        &[
-            (
-                "fmi3InstantiateCoSimulation",
-                b.fmi3InstantiateCoSimulation.is_ok(),
-            ),
-            ("fmi3FreeInstance", b.fmi3FreeInstance.is_ok()),
-            (
-                "fmi3EnterInitializationMode",
-                b.fmi3EnterInitializationMode.is_ok(),
-            ),
-            (
-                "fmi3ExitInitializationMode",
-                b.fmi3ExitInitializationMode.is_ok(),
-            ),
-            ("fmi3Terminate", b.fmi3Terminate.is_ok()),
-            ("fmi3Reset", b.fmi3Reset.is_ok()),
-            ("fmi3GetFloat64", b.fmi3GetFloat64.is_ok()),
-            ("fmi3SetFloat64", b.fmi3SetFloat64.is_ok()),
-            ("fmi3GetInt32", b.fmi3GetInt32.is_ok()),
-            ("fmi3SetInt32", b.fmi3SetInt32.is_ok()),
-            ("fmi3GetBoolean", b.fmi3GetBoolean.is_ok()),
-            ("fmi3SetBoolean", b.fmi3SetBoolean.is_ok()),
-            ("fmi3DoStep", b.fmi3DoStep.is_ok()),
-        ],
-        path,
-    )
+    let present = symbols!(b;
+        fmi3InstantiateCoSimulation, fmi3FreeInstance, fmi3EnterInitializationMode,
+        fmi3ExitInitializationMode, fmi3Terminate, fmi3Reset, fmi3GetFloat64, fmi3SetFloat64,
+        fmi3GetInt32, fmi3SetInt32, fmi3GetBoolean, fmi3SetBoolean, fmi3DoStep,
+    );
+    require_symbols(&present, path)
 }
 
 /// FMI 3.0's logger: the instance environment is the instance's name, so that messages reach

@@ -11,7 +11,7 @@ use flexarm_master::{Results, RunOptions, System};
 use nalgebra::{DMatrix, DVector};
 use std::collections::HashMap;
 use std::fmt::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn col(r: &Results, name: &str) -> Result<Vec<f64>, String> {
     r.column(name)
@@ -367,6 +367,79 @@ fn pct(ours: f64, paper: f64) -> String {
     format!("{:+.0} %", 100.0 * (ours / paper - 1.0))
 }
 
+/// A scenario's animation (the arm moving, beside its reference) from its CSV.
+fn animation(s: &Scenario, csv: PathBuf, out: &Path) -> Result<(), String> {
+    crate::animate::run(&crate::animate::Options {
+        csv,
+        arm: match s.paper {
+            Paper::DeLuca => "DeLucaSicilianoArm".into(),
+            Paper::Khorrami => "KhorramiZhengArm".into(),
+        },
+        prefix: "arm.".into(),
+        reference: "reference.".into(),
+        out: out.join(format!("{}.gif", s.name)),
+        fps: 10.0,
+        speed: 1.0,
+        exaggerate: None,
+        size: 400,
+    })
+}
+
+/// Khorrami's PD and inner-loop scenarios sampled at 1 ms instead of the paper's 0.1 ms: what
+/// each run gives, in words.
+fn khorrami_at_1ms(
+    scen_dir: &Path,
+    opts: &RunOptions,
+) -> Result<Vec<(&'static str, String)>, String> {
+    let coarse = RunOptions {
+        step: Some(1e-3),
+        ..opts.clone()
+    };
+    let mut at_1ms = Vec::new();
+    for name in ["khorrami-fig3-pd", "khorrami-fig3-inner"] {
+        let outcome = match run_one(&scen_dir.join(format!("{name}.ssd")), &coarse) {
+            Ok(r) => {
+                let m = khorrami_metrics(&r)?;
+                // A metre of deflection on a 1 m forearm, or joints far off a 30 deg move, is
+                // not a result but a loop that has lost stability.
+                let verdict = if m.deflection > 100.0 || m.e1.max(m.e2) > 30.0 {
+                    "completes, but the sampled loop is unstable"
+                } else {
+                    "completes"
+                };
+                format!(
+                    "{verdict}: max tip deflection {:.2} cm, max joint errors {:.2} / {:.2} deg",
+                    m.deflection, m.e1, m.e2
+                )
+            }
+            Err(e) => format!(
+                "the run stops with an error: {}",
+                e.lines().map(str::trim).collect::<Vec<_>>().join(" ")
+            ),
+        };
+        at_1ms.push((name, outcome));
+    }
+    Ok(at_1ms)
+}
+
+/// The paper's Eq. 48 gain in our loop, as a reference point for our own design.
+fn with_eq48_gain(scen_dir: &Path, opts: &RunOptions) -> Result<Khorrami, String> {
+    let eq48 = RunOptions {
+        overrides: vec![
+            (
+                "outer.joint[1].gain".into(),
+                flexarm_master::ParamValue::Real(-0.0652),
+            ),
+            (
+                "outer.joint[2].gain".into(),
+                flexarm_master::ParamValue::Real(-9.4429),
+            ),
+        ],
+        ..opts.clone()
+    };
+    run_one(&scen_dir.join("khorrami-fig4-outer.ssd"), &eq48).and_then(|r| khorrami_metrics(&r))
+}
+
 pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
     let fmus = workspace_root().join("target").join("fmus");
     package_all(&fmus, build, false)?;
@@ -397,20 +470,7 @@ pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
         let csv = out.join(format!("{}.csv", s.name));
         r.write_csv(&csv)?;
         figure(&s, &r, &out.join(format!("{}.png", s.name)))?;
-        crate::animate::run(&crate::animate::Options {
-            csv,
-            arm: match s.paper {
-                Paper::DeLuca => "DeLucaSicilianoArm".into(),
-                Paper::Khorrami => "KhorramiZhengArm".into(),
-            },
-            prefix: "arm.".into(),
-            reference: "reference.".into(),
-            out: out.join(format!("{}.gif", s.name)),
-            fps: 10.0,
-            speed: 1.0,
-            exaggerate: None,
-            size: 400,
-        })?;
+        animation(&s, csv, out)?;
         let (me, me_wall) = run_continuous(&s, &path, quiet)
             .map_err(|e| format!("{} (continuous): {e}", s.name))?;
         me.write_csv(&out.join(format!("{}-continuous.csv", s.name)))?;
@@ -442,50 +502,8 @@ pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
             .map_err(|e| format!("{name} at 0.25 ms: {e}"))?;
         deluca_fine.insert(name, deluca_metrics(&r)?);
     }
-    let coarse = RunOptions {
-        step: Some(1e-3),
-        ..opts.clone()
-    };
-    let mut at_1ms = Vec::new();
-    for name in ["khorrami-fig3-pd", "khorrami-fig3-inner"] {
-        let outcome = match run_one(&scen_dir.join(format!("{name}.ssd")), &coarse) {
-            Ok(r) => {
-                let m = khorrami_metrics(&r)?;
-                // A metre of deflection on a 1 m forearm, or joints far off a 30 deg move, is
-                // not a result but a loop that has lost stability.
-                let verdict = if m.deflection > 100.0 || m.e1.max(m.e2) > 30.0 {
-                    "completes, but the sampled loop is unstable"
-                } else {
-                    "completes"
-                };
-                format!(
-                    "{verdict}: max tip deflection {:.2} cm, max joint errors {:.2} / {:.2} deg",
-                    m.deflection, m.e1, m.e2
-                )
-            }
-            Err(e) => format!(
-                "the run stops with an error: {}",
-                e.lines().map(str::trim).collect::<Vec<_>>().join(" ")
-            ),
-        };
-        at_1ms.push((name, outcome));
-    }
-    // The paper's Eq. 48 gain in our loop, as a reference point for our own design.
-    let eq48 = RunOptions {
-        overrides: vec![
-            (
-                "outer.joint[1].gain".into(),
-                flexarm_master::ParamValue::Real(-0.0652),
-            ),
-            (
-                "outer.joint[2].gain".into(),
-                flexarm_master::ParamValue::Real(-9.4429),
-            ),
-        ],
-        ..opts.clone()
-    };
-    let paper_gain = run_one(&scen_dir.join("khorrami-fig4-outer.ssd"), &eq48)
-        .and_then(|r| khorrami_metrics(&r));
+    let at_1ms = khorrami_at_1ms(&scen_dir, &opts)?;
+    let paper_gain = with_eq48_gain(&scen_dir, &opts);
     let damping = damping_check(&scen_dir.join("khorrami-fig4-outer.ssd"), &opts)?;
     let fig4 = scenarios::all()
         .into_iter()

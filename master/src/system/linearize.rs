@@ -12,12 +12,24 @@ use model_description::read::Variable;
 use model_description::{BaseType, Causality, Variability};
 use nalgebra::DMatrix;
 
-/// One component's part: its states, inputs and outputs by value reference.
+/// One component's part: its states, inputs and outputs by value reference, and its
+/// Jacobian `[[A_i, B_i], [C_i, D_i]]` at the operating point.
 struct Part {
     states: Vec<u32>,
     derivatives: Vec<u32>,
     inputs: Vec<u32>,
     outputs: Vec<u32>,
+    jacobian: DMatrix<f64>,
+    method: Method,
+    /// The states' values and `instance.variable` names.
+    x0: Vec<f64>,
+    state_names: Vec<String>,
+}
+
+/// The value references that links write (`inputs`) and read (`outputs`), per component.
+struct Connected {
+    inputs: Vec<Vec<u32>>,
+    outputs: Vec<Vec<u32>>,
 }
 
 /// A null recorder: reaching the operating point records nothing.
@@ -109,18 +121,12 @@ impl System {
         if !(at.is_finite() && at >= 0.0) {
             return Err(format!("--at must be a time >= 0, got {at}").into());
         }
-        // Real link destinations and sources, per component.
-        let mut connected_in = vec![Vec::new(); self.components.len()];
-        let mut connected_out = vec![Vec::new(); self.components.len()];
-        for l in self.links.iter().filter(|l| l.ty == BaseType::Real) {
-            connected_in[l.dst].extend(&l.dst_vrs);
-            connected_out[l.src].extend(&l.src_vrs);
-        }
+        let connected = self.connected();
         // The system's inputs: unconnected Real inputs; its outputs: any Real outputs.
         let is_input = |c: usize, v: &Variable| {
             is_real(v)
                 && v.causality == Causality::Input
-                && !connected_in[c].contains(&v.value_reference)
+                && !connected.inputs[c].contains(&v.value_reference)
         };
         let ext = self.pick(
             inputs,
@@ -130,152 +136,9 @@ impl System {
         )?;
         let is_output = |_: usize, v: &Variable| is_real(v) && v.causality == Causality::Output;
         let sel = self.pick(outputs, "a Real output", is_output, is_output)?;
-
-        // The operating point.
-        if at > 0.0 {
-            let mut ro = o.clone();
-            ro.stop = Some(at);
-            ro.outputs = Some(Vec::new());
-            ro.quiet = true;
-            self.run_until_stop(&ro, &mut Nothing)?;
-        } else {
-            let first = self.components.first().map(|c| &c.fmu.info);
-            let mut ro = o.clone();
-            ro.stop = Some(ro.stop.unwrap_or(1.0).max(ro.start.unwrap_or(0.0) + 1.0));
-            let x = super::experiment::Experiment::resolve(&ro, &self.settings, first)?;
-            self.apply_parameters(o)?;
-            self.initialize(&x)?;
-            self.enter_continuous(x.start)?;
-        }
-
-        // Each component's Jacobian at the point.
-        let mut parts = Vec::new();
-        let mut blocks = Vec::new();
-        let mut all_exact = true;
-        let mut state_names = Vec::new();
-        let mut x0 = Vec::new();
-        for (c, comp) in self.components.iter_mut().enumerate() {
-            let info = &comp.fmu.info;
-            let states: Vec<u32> = info
-                .states()
-                .iter()
-                .map(|p| info.variables[*p].value_reference)
-                .collect();
-            let derivatives: Vec<u32> = info
-                .derivatives
-                .iter()
-                .map(|u| info.variables[u.variable].value_reference)
-                .collect();
-            let mut inputs: Vec<u32> = connected_in[c].clone();
-            inputs.extend(ext.iter().filter(|e| e.0 == c).map(|e| e.1));
-            let mut outputs: Vec<u32> = connected_out[c].clone();
-            outputs.extend(sel.iter().filter(|s| s.0 == c).map(|s| s.1));
-            outputs.sort_unstable();
-            outputs.dedup();
-            let exact = !finite_differences
-                && info
-                    .model_exchange
-                    .as_ref()
-                    .is_some_and(|m| m.provides_directional_derivative);
-            all_exact &= exact;
-            let method = if exact {
-                Method::Exact
-            } else {
-                Method::CentralDifferences
-            };
-            let mut x = vec![0.0; states.len()];
-            comp.instance.get_continuous_states(&mut x)?;
-            let mut u = vec![0.0; inputs.len()];
-            comp.instance.get_real(&inputs, &mut u)?;
-            let unknowns: Vec<u32> = derivatives.iter().chain(&outputs).copied().collect();
-            let j = jacobian(
-                &mut comp.instance,
-                (&states, &x),
-                (&inputs, &u),
-                &unknowns,
-                method,
-            )
-            .map_err(|e| e.context(format!("linearising {}", comp.name)))?;
-            for s in &states {
-                let name = info
-                    .variables
-                    .iter()
-                    .find(|v| v.value_reference == *s)
-                    .map_or("?", |v| v.name.as_str());
-                state_names.push(format!("{}.{name}", comp.name));
-            }
-            x0.extend(x);
-            parts.push(Part {
-                states,
-                derivatives,
-                inputs,
-                outputs,
-            });
-            blocks.push(j);
-        }
-
-        // Stack and compose.
-        let n: usize = parts.iter().map(|p| p.states.len()).sum();
-        let m: usize = parts.iter().map(|p| p.inputs.len()).sum();
-        let p: usize = parts.iter().map(|p| p.outputs.len()).sum();
-        let (mut a, mut b) = (DMatrix::zeros(n, n), DMatrix::zeros(n, m));
-        let (mut c, mut d) = (DMatrix::zeros(p, n), DMatrix::zeros(p, m));
-        let (mut xo, mut uo, mut yo) = (0, 0, 0);
-        let mut in_at = Vec::new(); // (component, vr) of each stacked input
-        let mut out_at = Vec::new();
-        for (k, (part, j)) in parts.iter().zip(&blocks).enumerate() {
-            let (nx, nu, ny) = (part.states.len(), part.inputs.len(), part.outputs.len());
-            debug_assert_eq!(part.derivatives.len(), nx);
-            a.view_mut((xo, xo), (nx, nx))
-                .copy_from(&j.view((0, 0), (nx, nx)));
-            b.view_mut((xo, uo), (nx, nu))
-                .copy_from(&j.view((0, nx), (nx, nu)));
-            c.view_mut((yo, xo), (ny, nx))
-                .copy_from(&j.view((nx, 0), (ny, nx)));
-            d.view_mut((yo, uo), (ny, nu))
-                .copy_from(&j.view((nx, nx), (ny, nu)));
-            in_at.extend(part.inputs.iter().map(|v| (k, *v)));
-            out_at.extend(part.outputs.iter().map(|v| (k, *v)));
-            (xo, uo, yo) = (xo + nx, uo + nu, yo + ny);
-        }
-        let mut l = DMatrix::zeros(m, p);
-        for link in self.links.iter().filter(|l| l.ty == BaseType::Real) {
-            for (s, t) in link.src_vrs.iter().zip(&link.dst_vrs) {
-                let row = in_at
-                    .iter()
-                    .position(|x| *x == (link.dst, *t))
-                    .expect("stacked");
-                let col = out_at
-                    .iter()
-                    .position(|x| *x == (link.src, *s))
-                    .expect("stacked");
-                l[(row, col)] = 1.0;
-            }
-        }
-        let mut e = DMatrix::zeros(m, ext.len());
-        for (k, (comp, vr, _)) in ext.iter().enumerate() {
-            let row = in_at
-                .iter()
-                .position(|x| *x == (*comp, *vr))
-                .expect("stacked");
-            e[(row, k)] = 1.0;
-        }
-        let mut s = DMatrix::zeros(sel.len(), p);
-        for (k, (comp, vr, _)) in sel.iter().enumerate() {
-            let col = out_at
-                .iter()
-                .position(|x| *x == (*comp, *vr))
-                .expect("stacked");
-            s[(k, col)] = 1.0;
-        }
-        let mm = (DMatrix::identity(p, p) - &d * &l)
-            .try_inverse()
-            .ok_or("I - D L is singular: the connected feedthrough forms an algebraic loop")?;
-        let lm = &l * &mm;
-        let a_sys = &a + &b * &lm * &c;
-        let b_sys = (&b + &b * &lm * &d) * &e;
-        let c_sys = &s * &mm * &c;
-        let d_sys = &s * &mm * &d * &e;
+        self.operating_point(o, at)?;
+        let parts = self.parts(&connected, &ext, &sel, finite_differences)?;
+        let [a, b, c, d] = self.compose(&parts, &ext, &sel)?;
         let read = |sys: &mut System, list: &[Named]| -> Result<Vec<f64>> {
             list.iter()
                 .map(|(c, vr, _)| {
@@ -289,21 +152,181 @@ impl System {
         let y0 = read(self, &sel)?;
         Ok(Linearization {
             time: at,
-            states: state_names,
+            states: parts.iter().flat_map(|p| p.state_names.clone()).collect(),
             inputs: ext.into_iter().map(|e| e.2).collect(),
             outputs: sel.into_iter().map(|s| s.2).collect(),
-            x0,
+            x0: parts.iter().flat_map(|p| p.x0.clone()).collect(),
             u0,
             y0,
-            a: a_sys,
-            b: b_sys,
-            c: c_sys,
-            d: d_sys,
-            method: if all_exact {
+            a,
+            b,
+            c,
+            d,
+            method: if parts.iter().all(|p| p.method == Method::Exact) {
                 Method::Exact
             } else {
                 Method::CentralDifferences
             },
         })
+    }
+
+    /// The Real link destinations and sources of every component.
+    fn connected(&self) -> Connected {
+        let mut c = Connected {
+            inputs: vec![Vec::new(); self.components.len()],
+            outputs: vec![Vec::new(); self.components.len()],
+        };
+        for l in self.links.iter().filter(|l| l.ty == BaseType::Real) {
+            c.inputs[l.dst].extend(&l.dst_vrs);
+            c.outputs[l.src].extend(&l.src_vrs);
+        }
+        c
+    }
+
+    /// Brings the system to its operating point: after initialisation, or the state its
+    /// continuous run reaches at `at`.
+    fn operating_point(&mut self, o: &RunOptions, at: f64) -> Result<()> {
+        if at > 0.0 {
+            let mut ro = o.clone();
+            ro.stop = Some(at);
+            ro.outputs = Some(Vec::new());
+            ro.quiet = true;
+            self.run_until_stop(&ro, &mut Nothing)
+        } else {
+            let first = self.components.first().map(|c| &c.fmu.info);
+            let mut ro = o.clone();
+            ro.stop = Some(ro.stop.unwrap_or(1.0).max(ro.start.unwrap_or(0.0) + 1.0));
+            let x = super::experiment::Experiment::resolve(&ro, &self.settings, first)?;
+            self.apply_parameters(o)?;
+            self.initialize(&x)?;
+            self.enter_continuous(x.start)
+        }
+    }
+
+    /// Each component's part and Jacobian at the operating point.
+    fn parts(
+        &mut self,
+        connected: &Connected,
+        ext: &[Named],
+        sel: &[Named],
+        finite_differences: bool,
+    ) -> Result<Vec<Part>> {
+        let mut parts = Vec::new();
+        for (c, comp) in self.components.iter_mut().enumerate() {
+            let info = &comp.fmu.info;
+            let vr = |p: usize| info.variables[p].value_reference;
+            let states: Vec<u32> = info.states().iter().map(|p| vr(*p)).collect();
+            let derivatives: Vec<u32> = info.derivatives.iter().map(|u| vr(u.variable)).collect();
+            let mut inputs: Vec<u32> = connected.inputs[c].clone();
+            inputs.extend(ext.iter().filter(|e| e.0 == c).map(|e| e.1));
+            let mut outputs: Vec<u32> = connected.outputs[c].clone();
+            outputs.extend(sel.iter().filter(|s| s.0 == c).map(|s| s.1));
+            outputs.sort_unstable();
+            outputs.dedup();
+            let exact = !finite_differences
+                && info
+                    .model_exchange
+                    .as_ref()
+                    .is_some_and(|m| m.provides_directional_derivative);
+            let method = if exact {
+                Method::Exact
+            } else {
+                Method::CentralDifferences
+            };
+            let mut x0 = vec![0.0; states.len()];
+            comp.instance.get_continuous_states(&mut x0)?;
+            let mut u = vec![0.0; inputs.len()];
+            comp.instance.get_real(&inputs, &mut u)?;
+            let unknowns: Vec<u32> = derivatives.iter().chain(&outputs).copied().collect();
+            let jacobian = jacobian(
+                &mut comp.instance,
+                (&states, &x0),
+                (&inputs, &u),
+                &unknowns,
+                method,
+            )
+            .map_err(|e| e.context(format!("linearising {}", comp.name)))?;
+            let state_names = states
+                .iter()
+                .map(|s| {
+                    let name = info
+                        .variables
+                        .iter()
+                        .find(|v| v.value_reference == *s)
+                        .map_or("?", |v| v.name.as_str());
+                    format!("{}.{name}", comp.name)
+                })
+                .collect();
+            parts.push(Part {
+                states,
+                derivatives,
+                inputs,
+                outputs,
+                jacobian,
+                method,
+                x0,
+                state_names,
+            });
+        }
+        Ok(parts)
+    }
+
+    /// The system's `[A, B, C, D]` from the parts' Jacobians stacked block-diagonally and
+    /// composed through the connections (the module's formula).
+    fn compose(&self, parts: &[Part], ext: &[Named], sel: &[Named]) -> Result<[DMatrix<f64>; 4]> {
+        let n: usize = parts.iter().map(|p| p.states.len()).sum();
+        let m: usize = parts.iter().map(|p| p.inputs.len()).sum();
+        let p: usize = parts.iter().map(|p| p.outputs.len()).sum();
+        let (mut a, mut b) = (DMatrix::zeros(n, n), DMatrix::zeros(n, m));
+        let (mut c, mut d) = (DMatrix::zeros(p, n), DMatrix::zeros(p, m));
+        let (mut xo, mut uo, mut yo) = (0, 0, 0);
+        let mut in_at = Vec::new(); // (component, vr) of each stacked input
+        let mut out_at = Vec::new();
+        for (k, part) in parts.iter().enumerate() {
+            let (nx, nu, ny) = (part.states.len(), part.inputs.len(), part.outputs.len());
+            debug_assert_eq!(part.derivatives.len(), nx);
+            let j = &part.jacobian;
+            a.view_mut((xo, xo), (nx, nx))
+                .copy_from(&j.view((0, 0), (nx, nx)));
+            b.view_mut((xo, uo), (nx, nu))
+                .copy_from(&j.view((0, nx), (nx, nu)));
+            c.view_mut((yo, xo), (ny, nx))
+                .copy_from(&j.view((nx, 0), (ny, nx)));
+            d.view_mut((yo, uo), (ny, nu))
+                .copy_from(&j.view((nx, nx), (ny, nu)));
+            in_at.extend(part.inputs.iter().map(|v| (k, *v)));
+            out_at.extend(part.outputs.iter().map(|v| (k, *v)));
+            (xo, uo, yo) = (xo + nx, uo + nu, yo + ny);
+        }
+        let index = |list: &[(usize, u32)], at: (usize, u32)| {
+            list.iter().position(|x| *x == at).expect("stacked")
+        };
+        let mut l = DMatrix::zeros(m, p);
+        for link in self.links.iter().filter(|l| l.ty == BaseType::Real) {
+            for (s, t) in link.src_vrs.iter().zip(&link.dst_vrs) {
+                l[(
+                    index(&in_at, (link.dst, *t)),
+                    index(&out_at, (link.src, *s)),
+                )] = 1.0;
+            }
+        }
+        let mut e = DMatrix::zeros(m, ext.len());
+        for (k, (comp, vr, _)) in ext.iter().enumerate() {
+            e[(index(&in_at, (*comp, *vr)), k)] = 1.0;
+        }
+        let mut s = DMatrix::zeros(sel.len(), p);
+        for (k, (comp, vr, _)) in sel.iter().enumerate() {
+            s[(k, index(&out_at, (*comp, *vr)))] = 1.0;
+        }
+        let mm = (DMatrix::identity(p, p) - &d * &l)
+            .try_inverse()
+            .ok_or("I - D L is singular: the connected feedthrough forms an algebraic loop")?;
+        let lm = &l * &mm;
+        Ok([
+            &a + &b * &lm * &c,
+            (&b + &b * &lm * &d) * &e,
+            &s * &mm * &c,
+            &s * &mm * &d * &e,
+        ])
     }
 }

@@ -213,6 +213,9 @@ pub struct Workspace<T: Real = f64> {
     z: DVector<T>,
     /// The joint torques less friction.
     torque: Vec<T>,
+    /// Whether an evaluation fills everything (B's upper triangle, the tip's Jacobian) or
+    /// only what an integration step reads (B's lower triangle, h, the factors).
+    everything: bool,
 }
 
 impl Workspace {
@@ -246,6 +249,7 @@ impl<T: Real> Workspace<T> {
             l: DMatrix::from_element(n, n, zero),
             z: z(),
             torque: vec![zero; arm.joints()],
+            everything: true,
         }
     }
 }
@@ -484,6 +488,7 @@ impl Arm {
         // The papers' arms get a copy of the code with every size a constant, which the
         // compiler unrolls (crate::shape); every other arm runs the same code with the sizes
         // read from its layout.
+        ws.everything = true;
         with_shape!(self, s => self.mass_and_bias_in(s, q, qd, ws))
     }
 
@@ -498,8 +503,10 @@ impl Arm {
             jo0,
             jo1,
             mdel,
+            everything,
             ..
         } = ws;
+        let everything = *everything;
         // Sliced to the size, so that the compiler sees every index in range.
         let f = Frame {
             b: &mut b.as_mut_slice()[..n * n], // column-major; the lower triangle until the end
@@ -529,8 +536,12 @@ impl Arm {
             mdel: mdel.as_mut_slice(),
             q,
             qd,
+            everything,
         };
         s.each_link(&mut walk);
+        if !everything {
+            return;
+        }
         // B is symmetric: mirror the lower triangle.
         let b = walk.f.b;
         for c in 0..n {
@@ -572,6 +583,7 @@ impl Arm {
         ws: &mut Workspace<T>,
         out: &mut [T],
     ) -> Result<(), String> {
+        ws.everything = true;
         with_shape!(self, s => self.accelerations_in(s, q, qd, u, ws, out))
     }
 
@@ -830,6 +842,7 @@ impl Arm {
         ws: &mut Workspace<T>,
         u: &mut [T],
     ) -> Result<(), String> {
+        ws.everything = true;
         with_shape!(self, s => self.inversion_torque_in(s, q, qd, a, ws, u))
     }
 
@@ -980,6 +993,22 @@ impl Arm {
         ws: &mut Workspace<T>,
         dy: &mut [T],
     ) -> Result<(), String> {
+        ws.everything = true;
+        with_shape!(self, s => self.first_order_in(s, y, u, friction, ws, dy))
+    }
+
+    /// [`Arm::first_order`] as an integration step evaluates it: the same `dy` (the same
+    /// bits), with B's upper triangle and the tip's Jacobian in `ws` left stale (nothing in a
+    /// step reads them; they were 10 % of an evaluation).
+    pub fn step_derivative(
+        &self,
+        y: &[f64],
+        u: &[f64],
+        friction: &[JointFriction],
+        ws: &mut Workspace,
+        dy: &mut [f64],
+    ) -> Result<(), String> {
+        ws.everything = false;
         with_shape!(self, s => self.first_order_in(s, y, u, friction, ws, dy))
     }
 
@@ -1025,7 +1054,7 @@ impl ode::Rhs for ArmRhs<'_> {
     fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
         let (y, dy) = (y.as_slice(), dy.as_mut_slice());
         self.arm
-            .first_order(y, self.u, self.friction, self.ws, dy)
+            .step_derivative(y, self.u, self.friction, self.ws, dy)
             .map_err(|e| format!("at t = {t}: {e}"))
     }
 
@@ -1175,6 +1204,8 @@ struct Walk<'w, 'a, T: Real, S: Shape> {
     mdel: &'w mut [T],
     q: &'a [T],
     qd: &'a [T],
+    /// Whether to fill the tip's Jacobian ([`Workspace`]).
+    everything: bool,
 }
 
 impl<T: Real, S: Shape> LinkVisitor for Walk<'_, '_, T, S> {
@@ -1188,6 +1219,7 @@ impl<T: Real, S: Shape> LinkVisitor for Walk<'_, '_, T, S> {
             mdel,
             q,
             qd,
+            everything,
         } = self;
         let (s, q, qd) = (*s, *q, *qd);
         let (zero, one) = (T::from_f64(0.0), T::from_f64(1.0));
@@ -1223,7 +1255,9 @@ impl<T: Real, S: Shape> LinkVisitor for Walk<'_, '_, T, S> {
             f.add_geometric((off, mu), geometric, om, g.map_or(zero, |g| g.0), q);
         }
         if i == last {
-            f.tip(link, off, tip, sums.wl, modes.as_ref().map(|m| m.phi));
+            if *everything {
+                f.tip(link, off, tip, sums.wl, modes.as_ref().map(|m| m.phi));
+            }
             (tip.a0, tip.a1, tip.slope) = (at0, at1, sums.sl);
             tip.g = g.unwrap_or((zero, zero));
             return;

@@ -231,6 +231,12 @@ mod tests {
                         .expect("rhs");
                 }
                 assert_eq!(bits(&out[0]), bits(&out[1]));
+                // What an integration step evaluates: the same derivative.
+                let mut step = vec![0.0; 2 * n];
+                fixed
+                    .step_derivative(&y, &u, &[], &mut Workspace::new(&fixed), &mut step)
+                    .expect("rhs");
+                assert_eq!(bits(&step), bits(&out[0]));
                 assert_eq!(bits(ws[0].b.as_slice()), bits(ws[1].b.as_slice()));
                 assert_eq!(bits(ws[0].h.as_slice()), bits(ws[1].h.as_slice()));
                 let qdd = nalgebra::DVector::from_column_slice(&out[0][n..]);

@@ -11,8 +11,8 @@ echo "== cargo fmt --check"
 cargo fmt --all --check
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets --release -- -D warnings
-echo "== the export crate's documentation (the users' guide) builds without warnings"
-RUSTDOCFLAGS="-D warnings" cargo doc -q --no-deps -p fmu-export -p model-description
+echo "== the export crate's documentation (the users' guide) and the arm library's build without warnings"
+RUSTDOCFLAGS="-D warnings" cargo doc -q --no-deps -p fmu-export -p model-description -p fmu-plant
 echo "== model descriptions and scenarios up to date"
 cargo run -q --release -p flexarm-tools -- xml --check
 cargo run -q --release -p flexarm-tools -- scenarios --check

@@ -182,6 +182,68 @@ macro_rules! with_shape {
     };
 }
 
+/// Each evaluation of the arm, dispatched to the copy of its shape-generic implementation
+/// (`<name>_in`) for the arm's layout ([`with_shape!`]), after saying what it fills in the
+/// workspace (`Workspace::everything`). Written once here so that no signature is repeated.
+macro_rules! entry_points {
+    ($(
+        $(#[$doc:meta])*
+        $vis:vis fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?
+            = $inner:ident $(, fills $ws:ident: $all:expr)?;
+    )*) => {$(
+        $(#[$doc])*
+        $vis fn $name<T: Real>(&self, $($arg: $ty),*) $(-> $ret)? {
+            $($ws.everything = $all;)?
+            with_shape!(self, s => self.$inner(s, $($arg),*))
+        }
+    )*};
+}
+
+impl Arm {
+    entry_points! {
+        /// `B(q)` and `h(q, q')` into `ws.b`, `ws.h`, and the last tip's Jacobian. With gravity,
+        /// `h` includes the gravity forces `dV/dq` (`V` the gravitational potential).
+        ///
+        /// Each link's mass (distributed, its tip mass, its hub's rotor, the payload) moves with
+        /// the link's frame: its contribution is `G' M_i G` with `G` the three Jacobian rows of
+        /// the frame (origin tangential and normal, angle) and `M_i` a 3x3 inertia of the link in
+        /// its frame, plus the link's own modal rows, which enter as unit vectors (a block and a
+        /// cross term). One pass over B per link instead of a dozen rank-one updates; plain slice
+        /// loops, because nalgebra's dynamically sized operations cost more than the arithmetic
+        /// on vectors of 4-24 entries (docs/performance.md).
+        ///
+        /// The papers' arms run a copy of the code with every size a constant, which the
+        /// compiler unrolls (crate::shape); every other arm runs the same code with the sizes
+        /// read from its layout.
+        pub fn mass_and_bias(q: &[T], qd: &[T], ws: &mut Workspace<T>)
+            = mass_and_bias_in, fills ws: true;
+
+        fn elastic_into(q: &[T], qd: &[T], out: &mut [T]) = elastic_in;
+        /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` into `out` (`L D L'`: B is
+        /// symmetric positive definite but poorly conditioned, so no explicit inverse), allocating
+        /// nothing.
+        pub fn accelerations(q: &[T], qd: &[T], u: &[T], ws: &mut Workspace<T>, out: &mut [T])
+            -> Result<(), String> = accelerations_in, fills ws: true;
+        /// The torque of [`Arm::inversion`] alone, into `u` (one entry per joint), allocating
+        /// nothing: `u = B_tt a + h_t - B_td y` with `B_dd y = h_d + K delta + D delta' + B_td' a`
+        /// (the same law with one solve instead of the Schur complement). In any scalar; it leaves
+        /// the factors of `B_dd` in `ws` for [`Arm::schur_factored`].
+        pub fn inversion_torque(q: &[T], qd: &[T], a: &[T], ws: &mut Workspace<T>, u: &mut [T])
+            -> Result<(), String> = inversion_torque_in, fills ws: true;
+        /// The first-order right-hand side `y' = (q', q'')` at `y = (q, q')` under the joint
+        /// torques `u` less joint `friction` (none when empty), in any scalar: what every
+        /// integration of the arm evaluates ([`ArmRhs`]) and what its exact derivatives
+        /// differentiate.
+        pub fn first_order(y: &[T], u: &[T], friction: &[JointFriction], ws: &mut Workspace<T>,
+            dy: &mut [T]) -> Result<(), String> = first_order_in, fills ws: true;
+        /// [`Arm::first_order`] as an integration step evaluates it: the same `dy` (the same
+        /// bits), with B's upper triangle and the tip's Jacobian in `ws` left stale (nothing in a
+        /// step reads them; they were 10 % of an evaluation).
+        pub fn step_derivative(y: &[T], u: &[T], friction: &[JointFriction], ws: &mut Workspace<T>,
+            dy: &mut [T]) -> Result<(), String> = first_order_in, fills ws: false;
+    }
+}
+
 /// Kinematic quantities of the last link's tip: its Jacobian and velocity-product
 /// acceleration in frame N, and the tip slope angle.
 #[derive(Clone, Debug)]
@@ -461,7 +523,7 @@ impl Arm {
         self.links.len()
     }
 
-    /// Natural frequencies [Hz] of every link's modes, link by link.
+    /// Natural frequencies \[Hz\] of every link's modes, link by link.
     pub fn frequencies(&self) -> Vec<Vec<f64>> {
         self.links
             .iter()
@@ -472,24 +534,6 @@ impl Arm {
                     .unwrap_or_default()
             })
             .collect()
-    }
-
-    /// `B(q)` and `h(q, q')` into `ws.b`, `ws.h`, and the last tip's Jacobian. With gravity,
-    /// `h` includes the gravity forces `dV/dq` (`V` the gravitational potential).
-    ///
-    /// Each link's mass (distributed, its tip mass, its hub's rotor, the payload) moves with
-    /// the link's frame: its contribution is `G' M_i G` with `G` the three Jacobian rows of
-    /// the frame (origin tangential and normal, angle) and `M_i` a 3x3 inertia of the link in
-    /// its frame, plus the link's own modal rows, which enter as unit vectors (a block and a
-    /// cross term). One pass over B per link instead of a dozen rank-one updates; plain slice
-    /// loops, because nalgebra's dynamically sized operations cost more than the arithmetic
-    /// on vectors of 4-24 entries (docs/performance.md).
-    pub fn mass_and_bias<T: Real>(&self, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
-        // The papers' arms get a copy of the code with every size a constant, which the
-        // compiler unrolls (crate::shape); every other arm runs the same code with the sizes
-        // read from its layout.
-        ws.everything = true;
-        with_shape!(self, s => self.mass_and_bias_in(s, q, qd, ws))
     }
 
     fn mass_and_bias_in<T: Real, S: Shape>(&self, s: S, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
@@ -556,10 +600,6 @@ impl Arm {
         self.elastic_into(q.as_slice(), qd.as_slice(), out.as_mut_slice());
     }
 
-    fn elastic_into<T: Real>(&self, q: &[T], qd: &[T], out: &mut [T]) {
-        with_shape!(self, s => self.elastic_in(s, q, qd, out))
-    }
-
     fn elastic_in<T: Real, S: Shape>(&self, s: S, q: &[T], qd: &[T], out: &mut [T]) {
         let out = &mut out[..s.n()];
         out.fill(T::from_f64(0.0));
@@ -570,21 +610,6 @@ impl Arm {
             qd,
             out,
         });
-    }
-
-    /// Solves `B q'' = [u; 0] - h - [0; K delta + D delta']` into `out` (`L D L'`: B is
-    /// symmetric positive definite but poorly conditioned, so no explicit inverse), allocating
-    /// nothing.
-    pub fn accelerations<T: Real>(
-        &self,
-        q: &[T],
-        qd: &[T],
-        u: &[T],
-        ws: &mut Workspace<T>,
-        out: &mut [T],
-    ) -> Result<(), String> {
-        ws.everything = true;
-        with_shape!(self, s => self.accelerations_in(s, q, qd, u, ws, out))
     }
 
     fn accelerations_in<T: Real, S: Shape>(
@@ -830,22 +855,6 @@ impl Arm {
         (k, d)
     }
 
-    /// The torque of [`Arm::inversion`] alone, into `u` (one entry per joint), allocating
-    /// nothing: `u = B_tt a + h_t - B_td y` with `B_dd y = h_d + K delta + D delta' + B_td' a`
-    /// (the same law with one solve instead of the Schur complement). In any scalar; it leaves
-    /// the factors of `B_dd` in `ws` for [`Arm::schur_factored`].
-    pub fn inversion_torque<T: Real>(
-        &self,
-        q: &[T],
-        qd: &[T],
-        a: &[T],
-        ws: &mut Workspace<T>,
-        u: &mut [T],
-    ) -> Result<(), String> {
-        ws.everything = true;
-        with_shape!(self, s => self.inversion_torque_in(s, q, qd, a, ws, u))
-    }
-
     fn inversion_torque_in<T: Real, S: Shape>(
         &self,
         s: S,
@@ -981,37 +990,6 @@ impl JointFriction {
 }
 
 impl Arm {
-    /// The first-order right-hand side `y' = (q', q'')` at `y = (q, q')` under the joint
-    /// torques `u` less joint `friction` (none when empty), in any scalar: what every
-    /// integration of the arm evaluates ([`ArmRhs`]) and what its exact derivatives
-    /// differentiate.
-    pub fn first_order<T: Real>(
-        &self,
-        y: &[T],
-        u: &[T],
-        friction: &[JointFriction],
-        ws: &mut Workspace<T>,
-        dy: &mut [T],
-    ) -> Result<(), String> {
-        ws.everything = true;
-        with_shape!(self, s => self.first_order_in(s, y, u, friction, ws, dy))
-    }
-
-    /// [`Arm::first_order`] as an integration step evaluates it: the same `dy` (the same
-    /// bits), with B's upper triangle and the tip's Jacobian in `ws` left stale (nothing in a
-    /// step reads them; they were 10 % of an evaluation).
-    pub fn step_derivative(
-        &self,
-        y: &[f64],
-        u: &[f64],
-        friction: &[JointFriction],
-        ws: &mut Workspace,
-        dy: &mut [f64],
-    ) -> Result<(), String> {
-        ws.everything = false;
-        with_shape!(self, s => self.first_order_in(s, y, u, friction, ws, dy))
-    }
-
     fn first_order_in<T: Real, S: Shape>(
         &self,
         s: S,

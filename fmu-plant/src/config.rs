@@ -72,7 +72,7 @@ pub struct ExperimentConfig {
 pub struct GravityConfig {
     /// [m/s2], >= 0.
     pub acceleration: f64,
-    /// Direction of the gravity vector in the base frame, from its x axis [rad]; -pi/2 (the
+    /// Direction of the gravity vector in the base frame, from its x axis \[rad\]; -pi/2 (the
     /// default) is a vertical plane with y up.
     #[serde(default = "GravityConfig::down")]
     pub direction: f64,
@@ -123,9 +123,9 @@ impl Default for JointConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "camelCase")]
 pub struct LimitConfig {
-    /// [rad]
+    /// \[rad\]
     pub lower: f64,
-    /// [rad], > lower.
+    /// \[rad\], > lower.
     pub upper: f64,
     /// Coefficient of restitution in [0, 1] (default 0.5).
     #[serde(default = "LimitConfig::half")]

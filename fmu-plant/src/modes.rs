@@ -24,7 +24,7 @@ pub struct TipLoad {
 pub struct ModeShape {
     /// Wave number beta [1/m].
     pub beta: f64,
-    /// Natural frequency [Hz] of the clamped link with its tip load.
+    /// Natural frequency \[Hz\] of the clamped link with its tip load.
     pub frequency: f64,
     lambda: f64,
     coef: Vector4<f64>,

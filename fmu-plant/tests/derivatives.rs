@@ -242,36 +242,7 @@ fn resting_on_a_stop_refuses_derivatives_with_a_discard() {
 fn the_rosenbrock_methods_use_the_exact_jacobian() {
     use fmu_plant::arm::{Arm, ArmRhs, JointFriction, Workspace};
     use nalgebra::{DMatrix, DVector};
-    use ode::{integrate, Method, Rhs, Solver};
-
-    /// The arm's right-hand side, counting evaluations, with or without its Jacobian.
-    struct Counted<'a> {
-        rhs: ArmRhs<'a>,
-        exact: bool,
-        evals: usize,
-    }
-    impl Rhs for Counted<'_> {
-        type Error = String;
-        fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
-            self.evals += 1;
-            self.rhs.eval(t, y, dy)
-        }
-        fn jacobian(
-            &mut self,
-            t: f64,
-            y: &DVector<f64>,
-            j: &mut DMatrix<f64>,
-        ) -> Option<Result<(), String>> {
-            if self.exact {
-                self.rhs.jacobian(t, y, j)
-            } else {
-                None
-            }
-        }
-        fn autonomous(&self) -> bool {
-            self.exact && self.rhs.autonomous()
-        }
-    }
+    use ode::{integrate, Counted, Method, Rhs, Solver};
 
     let arm = Arm::new(&arm("DeLucaSicilianoArm").params()).unwrap();
     let n = 2 * arm.ndof();
@@ -328,11 +299,7 @@ fn the_rosenbrock_methods_use_the_exact_jacobian() {
                 u: &u,
                 friction: &friction,
             };
-            let mut c = Counted {
-                rhs,
-                exact,
-                evals: 0,
-            };
+            let mut c = Counted::new(rhs, exact);
             let mut y = y0.clone();
             let steps = integrate(&mut c, &mut y, 0.0, 0.5, &solver).unwrap();
             let per_step = c.evals as f64 / steps as f64;

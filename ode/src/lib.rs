@@ -14,10 +14,13 @@
 
 #![forbid(unsafe_code)]
 
+mod counted;
 mod dopri5;
 pub mod events;
 mod rk4;
 mod rosenbrock;
+
+pub use counted::Counted;
 
 use nalgebra::{DMatrix, DVector};
 use std::fmt;

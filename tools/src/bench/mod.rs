@@ -11,7 +11,7 @@ use fmu_controller::trajectory::shape;
 use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
 use fmu_plant::config::ArmConfig;
 use nalgebra::DVector;
-use ode::{integrate, integrate_with, Method, Rhs, Scratch, Solver};
+use ode::{integrate, integrate_with, Counted, Method, Rhs, Scratch, Solver};
 use std::time::Instant;
 
 mod peers;
@@ -202,32 +202,6 @@ pub fn run(short: bool, only: &[u8], loop_stop: Option<f64>) -> Result<(), Strin
     Ok(())
 }
 
-/// The arm's right-hand side with or without its exact Jacobian, counting evaluations.
-struct Counted<'a> {
-    rhs: ArmRhs<'a>,
-    exact: bool,
-    evals: usize,
-}
-
-impl Rhs for Counted<'_> {
-    type Error = String;
-    fn eval(&mut self, t: f64, y: &DVector<f64>, dy: &mut DVector<f64>) -> Result<(), String> {
-        self.evals += 1;
-        self.rhs.eval(t, y, dy)
-    }
-    fn jacobian(
-        &mut self,
-        t: f64,
-        y: &DVector<f64>,
-        jac: &mut nalgebra::DMatrix<f64>,
-    ) -> Option<Result<(), String>> {
-        self.exact.then(|| self.rhs.jacobian(t, y, jac))?
-    }
-    fn autonomous(&self) -> bool {
-        self.exact
-    }
-}
-
 /// Section 6: what each adaptive method costs to reach 1e-8 (max error of the state after 1
 /// simulated second, against Dormand-Prince at 1e-13) on the 2-link x 8-mode arm of section
 /// 4 driven by a torque: for each method the loosest tolerance of 1e-5 ... 1e-12 that gets
@@ -251,11 +225,7 @@ fn stiff_integrators(b: &Bench) -> Result<(), String> {
             u: &u,
             friction: &[],
         };
-        let mut c = Counted {
-            rhs,
-            exact,
-            evals: 0,
-        };
+        let mut c = Counted::new(rhs, exact);
         let mut y = DVector::zeros(n);
         let s = Solver {
             method,

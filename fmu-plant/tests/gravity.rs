@@ -2,10 +2,11 @@
 //! gravitational potential, energy is conserved with gravity, and the static deflection and
 //! root bending moment under gravity are the cantilever's of beam theory.
 
-use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
+use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
 use fmu_plant::config::ArmConfig;
 use nalgebra::DVector;
-use ode::{integrate, Method, Solver};
+
+mod common;
 
 const G: f64 = 9.81;
 
@@ -129,24 +130,8 @@ fn energy_is_conserved_with_gravity() {
             (t, v)
         };
         let (t0, v0) = energy(&y);
-        let mut ws = Workspace::new(&arm);
-        let u = vec![0.0; arm.joints()];
-        let mut f = ArmRhs {
-            arm: &arm,
-            ws: &mut ws,
-            u: &u,
-            friction: &[],
-        };
-        let solver = Solver {
-            method: Method::Dopri5,
-            max_step: 1e-2,
-            tolerance: 1e-11,
-        };
         let mut swing: f64 = 0.0;
-        for k in 0..100 {
-            integrate(&mut f, &mut y, k as f64 * 0.1, 0.1, &solver).unwrap();
-            swing = swing.max(energy(&y).0);
-        }
+        common::free_motion(&arm, &mut y, (0.1, 100), |y| swing = swing.max(energy(y).0));
         let (t1, v1) = energy(&y);
         // Relative to the energy that moves between the kinds, the scale of the motion.
         assert!(swing > 1e-2, "the arm swings: max kinetic energy {swing}");

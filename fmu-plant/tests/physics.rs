@@ -1,10 +1,11 @@
 //! Physics checks of the arm model: properties any correct Lagrangian model has, and
 //! comparisons with formulas derived independently of `arm.rs`.
 
-use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
+use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
 use fmu_plant::config::ArmConfig;
 use nalgebra::{DMatrix, DVector};
-use ode::{integrate, Method, Solver};
+
+mod common;
 
 fn preset(name: &str) -> ArmParams {
     ArmConfig::presets()
@@ -180,24 +181,7 @@ fn energy_and_angular_momentum_are_conserved_without_input_and_damping() {
         y.rows_mut(0, n).copy_from(&q);
         y.rows_mut(n, n).copy_from(&(qd * 0.5));
         let (e0, p0) = energy_and_momentum(&arm, &y);
-        let mut ws = Workspace::new(&arm);
-        let u = vec![0.0; arm.joints()];
-        let mut f = ArmRhs {
-            arm: &arm,
-            ws: &mut ws,
-            u: &u,
-            friction: &[],
-        };
-        // Adaptive and tight, so that what is left is the model's own (in)consistency, not the
-        // integrator's error on the stiffest mode (158 Hz in the mixed arm).
-        let solver = Solver {
-            method: Method::Dopri5,
-            max_step: 1e-2,
-            tolerance: 1e-11,
-        };
-        for k in 0..100 {
-            integrate(&mut f, &mut y, k as f64 * 0.1, 0.1, &solver).unwrap();
-        }
+        common::free_motion(&arm, &mut y, (0.1, 100), |_| ());
         let (e1, p1) = energy_and_momentum(&arm, &y);
         assert!(((e1 - e0) / e0).abs() < 1e-6, "energy {e0} -> {e1}");
         assert!(

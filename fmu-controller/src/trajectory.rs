@@ -4,7 +4,7 @@
 use crate::config::{per_joint, Profile, TrajectoryConfig};
 use crate::Law;
 use fmu_export::Values;
-use fmu_plant::math::{cos, sin};
+use fmu_plant::math::sincos;
 use model_description::ModelDescription;
 use std::f64::consts::PI;
 
@@ -18,11 +18,11 @@ pub fn shape(profile: Profile, tau: f64) -> (f64, f64, f64) {
     match profile {
         // De Luca & Siciliano Eq. 38 with the OCR slip mended: the sine's argument is
         // 2 pi t / T and its factor T / (2 pi).
-        Profile::Cycloidal => (
-            t - sin(2.0 * PI * t) / (2.0 * PI),
-            1.0 - cos(2.0 * PI * t),
-            2.0 * PI * sin(2.0 * PI * t),
-        ),
+        Profile::Cycloidal => {
+            // One argument reduction for both (sincos gives sin's and cos's bits).
+            let (s, c) = sincos(2.0 * PI * t);
+            (t - s / (2.0 * PI), 1.0 - c, 2.0 * PI * s)
+        }
         Profile::Quintic => (
             t * t * t * (10.0 - 15.0 * t + 6.0 * t * t),
             30.0 * t * t * (1.0 - t) * (1.0 - t),

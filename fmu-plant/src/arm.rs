@@ -227,9 +227,10 @@ impl Arm {
         /// The torque of [`Arm::inversion`] alone, into `u` (one entry per joint), allocating
         /// nothing: `u = B_tt a + h_t - B_td y` with `B_dd y = h_d + K delta + D delta' + B_td' a`
         /// (the same law with one solve instead of the Schur complement). In any scalar; it leaves
-        /// the factors of `B_dd` in `ws` for [`Arm::schur_factored`].
+        /// the factors of `B_dd` in `ws` for [`Arm::schur_factored`], and of B only the lower
+        /// triangle (as a step does: `ws.b`'s upper triangle and the tip's Jacobian are stale).
         pub fn inversion_torque(q: &[T], qd: &[T], a: &[T], ws: &mut Workspace<T>, u: &mut [T])
-            -> Result<(), String> = inversion_torque_in, fills ws: true;
+            -> Result<(), String> = inversion_torque_in, fills ws: false;
         /// The first-order right-hand side `y' = (q', q'')` at `y = (q, q')` under the joint
         /// torques `u` less joint `friction` (none when empty), in any scalar: what every
         /// integration of the arm evaluates ([`ArmRhs`]) and what its exact derivatives
@@ -237,8 +238,8 @@ impl Arm {
         pub fn first_order(y: &[T], u: &[T], friction: &[JointFriction], ws: &mut Workspace<T>,
             dy: &mut [T]) -> Result<(), String> = first_order_in, fills ws: true;
         /// [`Arm::first_order`] as an integration step evaluates it: the same `dy` (the same
-        /// bits), with B's upper triangle and the tip's Jacobian in `ws` left stale (nothing in a
-        /// step reads them; they were 10 % of an evaluation).
+        /// bits), with `ws.b` and the tip's Jacobian left stale (nothing in a step reads them;
+        /// filling them was 10 % of an evaluation).
         pub fn step_derivative(y: &[T], u: &[T], friction: &[JointFriction], ws: &mut Workspace<T>,
             dy: &mut [T]) -> Result<(), String> = first_order_in, fills ws: false;
     }
@@ -275,8 +276,9 @@ pub struct Workspace<T: Real = f64> {
     z: DVector<T>,
     /// The joint torques less friction.
     torque: Vec<T>,
-    /// Whether an evaluation fills everything (B's upper triangle, the tip's Jacobian) or
-    /// only what an integration step reads (B's lower triangle, h, the factors).
+    /// Whether an evaluation fills everything (B whole, the tip's Jacobian) or only what an
+    /// integration step reads (h and the factors, B factored where it stood: `b` is then
+    /// stale).
     everything: bool,
 }
 
@@ -628,8 +630,13 @@ impl Arm {
         for k in 0..n {
             out[k] = u.get(k).copied().unwrap_or(T::from_f64(0.0)) - (out[k] + h[k]);
         }
+        if ws.everything {
+            ws.l.as_mut_slice()[..n * n].copy_from_slice(&ws.b.as_slice()[..n * n]);
+        } else {
+            // A step reads B no more: it is factored where it stands (the buffers trade places).
+            std::mem::swap(&mut ws.l, &mut ws.b);
+        }
         let l = &mut ws.l.as_mut_slice()[..n * n];
-        l.copy_from_slice(&ws.b.as_slice()[..n * n]);
         if !ldlt_in_place(l, n) {
             let q: Vec<f64> = q.iter().map(|x| x.re()).collect();
             return Err(format!(
@@ -887,12 +894,13 @@ impl Arm {
             }
             ldlt_solve(l, m, y);
         }
+        // B's lower triangle only (what a step fills): B[i, k] = b[min n + max].
         for (i, ui) in u.iter_mut().enumerate().take(nj) {
-            let btt_a: T = (0..nj).map(|k| b[k * n + i] * a[k]).sum();
+            let btt_a: T = (0..nj).map(|k| b[k.min(i) * n + k.max(i)] * a[k]).sum();
             let btd_y: T = y
                 .iter()
                 .enumerate()
-                .map(|(r, yr)| b[(nj + r) * n + i] * *yr)
+                .map(|(r, yr)| b[i * n + nj + r] * *yr)
                 .sum();
             *ui = btt_a + h[i] - btd_y;
         }
@@ -905,8 +913,10 @@ impl Arm {
     pub fn schur_factored<T: Real>(&self, ws: &Workspace<T>) -> Vec<T> {
         let (n, nj) = (self.ndof, self.joints());
         let m = n - nj;
+        // B's lower triangle only, as the inversion leaves it: B[r, c] = b[min n + max].
         let b = ws.b.as_slice();
-        let mut s: Vec<T> = (0..nj * nj).map(|k| b[(k / nj) * n + k % nj]).collect();
+        let lower = |r: usize, c: usize| b[r.min(c) * n + r.max(c)];
+        let mut s: Vec<T> = (0..nj * nj).map(|k| lower(k % nj, k / nj)).collect();
         if m == 0 {
             return s;
         }
@@ -919,7 +929,7 @@ impl Arm {
                 let btd_x: T = x
                     .iter()
                     .enumerate()
-                    .map(|(r, xr)| b[(nj + r) * n + i] * *xr)
+                    .map(|(r, xr)| lower(i, nj + r) * *xr)
                     .sum();
                 s[c * nj + i] -= btd_x;
             }

@@ -1029,7 +1029,9 @@ impl Arm {
 }
 
 /// `y' = f(y)` of the arm under the joint torques `u`, less joint friction (none when
-/// `friction` is empty).
+/// `friction` is empty). Its evaluations are [`Arm::step_derivative`]'s: after one, `ws` holds
+/// h and B's factors, but not B itself nor the tip's Jacobian (call [`Arm::mass_and_bias`] or
+/// [`Arm::first_order`] for those).
 pub struct ArmRhs<'a> {
     pub arm: &'a Arm,
     pub ws: &'a mut Workspace,

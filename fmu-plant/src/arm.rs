@@ -150,6 +150,9 @@ enum Kernel {
     ZeroTwo,
     /// Two rigid links (the inner loop's nominal arm).
     ZeroZero,
+    /// Khorrami & Zheng's arm with four forearm modes (examples/arms/KhorramiZhengArm4.json,
+    /// what its clamped-free modes need for 1 % against finite elements).
+    ZeroFour,
     /// Any other layout: the sizes read from `layout`.
     Any,
 }
@@ -169,6 +172,10 @@ macro_rules! with_shape {
             }
             Kernel::ZeroZero => {
                 let $s = TwoLinks::<0, 0>;
+                $body
+            }
+            Kernel::ZeroFour => {
+                let $s = TwoLinks::<0, 4>;
                 $body
             }
             Kernel::Any => {
@@ -487,6 +494,7 @@ impl Arm {
             [2, 2] => Kernel::TwoTwo,
             [0, 2] => Kernel::ZeroTwo,
             [0, 0] => Kernel::ZeroZero,
+            [0, 4] => Kernel::ZeroFour,
             _ => Kernel::Any,
         };
         Ok(Arm {

@@ -101,7 +101,7 @@ impl Shape for Dynamic<'_> {
 }
 
 /// A two-link arm with `M0` and `M1` modes: the papers' arms (De Luca & Siciliano's 2 + 2,
-/// Khorrami & Zheng's 0 + 2, the rigid nominal arm 0 + 0).
+/// Khorrami & Zheng's 0 + 2 and, with four forearm modes, 0 + 4; the rigid nominal arm 0 + 0).
 #[derive(Clone, Copy)]
 pub(crate) struct TwoLinks<const M0: usize, const M1: usize>;
 
@@ -205,6 +205,14 @@ mod tests {
                     l.geometric_stiffening = true;
                     l.shapes = ModeShapes::ClampedFree;
                 }
+            }
+            // Khorrami & Zheng's arm with four forearm modes (the shipped example).
+            let mut four = p.clone();
+            for l in four.links.iter_mut().filter(|l| l.modes > 0) {
+                l.modes = 4;
+            }
+            if four.links[0].modes == 0 {
+                arms.push(four);
             }
             arms.extend([p, rigid, other]);
         }

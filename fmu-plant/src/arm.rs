@@ -350,6 +350,18 @@ fn check_non_negative(name: &str, x: f64) -> Result<(), String> {
     }
 }
 
+/// What the tip of link `i` carries: the next hub's mass (its rotor turns with the next link),
+/// or, at the `last` link, the payload's mass and rotary inertia. Inlined into the walk with
+/// `i` and `last` constants, the rotor inertia of an inner link is a literal zero there.
+#[inline(always)]
+fn tip_load(hubs: &[Body], payload: Body, i: usize, last: usize) -> (f64, f64) {
+    if i == last {
+        (payload.mass, payload.inertia)
+    } else {
+        (hubs[i + 1].mass, 0.0)
+    }
+}
+
 /// Mass and first moment about joint `i+1` of everything distal to link `i`, the distal links
 /// straight: what pulls on link i's tip as the chain turns with it.
 fn distal_moments(p: &ArmParams, i: usize) -> (f64, f64) {
@@ -464,15 +476,9 @@ impl Arm {
                 }
                 _ => None,
             };
-            // What the tip of link i carries: the next hub's mass, or the payload.
-            let tip_load = if i + 1 == n {
-                (p.payload.mass, p.payload.inertia)
-            } else {
-                (p.hubs[i + 1].mass, 0.0)
-            };
             let modal_rows = modes
                 .as_ref()
-                .map(|m| ModalRows::of(m, lp.length, tip_load));
+                .map(|m| ModalRows::of(m, lp.length, tip_load(&p.hubs, p.payload, i, n - 1)));
             links.push(Link {
                 modal_rows,
                 geometric,
@@ -1225,12 +1231,7 @@ impl<T: Real, S: Shape> LinkVisitor for Walk<'_, '_, T, S> {
         let link = &arm.links[i];
         let (off, mu, sup) = (s.offset(i), s.modes(i), s.support(i));
         let om = dot(f.a, qd);
-        // What the tip of link i carries: the next hub's mass, or the payload.
-        let (tm, ip) = if i == last {
-            (arm.payload.mass, arm.payload.inertia)
-        } else {
-            (arm.hubs[i + 1].mass, 0.0)
-        };
+        let (tm, ip) = tip_load(&arm.hubs, arm.payload, i, last);
         let (sums, modes) = modal_sums(link, (off, mu), q, qd, mdel);
         f.add_inertia(link, &sup, arm.hubs[i].inertia, (tm, ip), &sums);
         let g = arm.gravity.map(|g| {

@@ -12,11 +12,14 @@
 
 use crate::dense::{dot, dot_c, ldlt_in_place, ldlt_solve};
 use crate::math::{cos, sin};
-use crate::modes::{geometric_stiffness, link_modes, LinkModes, TipLoad};
+use crate::modes::{link_modes, LinkModes, TipLoad};
 use crate::scalar::Real;
 use crate::shape::{for_support, Dynamic, LinkVisitor, Shape, Support, TwoLinks};
 use fmu_export::derivatives::Dual64;
 use nalgebra::{DMatrix, DVector};
+
+mod foreshortening;
+use foreshortening::Foreshortening;
 
 /// Which boundary conditions the assumed modes of a flexible link satisfy.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,10 +82,6 @@ pub struct Link {
     damping: DVector<f64>,
     /// `EI phi_j''(0)`: the root bending moment per unit modal coordinate.
     root_moment: DVector<f64>,
-    /// With geometric stiffening: the link's geometric stiffness (column-major, `modes x
-    /// modes`) per unit squared rate of its frame and per unit axial acceleration of its base
-    /// ([`geometric_stiffness`]).
-    geometric: Option<(Vec<f64>, Vec<f64>)>,
     /// The constant coefficients of the link's modal rows, with what its tip carries.
     modal_rows: Option<ModalRows>,
 }
@@ -139,6 +138,9 @@ pub struct Arm {
     /// the right-hand side runs a copy of its code with the sizes constant).
     layout: Vec<(usize, usize)>,
     kernel: Kernel,
+    /// With geometric stiffening on any link: the quadrature its equations run on instead
+    /// (`foreshortening.rs`).
+    foreshortening: Option<Foreshortening>,
 }
 
 /// Which instantiation of the right-hand side's code an arm runs ([`crate::shape`]).
@@ -283,6 +285,8 @@ pub struct Workspace<T: Real = f64> {
     z: DVector<T>,
     /// The joint torques less friction.
     torque: Vec<T>,
+    /// Scratch of the stiffened arm's quadrature (empty without stiffening).
+    local: Vec<T>,
     /// Whether an evaluation fills everything (B whole, the tip's Jacobian) or only what an
     /// integration step reads (h and the factors, B factored where it stood: `b` is then
     /// stale).
@@ -320,6 +324,7 @@ impl<T: Real> Workspace<T> {
             l: DMatrix::from_element(n, n, zero),
             z: z(),
             torque: vec![zero; arm.joints()],
+            local: vec![zero; arm.foreshortening.as_ref().map_or(0, |f| f.scratch(n))],
             everything: true,
         }
     }
@@ -360,25 +365,6 @@ fn tip_load(hubs: &[Body], payload: Body, i: usize, last: usize) -> (f64, f64) {
     } else {
         (hubs[i + 1].mass, 0.0)
     }
-}
-
-/// Mass and first moment about joint `i+1` of everything distal to link `i`, the distal links
-/// straight: what pulls on link i's tip as the chain turns with it.
-fn distal_moments(p: &ArmParams, i: usize) -> (f64, f64) {
-    let mut mass = 0.0;
-    let mut moment = 0.0;
-    let mut d = 0.0; // distance from joint i+1 along the straightened chain
-    for k in i + 1..p.links.len() {
-        mass += p.hubs[k].mass;
-        moment += p.hubs[k].mass * d;
-        let l = &p.links[k];
-        mass += l.mass_per_length * l.length;
-        moment += l.mass_per_length * (d * l.length + l.length.powi(2) / 2.0);
-        d += l.length;
-    }
-    mass += p.payload.mass;
-    moment += p.payload.mass * d;
-    (mass, moment)
 }
 
 /// Mass and rotary inertia about joint `i+1` of everything distal to link `i` with the
@@ -469,19 +455,11 @@ impl Arm {
                 }
                 None => DVector::zeros(0),
             };
-            let geometric = match &modes {
-                Some(m) if lp.geometric_stiffening => {
-                    let (spin, base) = geometric_stiffness(m, lp.length, rho, distal_moments(p, i));
-                    Some((spin.as_slice().to_vec(), base.as_slice().to_vec()))
-                }
-                _ => None,
-            };
             let modal_rows = modes
                 .as_ref()
                 .map(|m| ModalRows::of(m, lp.length, tip_load(&p.hubs, p.payload, i, n - 1)));
             links.push(Link {
                 modal_rows,
-                geometric,
                 params: lp.clone(),
                 mass: rho * lp.length,
                 s1: rho * lp.length.powi(2) / 2.0,
@@ -503,7 +481,7 @@ impl Arm {
             [0, 4] => Kernel::ZeroFour,
             _ => Kernel::Any,
         };
-        Ok(Arm {
+        let mut arm = Arm {
             links,
             hubs: p.hubs.clone(),
             payload: p.payload,
@@ -511,7 +489,28 @@ impl Arm {
             ndof: offset,
             layout,
             kernel,
-        })
+            foreshortening: None,
+        };
+        let stiffened: Vec<bool> = p
+            .links
+            .iter()
+            .map(|l| l.geometric_stiffening && l.modes > 0)
+            .collect();
+        if stiffened.contains(&true) {
+            arm.foreshortening = Some(Foreshortening::new(&arm, &stiffened));
+        }
+        Ok(arm)
+    }
+
+    /// The same arm with its equations evaluated by the stiffened arm's quadrature, no link
+    /// foreshortening (for the test that it is the closed form's model).
+    #[cfg(test)]
+    pub(crate) fn with_quadrature(&self) -> Arm {
+        let none = vec![false; self.links.len()];
+        Arm {
+            foreshortening: Some(Foreshortening::new(self, &none)),
+            ..self.clone()
+        }
     }
 
     /// The same arm running the right-hand side's code with its sizes read from the layout,
@@ -553,6 +552,10 @@ impl Arm {
     }
 
     fn mass_and_bias_in<T: Real, S: Shape>(&self, s: S, q: &[T], qd: &[T], ws: &mut Workspace<T>) {
+        if let Some(fs) = &self.foreshortening {
+            fs.mass_and_bias(self, q, qd, ws);
+            return;
+        }
         let n = s.n();
         let (q, qd) = (&q[..n], &qd[..n]);
         let Workspace {
@@ -702,12 +705,23 @@ impl Arm {
                 wld = dot_c(md.tip.as_slice(), &qd[d.clone()]);
                 sl = dot_c(md.tip_slope.as_slice(), &q[d]);
             }
-            let l = link.params.length;
             let (s, c) = phi.sincos();
+            let l = self.tip_abscissa(i, q);
             x += c * l - s * wl;
             y += s * l + c * wl;
             f(i, (x, y), (wl, wld));
             phi += sl;
+        }
+    }
+
+    /// The abscissa of link `i`'s tip in its frame: its length, less the foreshortening
+    /// `-u(L)` with geometric stiffening.
+    fn tip_abscissa<T: Real>(&self, i: usize, q: &[T]) -> T {
+        let link = &self.links[i];
+        let l = T::from_f64(link.params.length);
+        match &self.foreshortening {
+            None => l,
+            Some(fs) => fs.tip_shortening(i, &q[link.offset..link.offset + link.mode_count()]) + l,
         }
     }
 
@@ -742,10 +756,17 @@ impl Arm {
                     None => (0.0, 0.0),
                 }
             };
+            let d: Vec<f64> = q.as_slice()[link.offset..link.offset + link.mode_count()]
+                .iter()
+                .map(|x| exaggerate * x)
+                .collect();
             let line: Vec<(f64, f64)> = (0..=points)
                 .map(|k| {
-                    let x = l * k as f64 / points.max(1) as f64;
+                    let mut x = l * k as f64 / points.max(1) as f64;
                     let w = exaggerate * deflection(x).0;
+                    if let Some(fs) = &self.foreshortening {
+                        x += fs.shortening_at(link, i, x, &d);
+                    }
                     (x0 + c * x - s * w, y0 + s * x + c * w)
                 })
                 .collect();
@@ -795,7 +816,14 @@ impl Arm {
         let kinetic = dot(qd, &bqd) * 0.5;
         let mut f = vec![zero; n];
         self.elastic_into(q, &vec![zero; n], &mut f);
-        (kinetic, dot(q, &f) * 0.5 + self.gravity_potential_of(q))
+        let mut potential = dot(q, &f) * 0.5 + self.gravity_potential_of(q);
+        if let Some(fs) = &self.foreshortening {
+            for (i, link) in self.links.iter().enumerate() {
+                let d = &q[link.offset..link.offset + link.mode_count()];
+                potential += fs.curvature_energy(i, d);
+            }
+        }
+        (kinetic, potential)
     }
 
     /// Gravitational potential energy `-g . sum int p dm`, zero with every mass at the base's
@@ -823,10 +851,17 @@ impl Arm {
                 sl = dot_c(md.tip_slope.as_slice(), d);
             }
             let (s, c) = phi.sincos();
-            // int p dm = m p_o + R(phi) (s1, int rho w dx)
-            moment.0 += x * link.mass + c * link.s1 - s * cd;
-            moment.1 += y * link.mass + s * link.s1 + c * cd;
-            let l = link.params.length;
+            // int p dm = m p_o + R(phi) (s1 + int rho u dx, int rho w dx)
+            let s1 = match &self.foreshortening {
+                None => T::from_f64(link.s1),
+                Some(fs) => {
+                    fs.mass_shortening(i, &q[link.offset..link.offset + link.mode_count()])
+                        + link.s1
+                }
+            };
+            moment.0 += x * link.mass + c * s1 - s * cd;
+            moment.1 += y * link.mass + s * s1 + c * cd;
+            let l = self.tip_abscissa(i, q);
             x += c * l - s * wl;
             y += s * l + c * wl;
             let tip_mass = match self.hubs.get(i + 1) {
@@ -1250,9 +1285,6 @@ impl<T: Real, S: Shape> LinkVisitor for Walk<'_, '_, T, S> {
                 m,
             );
         }
-        if let Some(geometric) = &link.geometric {
-            f.add_geometric((off, mu), geometric, om, g.map_or(zero, |g| g.0), q);
-        }
         if i == last {
             if *everything {
                 f.tip(link, off, tip, sums.wl, modes.as_ref().map(|m| m.phi));
@@ -1292,34 +1324,6 @@ struct Frame<'w, T: Real> {
 // product of a constant and a number is written `number * constant` (the same bits as the
 // other order for f64).
 impl<T: Real> Frame<'_, T> {
-    /// Geometric stiffening of `link` (docs/model-notes.md, "Geometric stiffening"): the
-    /// foreshortening of the bent link under its axial force `N` adds `-delta' G delta / 2`
-    /// (`G = int N phi' phi'`) to the potential of the inertial and gravity forces; kept to
-    /// first order in the deflection, as Kane, Ryan and Banerjee's equations do, it is the
-    /// force `G delta` in the link's modal rows of h. `N` is the axial force of the straight
-    /// chain under the velocity-product accelerations (no q'': the force stays explicit): the
-    /// spin `Omega = a . q'` of the link's frame, and its base's axial acceleration `al0` less
-    /// gravity's `g0` (link 1's spin pulling on link 2, gravity on a hanging link). (The second
-    /// order parts, in B and the joint rows, make B indefinite at deflections the papers'
-    /// manoeuvres reach: docs/model-notes.md.)
-    fn add_geometric(
-        &mut self,
-        (o, mu): (usize, usize),
-        (spin, base): &(Vec<f64>, Vec<f64>),
-        om: T,
-        g0: T,
-        q: &[T],
-    ) {
-        let d = &q[o..o + mu];
-        let om2 = om * om;
-        let pull = g0 - self.al0;
-        for j in 0..mu {
-            // G is symmetric: row j is column j.
-            let row = j * mu..(j + 1) * mu;
-            self.h[o + j] += dot_c(&spin[row.clone()], d) * om2 + dot_c(&base[row], d) * pull;
-        }
-    }
-
     /// The link's inertia in the basis G: a point at abscissa x has local Jacobian rows
     /// jo0 - w(x) a (tangential), jo1 + x a + E' phi(x) (normal); the tip mass `tm` sits at
     /// x = L, the rotors turn with a (hub i, inertia `hub`) and with the tip's tangent

@@ -286,39 +286,6 @@ pub fn link_modes(
     })
 }
 
-/// The geometric stiffness of a link: `G_jk = int_0^L N(x) phi_j'(x) phi_k'(x) dx` for two
-/// axial forces `N`, which the plant scales by the state (docs/model-notes.md, "Geometric
-/// stiffening"):
-/// - `spin`, per unit squared rate of the link: `N(x) = rho (L^2 - x^2) / 2 + m_d L + s_d`, the
-///   link's own mass beyond `x` and the distal chain (mass `m_d`, first moment `s_d` about the
-///   link's tip, taken straight) turning about its base;
-/// - `base`, per unit axial acceleration of the base (less gravity's):
-///   `N(x) = rho (L - x) + m_d`, everything beyond `x` pulled along.
-///
-/// Both symmetric, positive semidefinite.
-pub fn geometric_stiffness(
-    md: &LinkModes,
-    l: f64,
-    rho: f64,
-    (distal_mass, distal_moment): (f64, f64),
-) -> (DMatrix<f64>, DMatrix<f64>) {
-    let count = md.shapes.len();
-    let mut spin = DMatrix::zeros(count, count);
-    let mut base = DMatrix::zeros(count, count);
-    for (x, w) in quadrature(l, 16 + 8 * count) {
-        let n_spin = rho * (l * l - x * x) / 2.0 + distal_mass * l + distal_moment;
-        let n_base = rho * (l - x) + distal_mass;
-        let slopes: Vec<f64> = md.shapes.iter().map(|s| s.eval(x).1).collect();
-        for j in 0..count {
-            for k in 0..count {
-                spin[(j, k)] += w * n_spin * slopes[j] * slopes[k];
-                base[(j, k)] += w * n_base * slopes[j] * slopes[k];
-            }
-        }
-    }
-    (spin, base)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -183,8 +183,9 @@ mod tests {
 
     /// The papers' layouts run copies of the right-hand side with the sizes constant; each
     /// must be the generic code's arithmetic in the generic code's order: the same bits as
-    /// the dynamic instantiation, in f64 and in dual numbers, with gravity and stiffening on
-    /// and off (every branch of the walk).
+    /// the dynamic instantiation, in f64 and in dual numbers, with gravity on and off and
+    /// both mode shapes (every branch of the walk; geometric stiffening runs its own
+    /// quadrature instead, arm/foreshortening.rs).
     #[test]
     fn constant_shapes_give_the_dynamic_shapes_bits() {
         use crate::arm::{Arm, ModeShapes, Workspace};
@@ -202,7 +203,6 @@ mod tests {
             other.gravity = [0.3, -9.81];
             for l in &mut other.links {
                 if l.modes > 0 {
-                    l.geometric_stiffening = true;
                     l.shapes = ModeShapes::ClampedFree;
                 }
             }

@@ -55,15 +55,26 @@ fn with_gravity(mut p: ArmParams, g: [f64; 2]) -> ArmParams {
 /// A gravity vector that is not along an axis, so that both components are exercised.
 const TILTED: [f64; 2] = [0.3 * G, -0.95 * G];
 
+/// Both papers' arms and a three-link one in gravity, and the papers' arms with geometric
+/// stiffening (the second-order model: its weights act on the foreshortened links). Not the
+/// three-link one: its start deflects its last link by 17 % of the length, and with
+/// stiffening that link swings to 79 % within 0.03 s (26 % without), far outside what a
+/// second-order expansion of a beam describes (its B turns singular later on; the linear
+/// model's equations run on regardless).
 fn arms() -> Vec<ArmParams> {
-    [
+    let plain = [
         preset("DeLucaSicilianoArm"),
         preset("KhorramiZhengArm"),
         mixed(),
     ]
-    .into_iter()
-    .map(|p| with_gravity(p, TILTED))
-    .collect()
+    .map(|p| with_gravity(p, TILTED));
+    let stiffened = plain[..2].iter().cloned().map(|mut p| {
+        p.links
+            .iter_mut()
+            .for_each(|l| l.geometric_stiffening = true);
+        p
+    });
+    plain.iter().cloned().chain(stiffened).collect()
 }
 
 /// A configuration with joint angles of order 1 and small modal coordinates.
@@ -96,11 +107,19 @@ fn gravity_forces_are_the_gradient_of_the_potential() {
             let q = configuration(&arm, seed);
             arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws);
             let eps = 1e-6;
+            // The potential less the linear elastic one, which h leaves out (with stiffening
+            // it holds the curvature's second-order term, whose force is in h).
+            let mut ws2 = Workspace::new(&arm);
+            let mut potential = |q: &DVector<f64>| {
+                let (k, _) = arm.stiffness_and_damping();
+                arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws2);
+                arm.energies(q, &zero, &ws2).1 - 0.5 * q.dot(&(k * q))
+            };
             let grad = DVector::from_fn(n, |k, _| {
                 let (mut qp, mut qm) = (q.clone(), q.clone());
                 qp[k] += eps;
                 qm[k] -= eps;
-                (arm.gravity_potential(&qp) - arm.gravity_potential(&qm)) / (2.0 * eps)
+                (potential(&qp) - potential(&qm)) / (2.0 * eps)
             });
             let err = (&ws.h - &grad).abs().max();
             assert!(

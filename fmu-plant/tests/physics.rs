@@ -61,13 +61,28 @@ fn mixed() -> ArmParams {
     }
 }
 
-/// The arms every property is checked on: both papers' and the mixed one.
-fn arms() -> [ArmParams; 3] {
-    [
+/// `p` with geometric stiffening on every flexible link (the second-order model,
+/// docs/model-notes.md).
+fn stiffened(mut p: ArmParams) -> ArmParams {
+    for l in &mut p.links {
+        l.geometric_stiffening = true;
+    }
+    p
+}
+
+/// The arms every property is checked on: both papers' and the mixed one, each without and
+/// with geometric stiffening.
+fn arms() -> Vec<ArmParams> {
+    let plain = [
         preset("DeLucaSicilianoArm"),
         preset("KhorramiZhengArm"),
         mixed(),
-    ]
+    ];
+    plain
+        .iter()
+        .cloned()
+        .chain(plain.iter().cloned().map(stiffened))
+        .collect()
 }
 
 /// Deterministic pseudo-random numbers in [-1, 1] (no dependency needed for a test).
@@ -124,7 +139,7 @@ fn inertia_matrix_is_symmetric_positive_definite() {
 }
 
 /// h from the Christoffel symbols of B, by central differences of B: an independent route
-/// from the one `mass_and_bias` takes.
+/// from the one `mass_and_bias` takes (less h at rest: the forces of the position alone).
 #[test]
 fn velocity_terms_are_the_christoffel_terms_of_b() {
     for p in arms() {
@@ -156,8 +171,11 @@ fn velocity_terms_are_the_christoffel_terms_of_b() {
                     }
                 }
             }
+            // Less the forces at rest (with stiffening, the curvature's second-order term).
+            arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws);
+            let rest = ws.h.clone();
             arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
-            let err = (&ws.h - &expected).abs().max();
+            let err = (&ws.h - &rest - &expected).abs().max();
             assert!(
                 err < 1e-7 * (1.0 + expected.abs().max()),
                 "seed {seed}: |h - h_christoffel| = {err}\nh = {}\nexpected = {expected}",
@@ -169,11 +187,7 @@ fn velocity_terms_are_the_christoffel_terms_of_b() {
 
 #[test]
 fn energy_and_angular_momentum_are_conserved_without_input_and_damping() {
-    for p in [
-        undamped(preset("DeLucaSicilianoArm")),
-        preset("KhorramiZhengArm"),
-        mixed(),
-    ] {
+    for p in arms().into_iter().map(undamped) {
         let arm = Arm::new(&p).unwrap();
         let n = arm.ndof();
         let (q, qd) = state(&arm, 7);

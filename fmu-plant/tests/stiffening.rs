@@ -165,9 +165,11 @@ fn the_khorrami_forearm_spun_at_10_rad_per_s_stays_bounded_only_with_stiffening(
     rhs.eval(0.0, &y, &mut dy).unwrap();
 }
 
+/// Off by default in the papers' arms. On, it is of second order in the deflection: with the
+/// links straight (delta = 0, delta' = 0) B and h are the unstiffened model's (to the
+/// quadrature's rounding), and with them bent both change.
 #[test]
-fn off_it_changes_nothing() {
-    // The papers' arms: the same right-hand side to the bit with the flag off (the default).
+fn it_is_off_by_default_and_of_second_order_in_the_deflection() {
     for name in ["DeLucaSicilianoArm", "KhorramiZhengArm"] {
         let p = ArmConfig::presets()
             .into_iter()
@@ -183,13 +185,28 @@ fn off_it_changes_nothing() {
             .iter_mut()
             .for_each(|l| l.geometric_stiffening = true);
         let (a, b) = (Arm::new(&p).unwrap(), Arm::new(&on).unwrap());
-        let n = a.ndof();
-        let q: Vec<f64> = (0..n).map(|k| 0.01 * (k as f64 + 1.0)).collect();
-        let qd: Vec<f64> = (0..n).map(|k| 0.3 - 0.1 * k as f64).collect();
+        let (n, nj) = (a.ndof(), a.joints());
+        let mut q: Vec<f64> = (0..n).map(|k| 0.01 * (k as f64 + 1.0)).collect();
+        let mut qd: Vec<f64> = (0..n).map(|k| 0.3 - 0.1 * k as f64).collect();
         let (mut wa, mut wb) = (Workspace::new(&a), Workspace::new(&b));
         a.mass_and_bias(&q, &qd, &mut wa);
         b.mass_and_bias(&q, &qd, &mut wb);
-        assert_eq!(wa.b, wb.b, "{name}: stiffening leaves the inertia as it is");
-        assert_ne!(wa.h, wb.h, "{name}: and adds the stiffening force to h");
+        assert!(
+            (&wa.b - &wb.b).abs().max() > 1e-6,
+            "{name}: bent, B changes"
+        );
+        assert!((&wa.h - &wb.h).abs().max() > 1e-6, "{name}: and h");
+        q[nj..].fill(0.0);
+        qd[nj..].fill(0.0);
+        a.mass_and_bias(&q, &qd, &mut wa);
+        b.mass_and_bias(&q, &qd, &mut wb);
+        assert!(
+            (&wa.b - &wb.b).abs().max() < 1e-13 * wa.b.abs().max(),
+            "{name}: straight, B"
+        );
+        assert!(
+            (&wa.h - &wb.h).abs().max() < 1e-13 * wa.h.abs().max(),
+            "{name}: straight, h"
+        );
     }
 }

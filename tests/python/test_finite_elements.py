@@ -213,20 +213,33 @@ def test_gravity_stiffens_a_hanging_link_and_softens_a_standing_one(tmp_path):
     assert not missing, "docs/model-notes.md should read:\n" + "\n".join(rows)
 
 
-def test_fast_manoeuvres_stiffening_halves_the_gap():
+def test_fast_manoeuvres_with_stiffening_agree_with_finite_elements():
     """De Luca & Siciliano's arm turned through 90 deg: the faster, the further the linear
-    assumed-modes model falls from finite elements; stiffening closes at least half of the gap
-    on link 1, less on link 2 at 3 s, where link 1 deflects 14 % of its length
-    (docs/model-notes.md quotes the numbers; the 3 % of issue 28 at 3 s is not reached)."""
+    assumed-modes model falls from finite elements (11-12 % at 3 s, where link 1 deflects 14 %
+    of its length); with geometric stiffening (the second-order model: foreshortening in the
+    positions, the curvature's second-order term) both tips stay within 3 % of FE down to 3 s,
+    issue 28's target. Khorrami & Zheng's arm (no hub at joint 2, two clamped-free modes, which
+    alone leave 1.2 % on small motions) turned through 30 and 60 deg in 1 s: stiffened, its B
+    stays positive definite at the 18 % deflection of the faster one, and the error drops to a
+    fifth. docs/model-notes.md's tables are these."""
     c = preset("DeLucaSicilianoArm")
     text = NOTES.read_text()
     rows = []
     for duration in (8.0, 4.0, 3.0):
         plain = errors(c, fmu_path("DeLucaSicilianoArm"), 90, duration, UNDAMPED)
         stiff = errors(c, fmu_path("DeLucaSicilianoArm"), 90, duration, STIFFENED)
-        assert stiff[0][0] < 0.6 * plain[0][0], (duration, plain, stiff)
-        assert stiff[1][0] < plain[1][0], (duration, plain, stiff)
+        for k in range(2):
+            assert stiff[k][0] < 3.0 and stiff[k][0] < 0.5 * plain[k][0], (duration, plain, stiff)
         rows.append(quoted([f"{duration:g}", f"{plain[0][1]:.1f}", f"{plain[0][0]:.2f}", f"{stiff[0][0]:.2f}",
                             f"{plain[1][1]:.1f}", f"{plain[1][0]:.2f}", f"{stiff[1][0]:.2f}"]))
+    c = preset("KhorramiZhengArm")
+    for degrees in (30, 60):
+        _, plain = errors(c, fmu_path("KhorramiZhengArm"), degrees, 1.0, {"link[2].dampingFactor": 0.0})
+        _, stiff = errors(c, fmu_path("KhorramiZhengArm"), degrees, 1.0,
+                          {"link[2].dampingFactor": 0.0, "link[2].geometricStiffening": True})
+        assert stiff[0] < plain[0], (degrees, plain, stiff)
+        if degrees == 60:
+            assert stiff[0] < 0.25 * plain[0], (degrees, plain, stiff)
+        rows.append(quoted([f"{degrees}", f"{plain[1]:.1f}", f"{plain[0]:.2f}", f"{stiff[0]:.2f}"]))
     missing = [r for r in rows if r not in text]
     assert not missing, "docs/model-notes.md should read:\n" + "\n".join(rows)

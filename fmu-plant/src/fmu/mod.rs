@@ -278,7 +278,12 @@ impl PlantFmu {
             let md = l.modes.as_ref()?;
             let d = &y[l.offset..l.offset + l.mode_count()];
             let w: f64 = md.tip.iter().zip(d).map(|(a, b)| a * b).sum();
-            Some((k + 1, w, l.params.length))
+            let range = if l.params.geometric_stiffening {
+                validity::SECOND_ORDER_RANGE
+            } else {
+                validity::LINEAR_RANGE
+            };
+            Some((k + 1, w, l.params.length, range))
         });
         let n = arm.ndof();
         self.validity
@@ -578,7 +583,7 @@ impl FmuModel for PlantFmu {
         Ok(true)
     }
 
-    /// A tip deflection beyond a tenth of its link's length (see `validity`).
+    /// A tip deflection beyond the range of its link's model (see `validity`).
     fn take_warning(&mut self) -> Option<String> {
         self.validity.take()
     }

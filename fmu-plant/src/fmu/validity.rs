@@ -1,11 +1,15 @@
-//! The model's range of validity, watched: linear assumed modes (and the second-order
-//! kinematics built on them) hold for small deflections. A tip deflection beyond a tenth of
-//! its link's length is warned of (the first time, then at most once per [`REPEAT`] seconds
-//! of simulated time while it lasts); beyond the link's length the result means nothing and the call fails
-//! (docs/fmus.md, "Range of validity").
+//! The model's range of validity, watched: linear assumed modes hold for small deflections,
+//! the second-order model of geometric stiffening for moderate ones. A tip deflection beyond
+//! a tenth of its link's length (a fifth with stiffening) is warned of (the first time, then
+//! at most once per [`REPEAT`] seconds of simulated time while it lasts); beyond the link's
+//! length the result means nothing and the call fails (docs/fmus.md, "Range of validity").
 
-/// The warning threshold, as a fraction of the link's length.
-pub const WARN_FRACTION: f64 = 0.1;
+/// The warning threshold, as a fraction of the link's length, of the papers' linear model:
+/// against finite elements its error on tip deflection reaches about 10 % there.
+pub const LINEAR_RANGE: f64 = 0.1;
+/// The same with geometric stiffening (the second-order model): within 3.6 % of finite
+/// elements up to a deflection of 21 % of the length, 11-15 % at 36 %.
+pub const SECOND_ORDER_RANGE: f64 = 0.2;
 /// While the deflection stays beyond the threshold, at most one warning per this many seconds
 /// of simulated time.
 pub const REPEAT: f64 = 1.0;
@@ -18,26 +22,37 @@ pub struct Validity {
 }
 
 impl Validity {
-    /// Checks the tip deflections `(link, w(L), L)` at `time`.
+    /// Checks the tip deflections `(link, w(L), L, range)` at `time`, `range` the fraction of
+    /// the length the link's model holds for ([`LINEAR_RANGE`], [`SECOND_ORDER_RANGE`]).
     pub fn check(
         &mut self,
-        tips: impl IntoIterator<Item = (usize, f64, f64)>,
+        tips: impl IntoIterator<Item = (usize, f64, f64, f64)>,
         time: f64,
     ) -> Result<(), String> {
-        let worst = tips
-            .into_iter()
-            .map(|(k, w, l)| (k, w, l, w.abs() / l))
-            .max_by(|a, b| a.3.total_cmp(&b.3));
-        let Some((k, w, l, ratio)) = worst else {
+        // The tip furthest beyond its length (an error), and the one furthest beyond its range.
+        type Tip = (usize, f64, f64, f64, f64);
+        let (mut longest, mut worst): (Option<Tip>, Option<Tip>) = (None, None);
+        for (k, w, l, range) in tips {
+            let tip = (k, w, l, range, w.abs() / l);
+            if longest.is_none_or(|x| tip.4 > x.4) {
+                longest = Some(tip);
+            }
+            if worst.is_none_or(|x| tip.4 / tip.3 > x.4 / x.3) {
+                worst = Some(tip);
+            }
+        }
+        if let Some((k, w, l, _, ratio)) = longest {
+            if ratio > 1.0 {
+                return Err(format!(
+                    "at t = {time}: the tip of link {k} deflects {w:.4} m, beyond the link's \
+                     length of {l} m: far outside the small deflections the model is valid for"
+                ));
+            }
+        }
+        let Some((k, w, _, range, ratio)) = worst else {
             return Ok(());
         };
-        if ratio > 1.0 {
-            return Err(format!(
-                "at t = {time}: the tip of link {k} deflects {w:.4} m, beyond the link's length \
-                 of {l} m: far outside the small deflections the model is valid for"
-            ));
-        }
-        if ratio > WARN_FRACTION {
+        if ratio > range {
             let due = self.last.is_none_or(|t| time - t >= REPEAT || time < t);
             if due {
                 self.last = Some(time);
@@ -46,7 +61,7 @@ impl Validity {
                      beyond the {:.0} % the model's small-deflection assumption holds for \
                      (said again at most every {REPEAT} s while it lasts)",
                     100.0 * ratio,
-                    100.0 * WARN_FRACTION
+                    100.0 * range
                 ));
             }
         }
@@ -65,21 +80,44 @@ mod tests {
 
     #[test]
     fn warns_once_then_every_repeat_and_fails_beyond_the_length() {
+        const LIN: f64 = LINEAR_RANGE;
         let mut v = Validity::default();
-        v.check([(1, 0.01, 0.5)], 0.0).unwrap();
+        v.check([(1, 0.01, 0.5, LIN)], 0.0).unwrap();
         assert!(v.take().is_none(), "2 %: fine");
-        v.check([(1, 0.01, 0.5), (2, -0.06, 0.5)], 1.0).unwrap();
+        v.check([(1, 0.01, 0.5, LIN), (2, -0.06, 0.5, LIN)], 1.0)
+            .unwrap();
         let w = v.take().unwrap();
         assert!(w.contains("link 2") && w.contains("12 %"), "{w}");
         let mut again = 0;
         for k in 1..=2000 {
-            v.check([(2, 0.06, 0.5)], 1.0 + k as f64 * 1e-3).unwrap();
+            v.check([(2, 0.06, 0.5, LIN)], 1.0 + k as f64 * 1e-3)
+                .unwrap();
             again += usize::from(v.take().is_some());
         }
         assert_eq!(again, 2, "once per {REPEAT} s of simulated time");
         assert!(v
-            .check([(1, 0.6, 0.5)], 3.0)
+            .check([(1, 0.6, 0.5, LIN)], 3.0)
             .unwrap_err()
             .contains("beyond the link's length"));
+    }
+
+    #[test]
+    fn a_stiffened_link_is_held_to_its_own_range() {
+        const LIN: f64 = LINEAR_RANGE;
+        const SECOND: f64 = SECOND_ORDER_RANGE;
+        let mut v = Validity::default();
+        v.check([(1, 0.06, 0.5, SECOND), (2, 0.04, 0.5, LIN)], 0.0)
+            .unwrap();
+        assert!(v.take().is_none(), "12 % stiffened, 8 % linear: fine");
+        v.check([(1, 0.11, 0.5, SECOND), (2, 0.045, 0.5, LIN)], 5.0)
+            .unwrap();
+        let w = v.take().unwrap();
+        assert!(w.contains("link 1") && w.contains("beyond the 20 %"), "{w}");
+        // The length is a bound whatever the range: a link past it fails even when another is
+        // further beyond its range.
+        let e = v
+            .check([(1, 0.51, 0.5, SECOND), (2, 0.35, 0.5, LIN)], 9.0)
+            .unwrap_err();
+        assert!(e.contains("link 1"), "{e}");
     }
 }

@@ -349,9 +349,21 @@ fn large_systems(b: &Bench) -> Result<(), String> {
 fn right_hand_side(b: &Bench) -> Result<(), String> {
     let (short, reps) = (b.short, b.reps);
     // 1. Plant right-hand side and one RK4 step.
-    println!("\n1. plant right-hand side and one RK4 step (1 ms)");
-    for name in ["DeLucaSicilianoArm", "KhorramiZhengArm"] {
-        let arm = Arm::new(&preset(name))?;
+    println!(
+        "\n1. plant right-hand side and one RK4 step (1 ms), without and with geometric stiffening"
+    );
+    let mut plain_rhs = 0.0;
+    for (name, stiffened) in [
+        ("DeLucaSicilianoArm", false),
+        ("DeLucaSicilianoArm", true),
+        ("KhorramiZhengArm", false),
+        ("KhorramiZhengArm", true),
+    ] {
+        let mut p = preset(name);
+        p.links
+            .iter_mut()
+            .for_each(|l| l.geometric_stiffening = stiffened);
+        let arm = Arm::new(&p)?;
         let n = arm.ndof();
         let mut ws = Workspace::new(&arm);
         let torque = [0.01, 0.002];
@@ -380,8 +392,15 @@ fn right_hand_side(b: &Bench) -> Result<(), String> {
                 integrate(&mut plant, &mut y, k as f64 * 1e-3, 1e-3, &solver).expect("step");
             }
         });
+        let label = if stiffened { "  stiffened" } else { name };
+        let ratio = if stiffened {
+            format!("   ({:.1}x the rhs without)", rhs.median / plain_rhs)
+        } else {
+            plain_rhs = rhs.median;
+            String::new()
+        };
         println!(
-            "  {name:<22} rhs {}   rk4 step {}",
+            "  {label:<22} rhs {}   rk4 step {}{ratio}",
             fmt(rhs, calls as f64, "us", 1e6),
             fmt(step, calls as f64, "us", 1e6)
         );

@@ -1,0 +1,478 @@
+//! Geometric stiffening (docs/model-notes.md, "Geometric stiffening"): the bent link's points
+//! move towards its base by the foreshortening `u(x) = -1/2 delta' S(x) delta`,
+//! `S_jk(x) = int_0^x phi_j' phi_k'`, and that axial displacement enters the *positions*: a
+//! point at abscissa x of a stiffened link is at `(x + u(x), w(x))` in its frame, and the next
+//! frame sits at `(L + u(L), w(L))`. `B = sum int J' J dm` and `h = sum int J' (J q')_dot dm`
+//! are then taken exactly, by quadrature over each link (the integrands are quartic in the
+//! deflection: no closed form of a few modal integrals, as the papers' model has). B stays
+//! positive definite and the energy is conserved exactly, at any deflection.
+//!
+//! Every link of an arm with a stiffened link runs this path (an unstiffened one with `u = 0`,
+//! which is then the closed form's model by quadrature: tested to 1e-12); an arm without
+//! stiffening never reaches it, so the papers' model is untouched.
+
+use super::{tip_load, Arm, Link, Workspace};
+use crate::dense::{dot, dot_c};
+use crate::modes::quadrature;
+use crate::scalar::Real;
+
+/// The quadrature of every link of an arm with stiffening.
+#[derive(Clone, Debug)]
+pub(super) struct Foreshortening {
+    links: Vec<LinkPoints>,
+    /// The largest `3 + modes` of a link: the size of a link's local basis.
+    dim: usize,
+}
+
+/// One link's quadrature points and what the kinematics read at them.
+#[derive(Clone, Debug)]
+struct LinkPoints {
+    /// `(x, rho w)`: abscissa and mass of each point.
+    points: Vec<(f64, f64)>,
+    /// `phi_j(x)` at each point, `modes` per point.
+    phi: Vec<f64>,
+    /// `S(x)` at each point, `modes x modes` per point; empty for a link without stiffening
+    /// (`u = 0`).
+    s: Vec<f64>,
+    /// `S(L)`, empty without stiffening.
+    s_tip: Vec<f64>,
+    /// `EI w` at each point and `phi_j'(x)`, `phi_j''(x)` (`2 modes` per point; empty without
+    /// stiffening): the curvature's second-order term.
+    ei_w: Vec<f64>,
+    slopes: Vec<f64>,
+}
+
+/// `S_jk(x) = int_0^x phi_j'(s) phi_k'(s) ds` (row-major, `modes x modes`).
+fn foreshortening_matrix(slopes: &dyn Fn(f64) -> Vec<f64>, x: f64, mu: usize) -> Vec<f64> {
+    let mut s = vec![0.0; mu * mu];
+    if x > 0.0 {
+        for (xi, w) in quadrature(x, 2 + mu) {
+            let d = slopes(xi);
+            for j in 0..mu {
+                for k in 0..mu {
+                    s[j * mu + k] += w * d[j] * d[k];
+                }
+            }
+        }
+    }
+    s
+}
+
+impl Foreshortening {
+    /// The points of every link of `arm`; `stiffened[i]` says whether link i foreshortens.
+    pub(super) fn new(arm: &Arm, stiffened: &[bool]) -> Foreshortening {
+        let links = arm
+            .links
+            .iter()
+            .zip(stiffened)
+            .map(|(link, &on)| {
+                let (l, rho, mu) = (
+                    link.params.length,
+                    link.params.mass_per_length,
+                    link.mode_count(),
+                );
+                let points: Vec<(f64, f64)> = quadrature(l, panels(mu))
+                    .into_iter()
+                    .map(|(x, w)| (x, rho * w))
+                    .collect();
+                let (mut phi, mut s, mut s_tip) = (Vec::new(), Vec::new(), Vec::new());
+                let (mut ei_w, mut slopes_at) = (Vec::new(), Vec::new());
+                if let Some(md) = &link.modes {
+                    let slopes = |x: f64| md.shapes.iter().map(|m| m.eval(x).1).collect();
+                    for &(x, _) in &points {
+                        phi.extend(md.shapes.iter().map(|m| m.eval(x).0));
+                        if on {
+                            s.extend(foreshortening_matrix(&slopes, x, mu));
+                            slopes_at.extend(md.shapes.iter().map(|m| m.eval(x).1));
+                            slopes_at.extend(md.shapes.iter().map(|m| m.eval(x).2));
+                        }
+                    }
+                    if on {
+                        ei_w = quadrature(l, panels(mu))
+                            .into_iter()
+                            .map(|(_, w)| link.params.ei * w)
+                            .collect();
+                    }
+                    if on {
+                        s_tip = foreshortening_matrix(&slopes, l, mu);
+                    }
+                }
+                LinkPoints {
+                    points,
+                    phi,
+                    s,
+                    s_tip,
+                    ei_w,
+                    slopes: slopes_at,
+                }
+            })
+            .collect();
+        let dim = 3 + arm.links.iter().map(|l| l.mode_count()).max().unwrap_or(0);
+        Foreshortening { links, dim }
+    }
+
+    /// Scratch the evaluation needs in the workspace: the local inertia and force, two
+    /// coefficient rows, `S delta`, `S delta'`, and the local basis times the inertia.
+    pub(super) fn scratch(&self, n: usize) -> usize {
+        let d = self.dim;
+        d * d + d + 2 * d + 2 * d + d * n
+    }
+
+    /// The axial displacement of link `i`'s tip, `u(L) = -1/2 delta' S(L) delta` (zero for a
+    /// link without stiffening).
+    pub(super) fn tip_shortening<T: Real>(&self, i: usize, d: &[T]) -> T {
+        quadratic(&self.links[i].s_tip, d) * -0.5
+    }
+
+    /// `u(x)` of link `i` at any abscissa (the drawing of its centre line), in f64.
+    pub(super) fn shortening_at(&self, link: &Link, i: usize, x: f64, d: &[f64]) -> f64 {
+        match &link.modes {
+            Some(md) if !self.links[i].s_tip.is_empty() => {
+                let slopes = |x: f64| md.shapes.iter().map(|m| m.eval(x).1).collect();
+                quadratic(&foreshortening_matrix(&slopes, x, d.len()), d) * -0.5
+            }
+            _ => 0.0,
+        }
+    }
+
+    /// The strain energy of link `i` beyond `delta' K delta / 2`: the curvature's
+    /// second-order term, `1/2 int EI w''^2 w'^2 dx` (zero without stiffening).
+    pub(super) fn curvature_energy<T: Real>(&self, i: usize, d: &[T]) -> T {
+        let (lp, mu) = (&self.links[i], d.len());
+        lp.ei_w
+            .iter()
+            .enumerate()
+            .map(|(k, &ew)| {
+                let (d1, d2) = lp.slopes[2 * k * mu..2 * (k + 1) * mu].split_at(mu);
+                let c = dot_c(d1, d) * dot_c(d2, d);
+                c * c * (0.5 * ew)
+            })
+            .sum()
+    }
+
+    /// `int rho u dx` of link `i`: the first moment its foreshortening takes from the link.
+    pub(super) fn mass_shortening<T: Real>(&self, i: usize, d: &[T]) -> T {
+        let lp = &self.links[i];
+        let mu = d.len();
+        if lp.s.is_empty() {
+            return T::from_f64(0.0);
+        }
+        lp.points
+            .iter()
+            .enumerate()
+            .map(|(k, &(_, dm))| quadratic(&lp.s[k * mu * mu..(k + 1) * mu * mu], d) * (-0.5 * dm))
+            .sum()
+    }
+
+    /// `B(q)` and `h(q, q')` (gravity forces included) into `ws.b` (whole) and `ws.h`, and the
+    /// last tip's Jacobian: [`Arm::mass_and_bias`] with the foreshortening in the positions.
+    ///
+    /// Each link walks its points in its frame's basis `G = (jo0, jo1, a, E)` (the frame
+    /// origin's tangential and normal Jacobian rows, the frame angle's gradient, unit rows for
+    /// the link's own modal coordinates): a point at `(x + u, w)` has the Jacobian rows
+    /// `c0' G`, `c1' G` with `c0 = (1, 0, -w, -S(x) delta)`, `c1 = (0, 1, x + u, phi(x))`, and
+    /// the velocity-product acceleration (at q'' = 0, with `al` the origin's)
+    /// `(al0 + u'' - 2 Om w' - Om^2 (x + u), al1 + 2 Om u' - Om^2 w)`, where `Om = a . q'`,
+    /// `u' = -(S delta) . delta'` and `u'' = -delta' . S delta'` (`delta'` the modal rates). The link's
+    /// local inertia `M = sum dm (c0 c0' + c1 c1')` and force `f = sum dm (c0 (acc0 - g0) +
+    /// c1 (acc1 - g1))` (gravity `g` in the frame) enter B and h as `G' M G` and `G' f`.
+    pub(super) fn mass_and_bias<T: Real>(
+        &self,
+        arm: &Arm,
+        q: &[T],
+        qd: &[T],
+        ws: &mut Workspace<T>,
+    ) {
+        let n = arm.ndof;
+        let (zero, one) = (T::from_f64(0.0), T::from_f64(1.0));
+        let Workspace {
+            b,
+            h,
+            tip,
+            a,
+            jo0,
+            jo1,
+            local,
+            ..
+        } = ws;
+        let (b, h) = (&mut b.as_mut_slice()[..n * n], &mut h.as_mut_slice()[..n]);
+        let (a, jo0, jo1) = (
+            &mut a.as_mut_slice()[..n],
+            &mut jo0.as_mut_slice()[..n],
+            &mut jo1.as_mut_slice()[..n],
+        );
+        b.fill(zero);
+        h.fill(zero);
+        a.fill(zero);
+        a[0] = one;
+        jo0.fill(zero);
+        jo1.fill(zero);
+        let (mut al0, mut al1) = (zero, zero);
+        let dmax = self.dim;
+        let (m, rest) = local.split_at_mut(dmax * dmax);
+        let (f, rest) = rest.split_at_mut(dmax);
+        let (c0, rest) = rest.split_at_mut(dmax);
+        let (c1, rest) = rest.split_at_mut(dmax);
+        let (sd, rest) = rest.split_at_mut(dmax);
+        let (sdd, rest) = rest.split_at_mut(dmax);
+        let p = &mut rest[..dmax * n];
+        let last = arm.links.len() - 1;
+        for (i, (link, lp)) in arm.links.iter().zip(&self.links).enumerate() {
+            let (off, mu, l) = (link.offset, link.mode_count(), link.params.length);
+            let dim = 3 + mu;
+            let (d, dd) = (&q[off..off + mu], &qd[off..off + mu]);
+            let om = dot(a, qd);
+            let om2 = om * om;
+            let (g0, g1) = match arm.gravity {
+                Some(g) => {
+                    let (s, c) = dot(a, q).sincos();
+                    (c * g[0] + s * g[1], c * g[1] - s * g[0])
+                }
+                None => (zero, zero),
+            };
+            let (m, f) = (&mut m[..dim * dim], &mut f[..dim]);
+            m.fill(zero);
+            f.fill(zero);
+            // A point of mass dm at abscissa x with mode values phi and foreshortening matrix
+            // s_x: its kinematics, then its share of M and f. Returns the point's local
+            // Jacobian coefficients' (w, x + u, S delta) and acceleration.
+            let mut point =
+                |x: f64, dm: f64, phi: &[f64], s_x: &[f64], m: &mut [T], f: &mut [T]| {
+                    let (w, wd) = (dot_c(phi, d), dot_c(phi, dd));
+                    let (mut u, mut ud, mut udd) = (zero, zero, zero);
+                    if !s_x.is_empty() {
+                        for j in 0..mu {
+                            let row = &s_x[j * mu..(j + 1) * mu];
+                            sd[j] = dot_c(row, d);
+                            sdd[j] = dot_c(row, dd);
+                        }
+                        u = dot(&sd[..mu], d) * -0.5;
+                        ud = -dot(&sd[..mu], dd);
+                        udd = -dot(&sdd[..mu], dd);
+                    } else {
+                        sd[..mu].fill(zero);
+                    }
+                    let r0 = u + x;
+                    let acc0 = al0 + udd - om * 2.0 * wd - om2 * r0;
+                    let acc1 = al1 + om * 2.0 * ud - om2 * w;
+                    let (e0, e1) = (acc0 - g0, acc1 - g1);
+                    c0[..3].copy_from_slice(&[one, zero, -w]);
+                    c1[..3].copy_from_slice(&[zero, one, r0]);
+                    for j in 0..mu {
+                        c0[3 + j] = -sd[j];
+                        c1[3 + j] = T::from_f64(phi[j]);
+                    }
+                    for r in 0..dim {
+                        let (x0, x1) = (c0[r] * dm, c1[r] * dm);
+                        for c in r..dim {
+                            m[r * dim + c] += x0 * c0[c] + x1 * c1[c];
+                        }
+                        f[r] += x0 * e0 + x1 * e1;
+                    }
+                    (w, r0, acc0, acc1)
+                };
+            let empty: &[f64] = &[];
+            for (k, &(x, dm)) in lp.points.iter().enumerate() {
+                let phi = &lp.phi[k * mu..(k + 1) * mu];
+                let s_x = if lp.s.is_empty() {
+                    empty
+                } else {
+                    &lp.s[k * mu * mu..(k + 1) * mu * mu]
+                };
+                point(x, dm, phi, s_x, m, f);
+            }
+            // The tip: the mass it carries, then its kinematics for the next frame.
+            let (tm, ip) = tip_load(&arm.hubs, arm.payload, i, last);
+            let (phi_l, dphi_l): (&[f64], &[f64]) = match &link.modes {
+                Some(md) => (md.tip.as_slice(), md.tip_slope.as_slice()),
+                None => (empty, empty),
+            };
+            let (wl, rl, at0, at1) = point(l, tm, phi_l, &lp.s_tip, m, f);
+            // The hub's rotor turns with the frame, the tip's rotor with the tip's tangent
+            // (a + E' phi'(L)): pure rotations, linear in q, without velocity products.
+            m[2 * dim + 2] = m[2 * dim + 2] + (arm.hubs[i].inertia + ip);
+            for j in 0..mu {
+                m[2 * dim + 3 + j] = m[2 * dim + 3 + j] + dphi_l[j] * ip;
+                for k in j..mu {
+                    let e = (3 + j) * dim + 3 + k;
+                    m[e] = m[e] + (dphi_l[j] * dphi_l[k]) * ip;
+                }
+            }
+            // B += G' M G, h += G' f, with the rows of G: jo0, jo1, a, then unit rows.
+            for r in 0..dim {
+                for c in 0..r {
+                    m[r * dim + c] = m[c * dim + r];
+                }
+            }
+            let p = &mut p[..dim * n];
+            for beta in 0..dim {
+                let row = &m[beta * dim..(beta + 1) * dim]; // M symmetric: row = column
+                let pb = &mut p[beta * n..(beta + 1) * n];
+                for k in 0..n {
+                    pb[k] = row[0] * jo0[k] + row[1] * jo1[k] + row[2] * a[k];
+                }
+                for j in 0..mu {
+                    pb[off + j] += row[3 + j];
+                }
+            }
+            for c in 0..n {
+                let (g0c, g1c, g2c) = (jo0[c], jo1[c], a[c]);
+                let col = &mut b[c * n..(c + 1) * n];
+                for r in 0..n {
+                    col[r] += p[r] * g0c + p[n + r] * g1c + p[2 * n + r] * g2c;
+                }
+            }
+            for j in 0..mu {
+                let pj = &p[(3 + j) * n..(4 + j) * n];
+                let col = &mut b[(off + j) * n..(off + j + 1) * n];
+                for r in 0..n {
+                    col[r] += pj[r];
+                }
+            }
+            for k in 0..n {
+                h[k] += f[0] * jo0[k] + f[1] * jo1[k] + f[2] * a[k];
+            }
+            for j in 0..mu {
+                h[off + j] += f[3 + j];
+            }
+            // The curvature's force, `d/d delta` of `1/2 int EI w''^2 w'^2`.
+            for (k, &ew) in lp.ei_w.iter().enumerate() {
+                let (d1, d2) = lp.slopes[2 * k * mu..2 * (k + 1) * mu].split_at(mu);
+                let (w1, w2) = (dot_c(d1, d), dot_c(d2, d));
+                let (a1, a2) = (w2 * w2 * w1 * ew, w2 * w1 * w1 * ew);
+                for j in 0..mu {
+                    h[off + j] += a1 * d1[j] + a2 * d2[j];
+                }
+            }
+            // The tip's Jacobian rows in frame i: (jo0 - w a - (S(L) delta)' E, jo1 + (L + u) a
+            // + phi(L)' E); `sd` holds S(L) delta from the tip's point.
+            for k in 0..n {
+                let t0 = jo0[k] - wl * a[k];
+                let t1 = jo1[k] + rl * a[k];
+                jo0[k] = t0;
+                jo1[k] = t1;
+            }
+            for j in 0..mu {
+                jo0[off + j] -= sd[j];
+                jo1[off + j] = jo1[off + j] + phi_l[j];
+            }
+            let slope = dot_c(dphi_l, d);
+            if i == last {
+                tip.j0.as_mut_slice()[..n].copy_from_slice(jo0);
+                tip.j1.as_mut_slice()[..n].copy_from_slice(jo1);
+                (tip.a0, tip.a1, tip.slope, tip.g) = (at0, at1, slope, (g0, g1));
+                break;
+            }
+            // Into frame i+1, rotated by theta_{i+1} + w'(L).
+            let (sn, c) = (q[i + 1] + slope).sincos();
+            for k in 0..n {
+                let (t0, t1) = (jo0[k], jo1[k]);
+                jo0[k] = c * t0 + sn * t1;
+                jo1[k] = c * t1 - sn * t0;
+            }
+            for j in 0..mu {
+                a[off + j] = a[off + j] + dphi_l[j];
+            }
+            a[i + 1] += one;
+            (al0, al1) = (c * at0 + sn * at1, c * at1 - sn * at0);
+        }
+    }
+}
+
+/// `d' S d` of a row-major `S` (zero when `S` is empty: no stiffening).
+fn quadratic<T: Real>(s: &[f64], d: &[T]) -> T {
+    let mu = d.len();
+    if s.is_empty() {
+        return T::from_f64(0.0);
+    }
+    (0..mu)
+        .map(|j| dot_c(&s[j * mu..(j + 1) * mu], d) * d[j])
+        .sum()
+}
+
+/// Panels of the 10-point Gauss-Legendre rule over a link of `mu` modes: one for a rigid link
+/// (its integrands are polynomials of degree 2), else `max(mu, 2)`: measured against 10
+/// panels on the papers' arms with 2 and 4 modes, every modal coordinate at 0.08, B agrees to
+/// 5e-14 and h to 2e-12 relative (one panel fewer: 1e-5 on h with 4 modes; the curvature's
+/// force, a product of four mode derivatives, needs the most).
+fn panels(mu: usize) -> usize {
+    match mu {
+        0 => 1,
+        _ => mu.max(2),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::arm::{Arm, Body, LinkParams, ModeShapes, Workspace};
+    use crate::config::ArmConfig;
+
+    /// Without foreshortening, the quadrature is the closed form's model: the papers' arms, a
+    /// three-link arm and gravity, B, h and the tip's kinematics to 1e-12.
+    #[test]
+    fn without_foreshortening_the_quadrature_is_the_closed_form() {
+        let mut arms: Vec<_> = ArmConfig::presets().iter().map(|c| c.params()).collect();
+        let mut three = arms[0].clone();
+        three.links.push(LinkParams {
+            length: 0.3,
+            mass_per_length: 0.4,
+            ei: 1.5,
+            modes: 3,
+            shapes: ModeShapes::ClampedFree,
+            damping_factor: 0.0,
+            geometric_stiffening: false,
+        });
+        three.hubs.push(Body {
+            mass: 0.2,
+            inertia: 0.003,
+        });
+        three.links[1].modes = 0;
+        three.gravity = [2.0, -9.0];
+        arms.push(three);
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut random = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for p in &arms {
+            let closed = Arm::new(p).unwrap();
+            let quad = closed.with_quadrature();
+            let n = closed.ndof();
+            for _ in 0..20 {
+                let q: Vec<f64> = (0..n).map(|_| random() * 0.4).collect();
+                let qd: Vec<f64> = (0..n).map(|_| random() * 2.0).collect();
+                let (mut a, mut b) = (Workspace::new(&closed), Workspace::new(&quad));
+                closed.mass_and_bias(&q, &qd, &mut a);
+                quad.mass_and_bias(&q, &qd, &mut b);
+                let scale = a.b.abs().max();
+                assert!(
+                    (&a.b - &b.b).abs().max() < 1e-12 * scale,
+                    "B\n{}\n{}",
+                    a.b,
+                    b.b
+                );
+                let scale = a.h.abs().max();
+                assert!(
+                    (&a.h - &b.h).abs().max() < 1e-12 * scale,
+                    "h\n{}\n{}",
+                    a.h,
+                    b.h
+                );
+                let (ta, tb) = (&a.tip, &b.tip);
+                for (x, y) in [
+                    (ta.a0, tb.a0),
+                    (ta.a1, tb.a1),
+                    (ta.slope, tb.slope),
+                    (ta.g.0, tb.g.0),
+                    (ta.g.1, tb.g.1),
+                ] {
+                    assert!((x - y).abs() < 1e-12 * (1.0 + x.abs()), "{x} {y}");
+                }
+                assert!((&ta.j0 - &tb.j0).abs().max() < 1e-12);
+                assert!((&ta.j1 - &tb.j1).abs().max() < 1e-12);
+            }
+        }
+    }
+}

@@ -293,15 +293,8 @@ mod tests {
     use fmu_plant::config::ArmConfig;
 
     fn khorrami() -> (ArmParams, ArmParams) {
-        let plant = ArmConfig::presets()
-            .into_iter()
-            .find(|c| c.model_identifier == "KhorramiZhengArm")
-            .unwrap()
-            .params();
-        let mut nominal = plant.clone();
-        for l in &mut nominal.links {
-            l.modes = 0;
-        }
+        let plant = ArmConfig::preset("KhorramiZhengArm").unwrap().params();
+        let nominal = plant.rigid();
         (plant, nominal)
     }
 

@@ -12,11 +12,22 @@ pub enum Interface {
     CoSimulation,
 }
 
-/// States of both state machines. `doStep` is synchronous, so the CS states `StepInProgress`
-/// and `StepCanceled` never occur; a panic or a model failure leads to `Error`, from which
-/// only get (for diagnostics), reset and free lead on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Mode {
+/// Declares [`Mode`] and `ANY`, every mode, from one list (so that the two cannot drift apart).
+macro_rules! modes {
+    ($($(#[$doc:meta])* $m:ident,)*) => {
+        /// States of both state machines. `doStep` is synchronous, so the CS states
+        /// `StepInProgress` and `StepCanceled` never occur; a panic or a model failure leads to
+        /// `Error`, from which only get (for diagnostics), reset and free lead on.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum Mode {
+            $($(#[$doc])* $m,)*
+        }
+
+        const ANY: &[Mode] = &[$(Mode::$m,)*];
+    };
+}
+
+modes! {
     Instantiated,
     InitializationMode,
     /// Co-Simulation.
@@ -57,17 +68,6 @@ pub enum Call {
 }
 
 use Mode::*;
-
-const ANY: &[Mode] = &[
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    EventMode,
-    ContinuousTimeMode,
-    Terminated,
-    Error,
-];
 
 /// Co-Simulation: the states each call is allowed in.
 fn co_simulation(call: Call) -> &'static [Mode] {

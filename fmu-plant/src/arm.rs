@@ -67,6 +67,16 @@ pub struct ArmParams {
     pub gravity: [f64; 2],
 }
 
+impl ArmParams {
+    /// The same arm with every link rigid: the O(1) model of a model-based controller's
+    /// nominal arm (Khorrami & Zheng's inner loop and outer-loop design).
+    pub fn rigid(&self) -> ArmParams {
+        let mut p = self.clone();
+        p.links.iter_mut().for_each(|l| l.modes = 0);
+        p
+    }
+}
+
 /// One link with its precomputed modal data.
 #[derive(Clone, Debug)]
 pub struct Link {

@@ -257,6 +257,14 @@ impl ArmConfig {
             .collect()
     }
 
+    /// The shipped preset of this model identifier (`DeLucaSicilianoArm`,
+    /// `KhorramiZhengArm`), `None` for any other.
+    pub fn preset(model_identifier: &str) -> Option<ArmConfig> {
+        Self::presets()
+            .into_iter()
+            .find(|c| c.model_identifier == model_identifier)
+    }
+
     /// The arm with the configuration's own values.
     pub fn params(&self) -> ArmParams {
         ArmParams {

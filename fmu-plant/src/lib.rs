@@ -27,3 +27,15 @@ mod shape;
 pub mod stops;
 
 pub use fmu::{model_description, PlantFmu};
+
+/// Deterministic pseudo-random numbers in [-0.5, 0.5) for the unit tests (xorshift64: no
+/// dependency for a test).
+#[cfg(test)]
+pub(crate) fn test_random(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}

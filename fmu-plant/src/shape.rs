@@ -195,10 +195,7 @@ mod tests {
         let mut arms = Vec::new();
         for config in ArmConfig::presets() {
             let p = config.params();
-            let mut rigid = p.clone();
-            for l in &mut rigid.links {
-                l.modes = 0;
-            }
+            let rigid = p.rigid();
             let mut other = p.clone();
             other.gravity = [0.3, -9.81];
             for l in &mut other.links {
@@ -216,13 +213,7 @@ mod tests {
             }
             arms.extend([p, rigid, other]);
         }
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut random = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut random = crate::test_random(0x2545_f491_4f6c_dd1d);
         let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         for p in &arms {
             let fixed = Arm::new(p).expect("arm");

@@ -10,10 +10,7 @@ use fmu_plant::PlantFmu;
 use model_description::{Causality, ModelDescription};
 
 fn arm(name: &str) -> ArmConfig {
-    ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == name)
-        .unwrap()
+    ArmConfig::preset(name).unwrap()
 }
 
 /// An instance with its values at a perturbed state, initialised; `extras` sets parameters

@@ -3,44 +3,17 @@
 //! root bending moment under gravity are the cantilever's of beam theory.
 
 use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
-use fmu_plant::config::ArmConfig;
 use nalgebra::DVector;
 
 mod common;
+use common::{preset, stiffened};
 
 const G: f64 = 9.81;
-
-fn preset(name: &str) -> ArmParams {
-    ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == name)
-        .unwrap()
-        .params()
-}
 
 /// A three-link arm mixing rigid and flexible links of both mode-shape kinds, with masses at
 /// every joint and at the tip (each mass gravity acts on).
 fn mixed() -> ArmParams {
-    let link = |modes, shapes| LinkParams {
-        length: 0.4,
-        mass_per_length: 0.3,
-        ei: 2.0,
-        modes,
-        shapes,
-        damping_factor: 0.0,
-        geometric_stiffening: false,
-    };
-    let body = |mass, inertia| Body { mass, inertia };
-    ArmParams {
-        links: vec![
-            link(2, ModeShapes::ClampedMass),
-            link(0, ModeShapes::ClampedFree),
-            link(3, ModeShapes::ClampedFree),
-        ],
-        hubs: vec![body(0.2, 0.05), body(0.3, 0.01), body(0.1, 0.002)],
-        payload: body(0.05, 1e-4),
-        gravity: [0.0, 0.0],
-    }
+    common::mixed([(0.2, 0.05), (0.3, 0.01), (0.1, 0.002)])
 }
 
 /// `p` in a gravity field `g` (base frame), without damping.
@@ -68,13 +41,8 @@ fn arms() -> Vec<ArmParams> {
         mixed(),
     ]
     .map(|p| with_gravity(p, TILTED));
-    let stiffened = plain[..2].iter().cloned().map(|mut p| {
-        p.links
-            .iter_mut()
-            .for_each(|l| l.geometric_stiffening = true);
-        p
-    });
-    plain.iter().cloned().chain(stiffened).collect()
+    let stiff = plain[..2].iter().cloned().map(stiffened);
+    plain.iter().cloned().chain(stiff).collect()
 }
 
 /// A configuration with joint angles of order 1 and small modal coordinates.

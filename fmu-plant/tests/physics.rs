@@ -1,19 +1,11 @@
 //! Physics checks of the arm model: properties any correct Lagrangian model has, and
 //! comparisons with formulas derived independently of `arm.rs`.
 
-use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
-use fmu_plant::config::ArmConfig;
+use fmu_plant::arm::{Arm, ArmParams, Workspace};
 use nalgebra::{DMatrix, DVector};
 
 mod common;
-
-fn preset(name: &str) -> ArmParams {
-    ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == name)
-        .unwrap()
-        .params()
-}
+use common::{preset, stiffened};
 
 fn undamped(mut p: ArmParams) -> ArmParams {
     for l in &mut p.links {
@@ -24,50 +16,7 @@ fn undamped(mut p: ArmParams) -> ArmParams {
 
 /// A three-link arm mixing rigid and flexible links of both mode-shape kinds.
 fn mixed() -> ArmParams {
-    let link = |modes, shapes| LinkParams {
-        length: 0.4,
-        mass_per_length: 0.3,
-        ei: 2.0,
-        modes,
-        shapes,
-        damping_factor: 0.0,
-        geometric_stiffening: false,
-    };
-    ArmParams {
-        links: vec![
-            link(2, ModeShapes::ClampedMass),
-            link(0, ModeShapes::ClampedFree),
-            link(3, ModeShapes::ClampedFree),
-        ],
-        hubs: vec![
-            Body {
-                mass: 0.0,
-                inertia: 0.05,
-            },
-            Body {
-                mass: 0.5,
-                inertia: 0.01,
-            },
-            Body {
-                mass: 0.2,
-                inertia: 0.003,
-            },
-        ],
-        payload: Body {
-            mass: 0.05,
-            inertia: 1e-4,
-        },
-        gravity: [0.0, 0.0],
-    }
-}
-
-/// `p` with geometric stiffening on every flexible link (the second-order model,
-/// docs/model-notes.md).
-fn stiffened(mut p: ArmParams) -> ArmParams {
-    for l in &mut p.links {
-        l.geometric_stiffening = true;
-    }
-    p
+    common::mixed([(0.0, 0.05), (0.5, 0.01), (0.2, 0.003)])
 }
 
 /// The arms every property is checked on: both papers' and the mixed one, each without and
@@ -258,10 +207,7 @@ fn rigid_flexible_inertia_matches_khorrami_appendix() {
 /// hub inertias, hub mass and payload at the joints/tip.
 #[test]
 fn rigid_limit_is_the_textbook_two_link_arm() {
-    let mut p = preset("DeLucaSicilianoArm");
-    for l in &mut p.links {
-        l.modes = 0;
-    }
+    let p = preset("DeLucaSicilianoArm").rigid();
     let arm = Arm::new(&p).unwrap();
     let mut ws = Workspace::new(&arm);
     let (l1, l2) = (p.links[0].length, p.links[1].length);

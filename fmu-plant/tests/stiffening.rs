@@ -109,11 +109,7 @@ fn the_first_frequency_follows_southwell_with_stiffening_and_softens_without() {
 /// The forearm of Khorrami & Zheng's arm (its length, density, EI, modes and payload) spun on
 /// a heavy hub.
 fn forearm(stiffening: bool) -> Arm {
-    let p = ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == "KhorramiZhengArm")
-        .unwrap()
-        .params();
+    let p = ArmConfig::preset("KhorramiZhengArm").unwrap().params();
     spinning(p.links[1].clone(), p.payload, stiffening)
 }
 
@@ -171,11 +167,7 @@ fn the_khorrami_forearm_spun_at_10_rad_per_s_stays_bounded_only_with_stiffening(
 #[test]
 fn it_is_off_by_default_and_of_second_order_in_the_deflection() {
     for name in ["DeLucaSicilianoArm", "KhorramiZhengArm"] {
-        let p = ArmConfig::presets()
-            .into_iter()
-            .find(|c| c.model_identifier == name)
-            .unwrap()
-            .params();
+        let p = ArmConfig::preset(name).unwrap().params();
         assert!(
             p.links.iter().all(|l| !l.geometric_stiffening),
             "off by default"

@@ -8,11 +8,7 @@ use nalgebra::DVector;
 use ode::{Method, Scratch, Solver};
 
 fn deluca() -> ArmParams {
-    ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == "DeLucaSicilianoArm")
-        .unwrap()
-        .params()
+    ArmConfig::preset("DeLucaSicilianoArm").unwrap().params()
 }
 
 /// One rigid link about a vertical axis: inertia J = rho L^3 / 3 + hub + payload at L.

@@ -110,10 +110,7 @@ pub fn drawn_lines(
 }
 
 pub fn run(o: &Options) -> Result<(), String> {
-    let config = ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == o.arm)
-        .ok_or_else(|| format!("unknown arm '{}'", o.arm))?;
+    let config = ArmConfig::preset(&o.arm).ok_or_else(|| format!("unknown arm '{}'", o.arm))?;
     let arm = Arm::new(&config.params())?;
     let table = Table::read(&o.csv)?;
     if !(o.fps > 0.0 && o.speed > 0.0 && o.size >= 64) {
@@ -124,16 +121,7 @@ pub fn run(o: &Options) -> Result<(), String> {
     let reach: f64 = config.links.iter().map(|l| l.length).sum();
     let true_lines = drawn_lines(&arm, &table, &o.prefix, 1.0)?;
     // The largest distance of the deformed tip from the rigid line's end.
-    let rigid = drawn_lines(
-        &Arm::new(&{
-            let mut p = config.params();
-            p.links.iter_mut().for_each(|l| l.modes = 0);
-            p
-        })?,
-        &table,
-        &o.prefix,
-        1.0,
-    )?;
+    let rigid = drawn_lines(&Arm::new(&config.params().rigid())?, &table, &o.prefix, 1.0)?;
     let largest = true_lines
         .iter()
         .zip(&rigid)
@@ -255,14 +243,7 @@ mod tests {
         let csv = dir.path().join("r.csv");
         r.write_csv(&csv).unwrap();
         let table = Table::read(&csv).unwrap();
-        let arm = Arm::new(
-            &ArmConfig::presets()
-                .into_iter()
-                .find(|c| c.model_identifier == "DeLucaSicilianoArm")
-                .unwrap()
-                .params(),
-        )
-        .unwrap();
+        let arm = Arm::new(&ArmConfig::preset("DeLucaSicilianoArm").unwrap().params()).unwrap();
         let lines = drawn_lines(&arm, &table, "arm.", 1.0).unwrap();
         let (cx, cy) = (
             table.column("arm.link[2].tip.x").unwrap(),

@@ -124,15 +124,10 @@ pub struct Solution {
 
 /// Linearises and designs for `o`.
 pub fn solve(o: &Options) -> Result<Solution, String> {
-    let plant = ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == o.arm)
+    let plant = ArmConfig::preset(&o.arm)
         .ok_or_else(|| format!("unknown arm '{}'", o.arm))?
         .params();
-    let mut nominal = plant.clone();
-    for l in &mut nominal.links {
-        l.modes = 0;
-    }
+    let nominal = plant.rigid();
     let nj = plant.links.len();
     if o.theta_final_deg.len() != nj {
         return Err(format!("--theta-final-deg needs {nj} entries"));

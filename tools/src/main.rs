@@ -486,16 +486,13 @@ fn modes(arm: &str, config: Option<PathBuf>) -> Result<(), String> {
                 .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
             ArmConfig::from_json(&text).map_err(|e| format!("{}: {e}", path.display()))?
         }
-        None => ArmConfig::presets()
-            .into_iter()
-            .find(|c| c.model_identifier == arm)
-            .ok_or_else(|| {
-                let names: Vec<_> = ArmConfig::presets()
-                    .into_iter()
-                    .map(|c| c.model_identifier)
-                    .collect();
-                format!("unknown arm '{arm}'; shipped arms: {}", names.join(", "))
-            })?,
+        None => ArmConfig::preset(arm).ok_or_else(|| {
+            let names: Vec<_> = ArmConfig::presets()
+                .into_iter()
+                .map(|c| c.model_identifier)
+                .collect();
+            format!("unknown arm '{arm}'; shipped arms: {}", names.join(", "))
+        })?,
     };
     let model = Arm::new(&config.params())?;
     println!(

@@ -249,9 +249,7 @@ fn pole_near(poles: &[(f64, f64)], omega: f64) -> Option<(f64, f64)> {
 fn damping_check(outer: &Path, opts: &RunOptions) -> Result<String, String> {
     let solution = design::solve(&design::Options::default())?;
     // The first natural frequency of the forearm (clamped at its base).
-    let plant = fmu_plant::config::ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == "KhorramiZhengArm")
+    let plant = fmu_plant::config::ArmConfig::preset("KhorramiZhengArm")
         .ok_or("the Khorrami arm is shipped")?;
     let arm = fmu_plant::arm::Arm::new(&plant.params())?;
     let f1 = arm

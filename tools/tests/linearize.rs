@@ -234,15 +234,8 @@ fn the_khorrami_loop_linearised_through_its_connections_is_the_designs() {
         .linearize(&run, 0.0, (Some(&inputs), Some(&outputs)), false)
         .unwrap();
 
-    let plant = ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == "KhorramiZhengArm")
-        .unwrap()
-        .params();
-    let mut nominal = plant.clone();
-    for l in &mut nominal.links {
-        l.modes = 0;
-    }
+    let plant = ArmConfig::preset("KhorramiZhengArm").unwrap().params();
+    let nominal = plant.rigid();
     let design = linearise(
         &plant,
         &nominal,

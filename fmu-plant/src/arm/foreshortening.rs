@@ -429,12 +429,15 @@ mod tests {
         three.links[1].modes = 0;
         three.gravity = [2.0, -9.0];
         arms.push(three);
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut random = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        let mut random = crate::test_random(0x9e37_79b9_7f4a_7c15);
+        // The largest difference relative to the largest entry.
+        let off = |a: &[f64], b: &[f64]| {
+            let scale = a.iter().fold(1e-300_f64, |m, x| m.max(x.abs()));
+            let d = a
+                .iter()
+                .zip(b)
+                .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+            d / scale
         };
         for p in &arms {
             let closed = Arm::new(p).unwrap();
@@ -446,32 +449,18 @@ mod tests {
                 let (mut a, mut b) = (Workspace::new(&closed), Workspace::new(&quad));
                 closed.mass_and_bias(&q, &qd, &mut a);
                 quad.mass_and_bias(&q, &qd, &mut b);
-                let scale = a.b.abs().max();
-                assert!(
-                    (&a.b - &b.b).abs().max() < 1e-12 * scale,
-                    "B\n{}\n{}",
-                    a.b,
-                    b.b
-                );
-                let scale = a.h.abs().max();
-                assert!(
-                    (&a.h - &b.h).abs().max() < 1e-12 * scale,
-                    "h\n{}\n{}",
-                    a.h,
-                    b.h
-                );
                 let (ta, tb) = (&a.tip, &b.tip);
-                for (x, y) in [
-                    (ta.a0, tb.a0),
-                    (ta.a1, tb.a1),
-                    (ta.slope, tb.slope),
-                    (ta.g.0, tb.g.0),
-                    (ta.g.1, tb.g.1),
+                let scalars =
+                    |t: &super::super::TipJacobian<f64>| [t.a0, t.a1, t.slope, t.g.0, t.g.1];
+                for (what, x, y) in [
+                    ("B", a.b.as_slice(), b.b.as_slice()),
+                    ("h", a.h.as_slice(), b.h.as_slice()),
+                    ("tip j0", ta.j0.as_slice(), tb.j0.as_slice()),
+                    ("tip j1", ta.j1.as_slice(), tb.j1.as_slice()),
+                    ("tip", &scalars(ta)[..], &scalars(tb)[..]),
                 ] {
-                    assert!((x - y).abs() < 1e-12 * (1.0 + x.abs()), "{x} {y}");
+                    assert!(off(x, y) < 1e-12, "{what}: {x:?}\n{y:?}");
                 }
-                assert!((&ta.j0 - &tb.j0).abs().max() < 1e-12);
-                assert!((&ta.j1 - &tb.j1).abs().max() < 1e-12);
             }
         }
     }

@@ -1,6 +1,7 @@
 //! What several of the arm's physics tests share.
 
-use fmu_plant::arm::{Arm, ArmRhs, Workspace};
+use fmu_plant::arm::{Arm, ArmParams, ArmRhs, Body, LinkParams, ModeShapes, Workspace};
+use fmu_plant::config::ArmConfig;
 use nalgebra::DVector;
 use ode::{integrate, Method, Solver};
 
@@ -30,5 +31,44 @@ pub fn free_motion(
     for k in 0..steps {
         integrate(&mut f, y, k as f64 * dt, dt, &solver).unwrap();
         each(y);
+    }
+}
+
+/// A shipped preset's arm.
+pub fn preset(name: &str) -> ArmParams {
+    ArmConfig::preset(name).unwrap().params()
+}
+
+/// `p` with geometric stiffening on every flexible link (the second-order model,
+/// docs/model-notes.md).
+pub fn stiffened(mut p: ArmParams) -> ArmParams {
+    for l in &mut p.links {
+        l.geometric_stiffening = true;
+    }
+    p
+}
+
+/// A three-link arm mixing rigid and flexible links of both mode-shape kinds, with the hubs
+/// `(mass, inertia)` at its joints and a small payload, no damping and no gravity.
+pub fn mixed(hubs: [(f64, f64); 3]) -> ArmParams {
+    let link = |modes, shapes| LinkParams {
+        length: 0.4,
+        mass_per_length: 0.3,
+        ei: 2.0,
+        modes,
+        shapes,
+        damping_factor: 0.0,
+        geometric_stiffening: false,
+    };
+    let body = |(mass, inertia)| Body { mass, inertia };
+    ArmParams {
+        links: vec![
+            link(2, ModeShapes::ClampedMass),
+            link(0, ModeShapes::ClampedFree),
+            link(3, ModeShapes::ClampedFree),
+        ],
+        hubs: hubs.map(body).to_vec(),
+        payload: body((0.05, 1e-4)),
+        gravity: [0.0, 0.0],
     }
 }

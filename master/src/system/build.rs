@@ -7,7 +7,7 @@ use super::{Component, Coupling, Link, System};
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
 use crate::ssd::{Origin, SystemDescription};
-use model_description::read::ModelInfo;
+use model_description::read::{ModelInfo, Variable};
 use model_description::{BaseType, Causality};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, HashSet};
@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 /// The SSP connector type of a variable (`Real`, `Integer`, `Boolean`, `String`,
 /// `Enumeration`), as `ssc:` elements name them; FMI 3.0's types by their FMI 2.0 names.
-fn ssp_type(v: &model_description::read::Variable) -> String {
+fn ssp_type(v: &Variable) -> String {
     match (v.type_name.as_str(), v.base_type) {
         ("Enumeration", _) => "Enumeration".into(),
         (_, Some(t)) => t.fmi2_name().into(),
@@ -121,8 +121,8 @@ struct Ends<'a> {
     what: String,
     src: usize,
     dst: usize,
-    src_var: &'a model_description::read::Variable,
-    dst_var: &'a model_description::read::Variable,
+    src_var: &'a Variable,
+    dst_var: &'a Variable,
 }
 
 fn resolve<'a>(
@@ -134,28 +134,20 @@ fn resolve<'a>(
         "connection {}.{} -> {}.{}",
         conn.start_element, conn.start_connector, conn.end_element, conn.end_connector
     );
-    let src = *index
-        .get(conn.start_element.as_str())
-        .ok_or(format!("{what}: no component '{}'", conn.start_element))?;
-    let dst = *index
-        .get(conn.end_element.as_str())
-        .ok_or(format!("{what}: no component '{}'", conn.end_element))?;
-    let src_var = components[src]
-        .fmu
-        .info
-        .variable(&conn.start_connector)
-        .ok_or(format!(
-            "{what}: {} has no variable '{}'",
-            conn.start_element, conn.start_connector
-        ))?;
-    let dst_var = components[dst]
-        .fmu
-        .info
-        .variable(&conn.end_connector)
-        .ok_or(format!(
-            "{what}: {} has no variable '{}'",
-            conn.end_element, conn.end_connector
-        ))?;
+    // One end: its component's index and the variable it names.
+    let end = |element: &str, connector: &str| -> Result<(usize, &'a Variable)> {
+        let k = *index
+            .get(element)
+            .ok_or(format!("{what}: no component '{element}'"))?;
+        let var = components[k]
+            .fmu
+            .info
+            .variable(connector)
+            .ok_or(format!("{what}: {element} has no variable '{connector}'"))?;
+        Ok((k, var))
+    };
+    let (src, src_var) = end(&conn.start_element, &conn.start_connector)?;
+    let (dst, dst_var) = end(&conn.end_element, &conn.end_connector)?;
     if !matches!(
         src_var.causality,
         Causality::Output | Causality::CalculatedParameter | Causality::Parameter

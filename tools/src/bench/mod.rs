@@ -66,11 +66,7 @@ fn fmt(t: Timing, per: f64, unit: &str, scale: f64) -> String {
 }
 
 fn preset(name: &str) -> ArmParams {
-    ArmConfig::presets()
-        .into_iter()
-        .find(|c| c.model_identifier == name)
-        .expect("shipped")
-        .params()
+    ArmConfig::preset(name).expect("shipped").params()
 }
 
 /// The De Luca loop of Eq. 41 with inversion feedback (Eq. 40 gains), written as one Rust

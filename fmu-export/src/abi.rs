@@ -98,6 +98,53 @@ fn check_scalars(n_vr: usize, n_values: usize) -> Outcome {
     }
 }
 
+/// A get call's arrays: `vr` (`n` references, `n_values` values: [`check_scalars`]) and
+/// `out` as slices, then `f` on them.
+///
+/// # Safety
+/// As [`call`]; `vr` and `out` point to `n` elements when not NULL.
+unsafe fn on_gets<M: FmuModel, T>(
+    c: Handle,
+    v: FmiVersion,
+    func: &str,
+    (vr, n, n_values): (*const u32, usize, usize),
+    out: *mut T,
+    f: impl FnOnce(&mut Instance<M>, &[u32], &mut [T]) -> Outcome,
+) -> u32 {
+    // SAFETY: the contract of this function.
+    unsafe {
+        call::<M>(c, v, func, |i| {
+            check_scalars(n, n_values)?;
+            let (vrs, out) = (slice(vr, n, "vr[]")?, slice_mut(out, n, "value[]")?);
+            f(i, vrs, out)
+        })
+    }
+}
+
+/// A set call's arrays as slices, like [`on_gets`], the references checked not to name the
+/// independent variable, then `f` on them.
+///
+/// # Safety
+/// As [`call`]; `vr` and `value` point to `n` elements when not NULL.
+unsafe fn on_sets<M: FmuModel, T>(
+    c: Handle,
+    v: FmiVersion,
+    func: &str,
+    (vr, n, n_values): (*const u32, usize, usize),
+    value: *const T,
+    f: impl FnOnce(&mut Instance<M>, &[u32], &[T]) -> Outcome,
+) -> u32 {
+    // SAFETY: the contract of this function.
+    unsafe {
+        call::<M>(c, v, func, |i| {
+            check_scalars(n, n_values)?;
+            let (vrs, vals) = (slice(vr, n, "vr[]")?, slice(value, n, "value[]")?);
+            i.check_not_time(vrs)?;
+            f(i, vrs, vals)
+        })
+    }
+}
+
 /// `fmi2GetReal`, `fmi3GetFloat64`.
 ///
 /// # Safety
@@ -113,9 +160,7 @@ pub unsafe fn get_reals<M: FmuModel>(
 ) -> u32 {
     // SAFETY: the contract of this function.
     unsafe {
-        call::<M>(c, v, func, |i| {
-            check_scalars(n, n_values)?;
-            let (vrs, out) = (slice(vr, n, "vr[]")?, slice_mut(out, n, "value[]")?);
+        on_gets::<M, _>(c, v, func, (vr, n, n_values), out, |i, vrs, out| {
             i.get_reals(vrs, out)
         })
     }
@@ -184,9 +229,7 @@ pub unsafe fn get_values<M: FmuModel, T>(
 ) -> u32 {
     // SAFETY: the contract of this function.
     unsafe {
-        call::<M>(c, v, func, |i| {
-            check_scalars(n, n_values)?;
-            let (vrs, out) = (slice(vr, n, "vr[]")?, slice_mut(out, n, "value[]")?);
+        on_gets::<M, _>(c, v, func, (vr, n, n_values), out, |i, vrs, out| {
             let values = i.get(vrs, want)?;
             for (o, vr) in out.iter_mut().zip(vrs) {
                 if let Some(x) = values.slot(*vr).and_then(convert) {
@@ -213,10 +256,7 @@ pub unsafe fn set_reals<M: FmuModel>(
 ) -> u32 {
     // SAFETY: the contract of this function.
     unsafe {
-        call::<M>(c, v, func, |i| {
-            check_scalars(n, n_values)?;
-            let (vrs, vals) = (slice(vr, n, "vr[]")?, slice(value, n, "value[]")?);
-            i.check_not_time(vrs)?;
+        on_sets::<M, _>(c, v, func, (vr, n, n_values), value, |i, vrs, vals| {
             i.set_reals(vrs, vals)
         })
     }
@@ -239,10 +279,7 @@ pub unsafe fn set_values<M: FmuModel, T: Copy>(
 ) -> u32 {
     // SAFETY: the contract of this function.
     unsafe {
-        call::<M>(c, v, func, |i| {
-            check_scalars(n, n_values)?;
-            let (vrs, vals) = (slice(vr, n, "vr[]")?, slice(value, n, "value[]")?);
-            i.check_not_time(vrs)?;
+        on_sets::<M, _>(c, v, func, (vr, n, n_values), value, |i, vrs, vals| {
             i.set(vrs, |k| convert(vals[k]))
         })
     }

@@ -464,4 +464,63 @@ mod tests {
             }
         }
     }
+
+    /// The tip's acceleration the accelerometer output reads (Jacobian and velocity products
+    /// of the foreshortened kinematics) is the second time derivative of the tip's position
+    /// (`Arm::each_tip`, an independent route) along `q(t) = q + q' t + q'' t^2 / 2`.
+    #[test]
+    fn the_tip_acceleration_is_the_second_derivative_of_the_tip_position() {
+        let mut random = crate::test_random(0x51f1_5eed);
+        for cfg in ArmConfig::presets() {
+            let mut p = cfg.params();
+            p.links
+                .iter_mut()
+                .for_each(|l| l.geometric_stiffening = true);
+            let arm = Arm::new(&p).unwrap();
+            let n = arm.ndof();
+            for _ in 0..10 {
+                let y: Vec<f64> = (0..2 * n)
+                    .map(|k| random() * if k < arm.joints() || k >= n { 2.0 } else { 0.2 })
+                    .collect();
+                let (q, qd) = (&y[..n], &y[n..]);
+                let mut ws = Workspace::new(&arm);
+                let mut dy = vec![0.0; 2 * n];
+                arm.first_order(&y, &[0.3, -0.1], &[], &mut ws, &mut dy)
+                    .unwrap();
+                let qdd = &dy[n..];
+                let (at, an) = arm.tip_acceleration_of(qdd, &ws);
+                let tip = |t: f64| {
+                    let qt: Vec<f64> = (0..n)
+                        .map(|k| q[k] + qd[k] * t + 0.5 * qdd[k] * t * t)
+                        .collect();
+                    let mut last = (0.0, 0.0);
+                    arm.each_tip(&qt, &qt, |_, xy, _| last = xy);
+                    last
+                };
+                let e = 3e-5; // the difference's error ~ e^2 (1e-4 leaves 2.5e-5 relative)
+                let (p0, pp, pm) = (tip(0.0), tip(e), tip(-e));
+                let ax = (pp.0 - 2.0 * p0.0 + pm.0) / (e * e);
+                let ay = (pp.1 - 2.0 * p0.1 + pm.1) / (e * e);
+                // Into the tip's frame: every joint angle and every link's tip slope.
+                let angle: f64 = (0..arm.joints()).map(|k| q[k]).sum::<f64>()
+                    + arm
+                        .links
+                        .iter()
+                        .filter_map(|l| {
+                            let md = l.modes.as_ref()?;
+                            let d = &q[l.offset..l.offset + l.mode_count()];
+                            Some(md.tip_slope.iter().zip(d).map(|(a, b)| a * b).sum::<f64>())
+                        })
+                        .sum::<f64>();
+                let (s, c) = angle.sin_cos();
+                let (ft, fnorm) = (c * ax + s * ay, c * ay - s * ax);
+                let scale = 1.0 + at.abs().max(an.abs());
+                assert!(
+                    (ft - at).abs() < 1e-5 * scale && (fnorm - an).abs() < 1e-5 * scale,
+                    "{}: ({at}, {an}) against ({ft}, {fnorm})",
+                    cfg.model_identifier
+                );
+            }
+        }
+    }
 }

@@ -4,14 +4,10 @@
  * (event indicator h) its velocity is reversed and scaled by e; once a rebound is slower than
  * v_min it rests. Co-Simulation integrates the same motion exactly (the flight between impacts
  * is a parabola), so that both interfaces can be checked against the analytic solution.
- * Used by tests/python/test_events.py. Declares its own types: no FMI headers needed. */
+ * Used by tests/python/test_events.py. Its types and the calls it shares with Stair are in
+ * ../event_fmu.h and ../event_fmu_calls.h: no FMI headers needed. */
+#include "../event_fmu.h"
 #include <float.h>
-#include <math.h>
-#include <stdbool.h>
-#include <stddef.h>
-#include <stdint.h>
-#include <stdlib.h>
-#include <string.h>
 
 #define TOKEN "{bouncing-ball-0000-4000-8000-000000000001}"
 /* Value references: the same in both versions; FMI 3.0's time is TIME. */
@@ -113,20 +109,7 @@ static int set_reals(Ball *b, const uint32_t vr[], size_t n, const double v[]) {
 
 /* ---- FMI 2.0 ---------------------------------------------------------------------------- */
 
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *alloc, *free, *step;
-    void *env;
-} Callbacks2;
 
-typedef struct {
-    int newDiscreteStatesNeeded, terminateSimulation, nominalsOfContinuousStatesChanged,
-        valuesOfContinuousStatesChanged, nextEventTimeDefined;
-    double nextEventTime;
-} EventInfo2;
-
-const char *fmi2GetTypesPlatform(void) { return "default"; }
-const char *fmi2GetVersion(void) { return "2.0"; }
 void *fmi2Instantiate(const char *name, int type, const char *guid, const char *res,
                       const Callbacks2 *cb, int visible, int logging) {
     (void)res; (void)visible; (void)logging;
@@ -139,26 +122,17 @@ void *fmi2Instantiate(const char *name, int type, const char *guid, const char *
     }
     return b;
 }
-void fmi2FreeInstance(void *c) { free(c); }
-int fmi2SetDebugLogging(void *c, int on, size_t n, const char *const cats[]) {
-    (void)c; (void)on; (void)n; (void)cats;
-    return 0;
-}
 int fmi2SetupExperiment(void *c, int td, double tol, double t0, int sd, double t1) {
     (void)td; (void)tol; (void)sd; (void)t1;
     ((Ball *)c)->r[TIME] = t0;
     return 0;
 }
-int fmi2EnterInitializationMode(void *c) { (void)c; return 0; }
 int fmi2ExitInitializationMode(void *c) { derivatives(c); return 0; }
-int fmi2Terminate(void *c) { (void)c; return 0; }
 int fmi2Reset(void *c) { start_values(c); derivatives(c); return 0; }
 int fmi2GetReal(void *c, const uint32_t vr[], size_t n, double v[]) { return get_reals(c, vr, n, v); }
 int fmi2SetReal(void *c, const uint32_t vr[], size_t n, const double v[]) { return set_reals(c, vr, n, v); }
 int fmi2GetInteger(void *c, const uint32_t vr[], size_t n, int v[]) { (void)vr; (void)v; return n ? fail(c, "no Integer variables") : 0; }
 int fmi2SetInteger(void *c, const uint32_t vr[], size_t n, const int v[]) { (void)vr; (void)v; return n ? fail(c, "no Integer variables") : 0; }
-int fmi2GetBoolean(void *c, const uint32_t vr[], size_t n, int v[]) { (void)vr; (void)v; return n ? fail(c, "no Boolean variables") : 0; }
-int fmi2SetBoolean(void *c, const uint32_t vr[], size_t n, const int v[]) { (void)vr; (void)v; return n ? fail(c, "no Boolean variables") : 0; }
 int fmi2DoStep(void *c, double t, double h, int noSet) {
     (void)t; (void)noSet;
     advance(c, h);
@@ -166,7 +140,6 @@ int fmi2DoStep(void *c, double t, double h, int noSet) {
 }
 int fmi2GetBooleanStatus(void *c, int kind, int *v) { (void)c; (void)kind; *v = 0; return 0; }
 int fmi2GetRealStatus(void *c, int kind, double *v) { (void)kind; *v = ((Ball *)c)->r[TIME]; return 0; }
-int fmi2EnterEventMode(void *c) { (void)c; return 0; }
 int fmi2NewDiscreteStates(void *c, EventInfo2 *info) {
     Ball *b = c;
     memset(info, 0, sizeof *info);
@@ -174,13 +147,6 @@ int fmi2NewDiscreteStates(void *c, EventInfo2 *info) {
         bounce(b);
         info->valuesOfContinuousStatesChanged = 1;
     }
-    return 0;
-}
-int fmi2EnterContinuousTimeMode(void *c) { (void)c; return 0; }
-int fmi2CompletedIntegratorStep(void *c, int noSet, int *enter, int *stop) {
-    (void)c; (void)noSet;
-    *enter = 0;
-    *stop = 0;
     return 0;
 }
 int fmi2SetTime(void *c, double t) { ((Ball *)c)->r[TIME] = t; return 0; }
@@ -220,9 +186,7 @@ int fmi2GetNominalsOfContinuousStates(void *c, double x[], size_t n) {
 
 /* ---- FMI 3.0 ---------------------------------------------------------------------------- */
 
-typedef void (*Log3)(void *, int, const char *, const char *);
 
-const char *fmi3GetVersion(void) { return "3.0"; }
 void *fmi3InstantiateModelExchange(const char *name, const char *token, const char *res,
                                    bool visible, bool logging, void *env, Log3 log) {
     (void)res; (void)visible; (void)logging;
@@ -246,18 +210,12 @@ void *fmi3InstantiateCoSimulation(const char *name, const char *token, const cha
     }
     return b;
 }
-void fmi3FreeInstance(void *c) { free(c); }
-int fmi3SetDebugLogging(void *c, bool on, size_t n, const char *const cats[]) {
-    (void)c; (void)on; (void)n; (void)cats;
-    return 0;
-}
 int fmi3EnterInitializationMode(void *c, bool td, double tol, double t0, bool sd, double t1) {
     (void)td; (void)tol; (void)sd; (void)t1;
     ((Ball *)c)->r[TIME] = t0;
     return 0;
 }
 int fmi3ExitInitializationMode(void *c) { derivatives(c); return 0; }
-int fmi3Terminate(void *c) { (void)c; return 0; }
 int fmi3Reset(void *c) { start_values(c); derivatives(c); return 0; }
 int fmi3GetFloat64(void *c, const uint32_t vr[], size_t n, double v[], size_t nv) {
     return nv != n ? fail(c, "nValues") : get_reals(c, vr, n, v);
@@ -267,8 +225,6 @@ int fmi3SetFloat64(void *c, const uint32_t vr[], size_t n, const double v[], siz
 }
 int fmi3GetInt32(void *c, const uint32_t vr[], size_t n, int v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Int32 variables") : 0; }
 int fmi3SetInt32(void *c, const uint32_t vr[], size_t n, const int v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Int32 variables") : 0; }
-int fmi3GetBoolean(void *c, const uint32_t vr[], size_t n, bool v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Boolean variables") : 0; }
-int fmi3SetBoolean(void *c, const uint32_t vr[], size_t n, const bool v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Boolean variables") : 0; }
 int fmi3DoStep(void *c, double t, double h, bool noSet, bool *event, bool *term, bool *early,
                double *last) {
     (void)t; (void)noSet;
@@ -280,7 +236,6 @@ int fmi3DoStep(void *c, double t, double h, bool noSet, bool *event, bool *term,
     *last = ((Ball *)c)->r[TIME];
     return 0;
 }
-int fmi3EnterEventMode(void *c) { (void)c; return 0; }
 int fmi3UpdateDiscreteStates(void *c, bool *needed, bool *term, bool *nominals, bool *values,
                              bool *timed, double *next) {
     Ball *b = c;
@@ -292,18 +247,9 @@ int fmi3UpdateDiscreteStates(void *c, bool *needed, bool *term, bool *nominals, 
     }
     return 0;
 }
-int fmi3EnterContinuousTimeMode(void *c) { (void)c; return 0; }
-int fmi3CompletedIntegratorStep(void *c, bool noSet, bool *enter, bool *stop) {
-    (void)c; (void)noSet;
-    *enter = false;
-    *stop = false;
-    return 0;
-}
 int fmi3SetTime(void *c, double t) { ((Ball *)c)->r[TIME] = t; return 0; }
-int fmi3SetContinuousStates(void *c, const double x[], size_t n) { return fmi2SetContinuousStates(c, x, n); }
-int fmi3GetContinuousStates(void *c, double x[], size_t n) { return fmi2GetContinuousStates(c, x, n); }
-int fmi3GetContinuousStateDerivatives(void *c, double dx[], size_t n) { return fmi2GetDerivatives(c, dx, n); }
-int fmi3GetEventIndicators(void *c, double z[], size_t n) { return fmi2GetEventIndicators(c, z, n); }
-int fmi3GetNominalsOfContinuousStates(void *c, double x[], size_t n) { return fmi2GetNominalsOfContinuousStates(c, x, n); }
 int fmi3GetNumberOfEventIndicators(void *c, size_t *n) { (void)c; *n = 1; return 0; }
 int fmi3GetNumberOfContinuousStates(void *c, size_t *n) { (void)c; *n = 2; return 0; }
+
+/* The calls both event FMUs answer alike. */
+#include "../event_fmu_calls.h"

@@ -9,21 +9,12 @@
  *
  * Model (examples/dc-motor/src/lib.rs): L di/dt = V - R i - k n w, held inputs, so the step is
  * exact: i(t+h) = i_inf + (i - i_inf) exp(-R h / L), i_inf = (V - k n w) / R; torque
- * tau = eta n k sat(i), sat clipping at the current limit. Declares its own types: no headers. */
+ * tau = eta n k sat(i), sat clipping at the current limit. Its FMI types are in ../fmi2_types.h: no FMI headers. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef void (*Logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-typedef struct { Logger logger; void *alloc; void *free; void *step; fmi2ComponentEnvironment env; } Callbacks;
+#include "../fmi2_types.h"
 
 #define GUID "{5d1c2a40-7e0b-4f5e-9c1a-dc0000c0ffee}"
 #define NVR 11

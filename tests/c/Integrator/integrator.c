@@ -2,20 +2,11 @@
  * check that the flexarm master runs FMUs other tools make: x' = k u (exact for inputs held
  * over the step), output y = x, direct-feedthrough output z = k u; Integer and Boolean
  * variables for the master's exchange of those types: steps (steps taken), nEcho = nIn,
- * positive = (y > 0), bEcho = bIn. Declares its own types so that it needs no FMI headers. */
+ * positive = (y > 0), bEcho = bIn. Its FMI types are in ../fmi2_types.h, so that it needs no FMI headers. */
 #include <stdlib.h>
 #include <string.h>
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Integer;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef void (*Logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-typedef struct { Logger logger; void *alloc; void *free; void *step; fmi2ComponentEnvironment env; } Callbacks;
+#include "../fmi2_types.h"
 
 typedef struct { double x, u, k, time; int steps, n_in, b_in; const Callbacks *cb; char name[64]; } Model;
 

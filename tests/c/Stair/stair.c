@@ -4,12 +4,7 @@
  * events in Model Exchange), and the simulation ended at t = 9 s (terminateSimulation in Model
  * Exchange; fmi2Discard with fmi2Terminated, or fmi3DoStep's terminateSimulation, in
  * Co-Simulation). No continuous states. Used by tests/python/test_events.py. */
-#include <math.h>
-#include <stdbool.h>
-#include <stddef.h>
-#include <stdint.h>
-#include <stdlib.h>
-#include <string.h>
+#include "../event_fmu.h"
 
 #define TOKEN "{stair-0000-4000-8000-000000000002}"
 #define END 9.0
@@ -73,20 +68,7 @@ static int get_ints(Stair *s, const uint32_t vr[], size_t n, int v[]) {
 
 /* ---- FMI 2.0 ---------------------------------------------------------------------------- */
 
-typedef struct {
-    void (*logger)(void *, const char *, int, const char *, const char *, ...);
-    void *alloc, *free, *step;
-    void *env;
-} Callbacks2;
 
-typedef struct {
-    int newDiscreteStatesNeeded, terminateSimulation, nominalsOfContinuousStatesChanged,
-        valuesOfContinuousStatesChanged, nextEventTimeDefined;
-    double nextEventTime;
-} EventInfo2;
-
-const char *fmi2GetTypesPlatform(void) { return "default"; }
-const char *fmi2GetVersion(void) { return "2.0"; }
 void *fmi2Instantiate(const char *name, int type, const char *guid, const char *res,
                       const Callbacks2 *cb, int visible, int logging) {
     (void)type; (void)res; (void)visible; (void)logging;
@@ -98,19 +80,12 @@ void *fmi2Instantiate(const char *name, int type, const char *guid, const char *
     }
     return s;
 }
-void fmi2FreeInstance(void *c) { free(c); }
-int fmi2SetDebugLogging(void *c, int on, size_t n, const char *const cats[]) {
-    (void)c; (void)on; (void)n; (void)cats;
-    return 0;
-}
 int fmi2SetupExperiment(void *c, int td, double tol, double t0, int sd, double t1) {
     (void)td; (void)tol; (void)sd; (void)t1;
     ((Stair *)c)->time = t0;
     return 0;
 }
-int fmi2EnterInitializationMode(void *c) { (void)c; return 0; }
 int fmi2ExitInitializationMode(void *c) { (void)c; return 0; }
-int fmi2Terminate(void *c) { (void)c; return 0; }
 int fmi2Reset(void *c) {
     Stair *s = c;
     s->time = 0;
@@ -122,8 +97,6 @@ int fmi2GetReal(void *c, const uint32_t vr[], size_t n, double v[]) { (void)vr; 
 int fmi2SetReal(void *c, const uint32_t vr[], size_t n, const double v[]) { (void)vr; (void)v; return n ? fail(c, "no Real variables") : 0; }
 int fmi2GetInteger(void *c, const uint32_t vr[], size_t n, int v[]) { return get_ints(c, vr, n, v); }
 int fmi2SetInteger(void *c, const uint32_t vr[], size_t n, const int v[]) { (void)vr; (void)v; return n ? fail(c, "counter is an output") : 0; }
-int fmi2GetBoolean(void *c, const uint32_t vr[], size_t n, int v[]) { (void)vr; (void)v; return n ? fail(c, "no Boolean variables") : 0; }
-int fmi2SetBoolean(void *c, const uint32_t vr[], size_t n, const int v[]) { (void)vr; (void)v; return n ? fail(c, "no Boolean variables") : 0; }
 int fmi2DoStep(void *c, double t, double h, int noSet) {
     (void)t; (void)noSet;
     Stair *s = c;
@@ -140,7 +113,6 @@ int fmi2GetRealStatus(void *c, int kind, double *v) {
     *v = ((Stair *)c)->time;
     return 0;
 }
-int fmi2EnterEventMode(void *c) { (void)c; return 0; }
 int fmi2NewDiscreteStates(void *c, EventInfo2 *info) {
     Stair *s = c;
     update(s);
@@ -148,13 +120,6 @@ int fmi2NewDiscreteStates(void *c, EventInfo2 *info) {
     info->terminateSimulation = s->terminated;
     info->nextEventTimeDefined = !s->terminated;
     info->nextEventTime = next_time(s);
-    return 0;
-}
-int fmi2EnterContinuousTimeMode(void *c) { (void)c; return 0; }
-int fmi2CompletedIntegratorStep(void *c, int noSet, int *enter, int *stop) {
-    (void)c; (void)noSet;
-    *enter = 0;
-    *stop = 0;
     return 0;
 }
 int fmi2SetTime(void *c, double t) { ((Stair *)c)->time = t; return 0; }
@@ -166,9 +131,7 @@ int fmi2GetNominalsOfContinuousStates(void *c, double x[], size_t n) { (void)x; 
 
 /* ---- FMI 3.0 ---------------------------------------------------------------------------- */
 
-typedef void (*Log3)(void *, int, const char *, const char *);
 
-const char *fmi3GetVersion(void) { return "3.0"; }
 void *fmi3InstantiateModelExchange(const char *name, const char *token, const char *res,
                                    bool visible, bool logging, void *env, Log3 log) {
     (void)res; (void)visible; (void)logging;
@@ -187,18 +150,12 @@ void *fmi3InstantiateCoSimulation(const char *name, const char *token, const cha
     if (eventMode || nreq) return NULL;
     return fmi3InstantiateModelExchange(name, token, res, visible, logging, env, log);
 }
-void fmi3FreeInstance(void *c) { free(c); }
-int fmi3SetDebugLogging(void *c, bool on, size_t n, const char *const cats[]) {
-    (void)c; (void)on; (void)n; (void)cats;
-    return 0;
-}
 int fmi3EnterInitializationMode(void *c, bool td, double tol, double t0, bool sd, double t1) {
     (void)td; (void)tol; (void)sd; (void)t1;
     ((Stair *)c)->time = t0;
     return 0;
 }
 int fmi3ExitInitializationMode(void *c) { (void)c; return 0; }
-int fmi3Terminate(void *c) { (void)c; return 0; }
 int fmi3Reset(void *c) { return fmi2Reset(c); }
 int fmi3GetFloat64(void *c, const uint32_t vr[], size_t n, double v[], size_t nv) {
     (void)nv;
@@ -211,8 +168,6 @@ int fmi3GetFloat64(void *c, const uint32_t vr[], size_t n, double v[], size_t nv
 int fmi3SetFloat64(void *c, const uint32_t vr[], size_t n, const double v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Float64 inputs") : 0; }
 int fmi3GetInt32(void *c, const uint32_t vr[], size_t n, int v[], size_t nv) { (void)nv; return get_ints(c, vr, n, v); }
 int fmi3SetInt32(void *c, const uint32_t vr[], size_t n, const int v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "counter is an output") : 0; }
-int fmi3GetBoolean(void *c, const uint32_t vr[], size_t n, bool v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Boolean variables") : 0; }
-int fmi3SetBoolean(void *c, const uint32_t vr[], size_t n, const bool v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Boolean variables") : 0; }
 int fmi3DoStep(void *c, double t, double h, bool noSet, bool *event, bool *term, bool *early,
                double *last) {
     (void)t; (void)noSet;
@@ -225,7 +180,6 @@ int fmi3DoStep(void *c, double t, double h, bool noSet, bool *event, bool *term,
     *last = s->time;
     return 0;
 }
-int fmi3EnterEventMode(void *c) { (void)c; return 0; }
 int fmi3UpdateDiscreteStates(void *c, bool *needed, bool *term, bool *nominals, bool *values,
                              bool *timed, double *next) {
     Stair *s = c;
@@ -236,18 +190,9 @@ int fmi3UpdateDiscreteStates(void *c, bool *needed, bool *term, bool *nominals, 
     *next = next_time(s);
     return 0;
 }
-int fmi3EnterContinuousTimeMode(void *c) { (void)c; return 0; }
-int fmi3CompletedIntegratorStep(void *c, bool noSet, bool *enter, bool *stop) {
-    (void)c; (void)noSet;
-    *enter = false;
-    *stop = false;
-    return 0;
-}
 int fmi3SetTime(void *c, double t) { ((Stair *)c)->time = t; return 0; }
-int fmi3SetContinuousStates(void *c, const double x[], size_t n) { return fmi2SetContinuousStates(c, x, n); }
-int fmi3GetContinuousStates(void *c, double x[], size_t n) { return fmi2GetContinuousStates(c, x, n); }
-int fmi3GetContinuousStateDerivatives(void *c, double dx[], size_t n) { return fmi2GetDerivatives(c, dx, n); }
-int fmi3GetEventIndicators(void *c, double z[], size_t n) { return fmi2GetEventIndicators(c, z, n); }
-int fmi3GetNominalsOfContinuousStates(void *c, double x[], size_t n) { return fmi2GetNominalsOfContinuousStates(c, x, n); }
 int fmi3GetNumberOfEventIndicators(void *c, size_t *n) { (void)c; *n = 0; return 0; }
 int fmi3GetNumberOfContinuousStates(void *c, size_t *n) { (void)c; *n = 0; return 0; }
+
+/* The calls both event FMUs answer alike. */
+#include "../event_fmu_calls.h"

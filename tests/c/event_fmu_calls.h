@@ -1,0 +1,45 @@
+/* The FMI 2.0 and 3.0 calls that the hand-written event FMUs of tests/c (BouncingBall, Stair)
+ * answer alike: mode changes without work, the fixed strings, freeing, the Boolean stubs and the
+ * FMI 3.0 array calls that forward to the FMI 2.0 ones. Definitions, included once at the end of
+ * each FMU's source, after its own `fail` and FMI 2.0 functions, which these call. */
+const char *fmi2GetTypesPlatform(void) { return "default"; }
+const char *fmi2GetVersion(void) { return "2.0"; }
+void fmi2FreeInstance(void *c) { free(c); }
+int fmi2SetDebugLogging(void *c, int on, size_t n, const char *const cats[]) {
+    (void)c; (void)on; (void)n; (void)cats;
+    return 0;
+}
+int fmi2EnterInitializationMode(void *c) { (void)c; return 0; }
+int fmi2Terminate(void *c) { (void)c; return 0; }
+int fmi2GetBoolean(void *c, const uint32_t vr[], size_t n, int v[]) { (void)vr; (void)v; return n ? fail(c, "no Boolean variables") : 0; }
+int fmi2SetBoolean(void *c, const uint32_t vr[], size_t n, const int v[]) { (void)vr; (void)v; return n ? fail(c, "no Boolean variables") : 0; }
+int fmi2EnterEventMode(void *c) { (void)c; return 0; }
+int fmi2EnterContinuousTimeMode(void *c) { (void)c; return 0; }
+int fmi2CompletedIntegratorStep(void *c, int noSet, int *enter, int *stop) {
+    (void)c; (void)noSet;
+    *enter = 0;
+    *stop = 0;
+    return 0;
+}
+const char *fmi3GetVersion(void) { return "3.0"; }
+void fmi3FreeInstance(void *c) { free(c); }
+int fmi3SetDebugLogging(void *c, bool on, size_t n, const char *const cats[]) {
+    (void)c; (void)on; (void)n; (void)cats;
+    return 0;
+}
+int fmi3Terminate(void *c) { (void)c; return 0; }
+int fmi3GetBoolean(void *c, const uint32_t vr[], size_t n, bool v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Boolean variables") : 0; }
+int fmi3SetBoolean(void *c, const uint32_t vr[], size_t n, const bool v[], size_t nv) { (void)vr; (void)v; (void)nv; return n ? fail(c, "no Boolean variables") : 0; }
+int fmi3EnterEventMode(void *c) { (void)c; return 0; }
+int fmi3EnterContinuousTimeMode(void *c) { (void)c; return 0; }
+int fmi3CompletedIntegratorStep(void *c, bool noSet, bool *enter, bool *stop) {
+    (void)c; (void)noSet;
+    *enter = false;
+    *stop = false;
+    return 0;
+}
+int fmi3SetContinuousStates(void *c, const double x[], size_t n) { return fmi2SetContinuousStates(c, x, n); }
+int fmi3GetContinuousStates(void *c, double x[], size_t n) { return fmi2GetContinuousStates(c, x, n); }
+int fmi3GetContinuousStateDerivatives(void *c, double dx[], size_t n) { return fmi2GetDerivatives(c, dx, n); }
+int fmi3GetEventIndicators(void *c, double z[], size_t n) { return fmi2GetEventIndicators(c, z, n); }
+int fmi3GetNominalsOfContinuousStates(void *c, double x[], size_t n) { return fmi2GetNominalsOfContinuousStates(c, x, n); }

@@ -262,12 +262,14 @@ impl Foreshortening {
                         c0[3 + j] = -sd[j];
                         c1[3 + j] = T::from_f64(phi[j]);
                     }
-                    for r in 0..dim {
+                    let (c0, c1) = (&c0[..dim], &c1[..dim]);
+                    for (r, (row, fr)) in m.chunks_exact_mut(dim).zip(f.iter_mut()).enumerate() {
                         let (x0, x1) = (c0[r] * dm, c1[r] * dm);
-                        for c in r..dim {
-                            m[r * dim + c] += x0 * c0[c] + x1 * c1[c];
+                        // The upper triangle: columns r.. of row r.
+                        for ((x, a), b) in row[r..].iter_mut().zip(&c0[r..]).zip(&c1[r..]) {
+                            *x += x0 * *a + x1 * *b;
                         }
-                        f[r] += x0 * e0 + x1 * e1;
+                        *fr += x0 * e0 + x1 * e1;
                     }
                     (w, r0, acc0, acc1)
                 };

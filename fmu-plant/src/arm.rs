@@ -221,7 +221,9 @@ macro_rules! entry_points {
 impl Arm {
     entry_points! {
         /// `B(q)` and `h(q, q')` into `ws.b`, `ws.h`, and the last tip's Jacobian. With gravity,
-        /// `h` includes the gravity forces `dV/dq` (`V` the gravitational potential).
+        /// `h` includes the gravity forces `dV/dq` (`V` the gravitational potential); with
+        /// geometric stiffening, the force of the curvature's second-order strain energy too
+        /// (`foreshortening.rs`).
         ///
         /// Each link's mass (distributed, its tip mass, its hub's rotor, the payload) moves with
         /// the link's frame: its contribution is `G' M_i G` with `G` the three Jacobian rows of

@@ -13,7 +13,7 @@
 
 use super::{tip_load, Arm, Link, Workspace};
 use crate::dense::{dot, dot_c};
-use crate::modes::quadrature;
+use crate::modes::{quadrature, LinkModes};
 use crate::scalar::Real;
 
 /// The quadrature of every link of an arm with stiffening.
@@ -43,11 +43,12 @@ struct LinkPoints {
 }
 
 /// `S_jk(x) = int_0^x phi_j'(s) phi_k'(s) ds` (row-major, `modes x modes`).
-fn foreshortening_matrix(slopes: &dyn Fn(f64) -> Vec<f64>, x: f64, mu: usize) -> Vec<f64> {
+fn foreshortening_matrix(md: &LinkModes, x: f64) -> Vec<f64> {
+    let mu = md.shapes.len();
     let mut s = vec![0.0; mu * mu];
     if x > 0.0 {
         for (xi, w) in quadrature(x, 2 + mu) {
-            let d = slopes(xi);
+            let d: Vec<f64> = md.shapes.iter().map(|m| m.eval(xi).1).collect();
             for j in 0..mu {
                 for k in 0..mu {
                     s[j * mu + k] += w * d[j] * d[k];
@@ -71,30 +72,24 @@ impl Foreshortening {
                     link.params.mass_per_length,
                     link.mode_count(),
                 );
-                let points: Vec<(f64, f64)> = quadrature(l, panels(mu))
-                    .into_iter()
-                    .map(|(x, w)| (x, rho * w))
-                    .collect();
+                let quad = quadrature(l, panels(mu));
+                let points: Vec<(f64, f64)> = quad.iter().map(|&(x, w)| (x, rho * w)).collect();
                 let (mut phi, mut s, mut s_tip) = (Vec::new(), Vec::new(), Vec::new());
-                let (mut ei_w, mut slopes_at) = (Vec::new(), Vec::new());
+                let (mut ei_w, mut slopes) = (Vec::new(), Vec::new());
                 if let Some(md) = &link.modes {
-                    let slopes = |x: f64| md.shapes.iter().map(|m| m.eval(x).1).collect();
-                    for &(x, _) in &points {
-                        phi.extend(md.shapes.iter().map(|m| m.eval(x).0));
+                    for &(x, _) in &quad {
+                        let at: Vec<(f64, f64, f64)> =
+                            md.shapes.iter().map(|m| m.eval(x)).collect();
+                        phi.extend(at.iter().map(|v| v.0));
                         if on {
-                            s.extend(foreshortening_matrix(&slopes, x, mu));
-                            slopes_at.extend(md.shapes.iter().map(|m| m.eval(x).1));
-                            slopes_at.extend(md.shapes.iter().map(|m| m.eval(x).2));
+                            s.extend(foreshortening_matrix(md, x));
+                            slopes.extend(at.iter().map(|v| v.1));
+                            slopes.extend(at.iter().map(|v| v.2));
                         }
                     }
                     if on {
-                        ei_w = quadrature(l, panels(mu))
-                            .into_iter()
-                            .map(|(_, w)| link.params.ei * w)
-                            .collect();
-                    }
-                    if on {
-                        s_tip = foreshortening_matrix(&slopes, l, mu);
+                        ei_w = quad.iter().map(|&(_, w)| link.params.ei * w).collect();
+                        s_tip = foreshortening_matrix(md, l);
                     }
                 }
                 LinkPoints {
@@ -103,7 +98,7 @@ impl Foreshortening {
                     s,
                     s_tip,
                     ei_w,
-                    slopes: slopes_at,
+                    slopes,
                 }
             })
             .collect();
@@ -128,8 +123,7 @@ impl Foreshortening {
     pub(super) fn shortening_at(&self, link: &Link, i: usize, x: f64, d: &[f64]) -> f64 {
         match &link.modes {
             Some(md) if !self.links[i].s_tip.is_empty() => {
-                let slopes = |x: f64| md.shapes.iter().map(|m| m.eval(x).1).collect();
-                quadratic(&foreshortening_matrix(&slopes, x, d.len()), d) * -0.5
+                quadratic(&foreshortening_matrix(md, x), d) * -0.5
             }
             _ => 0.0,
         }
@@ -349,10 +343,8 @@ impl Foreshortening {
             // The tip's Jacobian rows in frame i: (jo0 - w a - (S(L) delta)' E, jo1 + (L + u) a
             // + phi(L)' E); `sd` holds S(L) delta from the tip's point.
             for k in 0..n {
-                let t0 = jo0[k] - wl * a[k];
-                let t1 = jo1[k] + rl * a[k];
-                jo0[k] = t0;
-                jo1[k] = t1;
+                jo0[k] -= wl * a[k];
+                jo1[k] += rl * a[k];
             }
             for j in 0..mu {
                 jo0[off + j] -= sd[j];

@@ -173,14 +173,13 @@ pub fn builtin_with_guid(guid: &str) -> Result<(ControllerConfig, Option<ArmConf
     ))
 }
 
-/// Checks that a per-joint list has one entry per joint.
-pub fn per_joint(name: &str, values: &[f64], joints: usize) -> Result<(), String> {
-    if values.len() == joints {
-        Ok(())
-    } else {
-        Err(format!(
+/// Checks that each named per-joint list has one entry per joint.
+pub fn per_joint(joints: usize, lists: &[(&str, &[f64])]) -> Result<(), String> {
+    match lists.iter().find(|(_, values)| values.len() != joints) {
+        None => Ok(()),
+        Some((name, values)) => Err(format!(
             "invalid controller configuration: {name} has {} entries for {joints} joints",
             values.len()
-        ))
+        )),
     }
 }

@@ -54,8 +54,7 @@ impl InnerLoop {
         arm: &ArmConfig,
     ) -> Result<Self, String> {
         let n = arm.links.len();
-        per_joint("k1", &c.k1, n)?;
-        per_joint("k2", &c.k2, n)?;
+        per_joint(n, &[("k1", &c.k1), ("k2", &c.k2)])?;
         let measured = Measured::declare(&mut md, n);
         let reference = Reference::declare(&mut md, n, true);
         let inputs = [measured.all(), reference.all()].concat();

@@ -92,8 +92,7 @@ impl InversionFeedback {
         arm: &ArmConfig,
     ) -> Result<Self, String> {
         let n = arm.links.len();
-        per_joint("kp", &c.kp, n)?;
-        per_joint("kd", &c.kd, n)?;
+        per_joint(n, &[("kp", &c.kp), ("kd", &c.kd)])?;
         let FeedbackVars {
             measured,
             mode_q,
@@ -347,8 +346,7 @@ impl InversionFeedforward {
         arm: &ArmConfig,
     ) -> Result<Self, String> {
         let n = arm.links.len();
-        per_joint("kp", &c.kp, n)?;
-        per_joint("kd", &c.kd, n)?;
+        per_joint(n, &[("kp", &c.kp), ("kd", &c.kd)])?;
         let start = match c.gains {
             FeedforwardGains::Constant => GAINS_CONSTANT,
             FeedforwardGains::Scheduled => GAINS_SCHEDULED,
@@ -458,11 +456,7 @@ impl Law for InversionFeedforward {
     }
 
     fn advance(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
-        let solver = Solver {
-            method: Method::Rk4,
-            max_step: v.real(self.max_step),
-            tolerance: 1e-6,
-        };
+        let solver = Solver::new(Method::Rk4, v.real(self.max_step), 1e-6);
         let (mut rhs, mut y) = self.deflections(v)?;
         integrate(&mut rhs, &mut y, t, h, &solver).map_err(|e| match e {
             ode::Error::MaxStep(v) => format!("solver.maxStep must be > 0, got {v}"),

@@ -32,8 +32,7 @@ pub struct JointPd {
 
 impl JointPd {
     pub fn new(mut md: ModelDescription, c: &PdConfig) -> Result<Self, String> {
-        per_joint("kp", &c.kp, c.joints)?;
-        per_joint("kd", &c.kd, c.joints)?;
+        per_joint(c.joints, &[("kp", &c.kp), ("kd", &c.kd)])?;
         let measured = Measured::declare(&mut md, c.joints);
         let reference = Reference::declare(&mut md, c.joints, false);
         let inputs = [measured.all(), reference.all()].concat();

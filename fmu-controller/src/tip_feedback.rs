@@ -46,8 +46,10 @@ pub struct TipVelocityFeedback {
 
 impl TipVelocityFeedback {
     pub fn new(mut md: ModelDescription, c: &TipFeedbackConfig) -> Result<Self, String> {
-        per_joint("gain", &c.gain, c.joints)?;
-        per_joint("rateWeights", &c.rate_weights, c.joints)?;
+        per_joint(
+            c.joints,
+            &[("gain", &c.gain), ("rateWeights", &c.rate_weights)],
+        )?;
         let v = Variables::declare(&mut md, c.joints, c);
         Ok(TipVelocityFeedback { md, v })
     }

@@ -64,8 +64,7 @@ pub struct Trajectory {
 
 impl Trajectory {
     pub fn new(mut md: ModelDescription, c: &TrajectoryConfig) -> Result<Self, String> {
-        per_joint("start", &c.start, c.joints)?;
-        per_joint("end", &c.end, c.joints)?;
+        per_joint(c.joints, &[("start", &c.start), ("end", &c.end)])?;
         let profile = match c.profile {
             Profile::Cycloidal => PROFILE_CYCLOIDAL,
             Profile::Quintic => PROFILE_QUINTIC,

@@ -201,11 +201,7 @@ pub unsafe fn derivative<M: FmuModel>(
             let k = slice(knowns, n_knowns, "knowns[]")?;
             let s = slice(seed, n_seed, "seed[]")?;
             let o = slice_mut(out, n_out, "sensitivity[]")?;
-            if adjoint {
-                i.adjoint_derivative(u, k, s, o)
-            } else {
-                i.directional_derivative(u, k, s, o)
-            }
+            i.derivative(adjoint, (u, k), s, o)
         })
     }
 }

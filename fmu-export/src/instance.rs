@@ -325,9 +325,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Outcome {
-        self.require(Call::EnterInitializationMode)?;
-        self.mode = InitializationMode;
-        Ok(())
+        self.switch_mode(Call::EnterInitializationMode, InitializationMode)
     }
 
     /// Runs the model's initialisation; a failure is the model's (invalid parameters).
@@ -357,9 +355,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn terminate(&mut self) -> Outcome {
-        self.require(Call::Terminate)?;
-        self.mode = Terminated;
-        Ok(())
+        self.switch_mode(Call::Terminate, Terminated)
     }
 
     pub fn reset(&mut self) -> Outcome {
@@ -826,8 +822,13 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn enter_event_mode(&mut self) -> Outcome {
-        self.require(Call::EnterEventMode)?;
-        self.mode = EventMode;
+        self.switch_mode(Call::EnterEventMode, EventMode)
+    }
+
+    /// A mode change without work: the call checked against the state machine, then the mode.
+    fn switch_mode(&mut self, call: Call, mode: Mode) -> Outcome {
+        self.require(call)?;
+        self.mode = mode;
         Ok(())
     }
 
@@ -874,9 +875,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Outcome {
-        self.require(Call::EnterContinuousTimeMode)?;
-        self.mode = ContinuousTimeMode;
-        Ok(())
+        self.switch_mode(Call::EnterContinuousTimeMode, ContinuousTimeMode)
     }
 
     /// `fmi2CompletedIntegratorStep`: nothing happens at steps (no events, no discrete

@@ -173,23 +173,15 @@ enum Kernel {
 /// layouts, else the arm's own (one source of code, instantiated per layout).
 macro_rules! with_shape {
     ($arm:expr, $s:ident => $body:expr) => {
+        with_shape!(@kernels $arm, $s => $body;
+            TwoTwo = (2, 2), ZeroTwo = (0, 2), ZeroZero = (0, 0), ZeroFour = (0, 4))
+    };
+    (@kernels $arm:expr, $s:ident => $body:expr; $($k:ident = ($a:literal, $b:literal)),*) => {
         match $arm.kernel {
-            Kernel::TwoTwo => {
-                let $s = TwoLinks::<2, 2>;
+            $(Kernel::$k => {
+                let $s = TwoLinks::<$a, $b>;
                 $body
-            }
-            Kernel::ZeroTwo => {
-                let $s = TwoLinks::<0, 2>;
-                $body
-            }
-            Kernel::ZeroZero => {
-                let $s = TwoLinks::<0, 0>;
-                $body
-            }
-            Kernel::ZeroFour => {
-                let $s = TwoLinks::<0, 4>;
-                $body
-            }
+            })*
             Kernel::Any => {
                 let $s = Dynamic {
                     n: $arm.ndof,
@@ -1098,6 +1090,18 @@ pub struct ArmRhs<'a> {
     pub ws: &'a mut Workspace,
     pub u: &'a [f64],
     pub friction: &'a [JointFriction],
+}
+
+impl<'a> ArmRhs<'a> {
+    /// The arm driven by the joint torques `u`, without joint friction.
+    pub fn new(arm: &'a Arm, ws: &'a mut Workspace, u: &'a [f64]) -> Self {
+        ArmRhs {
+            arm,
+            ws,
+            u,
+            friction: &[],
+        }
+    }
 }
 
 impl ode::Rhs for ArmRhs<'_> {

@@ -258,10 +258,8 @@ fn the_rosenbrock_methods_use_the_exact_jacobian() {
     });
     let mut ws = Workspace::new(&arm);
     let mut rhs = ArmRhs {
-        arm: &arm,
-        ws: &mut ws,
-        u: &u,
         friction: &friction,
+        ..ArmRhs::new(&arm, &mut ws, &u)
     };
     let mut jac = DMatrix::zeros(n, n);
     rhs.jacobian(0.0, &y0, &mut jac).unwrap().unwrap();
@@ -282,19 +280,13 @@ fn the_rosenbrock_methods_use_the_exact_jacobian() {
         }
     }
     for (method, stages) in [(Method::Rosenbrock, 2), (Method::Rodas3, 3)] {
-        let solver = Solver {
-            method,
-            max_step: 0.1,
-            tolerance: 1e-7,
-        };
+        let solver = Solver::new(method, 0.1, 1e-7);
         let mut results = Vec::new();
         for exact in [false, true] {
             let mut ws = Workspace::new(&arm);
             let rhs = ArmRhs {
-                arm: &arm,
-                ws: &mut ws,
-                u: &u,
                 friction: &friction,
+                ..ArmRhs::new(&arm, &mut ws, &u)
             };
             let mut c = Counted::new(rhs, exact);
             let mut y = y0.clone();

@@ -47,12 +47,7 @@ fn first_frequency(arm: &Arm, omega: f64) -> Option<f64> {
     let mut y = DVector::zeros(2 * n);
     y[n] = omega;
     let mut ws = Workspace::new(arm);
-    let mut rhs = ArmRhs {
-        arm,
-        ws: &mut ws,
-        u: &[0.0],
-        friction: &[],
-    };
+    let mut rhs = ArmRhs::new(arm, &mut ws, &[0.0]);
     let mut jac = DMatrix::zeros(2 * n, 2 * n);
     rhs.jacobian(0.0, &y, &mut jac).unwrap().unwrap();
     let eig = jac.complex_eigenvalues();
@@ -137,17 +132,8 @@ fn the_khorrami_forearm_spun_at_10_rad_per_s_stays_bounded_only_with_stiffening(
     y[n] = 10.0;
     y[1] = 0.01;
     let mut ws = Workspace::new(&arm);
-    let mut rhs = ArmRhs {
-        arm: &arm,
-        ws: &mut ws,
-        u: &[0.0],
-        friction: &[],
-    };
-    let solver = Solver {
-        method: Method::Dopri5,
-        max_step: 1e-3,
-        tolerance: 1e-9,
-    };
+    let mut rhs = ArmRhs::new(&arm, &mut ws, &[0.0]);
+    let solver = Solver::new(Method::Dopri5, 1e-3, 1e-9);
     let mut worst: f64 = 0.0;
     for k in 0..500 {
         integrate(&mut rhs, &mut y, k as f64 * 0.01, 0.01, &solver).unwrap();

@@ -70,12 +70,7 @@ fn an_impact_changes_only_the_struck_joints_momentum() {
         let mut stops = Stops::new(vec![JointStop::NONE, stop(-0.5, 0.8, restitution)]).unwrap();
         let (p0, t0) = momentum_and_energy(&arm, &mut ws, &y0);
         let mut y = y0.clone();
-        let mut rhs = ArmRhs {
-            arm: &arm,
-            ws: &mut ws,
-            u: &u,
-            friction: &[],
-        };
+        let mut rhs = ArmRhs::new(&arm, &mut ws, &u);
         assert!(stops::handle_event(&mut stops, &mut rhs, 1.0, &mut y).unwrap());
         let (p1, t1) = momentum_and_energy(&arm, &mut ws, &y);
         // The angles do not jump (but for the struck joint put just inside its range to
@@ -120,18 +115,9 @@ fn drive(
     let arm = Arm::new(&p).unwrap();
     let mut ws = Workspace::new(&arm);
     let torque = vec![u];
-    let mut rhs = ArmRhs {
-        arm: &arm,
-        ws: &mut ws,
-        u: &torque,
-        friction: &[],
-    };
+    let mut rhs = ArmRhs::new(&arm, &mut ws, &torque);
     let mut stops = Stops::new(vec![stop(lower, 1.0, restitution)]).unwrap();
-    let solver = Solver {
-        method: Method::Rk4,
-        max_step: 1e-4,
-        tolerance: 1e-6,
-    };
+    let solver = Solver::new(Method::Rk4, 1e-4, 1e-6);
     let mut scratch = Scratch::default();
     let mut y = DVector::zeros(2);
     let mut out = Vec::new();
@@ -195,21 +181,12 @@ fn a_resting_joint_leaves_its_stop_when_the_torque_pulls_it_away() {
     let arm = Arm::new(&p).unwrap();
     let mut ws = Workspace::new(&arm);
     let mut stops = Stops::new(vec![stop(-0.2, 1.0, 0.0)]).unwrap();
-    let solver = Solver {
-        method: Method::Dopri5,
-        max_step: 1e-3,
-        tolerance: 1e-10,
-    };
+    let solver = Solver::new(Method::Dopri5, 1e-3, 1e-10);
     let mut scratch = Scratch::default();
     let mut y = DVector::zeros(2);
     let mut run = |u: f64, y: &mut DVector<f64>, stops: &mut Stops, from: f64, to: f64| {
         let torque = vec![u];
-        let mut rhs = ArmRhs {
-            arm: &arm,
-            ws: &mut ws,
-            u: &torque,
-            friction: &[],
-        };
+        let mut rhs = ArmRhs::new(&arm, &mut ws, &torque);
         let mut t = from;
         while t < to - 1e-12 {
             stops::step(stops, &mut rhs, y, (t, 0.01), &solver, &mut scratch).unwrap();

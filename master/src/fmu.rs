@@ -505,11 +505,20 @@ pub struct Instance {
 // (the standard's rule); `Instance` is only ever used through `&mut`.
 unsafe impl Send for Instance {}
 
+/// Which product of the Jacobian [`Instance::derivative`] computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sweep {
+    /// `out = J seed`: the seed over the knowns, the result over the unknowns.
+    Forward,
+    /// `out = J' seed`: the seed over the unknowns, the result over the knowns.
+    Adjoint,
+}
+
 /// Calls the FMI 2.0 or the FMI 3.0 function of the instance's binding and checks the
 /// status. Both arms are unsafe C calls with the instance's live pointer and arguments that
 /// satisfy the function's contract (slices passed with their own lengths).
 macro_rules! call {
-    ($self:ident, $name2:literal => |$b2:ident| $e2:expr, $name3:literal => |$b3:ident| $e3:expr) => {{
+    ($self:ident, $name2:expr => |$b2:ident| $e2:expr, $name3:expr => |$b3:ident| $e3:expr) => {{
         match &*$self.binding {
             // SAFETY: see the macro's documentation.
             Binding::Fmi2($b2) => {
@@ -523,6 +532,26 @@ macro_rules! call {
             }
         }
     }};
+}
+
+/// A typed getter and setter whose FMI 2.0 and 3.0 functions differ only in 3.0's trailing
+/// value count (Booleans differ in type as well and are written out).
+macro_rules! typed_io {
+    ($($get:ident, $set:ident: $t:ty => $g2:ident, $s2:ident, $g3:ident, $s3:ident;)*) => {$(
+        pub fn $set(&mut self, vrs: &[u32], values: &[$t]) -> Result<()> {
+            let n = vrs.len().min(values.len());
+            call!(self,
+                stringify!($s2) => |b| b.$s2(self.c, vrs.as_ptr(), n, values.as_ptr()),
+                stringify!($s3) => |b| b.$s3(self.c, vrs.as_ptr(), n, values.as_ptr(), n))
+        }
+
+        pub fn $get(&mut self, vrs: &[u32], out: &mut [$t]) -> Result<()> {
+            let n = vrs.len().min(out.len());
+            call!(self,
+                stringify!($g2) => |b| b.$g2(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
+                stringify!($g3) => |b| b.$g3(self.c, vrs.as_ptr(), n, out.as_mut_ptr(), n))
+        }
+    )*};
 }
 
 impl Instance {
@@ -584,32 +613,9 @@ impl Instance {
             "fmi3ExitInitializationMode" => |b| b.fmi3ExitInitializationMode(self.c))
     }
 
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
-        let n = vrs.len().min(values.len());
-        call!(self,
-            "fmi2SetReal" => |b| b.fmi2SetReal(self.c, vrs.as_ptr(), n, values.as_ptr()),
-            "fmi3SetFloat64" => |b| b.fmi3SetFloat64(self.c, vrs.as_ptr(), n, values.as_ptr(), n))
-    }
-
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<()> {
-        let n = vrs.len().min(out.len());
-        call!(self,
-            "fmi2GetReal" => |b| b.fmi2GetReal(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
-            "fmi3GetFloat64" => |b| b.fmi3GetFloat64(self.c, vrs.as_ptr(), n, out.as_mut_ptr(), n))
-    }
-
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
-        let n = vrs.len().min(values.len());
-        call!(self,
-            "fmi2SetInteger" => |b| b.fmi2SetInteger(self.c, vrs.as_ptr(), n, values.as_ptr()),
-            "fmi3SetInt32" => |b| b.fmi3SetInt32(self.c, vrs.as_ptr(), n, values.as_ptr(), n))
-    }
-
-    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<()> {
-        let n = vrs.len().min(out.len());
-        call!(self,
-            "fmi2GetInteger" => |b| b.fmi2GetInteger(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
-            "fmi3GetInt32" => |b| b.fmi3GetInt32(self.c, vrs.as_ptr(), n, out.as_mut_ptr(), n))
+    typed_io! {
+        get_real, set_real: f64 => fmi2GetReal, fmi2SetReal, fmi3GetFloat64, fmi3SetFloat64;
+        get_integer, set_integer: i32 => fmi2GetInteger, fmi2SetInteger, fmi3GetInt32, fmi3SetInt32;
     }
 
     /// Booleans as FMI 2.0's `int`s (FMI 3.0's `bool`s converted here).
@@ -719,71 +725,57 @@ impl Instance {
         Ok(Some(last))
     }
 
-    /// Exact partial derivatives: `out = J seed` over `knowns`, `J` the Jacobian of
-    /// `unknowns` (`fmi2GetDirectionalDerivative`, `fmi3GetDirectionalDerivative`). An FMU
-    /// that does not export the function gets a clear error.
-    pub fn directional_derivative(
+    /// Exact partial derivatives, `J` the Jacobian of `unknowns` over `knowns`: `out = J seed`
+    /// ([`Sweep::Forward`], `fmi2GetDirectionalDerivative`, `fmi3GetDirectionalDerivative`) or
+    /// `out = J' seed` ([`Sweep::Adjoint`], `fmi3GetAdjointDerivative`; FMI 2.0 has none). An
+    /// FMU that does not export the function gets a clear error.
+    pub fn derivative(
         &mut self,
-        unknowns: &[u32],
-        knowns: &[u32],
+        sweep: Sweep,
+        (unknowns, knowns): (&[u32], &[u32]),
         seed: &[f64],
         out: &mut [f64],
     ) -> Result<()> {
-        if seed.len() != knowns.len() || out.len() != unknowns.len() {
+        let (nu, nk) = (unknowns.len(), knowns.len());
+        let (want_seed, want_out, function) = match sweep {
+            Sweep::Forward => (nk, nu, "directional derivative"),
+            Sweep::Adjoint => (nu, nk, "adjoint derivative"),
+        };
+        if seed.len() != want_seed || out.len() != want_out {
             return Err(
-                "directional derivative: one seed per known, one result per unknown".into(),
+                format!("{function}: {want_seed} seeds and {want_out} results wanted").into(),
             );
         }
-        let present = match &*self.binding {
-            Binding::Fmi2(b) => b.fmi2GetDirectionalDerivative.is_ok(),
-            Binding::Fmi3(b) => b.fmi3GetDirectionalDerivative.is_ok(),
+        let present = match (&*self.binding, sweep) {
+            (Binding::Fmi2(b), Sweep::Forward) => b.fmi2GetDirectionalDerivative.is_ok(),
+            (Binding::Fmi3(b), Sweep::Forward) => b.fmi3GetDirectionalDerivative.is_ok(),
+            (Binding::Fmi2(_), Sweep::Adjoint) => {
+                return Err("FMI 2.0 has no adjoint derivatives".into())
+            }
+            (Binding::Fmi3(b), Sweep::Adjoint) => b.fmi3GetAdjointDerivative.is_ok(),
         };
         if !present {
-            return Err(format!("{} exports no directional derivative function", self.name).into());
+            return Err(format!("{} exports no {function} function", self.name).into());
         }
-        let (nu, nk) = (unknowns.len(), knowns.len());
-        call!(self,
-            "fmi2GetDirectionalDerivative" => |b| b.fmi2GetDirectionalDerivative(
-                self.c, unknowns.as_ptr(), nu, knowns.as_ptr(), nk, seed.as_ptr(), out.as_mut_ptr()),
-            "fmi3GetDirectionalDerivative" => |b| b.fmi3GetDirectionalDerivative(
-                self.c, unknowns.as_ptr(), nu, knowns.as_ptr(), nk, seed.as_ptr(), nk, out.as_mut_ptr(), nu))
-    }
-
-    /// `out = J' seed` (FMI 3.0's `fmi3GetAdjointDerivative`; `seed` over the unknowns, `out`
-    /// over the knowns). FMI 2.0 has no adjoint: an error.
-    pub fn adjoint_derivative(
-        &mut self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        seed: &[f64],
-        out: &mut [f64],
-    ) -> Result<()> {
-        if seed.len() != unknowns.len() || out.len() != knowns.len() {
-            return Err("adjoint derivative: one seed per unknown, one result per known".into());
-        }
-        let (nu, nk) = (unknowns.len(), knowns.len());
-        match &*self.binding {
-            Binding::Fmi2(_) => Err("FMI 2.0 has no adjoint derivatives".into()),
-            Binding::Fmi3(b) if b.fmi3GetAdjointDerivative.is_err() => {
-                Err(format!("{} exports no fmi3GetAdjointDerivative", self.name).into())
-            }
-            Binding::Fmi3(b) => {
-                // SAFETY: c is a live instance of this binding; the slices have the lengths
-                // passed.
-                let s = unsafe {
-                    b.fmi3GetAdjointDerivative(
-                        self.c,
-                        unknowns.as_ptr(),
-                        nu,
-                        knowns.as_ptr(),
-                        nk,
-                        seed.as_ptr(),
-                        nu,
-                        out.as_mut_ptr(),
-                        nk,
-                    )
+        let (u, k, s, o) = (
+            unknowns.as_ptr(),
+            knowns.as_ptr(),
+            seed.as_ptr(),
+            out.as_mut_ptr(),
+        );
+        match sweep {
+            Sweep::Forward => call!(self,
+                "fmi2GetDirectionalDerivative" => |b| b.fmi2GetDirectionalDerivative(self.c, u, nu, k, nk, s, o),
+                "fmi3GetDirectionalDerivative" => |b| b.fmi3GetDirectionalDerivative(self.c, u, nu, k, nk, s, nk, o, nu)),
+            Sweep::Adjoint => {
+                let Binding::Fmi3(b) = &*self.binding else {
+                    unreachable!("FMI 2.0 refused above")
                 };
-                self.check("fmi3GetAdjointDerivative", s)
+                // SAFETY: c is a live instance of this binding; the pointers are the slices
+                // of the lengths passed.
+                let status =
+                    unsafe { b.fmi3GetAdjointDerivative(self.c, u, nu, k, nk, s, nu, o, nk) };
+                self.check("fmi3GetAdjointDerivative", status)
             }
         }
     }

@@ -7,7 +7,7 @@
 //! frequency response of one input-output pair.
 
 use crate::error::Result;
-use crate::fmu::{Fmu, Instance};
+use crate::fmu::{Fmu, Instance, Sweep};
 use crate::ParamValue;
 use model_description::read::{ModelInfo, Variable};
 use model_description::{BaseType, Causality, Variability};
@@ -246,11 +246,7 @@ impl ode::Rhs for Held<'_> {
 fn advance(inst: &mut Instance, x: Vec<f64>, at: f64) -> Result<Vec<f64>> {
     let mut y = DVector::from_vec(x);
     if !y.is_empty() {
-        let solver = ode::Solver {
-            method: ode::Method::Dopri5,
-            max_step: at / 10.0,
-            tolerance: 1e-10,
-        };
+        let solver = ode::Solver::new(ode::Method::Dopri5, at / 10.0, 1e-10);
         ode::integrate(&mut Held { inst }, &mut y, 0.0, at, &solver).map_err(|e| match e {
             ode::Error::Rhs(e) => e,
             e => format!("integrating to --at {at}: {e}").into(),
@@ -293,7 +289,7 @@ pub(crate) fn jacobian(
             Method::Exact => {
                 let mut seed = vec![0.0; knowns.len()];
                 seed[j] = 1.0;
-                inst.directional_derivative(unknowns, &knowns, &seed, &mut col)?;
+                inst.derivative(Sweep::Forward, (unknowns, &knowns), &seed, &mut col)?;
             }
             Method::CentralDifferences => {
                 let base = if j < n { x[j] } else { u[j - n] };

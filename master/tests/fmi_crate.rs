@@ -80,20 +80,12 @@ fn run_fmi_crate(name: &str) -> (Vec<u32>, Vec<u32>, Vec<Vec<f64>>) {
     }
     inst.enter_initialization_mode().expect("enter init");
     inst.exit_initialization_mode().expect("exit init");
-    let mut rows = Vec::new();
-    let mut u = vec![0.0; inputs.len()];
-    let mut y = vec![0.0; outputs.len()];
-    for k in 0..STEPS {
-        let t = k as f64 * H;
-        for (j, v) in u.iter_mut().enumerate() {
-            *v = input(j, t);
-        }
-        inst.set_real(&inputs, &u).expect("set inputs");
+    let rows = record(inputs.len(), outputs.len(), |t, u, y| {
+        inst.set_real(&inputs, u).expect("set inputs");
         inst.do_step(t, H, true)
             .unwrap_or_else(|e| panic!("{name}: step at {t}: {e}"));
-        inst.get_real(&outputs, &mut y).expect("get outputs");
-        rows.push(y.clone());
-    }
+        inst.get_real(&outputs, y).expect("get outputs");
+    });
     inst.terminate().expect("terminate");
     (inputs, outputs, rows)
 }
@@ -109,20 +101,31 @@ fn run_master(name: &str, inputs: &[u32], outputs: &[u32]) -> Vec<Vec<f64>> {
     }
     inst.enter_initialization().expect("enter");
     inst.exit_initialization().expect("exit");
-    let mut rows = Vec::new();
-    let mut u = vec![0.0; inputs.len()];
-    let mut y = vec![0.0; outputs.len()];
-    for k in 0..STEPS {
-        let t = k as f64 * H;
-        for (j, v) in u.iter_mut().enumerate() {
-            *v = input(j, t);
-        }
-        inst.set_real(inputs, &u).expect("set");
+    record(inputs.len(), outputs.len(), |t, u, y| {
+        inst.set_real(inputs, u).expect("set");
         inst.do_step(t, H).expect("step");
-        inst.get_real(outputs, &mut y).expect("get");
-        rows.push(y.clone());
-    }
-    rows
+        inst.get_real(outputs, y).expect("get");
+    })
+}
+
+/// The loop both importers run: at each step the inputs by [`input`], one `step(t, u, y)`, and
+/// the outputs `y` it read kept as a row.
+fn record(
+    n_in: usize,
+    n_out: usize,
+    mut step: impl FnMut(f64, &[f64], &mut [f64]),
+) -> Vec<Vec<f64>> {
+    let (mut u, mut y) = (vec![0.0; n_in], vec![0.0; n_out]);
+    (0..STEPS)
+        .map(|k| {
+            let t = k as f64 * H;
+            for (j, v) in u.iter_mut().enumerate() {
+                *v = input(j, t);
+            }
+            step(t, &u, &mut y);
+            y.clone()
+        })
+        .collect()
 }
 
 #[test]

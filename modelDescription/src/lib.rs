@@ -89,13 +89,12 @@ impl ScalarVariable {
         self
     }
     /// An output whose initial value is its start value (`initial="exact"`): the state.
-    pub fn state_output(mut self, start: f64) -> Self {
-        self.causality = Causality::Output;
-        self.variability = Variability::Continuous;
-        self.initial = Some(Initial::Exact);
-        self.start = Some(Value::Real(start));
-        self.depends_on = Some(vec![]);
-        self
+    pub fn state_output(self, start: f64) -> Self {
+        Self {
+            start: Some(Value::Real(start)),
+            depends_on: Some(vec![]),
+            ..self.kind(Causality::Output, Variability::Continuous, Initial::Exact)
+        }
     }
     /// An output computed by the model (`initial="calculated"`), depending on the given inputs
     /// and states.
@@ -108,48 +107,60 @@ impl ScalarVariable {
     /// The time derivative of the continuous state `state` (Model Exchange), computed by the
     /// model from the states and inputs in `depends_on`: a local, calculated variable whose
     /// `derivative` attribute names the state.
-    pub fn derivative_of(mut self, state: u32, depends_on: Vec<u32>) -> Self {
-        self.causality = Causality::Local;
-        self.variability = Variability::Continuous;
-        self.initial = Some(Initial::Calculated);
-        self.derivative_of = Some(state);
-        self.depends_on = Some(depends_on);
-        self
+    pub fn derivative_of(self, state: u32, depends_on: Vec<u32>) -> Self {
+        Self {
+            derivative_of: Some(state),
+            depends_on: Some(depends_on),
+            ..self.kind(
+                Causality::Local,
+                Variability::Continuous,
+                Initial::Calculated,
+            )
+        }
     }
     /// An event indicator of Model Exchange: a local, calculated Real whose sign changes are
     /// state events (FMI 2.0 counts them in `numberOfEventIndicators`, in the order of their
     /// value references; FMI 3.0 lists them in ModelStructure).
-    pub fn event_indicator(mut self) -> Self {
-        self.causality = Causality::Local;
-        self.variability = Variability::Continuous;
-        self.initial = Some(Initial::Calculated);
-        self.event_indicator = true;
-        self
+    pub fn event_indicator(self) -> Self {
+        Self {
+            event_indicator: true,
+            ..self.kind(
+                Causality::Local,
+                Variability::Continuous,
+                Initial::Calculated,
+            )
+        }
     }
     /// A parameter set before initialisation (`variability="fixed"`).
-    pub fn fixed(mut self, start: impl Into<Value>) -> Self {
-        let start = start.into();
-        self.causality = Causality::Parameter;
-        self.variability = Variability::Fixed;
-        self.initial = Some(Initial::Exact);
-        self.start = Some(start);
-        self
+    pub fn fixed(self, start: impl Into<Value>) -> Self {
+        Self {
+            start: Some(start.into()),
+            ..self.kind(Causality::Parameter, Variability::Fixed, Initial::Exact)
+        }
     }
     /// A parameter that may change between communication steps (`variability="tunable"`).
-    pub fn tunable(mut self, start: impl Into<Value>) -> Self {
-        let start = start.into();
-        self.causality = Causality::Parameter;
-        self.variability = Variability::Tunable;
-        self.initial = Some(Initial::Exact);
-        self.start = Some(start);
-        self
+    pub fn tunable(self, start: impl Into<Value>) -> Self {
+        Self {
+            start: Some(start.into()),
+            ..self.kind(Causality::Parameter, Variability::Tunable, Initial::Exact)
+        }
     }
     /// A parameter computed from the others at initialisation.
-    pub fn calculated_parameter(mut self) -> Self {
-        self.causality = Causality::CalculatedParameter;
-        self.variability = Variability::Fixed;
-        self.initial = Some(Initial::Calculated);
-        self
+    pub fn calculated_parameter(self) -> Self {
+        self.kind(
+            Causality::CalculatedParameter,
+            Variability::Fixed,
+            Initial::Calculated,
+        )
+    }
+    /// The causality, variability and initial of a builder above.
+    fn kind(self, causality: Causality, variability: Variability, initial: Initial) -> Self {
+        Self {
+            causality,
+            variability,
+            initial: Some(initial),
+            ..self
+        }
     }
     /// Marks dependencies that enter with a constant factor (`dependenciesKind="constant"`,
     /// e.g. `der(q) = q'`); each must be among the declared dependencies.

@@ -38,6 +38,37 @@ pub(crate) fn value_text(v: &Value) -> String {
 pub(crate) struct Xml(pub(crate) Writer<Vec<u8>>);
 
 impl Xml {
+    /// A model description's document: the XML declaration and the opened root element with
+    /// the attributes both versions write, in the schemas' order (`fmiVersion`, `modelName`,
+    /// the identity, the documentation ones), then `extra`.
+    pub(crate) fn model_description(
+        md: &ModelDescription,
+        fmi_version: &str,
+        identity: (&'static str, &str),
+        extra: &[(&'static str, String)],
+    ) -> Xml {
+        let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
+        x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+        let mut attrs = vec![
+            ("fmiVersion", fmi_version.to_string()),
+            ("modelName", md.model_name.clone()),
+            (identity.0, identity.1.to_string()),
+            ("description", md.description.clone()),
+            ("generationTool", md.generation_tool.clone()),
+            ("version", md.version.clone()),
+            ("variableNamingConvention", "structured".into()),
+        ];
+        attrs.extend_from_slice(extra);
+        x.open("fmiModelDescription", &attrs);
+        x
+    }
+    /// Closes the root element: the document as text, ending in a newline.
+    pub(crate) fn finish(mut self) -> String {
+        self.close("fmiModelDescription");
+        let mut s = String::from_utf8(self.0.into_inner()).expect("XML writer emits UTF-8");
+        s.push('\n');
+        s
+    }
     // Writing into a Vec<u8> cannot fail, so the io::Result of quick-xml is unwrapped here once.
     pub(crate) fn event(&mut self, e: Event) {
         self.0.write_event(e).expect("writing XML into memory");
@@ -235,24 +266,31 @@ pub(crate) fn shared_elements(x: &mut Xml, md: &ModelDescription, extra_units: &
     }
 }
 
+/// A ModelStructure list of `Unknown`s with the attributes `attrs`; left out when empty (the
+/// FMI 2.0 schema has no empty lists).
+fn unknown_list<'a>(
+    x: &mut Xml,
+    list: &str,
+    vars: &[&'a ScalarVariable],
+    attrs: impl Fn(&'a ScalarVariable) -> Vec<(&'static str, String)>,
+) {
+    if vars.is_empty() {
+        return;
+    }
+    x.open(list, &[]);
+    for v in vars {
+        x.empty("Unknown", &attrs(v));
+    }
+    x.close(list);
+}
+
 pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
-    let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
-    x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
-    x.open(
-        "fmiModelDescription",
-        &[
-            ("fmiVersion", "2.0".into()),
-            ("modelName", md.model_name.clone()),
-            ("guid", guid.into()),
-            ("description", md.description.clone()),
-            ("generationTool", md.generation_tool.clone()),
-            ("version", md.version.clone()),
-            ("variableNamingConvention", "structured".into()),
-            (
-                "numberOfEventIndicators",
-                md.event_indicators().len().to_string(),
-            ),
-        ],
+    let indicators = md.event_indicators().len().to_string();
+    let mut x = Xml::model_description(
+        md,
+        "2.0",
+        ("guid", guid),
+        &[("numberOfEventIndicators", indicators)],
     );
     let c = md.capabilities;
     // The attributes both interface elements share.
@@ -315,33 +353,14 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
 
     let st = structure(md);
     x.open("ModelStructure", &[]);
-    if !st.outputs.is_empty() {
-        x.open("Outputs", &[]);
-        for v in st.outputs {
-            x.empty("Unknown", &unknown(md, v));
-        }
-        x.close("Outputs");
-    }
-    if !st.derivatives.is_empty() {
-        x.open("Derivatives", &[]);
-        for v in st.derivatives {
-            x.empty("Unknown", &unknown(md, v));
-        }
-        x.close("Derivatives");
-    }
-    if !st.initial_unknowns.is_empty() {
-        // Without `dependencies`: each may depend on every input and start value.
-        x.open("InitialUnknowns", &[]);
-        for v in st.initial_unknowns {
-            x.empty("Unknown", &[("index", index_of(v))]);
-        }
-        x.close("InitialUnknowns");
-    }
+    unknown_list(&mut x, "Outputs", &st.outputs, |v| unknown(md, v));
+    unknown_list(&mut x, "Derivatives", &st.derivatives, |v| unknown(md, v));
+    // Without `dependencies`: each may depend on every input and start value.
+    unknown_list(&mut x, "InitialUnknowns", &st.initial_unknowns, |v| {
+        vec![("index", index_of(v))]
+    });
     x.close("ModelStructure");
-    x.close("fmiModelDescription");
-    let mut s = String::from_utf8(x.0.into_inner()).expect("XML writer emits UTF-8");
-    s.push('\n');
-    s
+    x.finish()
 }
 
 pub(crate) fn html(md: &ModelDescription) -> String {

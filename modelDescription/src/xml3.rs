@@ -8,8 +8,6 @@ use crate::xml::{
     variable_attributes, Xml,
 };
 use crate::{BaseType, ModelDescription, ScalarVariable, Value};
-use quick_xml::events::{BytesDecl, Event};
-use quick_xml::Writer;
 
 /// ModelStructure's `valueReference`, `dependencies` and `dependenciesKind` of one unknown.
 fn unknown(md: &ModelDescription, v: &ScalarVariable) -> Vec<(&'static str, String)> {
@@ -19,20 +17,7 @@ fn unknown(md: &ModelDescription, v: &ScalarVariable) -> Vec<(&'static str, Stri
 }
 
 pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
-    let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
-    x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
-    x.open(
-        "fmiModelDescription",
-        &[
-            ("fmiVersion", "3.0".into()),
-            ("modelName", md.model_name.clone()),
-            ("instantiationToken", token.into()),
-            ("description", md.description.clone()),
-            ("generationTool", md.generation_tool.clone()),
-            ("version", md.version.clone()),
-            ("variableNamingConvention", "structured".into()),
-        ],
-    );
+    let mut x = Xml::model_description(md, "3.0", ("instantiationToken", token), &[]);
     let c = md.capabilities;
     let common = |x: &mut Vec<(&'static str, String)>| {
         x.push(("modelIdentifier", md.model_identifier.clone()));
@@ -127,8 +112,5 @@ pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
         x.empty("EventIndicator", &[("valueReference", vr.to_string())]);
     }
     x.close("ModelStructure");
-    x.close("fmiModelDescription");
-    let mut s = String::from_utf8(x.0.into_inner()).expect("XML writer emits UTF-8");
-    s.push('\n');
-    s
+    x.finish()
 }

@@ -50,8 +50,7 @@ const E: [f64; 7] = [
 pub(crate) fn dopri5<F: Rhs>(
     f: &mut F,
     y: &mut DVector<f64>,
-    t0: f64,
-    h: f64,
+    (t0, h): (f64, f64),
     s: &Solver,
     scratch: &mut Scratch,
 ) -> Result<usize, Error<F::Error>> {

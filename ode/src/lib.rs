@@ -52,6 +52,16 @@ pub struct Solver {
     pub tolerance: f64,
 }
 
+impl Solver {
+    pub const fn new(method: Method, max_step: f64, tolerance: f64) -> Self {
+        Solver {
+            method,
+            max_step,
+            tolerance,
+        }
+    }
+}
+
 /// One call may take at most this many steps: a huge interval is refused instead of hanging
 /// the caller.
 pub const MAX_STEPS_PER_CALL: usize = 10_000_000;
@@ -233,10 +243,10 @@ pub fn integrate_with<F: Rhs>(
         });
     }
     match s.method {
-        Method::Rk4 => rk4::rk4(f, y, t0, h, needed as usize, scratch),
-        Method::Dopri5 => dopri5::dopri5(f, y, t0, h, s, scratch),
-        Method::Rosenbrock => rosenbrock::rosenbrock(f, y, t0, h, s),
-        Method::Rodas3 => rosenbrock::rodas3(f, y, t0, h, s),
+        Method::Rk4 => rk4::rk4(f, y, (t0, h), needed as usize, scratch),
+        Method::Dopri5 => dopri5::dopri5(f, y, (t0, h), s, scratch),
+        Method::Rosenbrock => rosenbrock::rosenbrock(f, y, (t0, h), s),
+        Method::Rodas3 => rosenbrock::rodas3(f, y, (t0, h), s),
     }
 }
 

@@ -6,8 +6,7 @@ use nalgebra::DVector;
 pub(crate) fn rk4<F: Rhs>(
     f: &mut F,
     y: &mut DVector<f64>,
-    t0: f64,
-    h: f64,
+    (t0, h): (f64, f64),
     n: usize,
     scratch: &mut Scratch,
 ) -> Result<usize, Error<F::Error>> {

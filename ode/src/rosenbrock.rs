@@ -136,8 +136,7 @@ fn adaptive<F: Rhs>(
 pub(crate) fn rosenbrock<F: Rhs>(
     f: &mut F,
     y: &mut DVector<f64>,
-    t0: f64,
-    h: f64,
+    (t0, h): (f64, f64),
     s: &Solver,
 ) -> Result<usize, Error<F::Error>> {
     let tol = s.tolerance;
@@ -199,8 +198,7 @@ const GAMMA: [f64; 4] = [0.5, 1.5, 0.0, 0.0];
 pub(crate) fn rodas3<F: Rhs>(
     f: &mut F,
     y: &mut DVector<f64>,
-    t0: f64,
-    h: f64,
+    (t0, h): (f64, f64),
     s: &Solver,
 ) -> Result<usize, Error<F::Error>> {
     let tol = s.tolerance;

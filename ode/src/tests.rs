@@ -12,19 +12,11 @@ impl Rhs for Osc {
     }
 }
 
-fn solver(method: Method, max_step: f64, tolerance: f64) -> Solver {
-    Solver {
-        method,
-        max_step,
-        tolerance,
-    }
-}
-
 #[test]
 fn rk4_is_fourth_order() {
     let err = |n: usize| {
         let mut y = DVector::from_vec(vec![1.0, 0.0]);
-        let s = solver(Method::Rk4, 1.0 / n as f64, 1e-6);
+        let s = Solver::new(Method::Rk4, 1.0 / n as f64, 1e-6);
         integrate(&mut Osc(0), &mut y, 0.0, 1.0, &s).unwrap();
         (y[0] - 1f64.cos()).abs()
     };
@@ -36,7 +28,7 @@ fn rk4_is_fourth_order() {
 fn dopri5_meets_its_tolerance_with_few_steps() {
     for tol in [1e-4, 1e-8] {
         let mut y = DVector::from_vec(vec![1.0, 0.0]);
-        let s = solver(Method::Dopri5, 10.0, tol);
+        let s = Solver::new(Method::Dopri5, 10.0, tol);
         let steps = integrate(&mut Osc(0), &mut y, 0.0, 10.0, &s).unwrap();
         let err = (y[0] - 10f64.cos()).abs();
         assert!(err < 100.0 * tol, "tol {tol}: error {err}");
@@ -87,7 +79,7 @@ impl Rhs for Stiff {
 fn rosenbrock_steps_follow_accuracy_not_stiffness() {
     for tol in [1e-5, 1e-8] {
         let mut y = DVector::from_vec(vec![0.0]);
-        let s = solver(Method::Rosenbrock, 1.0, tol);
+        let s = Solver::new(Method::Rosenbrock, 1.0, tol);
         let steps = integrate(&mut Stiff(0), &mut y, 0.0, 10.0, &s).unwrap();
         let err = (y[0] - 10f64.sin()).abs();
         assert!(err < 100.0 * tol, "tol {tol}: error {err}");
@@ -97,7 +89,7 @@ fn rosenbrock_steps_follow_accuracy_not_stiffness() {
     }
     // On the non-stiff oscillator it is as accurate as asked too.
     let mut y = DVector::from_vec(vec![1.0, 0.0]);
-    let s = solver(Method::Rosenbrock, 10.0, 1e-7);
+    let s = Solver::new(Method::Rosenbrock, 10.0, 1e-7);
     integrate(&mut Osc(0), &mut y, 0.0, 10.0, &s).unwrap();
     assert!((y[0] - 10f64.cos()).abs() < 1e-4, "{}", y[0] - 10f64.cos());
 }
@@ -105,7 +97,7 @@ fn rosenbrock_steps_follow_accuracy_not_stiffness() {
 #[test]
 fn huge_steps_are_refused_not_run() {
     let mut y = DVector::from_vec(vec![1.0, 0.0]);
-    let s = solver(Method::Rk4, 1e-3, 1e-6);
+    let s = Solver::new(Method::Rk4, 1e-3, 1e-6);
     let mut f = Osc(0);
     let e = integrate(&mut f, &mut y, 0.0, 1e6, &s).unwrap_err();
     assert!(matches!(e, Error::TooManySubsteps { .. }), "{e}");
@@ -134,7 +126,7 @@ fn every_method_works_without_states() {
     ] {
         let mut y = DVector::zeros(0);
         let mut f = Empty(0);
-        let steps = integrate(&mut f, &mut y, 0.0, 1.0, &solver(method, 0.25, 1e-8))
+        let steps = integrate(&mut f, &mut y, 0.0, 1.0, &Solver::new(method, 0.25, 1e-8))
             .unwrap_or_else(|e| panic!("{method}: {e}"));
         assert!(
             steps >= 1 && f.0 >= 1,
@@ -152,7 +144,7 @@ fn settings_and_rhs_errors_are_typed() {
         &mut y,
         0.0,
         1.0,
-        &solver(Method::Rk4, 0.0, 1e-6),
+        &Solver::new(Method::Rk4, 0.0, 1e-6),
     );
     assert_eq!(e, Err(Error::MaxStep(0.0)));
     let e = integrate(
@@ -160,7 +152,7 @@ fn settings_and_rhs_errors_are_typed() {
         &mut y,
         0.0,
         1.0,
-        &solver(Method::Dopri5, 1.0, -1.0),
+        &Solver::new(Method::Dopri5, 1.0, -1.0),
     );
     assert_eq!(e, Err(Error::Tolerance(-1.0)));
     struct Fails;
@@ -180,7 +172,7 @@ fn settings_and_rhs_errors_are_typed() {
         &mut y,
         0.0,
         1.0,
-        &solver(Method::Rk4, 0.5, 1e-6),
+        &Solver::new(Method::Rk4, 0.5, 1e-6),
     );
     assert_eq!(e, Err(Error::Rhs("no")));
 }
@@ -213,7 +205,7 @@ impl Rhs for OscJ {
 /// step at the end of [0, 1].
 fn fixed_step_error(method: Method, f: &mut impl Rhs<Error = String>, n: usize) -> f64 {
     let mut y = DVector::from_vec(vec![1.0, 0.0]);
-    let s = solver(method, 1.0 / n as f64, 1e10);
+    let s = Solver::new(method, 1.0 / n as f64, 1e10);
     integrate(f, &mut y, 0.0, 1.0, &s).unwrap();
     (y[0] - 1f64.cos()).abs()
 }
@@ -252,7 +244,14 @@ fn the_rosenbrock_methods_are_l_stable() {
     }
     for method in [Method::Rosenbrock, Method::Rodas3] {
         let mut y = DVector::from_vec(vec![2.0]);
-        integrate(&mut Stiff, &mut y, 0.0, 0.5, &solver(method, 0.5, 1e10)).unwrap();
+        integrate(
+            &mut Stiff,
+            &mut y,
+            0.0,
+            0.5,
+            &Solver::new(method, 0.5, 1e10),
+        )
+        .unwrap();
         assert!((y[0] - 0.5f64.cos()).abs() < 0.1, "{method}: {}", y[0]);
     }
 }
@@ -262,7 +261,7 @@ fn an_exact_jacobian_saves_the_difference_evaluations() {
     // Per accepted step of the 2-state oscillator: ROS2 evaluates f0, its second stage and,
     // with differences, 2 Jacobian columns and df/dt; RODAS3 f0, stages 3 and 4 (+ 3).
     for (method, exact_per_step) in [(Method::Rosenbrock, 2), (Method::Rodas3, 3)] {
-        let s = solver(method, 1e-2, 1e10);
+        let s = Solver::new(method, 1e-2, 1e10);
         let mut y = DVector::from_vec(vec![1.0, 0.0]);
         let (mut fd, mut ex) = (Osc(0), OscJ(0));
         let steps = integrate(&mut fd, &mut y, 0.0, 1.0, &s).unwrap();
@@ -277,7 +276,14 @@ fn an_exact_jacobian_saves_the_difference_evaluations() {
 fn rodas3_meets_tight_tolerances_in_fewer_steps_than_ros2() {
     let steps = |method: Method, tol: f64| {
         let mut y = DVector::from_vec(vec![1.0, 0.0]);
-        let n = integrate(&mut OscJ(0), &mut y, 0.0, 10.0, &solver(method, 10.0, tol)).unwrap();
+        let n = integrate(
+            &mut OscJ(0),
+            &mut y,
+            0.0,
+            10.0,
+            &Solver::new(method, 10.0, tol),
+        )
+        .unwrap();
         let err = (y[0] - 10f64.cos()).abs();
         assert!(err < 300.0 * tol, "{method} tol {tol}: error {err:e}");
         n

@@ -2,6 +2,7 @@
 
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
 
@@ -33,6 +34,51 @@ def plant(request):
 def any_fmu(request):
     """Path of every packaged FMU in turn."""
     return fmu_path(request.param)
+
+
+def model_exchange(name, instance="me", start=None, fmi=2):
+    """`name`'s packaged FMU as Model Exchange in FMPy, `start` (name -> value) set before
+    initialization, the event iteration done and in continuous-time mode. Returns the model
+    description, the FMU and the value references by name."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Model
+    from fmpy.fmi3 import FMU3Model
+
+    path = fmu_path(name, fmi)
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    kw = dict(unzipDirectory=extract(path), modelIdentifier=md.modelExchange.modelIdentifier,
+              instanceName=instance)
+    fmu = FMU3Model(guid=md.instantiationToken, **kw) if fmi == 3 else FMU2Model(guid=md.guid, **kw)
+    fmu.instantiate()
+    if fmi == 2:
+        fmu.setupExperiment(startTime=0.0)
+    if start:
+        refs, values = [vr[k] for k in start], list(start.values())
+        fmu.setFloat64(refs, values) if fmi == 3 else fmu.setReal(refs, values)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    while (fmu.updateDiscreteStates() if fmi == 3 else fmu.newDiscreteStates())[0]:
+        pass
+    fmu.enterContinuousTimeMode()
+    return md, fmu, vr
+
+
+def c_fmu(directory, model, version=2):
+    """The hand-written C FMU tests/c/<model> compiled (every warning an error) into the unpacked
+    FMI `version` FMU folder `directory`/<model><version>: its model description and its binary
+    in the version's platform folder."""
+    src = ROOT / "tests" / "c" / model
+    xml, folder = ("modelDescription.xml", "linux64") if version == 2 else \
+        (next(n for n in ("modelDescription3.xml", "modelDescription.xml") if (src / n).exists()), "x86_64-linux")
+    d = directory / f"{model}{version}"
+    (d / "binaries" / folder).mkdir(parents=True)
+    (d / "resources").mkdir()
+    shutil.copy(src / xml, d / "modelDescription.xml")
+    subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-o",
+                    str(d / "binaries" / folder / f"{model}.so"), str(src / f"{model.lower()}.c"), "-lm"],
+                   check=True)
+    return d
 
 
 def run(args, **kw):

@@ -13,7 +13,6 @@ alive; the state tables below are written out from the standard (sections 3.2 an
 import ctypes as C
 import json
 import math
-import os
 import shutil
 import sys
 import tempfile

@@ -5,15 +5,12 @@ and integrated by scipy's solve_ivp."""
 
 import ctypes
 import math
-import tempfile
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Model
 from fmpy.util import read_csv
 from scipy.integrate import solve_ivp
 
-from conftest import ROOT, fmu_path, run
+from conftest import ROOT, model_exchange, run
 
 FLEXARM = ROOT / "target" / "release" / "flexarm"
 SCENARIOS = ROOT / "scenarios"
@@ -58,20 +55,7 @@ class Me:
     """One FMU as Model Exchange in FMPy, variables by name."""
 
     def __init__(self, name, instance, start=None):
-        path = fmu_path(name)
-        self.md = read_model_description(path)
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.fmu = FMU2Model(guid=self.md.guid, unzipDirectory=extract(path, unzipdir=tempfile.mkdtemp()),
-                             modelIdentifier=self.md.modelExchange.modelIdentifier, instanceName=instance)
-        self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=0.0)
-        if start:
-            self.set(start)
-        self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
-        while self.fmu.newDiscreteStates()[0]:
-            pass
-        self.fmu.enterContinuousTimeMode()
+        self.md, self.fmu, self.vr = model_exchange(name, instance, start)
         self.nx = self.md.numberOfContinuousStates
         self.x = np.zeros(self.nx)
         self.dx = np.zeros(self.nx)

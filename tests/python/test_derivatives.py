@@ -10,9 +10,9 @@ import ctypes
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.fmi2 import FMU2Slave
 
-from conftest import ALL, fmu_path
+from conftest import ALL, fmu_path, model_exchange
 
 RTOL = 1e-5
 
@@ -87,15 +87,7 @@ def test_model_exchange_derivatives_equal_central_differences(name):
     if not states and not inputs:
         pytest.skip(f"{name} has no knowns (its outputs depend on time only)")
     rng = np.random.default_rng(len(name))
-    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(path),
-                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="d")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    while fmu.newDiscreteStates()[0]:
-        pass
-    fmu.enterContinuousTimeMode()
+    _, fmu, _ = model_exchange(name, instance="d")
     x = (ctypes.c_double * len(states))(*[perturbed(s.name, rng) for s in states])
     if states:
         fmu.setContinuousStates(x, len(x))
@@ -143,16 +135,7 @@ def test_co_simulation_derivatives_equal_central_differences(name):
 
 
 def test_bad_derivative_calls_are_refused_with_a_message():
-    path = fmu_path("DeLucaSicilianoArm")
-    md = read_model_description(path)
-    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(path),
-                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="d")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    fmu.enterContinuousTimeMode()
-    byname = {v.name: v.valueReference for v in md.modelVariables}
+    md, fmu, byname = model_exchange("DeLucaSicilianoArm", instance="d")
     tip, angle, length = byname["link[2].tip.x"], byname["joint[1].angle"], byname["link[1].length"]
     # A parameter is not a known; an input is not an unknown; a NaN seed.
     for unknowns, knowns, seed in [([tip], [length], [1.0]),
@@ -190,16 +173,8 @@ def test_flexarm_linearize_writes_the_matrices_modes_and_a_bode_plot(tmp_path):
     assert np.allclose(np.sort_complex(ev), np.sort_complex(np.linalg.eigvals(a)), rtol=1e-9, atol=1e-9)
 
     # FMPy, Model Exchange, central differences of fmi2GetDerivatives at the same point.
-    md = read_model_description(path)
-    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(path),
-                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="fd")
-    fmu.instantiate()
-    fmu.setupExperiment(startTime=0.0)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    fmu.setReal([vr["joint[1].angle"], vr["joint[2].angle"]], [0.3, 0.7])
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    fmu.enterContinuousTimeMode()
+    _, fmu, _ = model_exchange("DeLucaSicilianoArm", instance="fd",
+                               start={"joint[1].angle": 0.3, "joint[2].angle": 0.7})
     x = (ctypes.c_double * n)()
     fmu.getContinuousStates(x, n)
     x0 = np.array(x[:])

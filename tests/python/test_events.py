@@ -4,14 +4,12 @@ each FMI 2.0 and FMI 3.0, run under both couplings and checked against their ana
 solutions."""
 
 import math
-import shutil
-import subprocess
 
 import numpy as np
 import pytest
 from fmpy.util import read_csv
 
-from conftest import ROOT, run
+from conftest import ROOT, c_fmu, run
 
 FLEXARM = ROOT / "target" / "release" / "flexarm"
 G, E, V_MIN, H0 = -9.81, 0.7, 0.1, 1.0
@@ -21,20 +19,8 @@ G, E, V_MIN, H0 = -9.81, 0.7, 0.1, 1.0
 def fmus(tmp_path_factory):
     """BouncingBall and Stair compiled once, laid out as unpacked FMI 2.0 and 3.0 FMUs."""
     base = tmp_path_factory.mktemp("event-fmus")
-    out = {}
-    for model in ("BouncingBall", "Stair"):
-        src = ROOT / "tests" / "c" / model
-        lib = base / f"{model}.so"
-        subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-o", str(lib),
-                        str(src / f"{model.lower()}.c"), "-lm"], check=True)
-        for version, xml, folder in (("2", "modelDescription.xml", "linux64"),
-                                     ("3", "modelDescription3.xml", "x86_64-linux")):
-            d = base / f"{model}{version}"
-            (d / "binaries" / folder).mkdir(parents=True)
-            shutil.copy(src / xml, d / "modelDescription.xml")
-            shutil.copy(lib, d / "binaries" / folder / f"{model}.so")
-            out[model, version] = d
-    return out
+    return {(model, version): c_fmu(base, model, int(version))
+            for model in ("BouncingBall", "Stair") for version in ("2", "3")}
 
 
 def system(tmp_path, fmu):

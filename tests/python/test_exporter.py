@@ -5,7 +5,6 @@ both FMI versions, the step response against the analytic one, both robustness s
 mixed system with our De Luca arm that runs the same in our master and in FMPy."""
 
 import csv
-import math
 import sys
 import zipfile
 
@@ -14,7 +13,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import FMU_EXPORT, ROOT, exports, run
+from conftest import FMU_EXPORT, ROOT, c_fmu, exports, run
 from slave import Slave
 
 FLEXARM = ROOT / "target" / "release" / "flexarm"
@@ -149,16 +148,11 @@ def test_clear_errors_for_crates_that_are_not_fmus(tmp_path):
 @pytest.fixture(scope="module")
 def c_motor(tmp_path_factory):
     """tests/c/DcMotor, the C twin `flexarm bench` times our export layer against, as an FMU."""
-    d = tmp_path_factory.mktemp("c-motor")
-    src = ROOT / "tests" / "c" / "DcMotor"
-    lib = d / "DcMotor.so"
-    import subprocess
-    subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-o", lib,
-                    src / "dcmotor.c", "-lm"], check=True)
-    path = d / "DcMotor.fmu"
+    d = c_fmu(tmp_path_factory.mktemp("c-motor"), "DcMotor")
+    path = d.parent / "DcMotor.fmu"
     with zipfile.ZipFile(path, "w") as z:
-        z.write(src / "modelDescription.xml", "modelDescription.xml")
-        z.write(lib, "binaries/linux64/DcMotor.so")
+        z.write(d / "modelDescription.xml", "modelDescription.xml")
+        z.write(d / "binaries" / "linux64" / "DcMotor.so", "binaries/linux64/DcMotor.so")
     return path
 
 

@@ -7,10 +7,10 @@ import ctypes
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.fmi3 import FMU3Model, FMU3Slave
+from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from conftest import ALL, PLANTS, fmu_path
+from conftest import ALL, PLANTS, fmu_path, model_exchange
 from test_closed_loop import run_deluca_inversion
 
 
@@ -147,15 +147,7 @@ def test_event_mode_is_refused_in_co_simulation():
 def test_model_exchange_counts_and_derivatives(name):
     """fmi3GetNumberOfContinuousStates equals the XML's state count, and the ME derivatives
     equal the FMI 2.0 archive's at the same state."""
-    path = fmu_path(name, 3)
-    md = read_model_description(path)
-    fmu = FMU3Model(guid=md.instantiationToken, unzipDirectory=extract(path),
-                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="me")
-    fmu.instantiate()
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    fmu.updateDiscreteStates()
-    fmu.enterContinuousTimeMode()
+    md, fmu, _ = model_exchange(name, fmi=3)
     n = fmu.getNumberOfContinuousStates()
     assert n == len(md.derivatives) > 0
     assert fmu.getNumberOfEventIndicators() == 0
@@ -168,17 +160,7 @@ def test_model_exchange_counts_and_derivatives(name):
     fmu.terminate()
     fmu.freeInstance()
 
-    from fmpy.fmi2 import FMU2Model
-    path2 = fmu_path(name)
-    md2 = read_model_description(path2)
-    me2 = FMU2Model(guid=md2.guid, unzipDirectory=extract(path2),
-                    modelIdentifier=md2.modelExchange.modelIdentifier, instanceName="me2")
-    me2.instantiate()
-    me2.setupExperiment()
-    me2.enterInitializationMode()
-    me2.exitInitializationMode()
-    me2.newDiscreteStates()
-    me2.enterContinuousTimeMode()
+    _, me2, _ = model_exchange(name, instance="me2")
     me2.setContinuousStates(xs, n)
     dx2 = (ctypes.c_double * n)()
     me2.getDerivatives(dx2, n)

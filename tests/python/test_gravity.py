@@ -7,10 +7,9 @@ from ctypes import POINTER, c_double
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.fmi2 import FMU2Model
+from fmpy import simulate_fmu
 
-from conftest import fmu_path
+from conftest import fmu_path, model_exchange
 
 
 class ArmModel:
@@ -18,18 +17,8 @@ class ArmModel:
     out."""
 
     def __init__(self, name, start):
-        path = fmu_path(name)
-        self.md = read_model_description(path)
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.md, self.fmu, self.vr = model_exchange(name, "arm", start)
         self.var = {v.name: v for v in self.md.modelVariables}
-        self.fmu = FMU2Model(guid=self.md.guid, unzipDirectory=extract(path),
-                             modelIdentifier=self.md.modelExchange.modelIdentifier, instanceName="arm")
-        self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self.fmu.setReal([self.vr[k] for k in start], list(start.values()))
-        self.fmu.exitInitializationMode()
-        self.fmu.enterContinuousTimeMode()
         self.nx = self.md.numberOfContinuousStates
         self.torques = [self.vr[f"joint[{i}].torque"] for i in (1, 2)]
 

@@ -3,15 +3,13 @@ scripted in FMPy, a third-party FMU (a minimal FMU written in C here), .ssp arch
 clear errors for bad systems and options."""
 
 import math
-import shutil
-import subprocess
 import zipfile
 
 import numpy as np
 import pytest
 from fmpy.util import read_csv
 
-from conftest import ROOT, run
+from conftest import ROOT, c_fmu, run
 from slave import Slave
 
 FLEXARM = ROOT / "target" / "release" / "flexarm"
@@ -101,14 +99,7 @@ def test_master_agrees_with_the_same_loop_in_fmpy(tmp_path, scenario, algorithm,
 @pytest.fixture(scope="module")
 def integrator(tmp_path_factory):
     """The hand-written C FMU, compiled and laid out as an unpacked FMU folder."""
-    d = tmp_path_factory.mktemp("fmu") / "Integrator"
-    (d / "binaries" / "linux64").mkdir(parents=True)
-    (d / "resources").mkdir()
-    shutil.copy(ROOT / "tests" / "c" / "Integrator" / "modelDescription.xml", d)
-    subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Werror", "-o",
-                    str(d / "binaries" / "linux64" / "Integrator.so"),
-                    str(ROOT / "tests" / "c" / "Integrator" / "integrator.c")], check=True)
-    return d
+    return c_fmu(tmp_path_factory.mktemp("fmu"), "Integrator")
 
 
 def ssd(tmp_path, components, connections, stop=8.0, step=1e-3):
@@ -236,14 +227,7 @@ def test_clear_errors_for_bad_options_and_files(tmp_path):
 @pytest.fixture(scope="module")
 def spring3(tmp_path_factory):
     """The hand-written FMI 3.0 C FMU (tests/c/Spring3), compiled into an unpacked FMU folder."""
-    d = tmp_path_factory.mktemp("fmu3") / "Spring3"
-    (d / "binaries" / "x86_64-linux").mkdir(parents=True)
-    (d / "resources").mkdir()
-    shutil.copy(ROOT / "tests" / "c" / "Spring3" / "modelDescription.xml", d)
-    subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-Wall", "-Wextra", "-Werror", "-o",
-                    str(d / "binaries" / "x86_64-linux" / "Spring3.so"),
-                    str(ROOT / "tests" / "c" / "Spring3" / "spring3.c")], check=True)
-    return d
+    return c_fmu(tmp_path_factory.mktemp("fmu3"), "Spring3", version=3)
 
 
 @pytest.mark.parametrize("arm_version", [2, 3])

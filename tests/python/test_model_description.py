@@ -6,7 +6,7 @@ import re
 import xml.etree.ElementTree as ET
 import zipfile
 
-from conftest import ALL, FMPY, PLANTS, ROOT, fmu_path, run
+from conftest import ALL, FMPY, PLANTS, ROOT, run
 
 # FMI 2.0 section 2.2.9: name = identifier path, or der(name [, order]) for derivatives.
 _PATH = r"[A-Za-z_]\w*(\[\d+(,\d+)*\])?(\.[A-Za-z_]\w*(\[\d+(,\d+)*\])?)*"

@@ -6,7 +6,7 @@
 //! differences; FMI 3.0's adjoint derivative is the transpose of its forward one. Needs the
 //! packaged FMUs (`flexarm package`).
 
-use flexarm_master::fmu::Fmu;
+use flexarm_master::fmu::{Fmu, Sweep};
 use flexarm_master::linearize::{linearize_fmu, Options};
 use flexarm_master::ParamValue;
 use fmu_plant::arm::{Arm, Workspace};
@@ -169,30 +169,28 @@ fn fmi3_adjoint_derivatives_are_the_transpose_of_forward_ones() {
         .map(|u| info.variables[u.variable].value_reference)
         .collect();
     let (nu, nk) = (unknowns.len(), knowns.len());
+    let mut product = |sweep, seed: &[f64]| {
+        let mut out = vec![0.0; if sweep == Sweep::Forward { nu } else { nk }];
+        inst.derivative(sweep, (&unknowns, &knowns), seed, &mut out)
+            .unwrap();
+        out
+    };
+    let unit =
+        |n: usize, j: usize| -> Vec<f64> { (0..n).map(|i| f64::from(u8::from(i == j))).collect() };
     let mut jac = DMatrix::zeros(nu, nk);
     for j in 0..nk {
-        let mut seed = vec![0.0; nk];
-        seed[j] = 1.0;
-        let mut col = vec![0.0; nu];
-        inst.directional_derivative(&unknowns, &knowns, &seed, &mut col)
-            .unwrap();
+        let col = product(Sweep::Forward, &unit(nk, j));
         jac.set_column(j, &nalgebra::DVector::from_vec(col));
     }
     for i in 0..nu {
-        let mut seed = vec![0.0; nu];
-        seed[i] = 1.0;
-        let mut row = vec![0.0; nk];
-        inst.adjoint_derivative(&unknowns, &knowns, &seed, &mut row)
-            .unwrap();
+        let row = product(Sweep::Adjoint, &unit(nu, i));
         for j in 0..nk {
             assert_eq!(row[j], jac[(i, j)], "J'[{j}][{i}]");
         }
     }
     // A weighted seed: v' J.
     let v: Vec<f64> = (0..nu).map(|i| (i as f64 * 0.37).sin()).collect();
-    let mut out = vec![0.0; nk];
-    inst.adjoint_derivative(&unknowns, &knowns, &v, &mut out)
-        .unwrap();
+    let out = product(Sweep::Adjoint, &v);
     let want = jac.transpose() * nalgebra::DVector::from_vec(v);
     for j in 0..nk {
         assert!((out[j] - want[j]).abs() <= 1e-12 * want.amax().max(1.0));

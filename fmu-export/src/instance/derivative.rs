@@ -89,28 +89,20 @@ impl<M: FmuModel> Instance<M> {
         Ok(kinds)
     }
 
-    /// `out = J seed`, `J` the Jacobian of `unknowns` over `knowns` at the current point.
-    pub(crate) fn directional_derivative(
+    /// `out = J seed`, `J` the Jacobian of `unknowns` over `knowns` at the current point; with
+    /// `adjoint`, `out = J' seed` (FMI 3.0's adjoint derivative: `out` over the knowns, `seed`
+    /// over the unknowns), one forward column per known: exact, as the forward derivatives are.
+    pub(crate) fn derivative(
         &mut self,
-        unknowns: &[u32],
-        knowns: &[u32],
+        adjoint: bool,
+        (unknowns, knowns): (&[u32], &[u32]),
         seed: &[f64],
         out: &mut [f64],
     ) -> Outcome {
         let kinds = self.check_derivative_call(unknowns, knowns, seed)?;
-        self.forward(&kinds, unknowns, knowns, seed, out)
-    }
-
-    /// `out = J' seed` (FMI 3.0's adjoint derivative: `out` over the knowns, `seed` over the
-    /// unknowns), one forward column per known: exact, as the forward derivatives are.
-    pub(crate) fn adjoint_derivative(
-        &mut self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        seed: &[f64],
-        out: &mut [f64],
-    ) -> Outcome {
-        let kinds = self.check_derivative_call(unknowns, knowns, seed)?;
+        if !adjoint {
+            return self.forward(&kinds, unknowns, knowns, seed, out);
+        }
         let mut unit = vec![0.0; knowns.len()];
         let mut column = vec![0.0; unknowns.len()];
         for (j, o) in out.iter_mut().enumerate() {

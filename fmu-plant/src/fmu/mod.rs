@@ -176,11 +176,11 @@ impl PlantFmu {
             ))
             }
         };
-        Ok(Solver {
+        Ok(Solver::new(
             method,
-            max_step: v.real(self.vrs.max_step),
-            tolerance: v.real(self.vrs.tolerance),
-        })
+            v.real(self.vrs.max_step),
+            v.real(self.vrs.tolerance),
+        ))
     }
 
     fn build_arm(&mut self, v: &Values) -> Result<(), String> {
@@ -233,10 +233,8 @@ impl PlantFmu {
             let u = self.torques(v);
             let (arm, ws) = self.arm.as_mut().expect("arm built before indicators");
             let mut rhs = ArmRhs {
-                arm,
-                ws,
-                u: &u,
                 friction: &self.friction,
+                ..ArmRhs::new(arm, ws, &u)
             };
             StopRhs::new(&mut rhs, &self.stops).indicators(time, &y, &mut z)?;
         }
@@ -258,10 +256,8 @@ impl PlantFmu {
         let u = self.torques(v);
         let (arm, ws) = self.arm.as_mut().expect("arm built before events");
         let mut rhs = ArmRhs {
-            arm,
-            ws,
-            u: &u,
             friction: &self.friction,
+            ..ArmRhs::new(arm, ws, &u)
         };
         if stops::handle_event(&mut self.stops, &mut rhs, time, &mut y)? {
             self.write_state(v, &y);
@@ -484,10 +480,8 @@ impl FmuModel for PlantFmu {
         let mut dy = DVector::zeros(y.len());
         let (arm, ws) = self.arm.as_mut().expect("arm built");
         let mut rhs = ArmRhs {
-            arm,
-            ws,
-            u: &u,
             friction: &self.friction,
+            ..ArmRhs::new(arm, ws, &u)
         };
         if self.stops.active() {
             StopRhs::new(&mut rhs, &self.stops).eval(time, &y, &mut dy)?;
@@ -516,10 +510,8 @@ impl FmuModel for PlantFmu {
         self.u = u;
         let (arm, ws) = self.arm.as_mut().expect("arm built");
         let mut rhs = ArmRhs {
-            arm,
-            ws,
-            u: &self.u,
             friction: &self.friction,
+            ..ArmRhs::new(arm, ws, &self.u)
         };
         let result = if self.stops.active() {
             stops::step(

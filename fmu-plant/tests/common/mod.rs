@@ -17,17 +17,8 @@ pub fn free_motion(
 ) {
     let mut ws = Workspace::new(arm);
     let u = vec![0.0; arm.joints()];
-    let mut f = ArmRhs {
-        arm,
-        ws: &mut ws,
-        u: &u,
-        friction: &[],
-    };
-    let solver = Solver {
-        method: Method::Dopri5,
-        max_step: 1e-2,
-        tolerance: 1e-11,
-    };
+    let mut f = ArmRhs::new(arm, &mut ws, &u);
+    let solver = Solver::new(Method::Dopri5, 1e-2, 1e-11);
     for k in 0..steps {
         integrate(&mut f, y, k as f64 * dt, dt, &solver).unwrap();
         each(y);

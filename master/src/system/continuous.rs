@@ -62,16 +62,8 @@ impl System {
     ) -> Result<()> {
         let h = x.h;
         let solver = match tolerance {
-            Some(tolerance) => Solver {
-                method: Method::Dopri5,
-                max_step: h,
-                tolerance,
-            },
-            None => Solver {
-                method: Method::Rk4,
-                max_step: h,
-                tolerance: 1e-6,
-            },
+            Some(tolerance) => Solver::new(Method::Dopri5, h, tolerance),
+            None => Solver::new(Method::Rk4, h, 1e-6),
         };
         let mut st = Continuous {
             t: x.start,

@@ -87,22 +87,6 @@ impl System {
         }
     }
 
-    /// `instance.variable` into (component, variable).
-    fn resolve(&self, full: &str) -> Result<(usize, &Variable)> {
-        let (inst, var) = full
-            .split_once('.')
-            .ok_or(format!("'{full}' is not instance.variable"))?;
-        let c = self
-            .component(inst)
-            .ok_or(format!("no component '{inst}' ({full})"))?;
-        let v = self.components[c]
-            .fmu
-            .info
-            .variable(var)
-            .ok_or(format!("{inst} has no variable '{var}'"))?;
-        Ok((c, v))
-    }
-
     /// Linearises the system (built with continuous coupling) about the state after
     /// initialisation, or with `at > 0` the state its continuous run reaches at `at` (events
     /// on the way handled as in a run). `inputs`: unconnected Real inputs

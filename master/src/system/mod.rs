@@ -254,6 +254,27 @@ impl System {
         self.by_name.get(name).copied()
     }
 
+    /// `instance.variable` into the instance's component and the variable's name.
+    fn split_name<'a>(&self, full: &'a str) -> Result<(usize, &'a str)> {
+        let (inst, var) = full
+            .split_once('.')
+            .ok_or(format!("'{full}' is not instance.variable"))?;
+        let c = self
+            .component(inst)
+            .ok_or(format!("{full}: no component '{inst}'"))?;
+        Ok((c, var))
+    }
+
+    /// `instance.variable` into the instance's component and the variable.
+    fn resolve(&self, full: &str) -> Result<(usize, &model_description::read::Variable)> {
+        let (c, var) = self.split_name(full)?;
+        let v = self.components[c].fmu.info.variable(var).ok_or(format!(
+            "{full}: {} has no variable '{var}'",
+            self.components[c].name
+        ))?;
+        Ok((c, v))
+    }
+
     /// The description's parameters and the run's overrides, set before initialisation.
     fn apply_parameters(&mut self, o: &RunOptions) -> Result<()> {
         let params = self.parameters.clone();
@@ -262,12 +283,7 @@ impl System {
                 .map_err(|e| e.context(format!("parameter of {}", self.components[*c].name)))?;
         }
         for (full, v) in &o.overrides {
-            let (inst, var) = full
-                .split_once('.')
-                .ok_or(format!("override '{full}' is not instance.variable"))?;
-            let ci = self
-                .component(inst)
-                .ok_or(format!("override {full}: no component '{inst}'"))?;
+            let (ci, var) = self.split_name(full).map_err(|e| e.context("override"))?;
             self.set_value(ci, var, v)?;
         }
         Ok(())

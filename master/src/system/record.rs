@@ -174,17 +174,7 @@ impl Sampler {
         match outputs {
             Some(names) => {
                 for full in names {
-                    let (inst, var) = full
-                        .split_once('.')
-                        .ok_or(format!("'{full}' is not instance.variable"))?;
-                    let ci = sys
-                        .component(inst)
-                        .ok_or(format!("--output {full}: no component '{inst}'"))?;
-                    let v = sys.components[ci]
-                        .fmu
-                        .info
-                        .variable(var)
-                        .ok_or(format!("--output {full}: {inst} has no variable '{var}'"))?;
+                    let (ci, v) = sys.resolve(full).map_err(|e| e.context("--output"))?;
                     let ty = match v.base_type {
                         Some(t @ (BaseType::Real | BaseType::Integer | BaseType::Boolean)) => t,
                         _ => {

@@ -16,10 +16,7 @@ enum { H, DER_H, V, DER_V, G, E, V_MIN, TIME, NREAL };
 typedef struct {
     double r[NREAL];
     bool cs, resting, terminated;
-    void *env;
-    void (*log2)(void *, const char *, int, const char *, const char *, ...);
-    void (*log3)(void *, int, const char *, const char *);
-    char name[64];
+    Logging log;
 } Ball;
 
 static void start_values(Ball *b) {
@@ -32,11 +29,7 @@ static void start_values(Ball *b) {
     b->terminated = false;
 }
 
-static int fail(Ball *b, const char *msg) {
-    if (b && b->log2) b->log2(b->env, b->name, 3, "logStatusError", "%s", msg);
-    if (b && b->log3) b->log3(b->env, 3, "logStatusError", msg);
-    return 3;
-}
+static int fail(Ball *b, const char *msg) { return b ? log_error(&b->log, msg) : 3; }
 
 static void derivatives(Ball *b) {
     b->r[DER_H] = b->resting ? 0.0 : b->r[V];
@@ -78,13 +71,13 @@ static void advance(Ball *b, double dt) {
     derivatives(b);
 }
 
-static Ball *create(const char *name, const char *token, bool cs) {
+static Ball *create(const char *token, bool cs, Logging log) {
     if (!token || strcmp(token, TOKEN) != 0) return NULL;
     Ball *b = calloc(1, sizeof(Ball));
     if (!b) return NULL;
     start_values(b);
     b->cs = cs;
-    strncpy(b->name, name ? name : "", sizeof b->name - 1);
+    b->log = log;
     derivatives(b);
     return b;
 }
@@ -114,12 +107,9 @@ void *fmi2Instantiate(const char *name, int type, const char *guid, const char *
                       const Callbacks2 *cb, int visible, int logging) {
     (void)res; (void)visible; (void)logging;
     if (!cb || !cb->logger) return NULL;
-    Ball *b = create(name, guid, type == 1);
-    if (!b) cb->logger(cb->env, name, 3, "logStatusError", "%s", "wrong GUID");
-    else {
-        b->log2 = cb->logger;
-        b->env = cb->env;
-    }
+    Logging log = logging_to(name, cb, NULL, NULL);
+    Ball *b = create(guid, type == 1, log);
+    if (!b) log_error(&log, "wrong GUID");
     return b;
 }
 int fmi2SetupExperiment(void *c, int td, double tol, double t0, int sd, double t1) {
@@ -190,12 +180,7 @@ int fmi2GetNominalsOfContinuousStates(void *c, double x[], size_t n) {
 void *fmi3InstantiateModelExchange(const char *name, const char *token, const char *res,
                                    bool visible, bool logging, void *env, Log3 log) {
     (void)res; (void)visible; (void)logging;
-    Ball *b = create(name, token, false);
-    if (b) {
-        b->log3 = log;
-        b->env = env;
-    }
-    return b;
+    return create(token, false, logging_to(name, NULL, log, env));
 }
 void *fmi3InstantiateCoSimulation(const char *name, const char *token, const char *res,
                                   bool visible, bool logging, bool eventMode, bool early,
@@ -203,20 +188,8 @@ void *fmi3InstantiateCoSimulation(const char *name, const char *token, const cha
                                   void *update) {
     (void)res; (void)visible; (void)logging; (void)early; (void)req; (void)update;
     if (eventMode || nreq) return NULL;
-    Ball *b = create(name, token, true);
-    if (b) {
-        b->log3 = log;
-        b->env = env;
-    }
-    return b;
+    return create(token, true, logging_to(name, NULL, log, env));
 }
-int fmi3EnterInitializationMode(void *c, bool td, double tol, double t0, bool sd, double t1) {
-    (void)td; (void)tol; (void)sd; (void)t1;
-    ((Ball *)c)->r[TIME] = t0;
-    return 0;
-}
-int fmi3ExitInitializationMode(void *c) { derivatives(c); return 0; }
-int fmi3Reset(void *c) { start_values(c); derivatives(c); return 0; }
 int fmi3GetFloat64(void *c, const uint32_t vr[], size_t n, double v[], size_t nv) {
     return nv != n ? fail(c, "nValues") : get_reals(c, vr, n, v);
 }
@@ -236,18 +209,6 @@ int fmi3DoStep(void *c, double t, double h, bool noSet, bool *event, bool *term,
     *last = ((Ball *)c)->r[TIME];
     return 0;
 }
-int fmi3UpdateDiscreteStates(void *c, bool *needed, bool *term, bool *nominals, bool *values,
-                             bool *timed, double *next) {
-    Ball *b = c;
-    *needed = *term = *nominals = *values = *timed = false;
-    *next = 0;
-    if (!b->resting && b->r[H] <= 0 && b->r[V] < 0) {
-        bounce(b);
-        *values = true;
-    }
-    return 0;
-}
-int fmi3SetTime(void *c, double t) { ((Ball *)c)->r[TIME] = t; return 0; }
 int fmi3GetNumberOfEventIndicators(void *c, size_t *n) { (void)c; *n = 1; return 0; }
 int fmi3GetNumberOfContinuousStates(void *c, size_t *n) { (void)c; *n = 2; return 0; }
 

@@ -91,27 +91,21 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real tol, fm
     return fmi2OK;
 }
 
+/* A mode change: the guard, then the next state; leaving initialization computes the outputs. */
+static fmi2Status enterState(fmi2Component c, const char *f, int allowed, State next) {
+    Model *m = c;
+    if (invalidState(m, f, allowed)) return fmi2Error;
+    if (next == StepComplete) outputs(m);
+    m->state = next;
+    return fmi2OK;
+}
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    Model *m = c;
-    if (invalidState(m, "fmi2EnterInitializationMode", Instantiated)) return fmi2Error;
-    m->state = InitializationMode;
-    return fmi2OK;
+    return enterState(c, "fmi2EnterInitializationMode", Instantiated, InitializationMode);
 }
-
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    Model *m = c;
-    if (invalidState(m, "fmi2ExitInitializationMode", InitializationMode)) return fmi2Error;
-    outputs(m);
-    m->state = StepComplete;
-    return fmi2OK;
+    return enterState(c, "fmi2ExitInitializationMode", InitializationMode, StepComplete);
 }
-
-fmi2Status fmi2Terminate(fmi2Component c) {
-    Model *m = c;
-    if (invalidState(m, "fmi2Terminate", StepComplete)) return fmi2Error;
-    m->state = Terminated;
-    return fmi2OK;
-}
+fmi2Status fmi2Terminate(fmi2Component c) { return enterState(c, "fmi2Terminate", StepComplete, Terminated); }
 
 fmi2Status fmi2Reset(fmi2Component c) {
     Model *m = c;
@@ -173,24 +167,17 @@ static fmi2Status none(Model *m, const char *f) {
     if (m) logError(m, f);
     return fmi2Error;
 }
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
-    (void)vr; (void)v; return n ? none(c, "fmi2GetInteger: no Integer variables") : fmi2OK;
-}
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
-    (void)vr; (void)v; return n ? none(c, "fmi2GetBoolean: no Boolean variables") : fmi2OK;
-}
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
-    (void)vr; (void)v; return n ? none(c, "fmi2SetInteger: no Integer variables") : fmi2OK;
-}
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
-    (void)vr; (void)v; return n ? none(c, "fmi2SetBoolean: no Boolean variables") : fmi2OK;
-}
-fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String v[]) {
-    (void)vr; (void)v; return n ? none(c, "fmi2GetString: no String variables") : fmi2OK;
-}
-fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String v[]) {
-    (void)vr; (void)v; return n ? none(c, "fmi2SetString: no String variables") : fmi2OK;
-}
+/* The types of which this FMU has no variables: the getter and the setter refuse any reference. */
+#define NO_VARIABLES(Type, T)                                                                    \
+    fmi2Status fmi2Get##Type(fmi2Component c, const fmi2ValueReference vr[], size_t n, T v[]) { \
+        (void)vr; (void)v; return n ? none(c, "fmi2Get" #Type ": no " #Type " variables") : fmi2OK;        \
+    }                                                                                            \
+    fmi2Status fmi2Set##Type(fmi2Component c, const fmi2ValueReference vr[], size_t n, const T v[]) { \
+        (void)vr; (void)v; return n ? none(c, "fmi2Set" #Type ": no " #Type " variables") : fmi2OK;        \
+    }
+NO_VARIABLES(Integer, fmi2Integer)
+NO_VARIABLES(Boolean, fmi2Boolean)
+NO_VARIABLES(String, fmi2String)
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cat[]) {
     (void)on; (void)n; (void)cat; return c ? fmi2OK : fmi2Error;
 }

@@ -14,24 +14,17 @@ typedef struct {
     double time;
     int counter;
     bool terminated;
-    void *env;
-    void (*log2)(void *, const char *, int, const char *, const char *, ...);
-    void (*log3)(void *, int, const char *, const char *);
-    char name[64];
+    Logging log;
 } Stair;
 
-static int fail(Stair *s, const char *msg) {
-    if (s && s->log2) s->log2(s->env, s->name, 3, "logStatusError", "%s", msg);
-    if (s && s->log3) s->log3(s->env, 3, "logStatusError", msg);
-    return 3;
-}
+static int fail(Stair *s, const char *msg) { return s ? log_error(&s->log, msg) : 3; }
 
-static Stair *create(const char *name, const char *token) {
+static Stair *create(const char *token, Logging log) {
     if (!token || strcmp(token, TOKEN) != 0) return NULL;
     Stair *s = calloc(1, sizeof(Stair));
     if (!s) return NULL;
     s->counter = 1;
-    strncpy(s->name, name ? name : "", sizeof s->name - 1);
+    s->log = log;
     return s;
 }
 
@@ -73,12 +66,7 @@ void *fmi2Instantiate(const char *name, int type, const char *guid, const char *
                       const Callbacks2 *cb, int visible, int logging) {
     (void)type; (void)res; (void)visible; (void)logging;
     if (!cb || !cb->logger) return NULL;
-    Stair *s = create(name, guid);
-    if (s) {
-        s->log2 = cb->logger;
-        s->env = cb->env;
-    }
-    return s;
+    return create(guid, logging_to(name, cb, NULL, NULL));
 }
 int fmi2SetupExperiment(void *c, int td, double tol, double t0, int sd, double t1) {
     (void)td; (void)tol; (void)sd; (void)t1;
@@ -135,12 +123,7 @@ int fmi2GetNominalsOfContinuousStates(void *c, double x[], size_t n) { (void)x; 
 void *fmi3InstantiateModelExchange(const char *name, const char *token, const char *res,
                                    bool visible, bool logging, void *env, Log3 log) {
     (void)res; (void)visible; (void)logging;
-    Stair *s = create(name, token);
-    if (s) {
-        s->log3 = log;
-        s->env = env;
-    }
-    return s;
+    return create(token, logging_to(name, NULL, log, env));
 }
 void *fmi3InstantiateCoSimulation(const char *name, const char *token, const char *res,
                                   bool visible, bool logging, bool eventMode, bool early,
@@ -150,13 +133,6 @@ void *fmi3InstantiateCoSimulation(const char *name, const char *token, const cha
     if (eventMode || nreq) return NULL;
     return fmi3InstantiateModelExchange(name, token, res, visible, logging, env, log);
 }
-int fmi3EnterInitializationMode(void *c, bool td, double tol, double t0, bool sd, double t1) {
-    (void)td; (void)tol; (void)sd; (void)t1;
-    ((Stair *)c)->time = t0;
-    return 0;
-}
-int fmi3ExitInitializationMode(void *c) { (void)c; return 0; }
-int fmi3Reset(void *c) { return fmi2Reset(c); }
 int fmi3GetFloat64(void *c, const uint32_t vr[], size_t n, double v[], size_t nv) {
     (void)nv;
     for (size_t i = 0; i < n; i++) {
@@ -180,17 +156,6 @@ int fmi3DoStep(void *c, double t, double h, bool noSet, bool *event, bool *term,
     *last = s->time;
     return 0;
 }
-int fmi3UpdateDiscreteStates(void *c, bool *needed, bool *term, bool *nominals, bool *values,
-                             bool *timed, double *next) {
-    Stair *s = c;
-    update(s);
-    *needed = *nominals = *values = false;
-    *term = s->terminated;
-    *timed = !s->terminated;
-    *next = next_time(s);
-    return 0;
-}
-int fmi3SetTime(void *c, double t) { ((Stair *)c)->time = t; return 0; }
 int fmi3GetNumberOfEventIndicators(void *c, size_t *n) { (void)c; *n = 0; return 0; }
 int fmi3GetNumberOfContinuousStates(void *c, size_t *n) { (void)c; *n = 0; return 0; }
 

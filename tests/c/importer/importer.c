@@ -166,6 +166,21 @@ static int do_step(Fmu *f, double t, double h) {
     return f->v3 ? f->step3(f->c, t, h, 1, &event, &term, &early, &last) : f->step(f->c, t, h, 1);
 }
 
+static void check(fmi2Status s, const char *what, const Fmu *f) {
+    if (s != 0) {
+        fprintf(stderr, "importer: %s of %s returned %d\n", what, f->name, s);
+        exit(3);
+    }
+}
+
+/* Setup (FMI 2.0), enter and exit initialization: start time 0, no stop time. */
+static int enter_init(Fmu *f) { return f->v3 ? f->enter3(f->c, 0, 0.0, 0.0, 0, 0.0) : f->enter(f->c); }
+static void initialise(Fmu *f) {
+    if (!f->v3) check(f->setup(f->c, 0, 0.0, 0.0, 0, 0.0), "setup", f);
+    check(enter_init(f), "enter", f);
+    check(f->exit_init(f->c), "exit", f);
+}
+
 #define MAX 16
 static Fmu fmus[MAX];
 static int nfmus = 0;
@@ -183,13 +198,6 @@ static int find(const char *name) {
     return -1;
 }
 
-static void check(fmi2Status s, const char *what, const Fmu *f) {
-    if (s != 0) {
-        fprintf(stderr, "importer: %s of %s returned %d\n", what, f->name, s);
-        exit(3);
-    }
-}
-
 /* --- the robustness subset ------------------------------------------------------------- */
 
 static int failures = 0, cases = 0;
@@ -202,6 +210,32 @@ static void expect(int ok, const char *what) {
     }
 }
 
+/* The checks both versions share, on the instantiated f->c: wrong states, NULL instances, an
+ * unknown reference, bad steps, a good step, calls after terminate; the instance freed. */
+static void robust_states(Fmu *f) {
+    fmi2ValueReference vr = 0, unknown = 1000000;
+    double x = 0;
+    expect(do_step(f, 0.0, 1e-3) == 3, "doStep before initialisation: Error (wrong state)");
+    expect(f->exit_init(f->c) == 3, "exitInitializationMode before enter: Error");
+    Fmu null = *f;
+    null.c = NULL;
+    expect(do_step(&null, 0.0, 1e-3) == 3, "doStep on NULL: Error");
+    expect(get_real(&null, &vr, &x) == 3, "get on NULL: Error");
+    initialise(f);
+    expect(get_real(f, &unknown, &x) == 3, "get of an unknown reference: Error");
+    expect(do_step(f, 0.0, 0.0) == 3, "doStep with h = 0: Error");
+    expect(do_step(f, 0.0, -1e-3) == 3, "doStep with h < 0: Error");
+    expect(do_step(f, 0.0, NAN) == 3, "doStep with h = NaN: Error");
+    expect(do_step(f, 5.0, 1e-3) == 3, "doStep at a wrong communication point: Error");
+    expect(do_step(f, 0.0, 1e-3) == 0, "a good step after the refused ones");
+    expect(enter_init(f) == 3, "enterInitializationMode while stepping: Error");
+    expect(f->terminate(f->c) == 0, "terminate");
+    expect(do_step(f, 1e-3, 1e-3) == 3, "doStep after terminate: Error");
+    f->free_instance(f->c);
+    f->free_instance(NULL);
+}
+
+/* FMI 2.0: refusals at instantiation and of NULL arrays, then the shared checks. */
 static void robust(const char *name, const char *path, const char *guid, const char *uri) {
     Fmu f;
     load(&f, name, path, 0);
@@ -211,38 +245,20 @@ static void robust(const char *name, const char *path, const char *guid, const c
     /* Model Exchange: whatever the answer, the process lives (a crash fails the test). */
     fmi2Component me = f.instantiate("x", 0, guid, uri, &callbacks, 0, 0);
     if (me) f.free_instance(me);
-    fmi2Component c = f.instantiate("robust", 1, guid, uri, &callbacks, 0, 0);
-    expect(c != NULL, "instantiate with the drive-letter resource URI");
-    if (!c) return;
+    f.c = f.instantiate("robust", 1, guid, uri, &callbacks, 0, 0);
+    expect(f.c != NULL, "instantiate with the drive-letter resource URI");
+    if (!f.c) return;
     fmi2ValueReference vr = 0;
     fmi2Real x = 0;
-    expect(f.step(c, 0.0, 1e-3, 1) == 3, "doStep before initialisation: fmi2Error (wrong state)");
-    expect(f.exit_init(c) == 3, "exitInitializationMode before enter: fmi2Error");
-    expect(f.step(NULL, 0.0, 1e-3, 1) == 3, "doStep on NULL: fmi2Error");
-    expect(f.get(NULL, &vr, 1, &x) == 3, "getReal on NULL: fmi2Error");
-    expect(f.set(c, NULL, 1, &x) == 3, "setReal with a NULL reference array: fmi2Error");
-    expect(f.set(c, &vr, 1, NULL) == 3, "setReal with a NULL value array: fmi2Error");
-    check(f.setup(c, 0, 0.0, 0.0, 0, 0.0), "setup", &f);
-    check(f.enter(c), "enter", &f);
-    check(f.exit_init(c), "exit", &f);
-    fmi2ValueReference unknown = 1000000;
-    expect(f.get(c, &unknown, 1, &x) == 3, "getReal of an unknown reference: fmi2Error");
-    expect(f.step(c, 0.0, 0.0, 1) == 3, "doStep with h = 0: fmi2Error");
-    expect(f.step(c, 0.0, -1e-3, 1) == 3, "doStep with h < 0: fmi2Error");
-    expect(f.step(c, 0.0, NAN, 1) == 3, "doStep with h = NaN: fmi2Error");
-    expect(f.step(c, 5.0, 1e-3, 1) == 3, "doStep at a wrong communication point: fmi2Error");
-    expect(f.step(c, 0.0, 1e-3, 1) == 0, "a good step after the refused ones");
-    expect(f.enter(c) == 3, "enterInitializationMode while stepping: fmi2Error");
-    expect(f.terminate(c) == 0, "terminate");
-    expect(f.step(c, 1e-3, 1e-3, 1) == 3, "doStep after terminate: fmi2Error");
-    f.free_instance(c);
-    f.free_instance(NULL);
+    expect(f.set(f.c, NULL, 1, &x) == 3, "setReal with a NULL reference array: fmi2Error");
+    expect(f.set(f.c, &vr, 1, NULL) == 3, "setReal with a NULL value array: fmi2Error");
+    robust_states(&f);
     expect(errors_logged > 0, "errors were logged through the callback");
     expect(bad_format == 0, "every message was passed with \"%s\" as format");
     printf("robust %s: %d cases, %d failed, %d errors logged\n", name, cases, failures, errors_logged);
 }
 
-/* The FMI 3.0 counterpart: refusals at instantiation, wrong states, bad steps. */
+/* The FMI 3.0 counterpart: refusals at instantiation and of inconsistent counts, then the shared checks. */
 static void robust3(const char *name, const char *path, const char *token, const char *dir) {
     Fmu f;
     load(&f, name, path, 1);
@@ -254,23 +270,10 @@ static void robust3(const char *name, const char *path, const char *token, const
     f.c = f.instantiate3("robust3", token, dir, 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL);
     expect(f.c != NULL, "instantiate with the Windows resource path");
     if (!f.c) return;
-    fmi2ValueReference vr = 0, unknown = 1000000;
+    fmi2ValueReference vr = 0;
     double x = 0;
-    expect(do_step(&f, 0.0, 1e-3) == 3, "doStep before initialisation: fmi3Error");
-    expect(f.exit_init(f.c) == 3, "exitInitializationMode before enter: fmi3Error");
-    expect(f.get3(NULL, &vr, 1, &x, 1) == 3, "getFloat64 on NULL: fmi3Error");
     expect(f.set3(f.c, &vr, 1, &x, 2) == 3, "nValues != nValueReferences: fmi3Error");
-    check(f.enter3(f.c, 0, 0.0, 0.0, 0, 0.0), "enter", &f);
-    check(f.exit_init(f.c), "exit", &f);
-    expect(get_real(&f, &unknown, &x) == 3, "getFloat64 of an unknown reference: fmi3Error");
-    expect(do_step(&f, 0.0, 0.0) == 3, "doStep with h = 0: fmi3Error");
-    expect(do_step(&f, 0.0, NAN) == 3, "doStep with h = NaN: fmi3Error");
-    expect(do_step(&f, 5.0, 1e-3) == 3, "doStep at a wrong communication point: fmi3Error");
-    expect(do_step(&f, 0.0, 1e-3) == 0, "a good step after the refused ones");
-    expect(f.terminate(f.c) == 0, "terminate");
-    expect(do_step(&f, 1e-3, 1e-3) == 3, "doStep after terminate: fmi3Error");
-    f.free_instance(f.c);
-    f.free_instance(NULL);
+    robust_states(&f);
     expect(errors3 > 0, "errors were logged through the callback");
     printf("robust3 %s: %d cases, %d failed, %d errors logged\n", name, cases, failures, errors3);
 }
@@ -298,15 +301,7 @@ int main(int argc, char **argv) {
             fmi2ValueReference r = vr;
             check(set_real(f, &r, &v), "set", f);
         } else if (strcmp(cmd, "init") == 0) {
-            for (int i = 0; i < nfmus; i++) {
-                if (fmus[i].v3) {
-                    check(fmus[i].enter3(fmus[i].c, 0, 0.0, 0.0, 0, 0.0), "enter", &fmus[i]);
-                } else {
-                    check(fmus[i].setup(fmus[i].c, 0, 0.0, 0.0, 0, 0.0), "setup", &fmus[i]);
-                    check(fmus[i].enter(fmus[i].c), "enter", &fmus[i]);
-                }
-                check(fmus[i].exit_init(fmus[i].c), "exit", &fmus[i]);
-            }
+            for (int i = 0; i < nfmus; i++) initialise(&fmus[i]);
         } else if (strcmp(cmd, "link") == 0) {
             unsigned s, t;
             if (sscanf(line, "%*s %1023s %u %1023s %u", a, &s, b, &t) != 4) die("bad line", line);

@@ -84,11 +84,7 @@ pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
     let end = std::f64::consts::FRAC_PI_4;
     let mut y = DVector::zeros(2 * n);
     let mut ws = Workspace::new(&arm);
-    let solver = Solver {
-        method: Method::Rk4,
-        max_step: 1e-3,
-        tolerance: 1e-6,
-    };
+    let solver = Solver::new(Method::Rk4, 1e-3, 1e-6);
     let steps = (stop / h).round() as usize;
     // The same allocation-free calls as the FMUs make.
     let mut scratch = Scratch::default();
@@ -104,12 +100,7 @@ pub fn monolithic_deluca(stop: f64, h: f64) -> Vec<f64> {
         nominal
             .inversion_torque(q, qd, &a, &mut nws, &mut u)
             .expect("inversion");
-        let mut plant = ArmRhs {
-            arm: &arm,
-            ws: &mut ws,
-            u: &u,
-            friction: &[],
-        };
+        let mut plant = ArmRhs::new(&arm, &mut ws, &u);
         integrate_with(&mut plant, &mut y, t, h, &solver, &mut scratch).expect("integration");
     }
     vec![y[0], y[1]]
@@ -215,19 +206,10 @@ fn stiff_integrators(b: &Bench) -> Result<(), String> {
                tolerance: f64|
      -> Result<(DVector<f64>, usize, usize), String> {
         let mut ws = Workspace::new(&arm);
-        let rhs = ArmRhs {
-            arm: &arm,
-            ws: &mut ws,
-            u: &u,
-            friction: &[],
-        };
+        let rhs = ArmRhs::new(&arm, &mut ws, &u);
         let mut c = Counted::new(rhs, exact);
         let mut y = DVector::zeros(n);
-        let s = Solver {
-            method,
-            max_step: 0.01,
-            tolerance,
-        };
+        let s = Solver::new(method, 0.01, tolerance);
         let steps = integrate(&mut c, &mut y, 0.0, sim, &s).map_err(|e| e.to_string())?;
         Ok((y, steps, c.evals))
     };
@@ -363,12 +345,7 @@ fn right_hand_side(b: &Bench) -> Result<(), String> {
         let n = arm.ndof();
         let mut ws = Workspace::new(&arm);
         let torque = [0.01, 0.002];
-        let mut plant = ArmRhs {
-            arm: &arm,
-            ws: &mut ws,
-            u: &torque,
-            friction: &[],
-        };
+        let mut plant = ArmRhs::new(&arm, &mut ws, &torque);
         let mut y = DVector::from_fn(2 * n, |i, _| 0.01 * (i as f64 + 1.0));
         let mut dy = DVector::zeros(2 * n);
         let calls = if short { 1000 } else { 20000 };
@@ -378,11 +355,7 @@ fn right_hand_side(b: &Bench) -> Result<(), String> {
                 std::hint::black_box(&dy);
             }
         });
-        let solver = Solver {
-            method: Method::Rk4,
-            max_step: 1e-3,
-            tolerance: 1e-6,
-        };
+        let solver = Solver::new(Method::Rk4, 1e-3, 1e-6);
         let step = measure(reps, || {
             for k in 0..calls {
                 integrate(&mut plant, &mut y, k as f64 * 1e-3, 1e-3, &solver).expect("step");
@@ -534,18 +507,9 @@ fn cost_growth(b: &Bench) -> Result<(), String> {
         u[0] = 0.01;
         let run = |method: Method, tolerance: f64| -> Result<(DVector<f64>, usize), String> {
             let mut ws = Workspace::new(&arm);
-            let mut plant = ArmRhs {
-                arm: &arm,
-                ws: &mut ws,
-                u: &u,
-                friction: &[],
-            };
+            let mut plant = ArmRhs::new(&arm, &mut ws, &u);
             let mut y = DVector::zeros(2 * n);
-            let solver = Solver {
-                method,
-                max_step: 0.1,
-                tolerance,
-            };
+            let solver = Solver::new(method, 0.1, tolerance);
             let mut steps = 0;
             let mut t = 0.0;
             while t < sim - 1e-12 {

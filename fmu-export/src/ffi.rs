@@ -4,8 +4,8 @@
 //! panic crosses the C ABI.
 
 use crate::instance::{Error, Instance, Outcome};
-use crate::log::Logger;
 use crate::log::Status;
+use crate::log::{Callback, Logger};
 use crate::snapshot::Snapshot;
 use crate::state_machine::Interface;
 use crate::{FmuModel, InstantiateContext};
@@ -123,9 +123,25 @@ pub(crate) fn logger_name(name: Option<&CStr>) -> CString {
         .unwrap_or_else(|| c"<NULL instance name>".to_owned())
 }
 
+/// Both versions' instantiate functions once the importer's logger is known: `read` turns
+/// the C arguments into a [`Request`], the logger is named after the requested instance, then
+/// [`instantiate`]; all of it behind the panic guard (a panic is NULL, like any refusal).
+pub(crate) fn instantiate_guarded<'a, M: FmuModel>(
+    callback: Callback,
+    logging_on: bool,
+    read: impl FnOnce() -> Request<'a>,
+) -> *mut c_void {
+    catch_unwind(AssertUnwindSafe(|| {
+        let request = read();
+        let logger = Logger::new(callback, logger_name(request.name), logging_on);
+        instantiate::<M>(logger, request)
+    }))
+    .unwrap_or(std::ptr::null_mut())
+}
+
 /// Makes and registers the instance a request asks for, or logs why not through `logger` and
-/// returns NULL (both versions' instantiate functions, after their own argument handling).
-pub(crate) fn instantiate<M: FmuModel>(logger: Logger, r: Request) -> *mut c_void {
+/// returns NULL.
+fn instantiate<M: FmuModel>(logger: Logger, r: Request) -> *mut c_void {
     let fail = |logger: Logger, msg: String| {
         logger.error(&format!("{}: {msg}", r.func));
         std::ptr::null_mut()

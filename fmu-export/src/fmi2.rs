@@ -7,11 +7,10 @@
 use crate::abi::{call, Handle};
 use crate::ffi::{self, cstr};
 use crate::instance::{Error, Instance};
-use crate::log::{Callback, Logger};
+use crate::log::Callback;
 use crate::state_machine::Interface;
 use crate::FmuModel;
 use model_description::FmiVersion;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 
 pub use fmi_sys::fmi2 as sys;
 pub use sys::{
@@ -40,14 +39,10 @@ pub unsafe fn instantiate<M: FmuModel>(
     if cb.logger.is_none() {
         return std::ptr::null_mut();
     }
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let callback = Callback::Fmi2(cb.logger, cb.componentEnvironment);
+    ffi::instantiate_guarded::<M>(callback, logging_on != 0, || {
         // SAFETY (all three): C strings from the importer.
         let name = unsafe { cstr(instance_name) };
-        let logger = Logger::new(
-            Callback::Fmi2(cb.logger, cb.componentEnvironment),
-            ffi::logger_name(name),
-            logging_on != 0,
-        );
         #[allow(non_upper_case_globals)]
         let interface = match fmu_type {
             sys::fmi2Type_fmi2ModelExchange => Ok(Interface::ModelExchange),
@@ -60,17 +55,15 @@ pub unsafe fn instantiate<M: FmuModel>(
             None => Ok(None),
             Some(uri) => crate::uri::resource_dir_from_uri(&uri.to_string_lossy()).map(Some),
         };
-        let request = ffi::Request {
+        ffi::Request {
             func: "fmi2Instantiate",
             interface,
             name,
             token: (unsafe { cstr(guid) }, "fmuGUID"),
             resources,
             version: V,
-        };
-        ffi::instantiate::<M>(logger, request)
-    }));
-    result.unwrap_or(std::ptr::null_mut())
+        }
+    })
 }
 
 /// # Safety

@@ -13,11 +13,10 @@
 use crate::abi::{call, Handle};
 use crate::ffi::{self, cstr, slice};
 use crate::instance::{Error, Instance, Outcome};
-use crate::log::{Callback, Logger};
+use crate::log::Callback;
 use crate::state_machine::{Call, Interface};
 use crate::FmuModel;
 use model_description::FmiVersion;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 
 pub use fmi_sys::fmi3 as sys;
@@ -54,29 +53,23 @@ unsafe fn instantiate<M: FmuModel>(
     log_message: fmi3LogMessageCallback,
     refuse: Option<String>,
 ) -> fmi3Instance {
-    let result = catch_unwind(AssertUnwindSafe(|| {
+    let callback = Callback::Fmi3(log_message, environment);
+    ffi::instantiate_guarded::<M>(callback, logging_on, || {
         // SAFETY (all three): C strings from the importer.
         let name = unsafe { cstr(instance_name) };
-        let logger = Logger::new(
-            Callback::Fmi3(log_message, environment),
-            ffi::logger_name(name),
-            logging_on,
-        );
         // FMI 3.0 passes a file system path (not a URI), with a trailing separator.
         let resources = unsafe { cstr(resource_path) }
             .map(|p| PathBuf::from(p.to_string_lossy().into_owned()))
             .filter(|p| !p.as_os_str().is_empty());
-        let request = ffi::Request {
+        ffi::Request {
             func,
             interface: refuse.map_or(Ok(interface), Err),
             name,
             token: (unsafe { cstr(token) }, "instantiationToken"),
             resources: Ok(resources),
             version: V,
-        };
-        ffi::instantiate::<M>(logger, request)
-    }));
-    result.unwrap_or(std::ptr::null_mut())
+        }
+    })
 }
 
 /// # Safety

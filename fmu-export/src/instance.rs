@@ -778,16 +778,22 @@ impl<M: FmuModel> Instance<M> {
     fn get_derivatives(&mut self, out: &mut [f64]) -> Outcome {
         self.require(Call::GetContinuous)?;
         self.check_count(out.len(), "derivatives")?;
-        let ders = std::mem::take(&mut self.derivatives);
+        self.read_computed(|i| &mut i.derivatives, out)
+    }
+
+    /// The computed Reals of the instance's `list` (derivatives, event indicators) brought up
+    /// to date, checked finite and copied into `out`.
+    fn read_computed(&mut self, list: fn(&mut Self) -> &mut Vec<u32>, out: &mut [f64]) -> Outcome {
+        // Taken out for the call, which borrows the instance, and put back after it.
+        let vrs = std::mem::take(list(self));
         let result = self
-            .bring_up_to_date(&ders)
-            .and_then(|()| self.check_finite(&ders));
-        for (d, o) in ders.iter().zip(out) {
-            *o = self.values.real(*d);
+            .bring_up_to_date(&vrs)
+            .and_then(|()| self.check_finite(&vrs));
+        for (vr, o) in vrs.iter().zip(out) {
+            *o = self.values.real(*vr);
         }
-        self.derivatives = ders;
-        result?;
-        Ok(())
+        *list(self) = vrs;
+        result
     }
 
     fn get_nominals(&mut self, out: &mut [f64]) -> Outcome {
@@ -810,15 +816,7 @@ impl<M: FmuModel> Instance<M> {
                 self.indicators.len()
             )));
         }
-        let indicators = std::mem::take(&mut self.indicators);
-        let result = self
-            .bring_up_to_date(&indicators)
-            .and_then(|()| self.check_finite(&indicators));
-        for (vr, o) in indicators.iter().zip(out) {
-            *o = self.values.real(*vr);
-        }
-        self.indicators = indicators;
-        result
+        self.read_computed(|i| &mut i.indicators, out)
     }
 
     pub fn enter_event_mode(&mut self) -> Outcome {

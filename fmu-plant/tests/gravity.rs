@@ -6,7 +6,7 @@ use fmu_plant::arm::{Arm, ArmParams, Body, LinkParams, ModeShapes, Workspace};
 use nalgebra::DVector;
 
 mod common;
-use common::{preset, stiffened};
+use common::{built, preset, stiffened};
 
 const G: f64 = 9.81;
 
@@ -66,8 +66,7 @@ fn configuration(arm: &Arm, seed: u64) -> DVector<f64> {
 /// (computed by a separate route, from positions) agree with it.
 #[test]
 fn gravity_forces_are_the_gradient_of_the_potential() {
-    for p in arms() {
-        let arm = Arm::new(&p).unwrap();
+    for arm in built(arms()) {
         let n = arm.ndof();
         let mut ws = Workspace::new(&arm);
         let zero = DVector::zeros(n);
@@ -104,8 +103,7 @@ fn gravity_forces_are_the_gradient_of_the_potential() {
 /// the arm falls and swings for 10 s.
 #[test]
 fn energy_is_conserved_with_gravity() {
-    for p in arms() {
-        let arm = Arm::new(&p).unwrap();
+    for arm in built(arms()) {
         let n = arm.ndof();
         let mut y = DVector::zeros(2 * n);
         y.rows_mut(0, n).copy_from(&configuration(&arm, 11));

@@ -5,7 +5,7 @@ use fmu_plant::arm::{Arm, ArmParams, Workspace};
 use nalgebra::{DMatrix, DVector};
 
 mod common;
-use common::{preset, stiffened};
+use common::{built, preset, stiffened};
 
 fn undamped(mut p: ArmParams) -> ArmParams {
     for l in &mut p.links {
@@ -73,8 +73,7 @@ fn energy_and_momentum(arm: &Arm, y: &DVector<f64>) -> (f64, f64) {
 
 #[test]
 fn inertia_matrix_is_symmetric_positive_definite() {
-    for p in arms() {
-        let arm = Arm::new(&p).unwrap();
+    for arm in built(arms()) {
         let mut ws = Workspace::new(&arm);
         for seed in 0..20 {
             let (q, qd) = state(&arm, seed);
@@ -91,8 +90,7 @@ fn inertia_matrix_is_symmetric_positive_definite() {
 /// from the one `mass_and_bias` takes (less h at rest: the forces of the position alone).
 #[test]
 fn velocity_terms_are_the_christoffel_terms_of_b() {
-    for p in arms() {
-        let arm = Arm::new(&p).unwrap();
+    for arm in built(arms()) {
         let n = arm.ndof();
         let mut ws = Workspace::new(&arm);
         let zero = DVector::zeros(n);
@@ -288,8 +286,7 @@ fn invalid_parameters_are_refused_with_the_parameter_named() {
 /// requested joint accelerations (Eq. 20), whatever the deflection state.
 #[test]
 fn inversion_torque_produces_the_requested_joint_accelerations() {
-    for p in arms() {
-        let arm = Arm::new(&p).unwrap();
+    for arm in built(arms()) {
         let mut ws = Workspace::new(&arm);
         for seed in 0..10 {
             let (q, qd) = state(&arm, 400 + seed);

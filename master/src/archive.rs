@@ -421,26 +421,27 @@ mod tests {
         let e = r.unwrap_err().to_string();
         assert!(e.contains("compressed") && e.contains("to 1"), "{e}");
         assert_eq!(size_of(dir.path()), 0, "nothing written");
-        // The same with the ratio raised but the size limits low.
-        let small = Limits {
-            max_ratio: 1e9,
-            max_entry: 1 << 20,
-            ..Limits::DEFAULT
-        };
-        let e = unpack_new(&bomb, &small).1.unwrap_err().to_string();
-        assert!(e.contains("FLEXARM_MAX_ENTRY_SIZE"), "{e}");
-        let total = Limits {
-            max_ratio: 1e9,
-            max_total: 1 << 20,
-            ..Limits::DEFAULT
-        };
-        let e = unpack_new(&bomb, &total).1.unwrap_err().to_string();
-        assert!(e.contains("FLEXARM_MAX_UNPACKED_SIZE"), "{e}");
-        // Raised limits let it through.
+        // The same with the ratio raised but a size limit low.
         let raised = Limits {
             max_ratio: 1e9,
             ..Limits::DEFAULT
         };
+        let entry = Limits {
+            max_entry: 1 << 20,
+            ..raised
+        };
+        let total = Limits {
+            max_total: 1 << 20,
+            ..raised
+        };
+        for (low, says) in [
+            (entry, "FLEXARM_MAX_ENTRY_SIZE"),
+            (total, "FLEXARM_MAX_UNPACKED_SIZE"),
+        ] {
+            let e = unpack_new(&bomb, &low).1.unwrap_err().to_string();
+            assert!(e.contains(says), "{e}");
+        }
+        // Raised limits let it through.
         let (dir, r) = unpack_new(&bomb, &raised);
         r.unwrap();
         assert_eq!(size_of(dir.path()), (64 << 20) + 4);

@@ -558,24 +558,23 @@ impl SystemDescription {
             );
         }
         let _ = writeln!(x, "  </ssd:System>");
-        let mut attrs = String::new();
-        if let Some(t) = s.start_time {
-            let _ = write!(attrs, r#" startTime="{t:?}""#);
-        }
-        if let Some(t) = s.stop_time {
-            let _ = write!(attrs, r#" stopTime="{t:?}""#);
-        }
+        // ` name="value"` for each value given, in order.
+        let attributes = |list: &[(&str, Option<String>)]| -> String {
+            list.iter()
+                .filter_map(|(k, v)| v.as_ref().map(|v| format!(r#" {k}="{v}""#)))
+                .collect()
+        };
+        let time = |t: Option<f64>| t.map(|t| format!("{t:?}"));
+        let attrs = attributes(&[
+            ("startTime", time(s.start_time)),
+            ("stopTime", time(s.stop_time)),
+        ]);
         let _ = writeln!(x, "  <ssd:DefaultExperiment{attrs}>");
-        let mut m = String::new();
-        if let Some(h) = s.step_size {
-            let _ = write!(m, r#" stepSize="{h:?}""#);
-        }
-        if let Some(h) = s.output_interval {
-            let _ = write!(m, r#" outputInterval="{h:?}""#);
-        }
-        if let Some(a) = &s.algorithm {
-            let _ = write!(m, r#" algorithm="{a}""#);
-        }
+        let m = attributes(&[
+            ("stepSize", time(s.step_size)),
+            ("outputInterval", time(s.output_interval)),
+            ("algorithm", s.algorithm.clone()),
+        ]);
         let _ = writeln!(
             x,
             r#"    <ssd:Annotations><ssc:Annotation type="{ANNOTATION}"><flexarm:Master xmlns:flexarm="{NS_FLEXARM}"{m}/></ssc:Annotation></ssd:Annotations>"#
@@ -665,24 +664,19 @@ mod tests {
     #[test]
     fn clear_errors() {
         let xml = sample().to_xml();
-        assert!(SystemDescription::parse("<a/>", Path::new("."))
-            .unwrap_err()
-            .to_string()
-            .contains("SystemStructureDescription"));
-        assert!(SystemDescription::parse(
-            &xml.replace("source=\"fmus/A.fmu\"", ""),
-            Path::new(".")
-        )
-        .unwrap_err()
-        .to_string()
-        .contains("source"));
-        assert!(SystemDescription::parse(
-            &xml.replace("value=\"0.25\"", "value=\"x\""),
-            Path::new(".")
-        )
-        .unwrap_err()
-        .to_string()
-        .contains("'k'"));
+        let refused = |text: &str| {
+            SystemDescription::parse(text, Path::new("."))
+                .unwrap_err()
+                .to_string()
+        };
+        for (text, says) in [
+            ("<a/>".to_string(), "SystemStructureDescription"),
+            (xml.replace("source=\"fmus/A.fmu\"", ""), "source"),
+            (xml.replace("value=\"0.25\"", "value=\"x\""), "'k'"),
+        ] {
+            let e = refused(&text);
+            assert!(e.contains(says), "{e}");
+        }
         assert!(SystemDescription::parse(&xml[..xml.len() / 2], Path::new(".")).is_err());
     }
 }

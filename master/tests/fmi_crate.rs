@@ -26,8 +26,16 @@ const FMUS: [&str; 8] = [
 const STEPS: usize = 200;
 const H: f64 = 1e-3;
 
+/// The packaged FMI 2.0 archive of `name`.
 fn fmu(name: &str) -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmus/{name}.fmu"));
+    packaged(&format!("{name}.fmu"))
+}
+
+/// A file of target/fmus, which `flexarm package` writes.
+fn packaged(file: &str) -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../target/fmus")
+        .join(file);
     assert!(
         p.exists(),
         "{} is missing: run `flexarm package`",
@@ -146,14 +154,9 @@ fn every_packaged_fmu_runs_in_the_fmi_crate_as_in_our_master() {
     }
 }
 
+/// The packaged FMI 3.0 archive of `name`.
 fn fmu3(name: &str) -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("../target/fmus/fmi3/{name}.fmu"));
-    assert!(
-        p.exists(),
-        "{} is missing: run `flexarm package`",
-        p.display()
-    );
-    p
+    packaged(&format!("fmi3/{name}.fmu"))
 }
 
 /// Unpacks the FMI 3.0 archive and hands it to the `fmi` crate. Its schema (fmi-schema 0.8)

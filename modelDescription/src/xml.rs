@@ -18,6 +18,11 @@ pub(crate) fn real(x: f64) -> String {
     }
 }
 
+/// A Boolean attribute.
+pub(crate) fn flag(name: &'static str, b: bool) -> (&'static str, String) {
+    (name, boolean(b).into())
+}
+
 pub(crate) fn boolean(b: bool) -> &'static str {
     if b {
         "true"
@@ -295,42 +300,38 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
     let c = md.capabilities;
     // The attributes both interface elements share.
     let common = |x: &mut Vec<(&'static str, String)>| {
-        x.push(("canBeInstantiatedOnlyOncePerProcess", "false".into()));
-        x.push(("canNotUseMemoryManagementFunctions", "true".into()));
-        x.push((
-            "canGetAndSetFMUstate",
-            boolean(c.can_get_and_set_fmu_state).into(),
-        ));
-        x.push((
-            "canSerializeFMUstate",
-            boolean(c.can_serialize_fmu_state).into(),
-        ));
-        x.push((
-            "providesDirectionalDerivative",
-            boolean(c.provides_directional_derivatives).into(),
-        ));
+        x.extend([
+            flag("canBeInstantiatedOnlyOncePerProcess", false),
+            flag("canNotUseMemoryManagementFunctions", true),
+            flag("canGetAndSetFMUstate", c.can_get_and_set_fmu_state),
+            flag("canSerializeFMUstate", c.can_serialize_fmu_state),
+            flag(
+                "providesDirectionalDerivative",
+                c.provides_directional_derivatives,
+            ),
+        ]);
     };
     if c.model_exchange {
         // XSD order: ModelExchange before CoSimulation. No event indicators or discrete
         // states, so fmi2CompletedIntegratorStep has nothing to do.
         let mut me = vec![
             ("modelIdentifier", md.model_identifier.clone()),
-            ("needsExecutionTool", "false".into()),
-            ("completedIntegratorStepNotNeeded", "true".into()),
+            flag("needsExecutionTool", false),
+            flag("completedIntegratorStepNotNeeded", true),
         ];
         common(&mut me);
         x.empty("ModelExchange", &me);
     }
     let mut cs = vec![
         ("modelIdentifier", md.model_identifier.clone()),
-        ("needsExecutionTool", "false".into()),
-        (
+        flag("needsExecutionTool", false),
+        flag(
             "canHandleVariableCommunicationStepSize",
-            boolean(c.can_handle_variable_communication_step_size).into(),
+            c.can_handle_variable_communication_step_size,
         ),
-        ("canInterpolateInputs", "false".into()),
+        flag("canInterpolateInputs", false),
         ("maxOutputDerivativeOrder", "0".into()),
-        ("canRunAsynchronuously", "false".into()),
+        flag("canRunAsynchronuously", false),
     ];
     common(&mut cs);
     x.empty("CoSimulation", &cs);

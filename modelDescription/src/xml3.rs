@@ -4,8 +4,8 @@
 //! `derivative` and ModelStructure, and the interface elements' attribute names.
 
 use crate::xml::{
-    boolean, dependency_attributes, shared_elements, structure, value_attributes,
-    variable_attributes, Xml,
+    dependency_attributes, flag, shared_elements, structure, value_attributes, variable_attributes,
+    Xml,
 };
 use crate::{BaseType, ModelDescription, ScalarVariable, Value};
 
@@ -20,38 +20,36 @@ pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
     let mut x = Xml::model_description(md, "3.0", ("instantiationToken", token), &[]);
     let c = md.capabilities;
     let common = |x: &mut Vec<(&'static str, String)>| {
-        x.push(("modelIdentifier", md.model_identifier.clone()));
-        x.push(("needsExecutionTool", "false".into()));
-        x.push(("canBeInstantiatedOnlyOncePerProcess", "false".into()));
-        x.push((
-            "canGetAndSetFMUState",
-            boolean(c.can_get_and_set_fmu_state).into(),
-        ));
-        x.push((
-            "canSerializeFMUState",
-            boolean(c.can_serialize_fmu_state).into(),
-        ));
-        let derivatives = boolean(c.provides_directional_derivatives);
-        x.push(("providesDirectionalDerivatives", derivatives.into()));
-        x.push(("providesAdjointDerivatives", derivatives.into()));
+        let derivatives = c.provides_directional_derivatives;
+        x.extend([
+            ("modelIdentifier", md.model_identifier.clone()),
+            flag("needsExecutionTool", false),
+            flag("canBeInstantiatedOnlyOncePerProcess", false),
+            flag("canGetAndSetFMUState", c.can_get_and_set_fmu_state),
+            flag("canSerializeFMUState", c.can_serialize_fmu_state),
+            flag("providesDirectionalDerivatives", derivatives),
+            flag("providesAdjointDerivatives", derivatives),
+        ]);
     };
     if c.model_exchange {
         // No event indicators and no discrete states: fmi3CompletedIntegratorStep has
         // nothing to do.
         let mut me = Vec::new();
         common(&mut me);
-        me.push(("needsCompletedIntegratorStep", "false".into()));
+        me.push(flag("needsCompletedIntegratorStep", false));
         x.empty("ModelExchange", &me);
     }
     let mut cs = Vec::new();
     common(&mut cs);
-    cs.push((
-        "canHandleVariableCommunicationStepSize",
-        boolean(c.can_handle_variable_communication_step_size).into(),
-    ));
-    cs.push(("maxOutputDerivativeOrder", "0".into()));
-    // No events: an importer asking for event mode is refused at instantiation.
-    cs.push(("hasEventMode", "false".into()));
+    cs.extend([
+        flag(
+            "canHandleVariableCommunicationStepSize",
+            c.can_handle_variable_communication_step_size,
+        ),
+        ("maxOutputDerivativeOrder", "0".into()),
+        // No events: an importer asking for event mode is refused at instantiation.
+        flag("hasEventMode", false),
+    ]);
     x.empty("CoSimulation", &cs);
 
     shared_elements(&mut x, md, &["s"]);

@@ -245,8 +245,7 @@ pub fn integrate_with<F: Rhs>(
     match s.method {
         Method::Rk4 => rk4::rk4(f, y, (t0, h), needed as usize, scratch),
         Method::Dopri5 => dopri5::dopri5(f, y, (t0, h), s, scratch),
-        Method::Rosenbrock => rosenbrock::rosenbrock(f, y, (t0, h), s),
-        Method::Rodas3 => rosenbrock::rodas3(f, y, (t0, h), s),
+        Method::Rosenbrock | Method::Rodas3 => rosenbrock::rosenbrock(f, y, (t0, h), s),
     }
 }
 

@@ -54,6 +54,28 @@ fn time_derivative<F: Rhs>(
 /// What one attempt of a step gives: the new state and the scaled RMS error estimate.
 type Attempt<E> = Result<(DVector<f64>, f64), Error<E>>;
 
+/// The point a step is attempted from: `y`, `f(t, y)`, the Jacobian, `df/dt`.
+type Point<'a> = (
+    &'a DVector<f64>,
+    &'a DVector<f64>,
+    &'a DMatrix<f64>,
+    &'a DVector<f64>,
+);
+
+/// Both Rosenbrock methods over `[t0, t0 + h]`, by `s.method` (ROS2 for anything but RODAS3).
+pub(crate) fn rosenbrock<F: Rhs>(
+    f: &mut F,
+    y: &mut DVector<f64>,
+    span: (f64, f64),
+    s: &Solver,
+) -> Result<usize, Error<F::Error>> {
+    let (m, tol) = (y.len(), s.tolerance);
+    match s.method {
+        Method::Rodas3 => adaptive(f, y, span, s, (Method::Rodas3, f64::cbrt), rodas3(m, tol)),
+        _ => adaptive(f, y, span, s, (Method::Rosenbrock, f64::sqrt), ros2(m, tol)),
+    }
+}
+
 /// The step control both methods share: per step `f(t, y)`, the Jacobian and `df/dt` once,
 /// then attempts of `dt` (`attempt(f, t, dt, (y, f0, jac, ft))`) until one's error is within
 /// the tolerance, the step factor `0.9 / root(err)` clamped to [0.2, 5], `root` the square or
@@ -64,12 +86,7 @@ fn adaptive<F: Rhs>(
     (t0, h): (f64, f64),
     s: &Solver,
     (method, root): (Method, fn(f64) -> f64),
-    mut attempt: impl FnMut(
-        &mut F,
-        f64,
-        f64,
-        (&DVector<f64>, &DVector<f64>, &DMatrix<f64>, &DVector<f64>),
-    ) -> Attempt<F::Error>,
+    mut attempt: impl FnMut(&mut F, f64, f64, Point) -> Attempt<F::Error>,
 ) -> Result<usize, Error<F::Error>> {
     tolerance::<F::Error>(s)?;
     let m = y.len();
@@ -129,49 +146,37 @@ fn adaptive<F: Rhs>(
     Ok(steps)
 }
 
-/// ROS2: `W = I - gamma h J`, `W k1 = f(t, y) + gamma h f_t`,
+/// ROS2's attempts: `W = I - gamma h J`, `W k1 = f(t, y) + gamma h f_t`,
 /// `W k2 = f(t + h, y + h k1) - 2 k1 - gamma h f_t`, `y1 = y + h (3/2 k1 + 1/2 k2)`,
 /// `gamma = 1 + 1/sqrt(2)`; the error is `y1` minus the first-order `y + h k1`, controlled
 /// like Dormand-Prince's (mixed absolute/relative).
-pub(crate) fn rosenbrock<F: Rhs>(
-    f: &mut F,
-    y: &mut DVector<f64>,
-    (t0, h): (f64, f64),
-    s: &Solver,
-) -> Result<usize, Error<F::Error>> {
-    let tol = s.tolerance;
+fn ros2<F: Rhs>(m: usize, tol: f64) -> impl FnMut(&mut F, f64, f64, Point) -> Attempt<F::Error> {
     let gamma = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
-    let mut f1 = DVector::zeros(y.len());
-    let mut yp = DVector::zeros(y.len());
-    let step =
-        |f: &mut F,
-         t: f64,
-         dt: f64,
-         (y, f0, jac, ft): (&DVector<f64>, &DVector<f64>, &DMatrix<f64>, &DVector<f64>)| {
-            let m = y.len();
-            let lu = (DMatrix::identity(m, m) - jac * (gamma * dt)).lu();
-            f1.copy_from(f0);
-            f1.axpy(gamma * dt, ft, 1.0);
-            let k1 = lu.solve(&f1).ok_or(Error::Singular { t })?;
-            yp.copy_from(y);
-            yp.axpy(dt, &k1, 1.0);
-            f.eval(t + dt, &yp, &mut f1)?;
-            f1.axpy(-2.0, &k1, 1.0);
-            f1.axpy(-gamma * dt, ft, 1.0);
-            let k2 = lu.solve(&f1).ok_or(Error::Singular { t })?;
-            // y_new = y + dt (1.5 k1 + 0.5 k2); error = y_new - (y + dt k1).
-            let mut err = 0.0;
-            for i in 0..m {
-                let e = dt * 0.5 * (k1[i] + k2[i]);
-                let y_new = y[i] + dt * (1.5 * k1[i] + 0.5 * k2[i]);
-                err += (e / scale(tol, y[i], y_new)).powi(2);
-            }
-            let mut y_new = y.clone();
-            y_new.axpy(1.5 * dt, &k1, 1.0);
-            y_new.axpy(0.5 * dt, &k2, 1.0);
-            Ok((y_new, rms(err, m)))
-        };
-    adaptive(f, y, (t0, h), s, (Method::Rosenbrock, f64::sqrt), step)
+    let mut f1 = DVector::zeros(m);
+    let mut yp = DVector::zeros(m);
+    move |f: &mut F, t: f64, dt: f64, (y, f0, jac, ft): Point| {
+        let lu = (DMatrix::identity(m, m) - jac * (gamma * dt)).lu();
+        f1.copy_from(f0);
+        f1.axpy(gamma * dt, ft, 1.0);
+        let k1 = lu.solve(&f1).ok_or(Error::Singular { t })?;
+        yp.copy_from(y);
+        yp.axpy(dt, &k1, 1.0);
+        f.eval(t + dt, &yp, &mut f1)?;
+        f1.axpy(-2.0, &k1, 1.0);
+        f1.axpy(-gamma * dt, ft, 1.0);
+        let k2 = lu.solve(&f1).ok_or(Error::Singular { t })?;
+        // y_new = y + dt (1.5 k1 + 0.5 k2); error = y_new - (y + dt k1).
+        let mut err = 0.0;
+        for i in 0..m {
+            let e = dt * 0.5 * (k1[i] + k2[i]);
+            let y_new = y[i] + dt * (1.5 * k1[i] + 0.5 * k2[i]);
+            err += (e / scale(tol, y[i], y_new)).powi(2);
+        }
+        let mut y_new = y.clone();
+        y_new.axpy(1.5 * dt, &k1, 1.0);
+        y_new.axpy(0.5 * dt, &k2, 1.0);
+        Ok((y_new, rms(err, m)))
+    }
 }
 
 /// RODAS3's coefficients (Sandu et al., Atmos. Environ. 31, 1997), in the form
@@ -193,59 +198,47 @@ const E: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
 const ALPHA: [f64; 4] = [0.0, 0.0, 1.0, 1.0];
 const GAMMA: [f64; 4] = [0.5, 1.5, 0.0, 0.0];
 
-/// RODAS3 over `[t0, t0 + h]` with error control (the error estimate is second order: the
+/// RODAS3's attempts, with error control (the error estimate is second order: the
 /// step factor uses its third root).
-pub(crate) fn rodas3<F: Rhs>(
-    f: &mut F,
-    y: &mut DVector<f64>,
-    (t0, h): (f64, f64),
-    s: &Solver,
-) -> Result<usize, Error<F::Error>> {
-    let tol = s.tolerance;
-    let m = y.len();
+fn rodas3<F: Rhs>(m: usize, tol: f64) -> impl FnMut(&mut F, f64, f64, Point) -> Attempt<F::Error> {
     let (mut yp, mut fs) = (DVector::zeros(m), DVector::zeros(m));
     let mut k: Vec<DVector<f64>> = (0..4).map(|_| DVector::zeros(m)).collect();
-    let step =
-        |f: &mut F,
-         t: f64,
-         dt: f64,
-         (y, f0, jac, ft): (&DVector<f64>, &DVector<f64>, &DMatrix<f64>, &DVector<f64>)| {
-            let lu = (DMatrix::identity(m, m) / (RODAS3_GAMMA * dt) - jac).lu();
-            fs.copy_from(f0);
-            for i in 0..4 {
-                if i > 0 && NEW_F[i] {
-                    yp.copy_from(y);
-                    for (j, kj) in k.iter().enumerate().take(i) {
-                        if A[i][j] != 0.0 {
-                            yp.axpy(A[i][j], kj, 1.0);
-                        }
-                    }
-                    f.eval(t + ALPHA[i] * dt, &yp, &mut fs)?;
-                }
-                let mut rhs = fs.clone();
+    move |f: &mut F, t: f64, dt: f64, (y, f0, jac, ft): Point| {
+        let lu = (DMatrix::identity(m, m) / (RODAS3_GAMMA * dt) - jac).lu();
+        fs.copy_from(f0);
+        for i in 0..4 {
+            if i > 0 && NEW_F[i] {
+                yp.copy_from(y);
                 for (j, kj) in k.iter().enumerate().take(i) {
-                    if C[i][j] != 0.0 {
-                        rhs.axpy(C[i][j] / dt, kj, 1.0);
+                    if A[i][j] != 0.0 {
+                        yp.axpy(A[i][j], kj, 1.0);
                     }
                 }
-                if GAMMA[i] != 0.0 {
-                    rhs.axpy(GAMMA[i] * dt, ft, 1.0);
-                }
-                k[i] = lu.solve(&rhs).ok_or(Error::Singular { t })?;
+                f.eval(t + ALPHA[i] * dt, &yp, &mut fs)?;
             }
-            let mut err = 0.0;
-            for i in 0..m {
-                let step: f64 = (0..4).map(|j| M[j] * k[j][i]).sum();
-                let e: f64 = (0..4).map(|j| E[j] * k[j][i]).sum();
-                err += (e / scale(tol, y[i], y[i] + step)).powi(2);
-            }
-            let mut y_new = y.clone();
-            for (j, kj) in k.iter().enumerate() {
-                if M[j] != 0.0 {
-                    y_new.axpy(M[j], kj, 1.0);
+            let mut rhs = fs.clone();
+            for (j, kj) in k.iter().enumerate().take(i) {
+                if C[i][j] != 0.0 {
+                    rhs.axpy(C[i][j] / dt, kj, 1.0);
                 }
             }
-            Ok((y_new, rms(err, m)))
-        };
-    adaptive(f, y, (t0, h), s, (Method::Rodas3, f64::cbrt), step)
+            if GAMMA[i] != 0.0 {
+                rhs.axpy(GAMMA[i] * dt, ft, 1.0);
+            }
+            k[i] = lu.solve(&rhs).ok_or(Error::Singular { t })?;
+        }
+        let mut err = 0.0;
+        for i in 0..m {
+            let step: f64 = (0..4).map(|j| M[j] * k[j][i]).sum();
+            let e: f64 = (0..4).map(|j| E[j] * k[j][i]).sum();
+            err += (e / scale(tol, y[i], y[i] + step)).powi(2);
+        }
+        let mut y_new = y.clone();
+        for (j, kj) in k.iter().enumerate() {
+            if M[j] != 0.0 {
+                y_new.axpy(M[j], kj, 1.0);
+            }
+        }
+        Ok((y_new, rms(err, m)))
+    }
 }

@@ -94,20 +94,15 @@ impl Builder {
         to: &str,
         map: impl Fn(&str) -> String,
     ) -> &mut Self {
-        let outs: Vec<String> = self
-            .md(from)
-            .variables
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-            .map(|v| v.name.clone())
-            .collect();
-        let ins: Vec<String> = self
-            .md(to)
-            .variables
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-            .map(|v| v.name.clone())
-            .collect();
+        let names = |md: &ModelInfo, causality| -> Vec<String> {
+            md.variables
+                .iter()
+                .filter(|v| v.causality == causality)
+                .map(|v| v.name.clone())
+                .collect()
+        };
+        let outs = names(self.md(from), Causality::Output);
+        let ins = names(self.md(to), Causality::Input);
         for o in outs {
             let i = map(&o);
             if ins.contains(&i) {
@@ -115,6 +110,28 @@ impl Builder {
             }
         }
         self
+    }
+
+    /// The scenario of the declared system: from t = 0 to `stop`, Jacobi steps of `step`,
+    /// results every `output_interval`.
+    fn scenario(
+        &self,
+        (paper, name, title): (Paper, &'static str, &'static str),
+        (stop, step, output_interval): (f64, f64, f64),
+    ) -> Scenario {
+        let settings = Settings {
+            start_time: Some(0.0),
+            stop_time: Some(stop),
+            step_size: Some(step),
+            output_interval: Some(output_interval),
+            algorithm: Some("jacobi".into()),
+        };
+        Scenario {
+            name,
+            paper,
+            title,
+            system: self.build(name, title, settings),
+        }
     }
 
     fn build(&self, name: &str, description: &str, settings: Settings) -> SystemDescription {
@@ -198,19 +215,7 @@ fn deluca(
     b.connect_matching("arm", "controller", |o| o.to_string())
         .connect_matching("reference", "controller", reference_map)
         .connect_matching("controller", "arm", |o| o.to_string());
-    let settings = Settings {
-        start_time: Some(0.0),
-        stop_time: Some(12.0),
-        step_size: Some(1e-3),
-        output_interval: Some(1e-2),
-        algorithm: Some("jacobi".into()),
-    };
-    Scenario {
-        name,
-        paper: Paper::DeLuca,
-        title,
-        system: b.build(name, title, settings),
-    }
+    b.scenario((Paper::DeLuca, name, title), (12.0, 1e-3, 1e-2))
 }
 
 /// The outer-loop design of the Khorrami scenarios: `flexarm design-outer-loop` with its
@@ -305,19 +310,7 @@ fn khorrami(
             .connect_matching("arm", "outer", |o| o.to_string())
             .connect_matching("outer", "controller", |o| o.to_string());
     }
-    let settings = Settings {
-        start_time: Some(0.0),
-        stop_time: Some(3.0),
-        step_size: Some(step),
-        output_interval: Some(1e-3),
-        algorithm: Some("jacobi".into()),
-    };
-    Scenario {
-        name,
-        paper: Paper::Khorrami,
-        title,
-        system: b.build(name, title, settings),
-    }
+    b.scenario((Paper::Khorrami, name, title), (3.0, step, 1e-3))
 }
 
 /// Communication steps of the Khorrami scenarios. With its modes free, joint 2 has an

@@ -5,6 +5,12 @@ use fmu_plant::config::ArmConfig;
 use nalgebra::DVector;
 use ode::{integrate, Method, Solver};
 
+/// The arms of `params`, built (each test's list is valid by construction).
+#[allow(dead_code)] // not every test file that includes this module builds lists of arms
+pub fn built(params: Vec<ArmParams>) -> impl Iterator<Item = Arm> {
+    params.into_iter().map(|p| Arm::new(&p).unwrap())
+}
+
 /// Integrates the arm without input from `y` over `steps` intervals of `dt`, adaptive and
 /// tight (Dormand-Prince at 1e-11, steps of at most 10 ms), so that what is left is the
 /// model's own (in)consistency, not the integrator's error on the stiffest mode (158 Hz in the

@@ -140,27 +140,15 @@ mod tests {
                 None => arms.push(text(files["arm.json"])),
             }
         }
-        let sorted = |v: &mut Vec<String>| v.sort();
-        let (mut a, mut b) = (
-            arms.clone(),
-            fmu_plant::config::PRESETS
-                .iter()
-                .map(|s| s.to_string())
-                .collect(),
-        );
-        sorted(&mut a);
-        sorted(&mut b);
-        assert_eq!(a, b, "every arm preset, once");
-        let (mut a, mut b) = (
-            controllers,
-            fmu_controller::config::PRESETS
-                .iter()
-                .map(|s| s.to_string())
-                .collect(),
-        );
-        sorted(&mut a);
-        sorted(&mut b);
-        assert_eq!(a, b, "every controller preset, once");
+        // The same names, each once, in any order.
+        let once_each = |mut listed: Vec<String>, presets: &[&str], what: &str| {
+            let mut presets: Vec<String> = presets.iter().map(|s| s.to_string()).collect();
+            listed.sort();
+            presets.sort();
+            assert_eq!(listed, presets, "every {what} preset, once");
+        };
+        once_each(arms.clone(), fmu_plant::config::PRESETS, "arm");
+        once_each(controllers, fmu_controller::config::PRESETS, "controller");
     }
 
     #[test]

@@ -11,21 +11,23 @@ use crate::scalar::Real;
 /// (callgrind). The same sum from the left, so the same bits.
 #[inline]
 pub fn dot<T: Real>(x: &[T], y: &[T]) -> T {
-    match (x, y) {
-        ([a], [b, ..]) | ([a, ..], [b]) => *a * *b,
-        ([a0, a1], [b0, b1, ..]) | ([a0, a1, ..], [b0, b1]) => *a0 * *b0 + *a1 * *b1,
-        _ => x.iter().zip(y).map(|(a, b)| *a * *b).sum(),
-    }
+    dot_by(x, y, |a, b| a * b)
 }
 
 /// `c . y` of constants `c` (the model's integrals) and numbers `y`: [`dot`]'s sum, term by
 /// term `y_i c_i` (the same bits as `c_i y_i` for `f64`).
 #[inline]
 pub fn dot_c<T: Real>(c: &[f64], y: &[T]) -> T {
-    match (c, y) {
-        ([a], [b, ..]) | ([a, ..], [b]) => *b * *a,
-        ([a0, a1], [b0, b1, ..]) | ([a0, a1, ..], [b0, b1]) => *b0 * *a0 + *b1 * *a1,
-        _ => c.iter().zip(y).map(|(a, b)| *b * *a).sum(),
+    dot_by(c, y, |a, b| b * a)
+}
+
+/// The sum of `term(x_i, y_i)` over the common length, from the left, short lengths unrolled.
+#[inline(always)]
+fn dot_by<A: Copy, T: Real>(x: &[A], y: &[T], term: impl Fn(A, T) -> T) -> T {
+    match (x, y) {
+        ([a], [b, ..]) | ([a, ..], [b]) => term(*a, *b),
+        ([a0, a1], [b0, b1, ..]) | ([a0, a1, ..], [b0, b1]) => term(*a0, *b0) + term(*a1, *b1),
+        _ => x.iter().zip(y).map(|(a, b)| term(*a, *b)).sum(),
     }
 }
 

@@ -66,9 +66,8 @@ fn configuration(arm: &Arm, seed: u64) -> DVector<f64> {
 /// (computed by a separate route, from positions) agree with it.
 #[test]
 fn gravity_forces_are_the_gradient_of_the_potential() {
-    for arm in built(arms()) {
+    for (arm, mut ws) in built(arms()) {
         let n = arm.ndof();
-        let mut ws = Workspace::new(&arm);
         let zero = DVector::zeros(n);
         for seed in 1..6 {
             let q = configuration(&arm, seed);
@@ -103,7 +102,7 @@ fn gravity_forces_are_the_gradient_of_the_potential() {
 /// the arm falls and swings for 10 s.
 #[test]
 fn energy_is_conserved_with_gravity() {
-    for arm in built(arms()) {
+    for (arm, _) in built(arms()) {
         let n = arm.ndof();
         let mut y = DVector::zeros(2 * n);
         y.rows_mut(0, n).copy_from(&configuration(&arm, 11));

@@ -73,8 +73,7 @@ fn energy_and_momentum(arm: &Arm, y: &DVector<f64>) -> (f64, f64) {
 
 #[test]
 fn inertia_matrix_is_symmetric_positive_definite() {
-    for arm in built(arms()) {
-        let mut ws = Workspace::new(&arm);
+    for (arm, mut ws) in built(arms()) {
         for seed in 0..20 {
             let (q, qd) = state(&arm, seed);
             arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
@@ -90,9 +89,8 @@ fn inertia_matrix_is_symmetric_positive_definite() {
 /// from the one `mass_and_bias` takes (less h at rest: the forces of the position alone).
 #[test]
 fn velocity_terms_are_the_christoffel_terms_of_b() {
-    for arm in built(arms()) {
+    for (arm, mut ws) in built(arms()) {
         let n = arm.ndof();
-        let mut ws = Workspace::new(&arm);
         let zero = DVector::zeros(n);
         let b_at = |q: &DVector<f64>, ws: &mut Workspace| {
             arm.mass_and_bias(q.as_slice(), zero.as_slice(), ws);
@@ -286,8 +284,7 @@ fn invalid_parameters_are_refused_with_the_parameter_named() {
 /// requested joint accelerations (Eq. 20), whatever the deflection state.
 #[test]
 fn inversion_torque_produces_the_requested_joint_accelerations() {
-    for arm in built(arms()) {
-        let mut ws = Workspace::new(&arm);
+    for (arm, mut ws) in built(arms()) {
         for seed in 0..10 {
             let (q, qd) = state(&arm, 400 + seed);
             let a: Vec<f64> = noise(500 + seed, arm.joints())

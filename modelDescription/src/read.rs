@@ -544,12 +544,8 @@ mod tests {
             (Some(BaseType::Integer), "Enumeration")
         );
         assert!(m.depends(1, 0));
-        assert!(
-            m.co_simulation
-                .as_ref()
-                .unwrap()
-                .can_handle_variable_communication_step_size
-        );
+        let cs = m.co_simulation.as_ref().unwrap();
+        assert!(cs.can_handle_variable_communication_step_size);
         assert!(matches!(
             ModelInfo::parse(&xml.replace("index=\"2\"", "index=\"7\"")),
             Err(ReadError::Structure(_))
@@ -624,12 +620,8 @@ mod tests {
         assert_eq!(m.states(), vec![x]);
         assert_eq!(m.derivatives[0].dependencies, Some(vec![x, u]));
         assert_eq!(m.event_indicators, 1);
-        assert!(
-            m.model_exchange
-                .as_ref()
-                .unwrap()
-                .needs_completed_integrator_step
-        );
+        let me = m.model_exchange.as_ref().unwrap();
+        assert!(me.needs_completed_integrator_step);
         assert!(matches!(
             ModelInfo::parse(&xml.replace("dependencies=\"4\"", "dependencies=\"8\"")),
             Err(ReadError::Structure(_))

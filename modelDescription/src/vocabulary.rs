@@ -121,21 +121,14 @@ attribute!(
 attribute!(
     /// `variability` of a variable.
     Variability, "variability" {
-        Constant = "constant",
-        Fixed = "fixed",
-        Tunable = "tunable",
-        Discrete = "discrete",
-        Continuous = "continuous",
+        Constant = "constant", Fixed = "fixed", Tunable = "tunable",
+        Discrete = "discrete", Continuous = "continuous",
     }
 );
 
 attribute!(
     /// `initial` of a variable.
-    Initial, "initial" {
-        Exact = "exact",
-        Approx = "approx",
-        Calculated = "calculated",
-    }
+    Initial, "initial" { Exact = "exact", Approx = "approx", Calculated = "calculated", }
 );
 
 /// The base types our tables have: FMI 2.0's Real, Integer, Boolean and String, which FMI

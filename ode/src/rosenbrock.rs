@@ -5,16 +5,16 @@ use crate::{check_finite, rms, scale, tolerance, Error, Method, Rhs, Solver};
 use crate::{MAX_STEPS_PER_CALL, SUBSTEP_SLACK};
 use nalgebra::{DMatrix, DVector};
 
-/// `J = df/dy` at `(t, y)`: the model's own, or by forward differences (n evaluations);
-/// `f0 = f(t, y)`.
+/// The point the step starts from: `t`, `y` and `f(t, y)`.
+type Start<'a> = (f64, &'a DVector<f64>, &'a DVector<f64>);
+
+/// `J = df/dy` at `(t, y)`: the model's own, or by forward differences (n evaluations, `yp`
+/// and `fp` their scratch).
 fn jacobian<F: Rhs>(
     f: &mut F,
-    t: f64,
-    y: &DVector<f64>,
-    f0: &DVector<f64>,
+    (t, y, f0): Start,
     jac: &mut DMatrix<f64>,
-    yp: &mut DVector<f64>,
-    fp: &mut DVector<f64>,
+    (yp, fp): (&mut DVector<f64>, &mut DVector<f64>),
 ) -> Result<(), Error<F::Error>> {
     if let Some(r) = f.jacobian(t, y, jac) {
         return r.map_err(Error::Rhs);
@@ -35,9 +35,7 @@ fn jacobian<F: Rhs>(
 /// `f_t = df/dt` at `(t, y)` by a forward difference (0 for an autonomous model).
 fn time_derivative<F: Rhs>(
     f: &mut F,
-    t: f64,
-    y: &DVector<f64>,
-    f0: &DVector<f64>,
+    (t, y, f0): Start,
     ft: &mut DVector<f64>,
 ) -> Result<(), Error<F::Error>> {
     if f.autonomous() {
@@ -110,8 +108,8 @@ fn adaptive<F: Rhs>(
             return Err(Error::StepLimit { method, t });
         }
         f.eval(t, y, &mut f0)?;
-        jacobian(f, t, y, &f0, &mut jac, &mut yp, &mut fp)?;
-        time_derivative(f, t, y, &f0, &mut ft)?;
+        jacobian(f, (t, y, &f0), &mut jac, (&mut yp, &mut fp))?;
+        time_derivative(f, (t, y, &f0), &mut ft)?;
         loop {
             let last = t + dt >= t_end - SUBSTEP_SLACK * dt;
             if last {

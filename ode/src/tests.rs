@@ -139,22 +139,16 @@ fn every_method_works_without_states() {
 #[test]
 fn settings_and_rhs_errors_are_typed() {
     let mut y = DVector::from_vec(vec![1.0, 0.0]);
-    let e = integrate(
-        &mut Osc(0),
-        &mut y,
-        0.0,
-        1.0,
-        &Solver::new(Method::Rk4, 0.0, 1e-6),
+    // Over [0, 1] from y.
+    let mut over_1 = |s: Solver| integrate(&mut Osc(0), &mut y, 0.0, 1.0, &s);
+    assert_eq!(
+        over_1(Solver::new(Method::Rk4, 0.0, 1e-6)),
+        Err(Error::MaxStep(0.0))
     );
-    assert_eq!(e, Err(Error::MaxStep(0.0)));
-    let e = integrate(
-        &mut Osc(0),
-        &mut y,
-        0.0,
-        1.0,
-        &Solver::new(Method::Dopri5, 1.0, -1.0),
+    assert_eq!(
+        over_1(Solver::new(Method::Dopri5, 1.0, -1.0)),
+        Err(Error::Tolerance(-1.0))
     );
-    assert_eq!(e, Err(Error::Tolerance(-1.0)));
     struct Fails;
     impl Rhs for Fails {
         type Error = &'static str;
@@ -276,14 +270,8 @@ fn an_exact_jacobian_saves_the_difference_evaluations() {
 fn rodas3_meets_tight_tolerances_in_fewer_steps_than_ros2() {
     let steps = |method: Method, tol: f64| {
         let mut y = DVector::from_vec(vec![1.0, 0.0]);
-        let n = integrate(
-            &mut OscJ(0),
-            &mut y,
-            0.0,
-            10.0,
-            &Solver::new(method, 10.0, tol),
-        )
-        .unwrap();
+        let solver = Solver::new(method, 10.0, tol);
+        let n = integrate(&mut OscJ(0), &mut y, 0.0, 10.0, &solver).unwrap();
         let err = (y[0] - 10f64.cos()).abs();
         assert!(err < 300.0 * tol, "{method} tol {tol}: error {err:e}");
         n

@@ -1,7 +1,8 @@
 /* The FMI 2.0 and 3.0 calls that the hand-written event FMUs of tests/c (BouncingBall, Stair)
  * answer alike: mode changes without work, the fixed strings, freeing, the Boolean stubs, and
  * every FMI 3.0 call that forwards to its FMI 2.0 twin. Definitions, included once at the end of
- * each FMU's source, after its own `fail` and FMI 2.0 functions, which these call. */
+ * each FMU's source, after its own `fail`, `co_simulation`, FMI 2.0 functions and
+ * fmi3InstantiateModelExchange, which these call. */
 const char *fmi2GetTypesPlatform(void) { return "default"; }
 const char *fmi2GetVersion(void) { return "2.0"; }
 void fmi2FreeInstance(void *c) { free(c); }
@@ -41,6 +42,14 @@ int fmi3UpdateDiscreteStates(void *c, bool *needed, bool *term, bool *nominals, 
     *timed = info.nextEventTimeDefined;
     *next = info.nextEventTime;
     return status;
+}
+void *fmi3InstantiateCoSimulation(const char *name, const char *token, const char *res,
+                                  bool visible, bool logging, bool eventMode, bool early,
+                                  const uint32_t req[], size_t nreq, void *env, Log3 log,
+                                  void *update) {
+    (void)early; (void)req; (void)update;
+    if (eventMode || nreq) return NULL;
+    return co_simulation(fmi3InstantiateModelExchange(name, token, res, visible, logging, env, log));
 }
 /* The FMI 3.0 calls that mean what their FMI 2.0 twins mean. */
 void fmi3FreeInstance(void *c) { fmi2FreeInstance(c); }

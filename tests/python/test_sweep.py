@@ -172,9 +172,10 @@ def test_resume_reruns_only_missing_batches_and_a_finished_sweep_can_be_rerun(tm
     p.communicate(timeout=60)
     first = len(list(parts.glob("batch-*.parquet")))
     assert 3 <= first < 12, f"interrupted after {first} of 12 batches"
-    # Without --resume an unfinished sweep is not overwritten.
+    # Without --resume an unfinished sweep is not overwritten. (Its finished batches only: a
+    # batch interrupted while being written may leave its `.parquet.tmp`, which resume replaces.)
     r = run(cli, env=ENV)
-    assert r.returncode == 2 and "--resume" in r.stderr and len(list(parts.glob("batch-*"))) == first
+    assert r.returncode == 2 and "--resume" in r.stderr and len(list(parts.glob("batch-*.parquet"))) == first
     before = runs(count)
     r = run(cli + ["--resume"], env=ENV)
     assert r.returncode == 0, r.stderr

@@ -284,62 +284,9 @@ impl Foreshortening {
                 None => (empty, empty),
             };
             let (wl, rl, at0, at1) = point(l, tm, phi_l, &lp.s_tip, m, f);
-            // The hub's rotor turns with the frame, the tip's rotor with the tip's tangent
-            // (a + E' phi'(L)): pure rotations, linear in q, without velocity products.
-            m[2 * dim + 2] = m[2 * dim + 2] + (arm.hubs[i].inertia + ip);
-            for j in 0..mu {
-                m[2 * dim + 3 + j] = m[2 * dim + 3 + j] + dphi_l[j] * ip;
-                for k in j..mu {
-                    let e = (3 + j) * dim + 3 + k;
-                    m[e] = m[e] + (dphi_l[j] * dphi_l[k]) * ip;
-                }
-            }
-            // B += G' M G, h += G' f, with the rows of G: jo0, jo1, a, then unit rows.
-            for r in 0..dim {
-                for c in 0..r {
-                    m[r * dim + c] = m[c * dim + r];
-                }
-            }
-            let p = &mut p[..dim * n];
-            for beta in 0..dim {
-                let row = &m[beta * dim..(beta + 1) * dim]; // M symmetric: row = column
-                let pb = &mut p[beta * n..(beta + 1) * n];
-                for k in 0..n {
-                    pb[k] = row[0] * jo0[k] + row[1] * jo1[k] + row[2] * a[k];
-                }
-                for j in 0..mu {
-                    pb[off + j] += row[3 + j];
-                }
-            }
-            for c in 0..n {
-                let (g0c, g1c, g2c) = (jo0[c], jo1[c], a[c]);
-                let col = &mut b[c * n..(c + 1) * n];
-                for r in 0..n {
-                    col[r] += p[r] * g0c + p[n + r] * g1c + p[2 * n + r] * g2c;
-                }
-            }
-            for j in 0..mu {
-                let pj = &p[(3 + j) * n..(4 + j) * n];
-                let col = &mut b[(off + j) * n..(off + j + 1) * n];
-                for r in 0..n {
-                    col[r] += pj[r];
-                }
-            }
-            for k in 0..n {
-                h[k] += f[0] * jo0[k] + f[1] * jo1[k] + f[2] * a[k];
-            }
-            for j in 0..mu {
-                h[off + j] += f[3 + j];
-            }
-            // The curvature's force, `d/d delta` of `1/2 int EI w''^2 w'^2`.
-            for (k, &ew) in lp.ei_w.iter().enumerate() {
-                let (d1, d2) = lp.slopes[2 * k * mu..2 * (k + 1) * mu].split_at(mu);
-                let (w1, w2) = (dot_c(d1, d), dot_c(d2, d));
-                let (a1, a2) = (w2 * w2 * w1 * ew, w2 * w1 * w1 * ew);
-                for j in 0..mu {
-                    h[off + j] += a1 * d1[j] + a2 * d2[j];
-                }
-            }
+            rotors(m, (arm.hubs[i].inertia, ip), dphi_l);
+            scatter((b, h), (m, f), (jo0, jo1, a), off, &mut p[..dim * n]);
+            curvature_force(lp, d, &mut h[off..off + mu]);
             // The tip's Jacobian rows in frame i: (jo0 - w a - (S(L) delta)' E, jo1 + (L + u) a
             // + phi(L)' E); `sd` holds S(L) delta from the tip's point.
             for k in 0..n {
@@ -369,6 +316,85 @@ impl Foreshortening {
             }
             a[i + 1] += one;
             (al0, al1) = (c * at0 + sn * at1, c * at1 - sn * at0);
+        }
+    }
+}
+
+/// The rotors' inertia in a link's local `m` (upper triangle): the hub's turns with the frame,
+/// the tip's with the tip's tangent (`a + E' phi'(L)`, `dphi_l` the mode slopes at the tip):
+/// pure rotations, linear in q, without velocity products.
+fn rotors<T: Real>(m: &mut [T], (hub, tip): (f64, f64), dphi_l: &[f64]) {
+    let mu = dphi_l.len();
+    let dim = 3 + mu;
+    m[2 * dim + 2] = m[2 * dim + 2] + (hub + tip);
+    for j in 0..mu {
+        m[2 * dim + 3 + j] = m[2 * dim + 3 + j] + dphi_l[j] * tip;
+        for k in j..mu {
+            let e = (3 + j) * dim + 3 + k;
+            m[e] = m[e] + (dphi_l[j] * dphi_l[k]) * tip;
+        }
+    }
+}
+
+/// `B += G' M G` and `h += G' f` for a link's local inertia `m` and force `f` (`dim x dim` and
+/// `dim`, the upper triangle of `m` filled), `G`'s rows `jo0`, `jo1`, `a`, then the unit rows
+/// of the link's modal coordinates from `off`; `p` (`dim x n`) is scratch for `M G`.
+fn scatter<T: Real>(
+    (b, h): (&mut [T], &mut [T]),
+    (m, f): (&mut [T], &[T]),
+    (jo0, jo1, a): (&[T], &[T], &[T]),
+    off: usize,
+    p: &mut [T],
+) {
+    let (n, dim) = (h.len(), f.len());
+    let mu = dim - 3;
+    for r in 0..dim {
+        for c in 0..r {
+            m[r * dim + c] = m[c * dim + r];
+        }
+    }
+    for beta in 0..dim {
+        let row = &m[beta * dim..(beta + 1) * dim]; // M symmetric: row = column
+        let pb = &mut p[beta * n..(beta + 1) * n];
+        for k in 0..n {
+            pb[k] = row[0] * jo0[k] + row[1] * jo1[k] + row[2] * a[k];
+        }
+        for j in 0..mu {
+            pb[off + j] += row[3 + j];
+        }
+    }
+    for c in 0..n {
+        let (g0c, g1c, g2c) = (jo0[c], jo1[c], a[c]);
+        let col = &mut b[c * n..(c + 1) * n];
+        for r in 0..n {
+            col[r] += p[r] * g0c + p[n + r] * g1c + p[2 * n + r] * g2c;
+        }
+    }
+    for j in 0..mu {
+        let pj = &p[(3 + j) * n..(4 + j) * n];
+        let col = &mut b[(off + j) * n..(off + j + 1) * n];
+        for r in 0..n {
+            col[r] += pj[r];
+        }
+    }
+    for k in 0..n {
+        h[k] += f[0] * jo0[k] + f[1] * jo1[k] + f[2] * a[k];
+    }
+    for j in 0..mu {
+        h[off + j] += f[3 + j];
+    }
+}
+
+/// The curvature's force on a link's modal coordinates `d`, `d/d delta` of
+/// `1/2 int EI w''^2 w'^2`, added to `h` (the link's rows).
+fn curvature_force<T: Real>(lp: &LinkPoints, d: &[T], h: &mut [T]) {
+    let mu = d.len();
+    for (k, &ew) in lp.ei_w.iter().enumerate() {
+        let (d1, d2) = lp.slopes[2 * k * mu..2 * (k + 1) * mu].split_at(mu);
+        let (w1, w2) = (dot_c(d1, d), dot_c(d2, d));
+        let (a1, a2) = (w2 * w2 * w1 * ew, w2 * w1 * w1 * ew);
+        for j in 0..mu {
+            h[j] += a1 * d1[j] + a2 * d2[j];
         }
     }
 }

@@ -5,10 +5,15 @@ use fmu_plant::config::ArmConfig;
 use nalgebra::DVector;
 use ode::{integrate, Method, Solver};
 
-/// The arms of `params`, built (each test's list is valid by construction).
+/// The arms of `params`, built (each test's list is valid by construction), each with its
+/// workspace.
 #[allow(dead_code)] // not every test file that includes this module builds lists of arms
-pub fn built(params: Vec<ArmParams>) -> impl Iterator<Item = Arm> {
-    params.into_iter().map(|p| Arm::new(&p).unwrap())
+pub fn built(params: Vec<ArmParams>) -> impl Iterator<Item = (Arm, Workspace)> {
+    params.into_iter().map(|p| {
+        let arm = Arm::new(&p).unwrap();
+        let ws = Workspace::new(&arm);
+        (arm, ws)
+    })
 }
 
 /// Integrates the arm without input from `y` over `steps` intervals of `dt`, adaptive and

@@ -182,13 +182,10 @@ void *fmi3InstantiateModelExchange(const char *name, const char *token, const ch
     (void)res; (void)visible; (void)logging;
     return create(token, false, logging_to(name, NULL, log, env));
 }
-void *fmi3InstantiateCoSimulation(const char *name, const char *token, const char *res,
-                                  bool visible, bool logging, bool eventMode, bool early,
-                                  const uint32_t req[], size_t nreq, void *env, Log3 log,
-                                  void *update) {
-    (void)res; (void)visible; (void)logging; (void)early; (void)req; (void)update;
-    if (eventMode || nreq) return NULL;
-    return create(token, true, logging_to(name, NULL, log, env));
+/* FMI 3.0 Co-Simulation: a Model Exchange instance that integrates itself in fmi3DoStep. */
+static void *co_simulation(void *c) {
+    if (c) ((Ball *)c)->cs = true;
+    return c;
 }
 int fmi3GetFloat64(void *c, const uint32_t vr[], size_t n, double v[], size_t nv) {
     return nv != n ? fail(c, "nValues") : get_reals(c, vr, n, v);

@@ -63,40 +63,33 @@ static fmi2Status refuse(Model *m, const char *what) {
     m->cb->logger(m->cb->env, m->name, fmi2Error, "logStatusError", "%s", what);
     return fmi2Error;
 }
-fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
-    Model *m = c;
+/* The Integer variables from vr 4 (steps, nIn, nEcho = nIn) and the Boolean ones from vr 7
+ * (positive = y > 0, bIn, bEcho = bIn): each type's three values, its input the second. */
+static void discrete(const Model *m, fmi2ValueReference first, int out[3]) {
+    out[0] = first == 4 ? m->steps : m->x > 0;
+    out[1] = out[2] = first == 4 ? m->n_in : m->b_in;
+}
+static fmi2Status get_discrete(Model *m, fmi2ValueReference first, const fmi2ValueReference vr[], size_t n, int v[]) {
+    int values[3];
+    discrete(m, first, values);
     for (size_t i = 0; i < n; i++) {
-        if (vr[i] == 4) v[i] = m->steps;
-        else if (vr[i] == 5 || vr[i] == 6) v[i] = m->n_in;
-        else return refuse(m, "bad Integer vr");
+        if (vr[i] < first || vr[i] > first + 2) return refuse(m, "bad vr");
+        v[i] = values[vr[i] - first];
     }
     return fmi2OK;
 }
-fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) {
-    Model *m = c;
+/* Only the input is settable; a Boolean is 0 or 1. */
+static fmi2Status set_discrete(Model *m, fmi2ValueReference first, const fmi2ValueReference vr[], size_t n, const int v[]) {
     for (size_t i = 0; i < n; i++) {
-        if (vr[i] != 5) return refuse(m, "cannot set that Integer");
-        m->n_in = v[i];
+        if (vr[i] != first + 1 || (first == 7 && v[i] != 0 && v[i] != 1)) return refuse(m, "cannot set that variable");
+        *(first == 4 ? &m->n_in : &m->b_in) = v[i];
     }
     return fmi2OK;
 }
-fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) {
-    Model *m = c;
-    for (size_t i = 0; i < n; i++) {
-        if (vr[i] == 7) v[i] = m->x > 0;
-        else if (vr[i] == 8 || vr[i] == 9) v[i] = m->b_in;
-        else return refuse(m, "bad Boolean vr");
-    }
-    return fmi2OK;
-}
-fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) {
-    Model *m = c;
-    for (size_t i = 0; i < n; i++) {
-        if (vr[i] != 8 || (v[i] != 0 && v[i] != 1)) return refuse(m, "cannot set that Boolean");
-        m->b_in = v[i];
-    }
-    return fmi2OK;
-}
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) { return get_discrete(c, 4, vr, n, v); }
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) { return set_discrete(c, 4, vr, n, v); }
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Boolean v[]) { return get_discrete(c, 7, vr, n, v); }
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Boolean v[]) { return set_discrete(c, 7, vr, n, v); }
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no) {
     (void)no;
     Model *m = c;

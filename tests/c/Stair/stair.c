@@ -125,14 +125,8 @@ void *fmi3InstantiateModelExchange(const char *name, const char *token, const ch
     (void)res; (void)visible; (void)logging;
     return create(token, logging_to(name, NULL, log, env));
 }
-void *fmi3InstantiateCoSimulation(const char *name, const char *token, const char *res,
-                                  bool visible, bool logging, bool eventMode, bool early,
-                                  const uint32_t req[], size_t nreq, void *env, Log3 log,
-                                  void *update_cb) {
-    (void)res; (void)visible; (void)logging; (void)early; (void)req; (void)update_cb;
-    if (eventMode || nreq) return NULL;
-    return fmi3InstantiateModelExchange(name, token, res, visible, logging, env, log);
-}
+/* FMI 3.0 Co-Simulation: the Model Exchange instance (its steps are the same). */
+static void *co_simulation(void *c) { return c; }
 int fmi3GetFloat64(void *c, const uint32_t vr[], size_t n, double v[], size_t nv) {
     (void)nv;
     for (size_t i = 0; i < n; i++) {

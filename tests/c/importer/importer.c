@@ -118,34 +118,37 @@ static void logger3(void *env, int status, const char *category, const char *mes
     if (getenv("IMPORTER_VERBOSE")) fprintf(stderr, "%s\n", message ? message : "(null)");
 }
 
+/* The function `name` of f's library (NULL for no name); a missing one ends the run. */
+static void *symbol(const Fmu *f, const char *name) {
+    if (!name) return NULL;
+    void *p = lib_sym(f->lib, name);
+    if (!p) die("missing symbol", name);
+    return p;
+}
+
 static void load(Fmu *f, const char *name, const char *path, int v3) {
     memset(f, 0, sizeof *f);
     snprintf(f->name, sizeof f->name, "%s", name);
     f->v3 = v3;
     f->lib = lib_open(path);
     if (!f->lib) die("cannot load", path);
-#define SYM(field, type, sym) \
-    if (!(f->field = (type)lib_sym(f->lib, sym))) die("missing symbol", sym);
-    if (v3) {
-        SYM(instantiate3, Instantiate3, "fmi3InstantiateCoSimulation")
-        SYM(free_instance, FreeInstance, "fmi3FreeInstance")
-        SYM(enter3, Enter3, "fmi3EnterInitializationMode")
-        SYM(exit_init, Call, "fmi3ExitInitializationMode")
-        SYM(terminate, Call, "fmi3Terminate")
-        SYM(get3, RealIO3, "fmi3GetFloat64")
-        SYM(set3, RealIO3, "fmi3SetFloat64")
-        SYM(step3, DoStep3, "fmi3DoStep")
-    } else {
-        SYM(instantiate, Instantiate, "fmi2Instantiate")
-        SYM(free_instance, FreeInstance, "fmi2FreeInstance")
-        SYM(setup, SetupExperiment, "fmi2SetupExperiment")
-        SYM(enter, Call, "fmi2EnterInitializationMode")
-        SYM(exit_init, Call, "fmi2ExitInitializationMode")
-        SYM(terminate, Call, "fmi2Terminate")
-        SYM(get, RealIO, "fmi2GetReal")
-        SYM(set, RealIO, "fmi2SetReal")
-        SYM(step, DoStep, "fmi2DoStep")
-    }
+    /* Each function by its FMI 2.0 and its FMI 3.0 name (NULL: not in that version), loaded
+     * for the version asked for; the other version's stay NULL. */
+#define SYM(field, type, name2, name3) f->field = (type)symbol(f, v3 ? name3 : name2);
+    SYM(instantiate, Instantiate, "fmi2Instantiate", NULL)
+    SYM(instantiate3, Instantiate3, NULL, "fmi3InstantiateCoSimulation")
+    SYM(setup, SetupExperiment, "fmi2SetupExperiment", NULL)
+    SYM(enter, Call, "fmi2EnterInitializationMode", NULL)
+    SYM(enter3, Enter3, NULL, "fmi3EnterInitializationMode")
+    SYM(exit_init, Call, "fmi2ExitInitializationMode", "fmi3ExitInitializationMode")
+    SYM(terminate, Call, "fmi2Terminate", "fmi3Terminate")
+    SYM(free_instance, FreeInstance, "fmi2FreeInstance", "fmi3FreeInstance")
+    SYM(get, RealIO, "fmi2GetReal", NULL)
+    SYM(get3, RealIO3, NULL, "fmi3GetFloat64")
+    SYM(set, RealIO, "fmi2SetReal", NULL)
+    SYM(set3, RealIO3, NULL, "fmi3SetFloat64")
+    SYM(step, DoStep, "fmi2DoStep", NULL)
+    SYM(step3, DoStep3, NULL, "fmi3DoStep")
 #undef SYM
 }
 

@@ -746,17 +746,7 @@ impl Instance {
                 format!("{function}: {want_seed} seeds and {want_out} results wanted").into(),
             );
         }
-        let present = match (&*self.binding, sweep) {
-            (Binding::Fmi2(b), Sweep::Forward) => b.fmi2GetDirectionalDerivative.is_ok(),
-            (Binding::Fmi3(b), Sweep::Forward) => b.fmi3GetDirectionalDerivative.is_ok(),
-            (Binding::Fmi2(_), Sweep::Adjoint) => {
-                return Err("FMI 2.0 has no adjoint derivatives".into())
-            }
-            (Binding::Fmi3(b), Sweep::Adjoint) => b.fmi3GetAdjointDerivative.is_ok(),
-        };
-        if !present {
-            return Err(format!("{} exports no {function} function", self.name).into());
-        }
+        let missing = || Err(format!("{} exports no {function} function", self.name).into());
         let (u, k, s, o) = (
             unknowns.as_ptr(),
             knowns.as_ptr(),
@@ -764,13 +754,25 @@ impl Instance {
             out.as_mut_ptr(),
         );
         match sweep {
-            Sweep::Forward => call!(self,
-                "fmi2GetDirectionalDerivative" => |b| b.fmi2GetDirectionalDerivative(self.c, u, nu, k, nk, s, o),
-                "fmi3GetDirectionalDerivative" => |b| b.fmi3GetDirectionalDerivative(self.c, u, nu, k, nk, s, nk, o, nu)),
+            Sweep::Forward => {
+                let present = match &*self.binding {
+                    Binding::Fmi2(b) => b.fmi2GetDirectionalDerivative.is_ok(),
+                    Binding::Fmi3(b) => b.fmi3GetDirectionalDerivative.is_ok(),
+                };
+                if !present {
+                    return missing();
+                }
+                call!(self,
+                    "fmi2GetDirectionalDerivative" => |b| b.fmi2GetDirectionalDerivative(self.c, u, nu, k, nk, s, o),
+                    "fmi3GetDirectionalDerivative" => |b| b.fmi3GetDirectionalDerivative(self.c, u, nu, k, nk, s, nk, o, nu))
+            }
             Sweep::Adjoint => {
                 let Binding::Fmi3(b) = &*self.binding else {
-                    unreachable!("FMI 2.0 refused above")
+                    return Err("FMI 2.0 has no adjoint derivatives".into());
                 };
+                if b.fmi3GetAdjointDerivative.is_err() {
+                    return missing();
+                }
                 // SAFETY: c is a live instance of this binding; the pointers are the slices
                 // of the lengths passed.
                 let status =

@@ -1,8 +1,8 @@
 //! `modelDescription.xml` and `documentation/index.html` writers.
 
 use crate::{
-    display_unit, BaseType, Causality, Initial, ModelDescription, ScalarVariable, Value,
-    LOG_CATEGORIES,
+    display_unit, BaseType, Causality, FmiVersion, Initial, ModelDescription, ScalarVariable,
+    Value, LOG_CATEGORIES,
 };
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, BytesText, Event};
 use quick_xml::Writer;
@@ -48,14 +48,14 @@ impl Xml {
     /// the identity, the documentation ones), then `extra`.
     pub(crate) fn model_description(
         md: &ModelDescription,
-        fmi_version: &str,
+        version: FmiVersion,
         identity: (&'static str, &str),
         extra: &[(&'static str, String)],
     ) -> Xml {
         let mut x = Xml(Writer::new_with_indent(Vec::new(), b' ', 2));
         x.event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
         let mut attrs = vec![
-            ("fmiVersion", fmi_version.to_string()),
+            ("fmiVersion", version.as_str().to_string()),
             ("modelName", md.model_name.clone()),
             (identity.0, identity.1.to_string()),
             ("description", md.description.clone()),
@@ -293,7 +293,7 @@ pub(crate) fn write(md: &ModelDescription, guid: &str) -> String {
     let indicators = md.event_indicators().len().to_string();
     let mut x = Xml::model_description(
         md,
-        "2.0",
+        FmiVersion::Fmi2,
         ("guid", guid),
         &[("numberOfEventIndicators", indicators)],
     );

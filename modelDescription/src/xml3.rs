@@ -7,7 +7,7 @@ use crate::xml::{
     dependency_attributes, flag, shared_elements, structure, value_attributes, variable_attributes,
     Xml,
 };
-use crate::{BaseType, ModelDescription, ScalarVariable, Value};
+use crate::{BaseType, FmiVersion, ModelDescription, ScalarVariable, Value};
 
 /// ModelStructure's `valueReference`, `dependencies` and `dependenciesKind` of one unknown.
 fn unknown(md: &ModelDescription, v: &ScalarVariable) -> Vec<(&'static str, String)> {
@@ -17,7 +17,7 @@ fn unknown(md: &ModelDescription, v: &ScalarVariable) -> Vec<(&'static str, Stri
 }
 
 pub(crate) fn write(md: &ModelDescription, token: &str) -> String {
-    let mut x = Xml::model_description(md, "3.0", ("instantiationToken", token), &[]);
+    let mut x = Xml::model_description(md, FmiVersion::Fmi3, ("instantiationToken", token), &[]);
     let c = md.capabilities;
     let common = |x: &mut Vec<(&'static str, String)>| {
         let derivatives = c.provides_directional_derivatives;

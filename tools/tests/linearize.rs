@@ -175,8 +175,11 @@ fn fmi3_adjoint_derivatives_are_the_transpose_of_forward_ones() {
             .unwrap();
         out
     };
-    let unit =
-        |n: usize, j: usize| -> Vec<f64> { (0..n).map(|i| f64::from(u8::from(i == j))).collect() };
+    let unit = |n: usize, j: usize| {
+        let mut e = vec![0.0; n];
+        e[j] = 1.0;
+        e
+    };
     let mut jac = DMatrix::zeros(nu, nk);
     for j in 0..nk {
         let col = product(Sweep::Forward, &unit(nk, j));

@@ -176,8 +176,9 @@ static void check(fmi2Status s, const char *what, const Fmu *f) {
     }
 }
 
-/* Setup (FMI 2.0), enter and exit initialization: start time 0, no stop time. */
+/* enterInitializationMode of either version (FMI 3.0's with start time 0 and no stop time). */
 static int enter_init(Fmu *f) { return f->v3 ? f->enter3(f->c, 0, 0.0, 0.0, 0, 0.0) : f->enter(f->c); }
+/* Setup (FMI 2.0), enter and exit initialization: start time 0, no stop time. */
 static void initialise(Fmu *f) {
     if (!f->v3) check(f->setup(f->c, 0, 0.0, 0.0, 0, 0.0), "setup", f);
     check(enter_init(f), "enter", f);

@@ -202,8 +202,9 @@ pub(crate) unsafe fn with<M: FmuModel>(
     match catch_unwind(AssertUnwindSafe(|| f(&mut *inst))) {
         Ok(Ok(())) => match inst.take_model_warning() {
             Some(w) => {
-                inst.logger.log(Status::Warning, &format!("{func}: {w}"));
-                Status::Warning
+                inst.logger
+                    .log(Status::Warning, &format!("{func}: {}", w.message()));
+                w.status()
             }
             None => Status::Ok,
         },

@@ -313,7 +313,12 @@ pub unsafe fn get_number<M: FmuModel>(
             if out.is_null() {
                 return Err(Error::new("the output pointer is NULL"));
             }
-            *out = if states { i.state_count() } else { 0 };
+            // The same table wrote the XML's ContinuousStateDerivatives and EventIndicators.
+            *out = if states {
+                i.state_count()
+            } else {
+                i.indicator_count()
+            };
             Ok(())
         })
     }

@@ -214,6 +214,11 @@ impl<M: FmuModel> Instance<M> {
         self.states.len()
     }
 
+    /// The number of event indicators (Model Exchange), those the XML declares.
+    pub fn indicator_count(&self) -> usize {
+        self.indicators.len()
+    }
+
     pub fn description(&self) -> &model_description::ModelDescription {
         self.model.description()
     }
@@ -223,7 +228,7 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// What the model warns of after a call (see `FmuModel::take_warning`).
-    pub(crate) fn take_model_warning(&mut self) -> Option<String> {
+    pub(crate) fn take_model_warning(&mut self) -> Option<crate::Warning> {
         self.model.take_warning()
     }
 

@@ -159,6 +159,45 @@ pub use values::Values;
 
 use std::path::{Path, PathBuf};
 
+/// What a model warns of after a call that succeeded ([`FmuModel::take_warning`]).
+///
+/// Many importers stop a simulation at any status but OK (OMSimulator's Co-Simulation
+/// does, silently): a model that is still computing correct numbers, only outside what it
+/// was made for, should say so in the log and return OK ([`Warning::Logged`]), and return
+/// the Warning status only where its user asked for it ([`Warning::Returned`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Warning {
+    /// Logged (status Warning, category `logStatusWarning`); the call returns OK.
+    Logged(String),
+    /// Logged, and the call returns fmi2Warning / fmi3Warning.
+    Returned(String),
+}
+
+impl Warning {
+    /// A warning logged with OK returned, or also returned as the status when `returned`.
+    pub fn new(message: String, returned: bool) -> Self {
+        if returned {
+            Warning::Returned(message)
+        } else {
+            Warning::Logged(message)
+        }
+    }
+
+    pub fn message(&self) -> &str {
+        match self {
+            Warning::Logged(m) | Warning::Returned(m) => m,
+        }
+    }
+
+    /// The status the call returns.
+    pub fn status(&self) -> Status {
+        match self {
+            Warning::Logged(_) => Status::Ok,
+            Warning::Returned(_) => Status::Warning,
+        }
+    }
+}
+
 /// What `fmi2Instantiate` / `fmi3Instantiate*` hand the model.
 #[derive(Debug, Clone)]
 pub struct InstantiateContext {
@@ -267,9 +306,10 @@ pub trait FmuModel: Send + Sized + 'static {
     }
 
     /// A warning the last call raised (a result outside the model's range of validity, say):
-    /// the ABI logs it (always, as it does errors) and the call returns fmi2Warning /
+    /// the ABI logs it (always, as it does errors, with status Warning and category
+    /// `logStatusWarning`); a [`Warning::Returned`] also makes the call return fmi2Warning /
     /// fmi3Warning instead of OK. Called after every call that succeeded; the default has none.
-    fn take_warning(&mut self) -> Option<String> {
+    fn take_warning(&mut self) -> Option<Warning> {
         None
     }
 

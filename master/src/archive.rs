@@ -293,6 +293,26 @@ fn check_directory<R: Read + std::io::Seek>(
     Ok(())
 }
 
+/// The entry names of the zip archive `path` (its central directory, read within the
+/// limits' entry count): what kind of archive it is, without unpacking it.
+pub fn entry_names(path: &Path) -> Result<Vec<String>> {
+    regular_file(path, "archive")?;
+    let bad = |why: String| Error::Invalid(format!("{}: {why}", path.display()));
+    let file = std::fs::File::open(path)
+        .map_err(|e| Error::Invalid(format!("cannot open {}: {e}", path.display())))?;
+    let zip = zip::ZipArchive::new(std::io::BufReader::new(file))
+        .map_err(|e| bad(format!("not a zip archive: {e}")))?;
+    if zip.len() > limits()?.max_entries {
+        return Err(bad(format!(
+            "{} entries, more than an archive may have",
+            zip.len()
+        )));
+    }
+    zip.file_names()
+        .map(|n| n.map(|n| entry_name(&n)).map_err(|e| bad(e.to_string())))
+        .collect()
+}
+
 /// Unpacks the archive `path` (`what`: "an .fmu", "an .ssp") into the existing empty folder
 /// `dest`, within `limits`.
 pub fn unpack(path: &Path, dest: &Path, what: &str, limits: &Limits) -> Result<()> {

@@ -341,6 +341,7 @@ impl Fmu {
     ) -> Result<Instance> {
         let cname =
             CString::new(name).map_err(|_| format!("instance name '{name}' contains NUL"))?;
+        crate::log::clear(name);
         let guid =
             CString::new(self.info.guid.as_str()).map_err(|_| "GUID contains NUL".to_string())?;
         let mut callbacks = None;
@@ -783,6 +784,7 @@ impl Instance {
     }
 
     pub fn reset(&mut self) -> Result<()> {
+        crate::log::clear(&self.name);
         call!(self,
             "fmi2Reset" => |b| b.fmi2Reset(self.c),
             "fmi3Reset" => |b| b.fmi3Reset(self.c))

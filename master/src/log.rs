@@ -1,9 +1,22 @@
 //! Collects what FMUs log (through fmi-sys's logger callback, which forwards to the `log`
 //! crate with the instance name as target), so that an error report can show the failing
 //! instance's own messages.
+//!
+//! Messages are kept per thread and instance name: FMI 2.0's logger names only the instance
+//! (fmi-sys passes no environment), and an FMU logs from the thread that called it, so two
+//! systems run in two threads (tests, a library user's pool) each keep their own even when
+//! their instances share a name.
 
 use std::collections::{HashMap, VecDeque};
 use std::sync::{Mutex, Once};
+use std::thread::ThreadId;
+
+/// Where a message is kept: the calling thread and the instance's name.
+type Key = (ThreadId, String);
+
+fn key(instance: &str) -> Key {
+    (std::thread::current().id(), instance.to_string())
+}
 
 const KEEP: usize = 50;
 
@@ -13,7 +26,7 @@ pub struct Message {
     pub text: String,
 }
 
-static MESSAGES: Mutex<Option<HashMap<String, VecDeque<Message>>>> = Mutex::new(None);
+static MESSAGES: Mutex<Option<HashMap<Key, VecDeque<Message>>>> = Mutex::new(None);
 
 struct Collector;
 
@@ -36,7 +49,7 @@ impl log::Log for Collector {
         let mut guard = MESSAGES.lock().unwrap_or_else(|p| p.into_inner());
         let queue = guard
             .get_or_insert_with(HashMap::new)
-            .entry(record.target().to_string())
+            .entry(key(record.target()))
             .or_default();
         if queue.len() == KEEP {
             queue.pop_front();
@@ -59,12 +72,34 @@ pub fn install() {
     });
 }
 
+/// The warnings `instance` logged since its log was last cleared (a run's own: every run
+/// clears the logs of its instances when it starts), oldest first.
+pub fn warnings(instance: &str) -> Vec<String> {
+    let guard = MESSAGES.lock().unwrap_or_else(|p| p.into_inner());
+    guard
+        .as_ref()
+        .and_then(|m| m.get(&key(instance)))
+        .map(|q| {
+            q.iter()
+                .filter(|m| m.level == log::Level::Warn)
+                .map(|m| m.text.clone())
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+/// Forgets what `instance` logged: a new instance or a new run starts with a log of its own
+/// (the FMI 2.0 logger names the instance, so runs that reuse a name would share one).
+pub fn clear(instance: &str) {
+    drain(instance);
+}
+
 /// Takes the messages logged so far by `instance`.
 pub fn drain(instance: &str) -> Vec<Message> {
     let mut guard = MESSAGES.lock().unwrap_or_else(|p| p.into_inner());
     guard
         .as_mut()
-        .and_then(|m| m.remove(instance))
+        .and_then(|m| m.remove(&key(instance)))
         .map(Vec::from)
         .unwrap_or_default()
 }

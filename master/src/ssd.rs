@@ -36,6 +36,75 @@ pub struct Bundle {
     pub fmus_inside: bool,
 }
 
+/// What a file given to the master is, from its content (and its extension where a zip
+/// archive could be either).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileKind {
+    /// An SSP system structure description (`.ssd`, XML).
+    Description,
+    /// An SSP bundle (`.ssp`: a zip archive with `SystemStructure.ssd`).
+    Bundle,
+    /// An FMU (`.fmu`: a zip archive with `modelDescription.xml`), or its unpacked folder.
+    Fmu,
+}
+
+impl FileKind {
+    pub fn of(path: &Path) -> Result<FileKind> {
+        let none = || Self::none_of_them(path);
+        if path.is_dir() {
+            return match path.join("modelDescription.xml").is_file() {
+                true => Ok(FileKind::Fmu),
+                false => Err(none()),
+            };
+        }
+        let mut magic = [0u8; 4];
+        let head = std::fs::File::open(path)
+            .and_then(|mut f| std::io::Read::read(&mut f, &mut magic))
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        let zip = head == 4 && (magic == *b"PK\x03\x04" || magic == *b"PK\x05\x06");
+        match (zip, ext.as_deref()) {
+            (true, Some("ssp")) => Ok(FileKind::Bundle),
+            (true, Some("fmu")) => Ok(FileKind::Fmu),
+            (true, _) => {
+                // Another name: the archive's root entry tells.
+                let names = crate::archive::entry_names(path)?;
+                if names.iter().any(|n| n == "SystemStructure.ssd") {
+                    Ok(FileKind::Bundle)
+                } else if names.iter().any(|n| n == "modelDescription.xml") {
+                    Ok(FileKind::Fmu)
+                } else {
+                    Err(none())
+                }
+            }
+            (false, Some(e @ ("ssp" | "fmu"))) => Err(Error::Invalid(format!(
+                "{} is not a zip archive, as an .{e} must be",
+                path.display()
+            ))),
+            // Text: an .ssd, if it reads as one (`read` says when it does not).
+            (false, _) => Ok(FileKind::Description),
+        }
+    }
+
+    /// The one-line error for a file that is none of the three (its content not text, or not
+    /// an SSP description).
+    fn none_of_them(path: &Path) -> Error {
+        Error::Invalid(format!(
+            "{} is none of an SSP system description (.ssd), an SSP bundle (.ssp) and an FMU \
+             (.fmu)",
+            path.display()
+        ))
+    }
+}
+
+/// Whether `text` is XML whose root is an SSP system structure description.
+fn looks_like_ssd(text: &str) -> bool {
+    roxmltree::Document::parse(text)
+        .is_ok_and(|d| d.root_element().tag_name().name() == "SystemStructureDescription")
+}
+
 /// Whether an archive entry is an FMU (left inside a bundle when the cache is on).
 fn is_fmu_entry(name: &str) -> bool {
     name.to_ascii_lowercase().ends_with(".fmu")
@@ -418,8 +487,12 @@ impl SystemDescription {
     /// unpacked into, which must outlive the system built from it. Inside an archive every
     /// source must stay inside the archive.
     pub fn read(path: &Path) -> Result<(Self, Origin, Option<TempDir>)> {
-        let is_ssp = path.extension().is_some_and(|e| e == "ssp");
-        if is_ssp {
+        let kind = FileKind::of(path)?;
+        if kind == FileKind::Fmu {
+            let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+            return Ok((Self::of_fmu(path)?, Origin::Folder(base), None));
+        }
+        if kind == FileKind::Bundle {
             let fmus_inside = crate::cache::root().is_some();
             let dir = TempDir::new("flexarm-ssp-")?;
             let limits = crate::archive::limits()?;
@@ -454,12 +527,54 @@ impl SystemDescription {
                 .map_err(|e| e.context(path.display().to_string()))?;
             return Ok((sys, origin, Some(dir)));
         }
-        let text = crate::archive::read_text(path, "system description", MAX_PARAMETER_SET)?;
+        // A file not named .ssd that is not an SSP description is not a broken one: say what
+        // it is not, rather than why it fails to parse.
+        let named_ssd = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("ssd"));
+        let text = crate::archive::read_text(path, "system description", MAX_PARAMETER_SET)
+            .map_err(|e| match named_ssd {
+                true => e,
+                false => FileKind::none_of_them(path),
+            })?;
+        if !named_ssd && !looks_like_ssd(&text) {
+            return Err(FileKind::none_of_them(path));
+        }
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let origin = Origin::Folder(base);
         let sys =
             Self::parse_in(&text, &origin).map_err(|e| e.context(path.display().to_string()))?;
         Ok((sys, origin, None))
+    }
+
+    /// One FMU alone (`flexarm run MODEL.fmu`, or an unpacked FMU's folder): a system of one
+    /// component named after the file's stem (a `.` in it made `_`: names are split there),
+    /// without connections or parameters; the experiment is the FMU's DefaultExperiment.
+    pub fn of_fmu(path: &Path) -> Result<Self> {
+        let stem = path
+            .file_stem()
+            .or(path.file_name())
+            .ok_or(format!("{}: no file name", path.display()))?
+            .to_string_lossy()
+            .replace('.', "_");
+        let source = path
+            .file_name()
+            .ok_or(format!("{}: no file name", path.display()))?
+            .to_string_lossy()
+            .into_owned();
+        Ok(SystemDescription {
+            name: stem.clone(),
+            description: format!("{} alone", path.display()),
+            components: vec![Component {
+                name: stem,
+                source,
+                connectors: Vec::new(),
+                parameters: Vec::new(),
+            }],
+            connections: Vec::new(),
+            settings: Settings::default(),
+            parameter_files: Vec::new(),
+        })
     }
 
     /// The description as SSP 1.0 XML, every component's parameters inline.
@@ -468,15 +583,16 @@ impl SystemDescription {
     }
 
     /// Each component's parameters as an `.ssv` document of their own, `(component, text)`,
-    /// for the components that have parameters.
-    pub fn parameter_sets(&self) -> Vec<(String, String)> {
+    /// for the components that have parameters, every set named `set`: masters that apply
+    /// bindings by set name (Ecos's `init(parameter_set=NAME)`) then apply them all at once.
+    pub fn parameter_sets(&self, set: &str) -> Vec<(String, String)> {
         self.components
             .iter()
             .filter(|c| !c.parameters.is_empty())
             .map(|c| {
                 (
                     c.name.clone(),
-                    parameter_set_xml(&c.name, &c.parameters, "", true),
+                    parameter_set_xml(set, &c.parameters, "", true),
                 )
             })
             .collect()
@@ -526,8 +642,10 @@ impl SystemDescription {
                 }
                 (false, None) => {
                     let _ = writeln!(x, "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>");
+                    // One set name, the system's, for every component (see
+                    // `parameter_sets`).
                     x.push_str(&parameter_set_xml(
-                        &c.name,
+                        &self.name,
                         &c.parameters,
                         "              ",
                         false,
@@ -639,8 +757,9 @@ mod tests {
     fn parameter_sets_round_trip_through_files() {
         let s = sample();
         let dir = tempfile::tempdir().unwrap();
-        let sets = s.parameter_sets();
+        let sets = s.parameter_sets("a-set");
         assert_eq!(sets.len(), 1);
+        assert!(sets[0].1.contains(r#"name="a-set""#), "{}", sets[0].1);
         for (component, text) in &sets {
             std::fs::write(dir.path().join(format!("{component}.ssv")), text).unwrap();
         }

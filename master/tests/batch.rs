@@ -84,3 +84,42 @@ fn a_case_does_not_depend_on_the_cases_before_it() {
         row(&dir.path().join("b.csv"))
     );
 }
+
+/// A failed case's message carries its own run's log lines only: the same message as when it
+/// runs alone, not the validity warnings an earlier case logged under the same instance name.
+#[test]
+fn a_failed_cases_message_holds_only_its_own_log() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenarios/khorrami-fig3-inner.ssd");
+    let opts = RunOptions {
+        stop: Some(1.0),
+        quiet: true,
+        ..Default::default()
+    };
+    let metrics = vec![Metric::parse("max_abs(arm.joint[2].angle)").unwrap()];
+    let ok = Case {
+        id: "ok".into(),
+        overrides: vec![],
+    };
+    // A forearm this soft deflects past its length (an error) after its validity warnings.
+    let soft = Case {
+        id: "soft".into(),
+        overrides: vec![("arm.link[2].EI".into(), ParamValue::Real(0.02))],
+    };
+    let message = |cases: &[Case], file: &str| {
+        let mut sys = System::from_file(&path).expect("the scenario loads (run `flexarm package`)");
+        let out = dir.path().join(file);
+        run_batch(&mut sys, &opts, cases, &metrics, &out, None).expect("the batch runs");
+        let text = std::fs::read_to_string(&out).unwrap();
+        let row = text.lines().find(|l| l.starts_with("soft,")).unwrap();
+        row.to_string()
+    };
+    let after_ok = message(&[ok, soft.clone()], "a.csv");
+    let alone = message(&[soft], "b.csv");
+    assert!(after_ok.contains("error"), "{after_ok}");
+    assert!(
+        after_ok.contains("deflects"),
+        "the case's own log: {after_ok}"
+    );
+    assert_eq!(after_ok, alone, "the message carries an earlier case's log");
+}

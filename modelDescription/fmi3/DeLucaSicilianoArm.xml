@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="DeLucaSicilianoArm" instantiationToken="{78e9494b-6174-50cb-8287-0e277f29a0c8}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="DeLucaSicilianoArm" instantiationToken="{ee193b0f-4e15-5d3a-920d-d5da5d45c7e4}" description="Two-link planar arm with two flexible links, two clamped-mass assumed modes each (De Luca &amp; Siciliano, J. Guidance Control and Dynamics 16(6), 1993, Section IV)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="DeLucaSicilianoArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -61,7 +61,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="8.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="85" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="86" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="joint[1].torque" valueReference="0" description="Torque of the motor at joint 1, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
     <Float64 name="joint[2].torque" valueReference="1" description="Torque of the motor at joint 2, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
     <Float64 name="joint[1].angle" valueReference="2" description="Angle of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact" start="0.0" unit="rad" displayUnit="deg"/>
@@ -147,6 +147,7 @@
     <Float64 name="joint[2].limit.upperEvent" valueReference="82" description="Event indicator of joint 2&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated"/>
     <Boolean name="link[1].geometricStiffening" valueReference="83" description="Whether link 1&apos;s bending stiffens as it spins: the foreshortening term of the axial displacement (docs/model-notes.md)" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="link[2].geometricStiffening" valueReference="84" description="Whether link 2&apos;s bending stiffens as it spins: the foreshortening term of the axial displacement (docs/model-notes.md)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="validity.warningStatus" valueReference="85" description="Whether a tip deflection beyond the model&apos;s range of validity also makes the call return the Warning status (fmi2Warning / fmi3Warning); by default it is logged with status Warning (category logStatusWarning) and the call returns OK, since many importers stop at any status but OK" causality="parameter" variability="fixed" initial="exact" start="false"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="2" dependenciesKind="constant"/>

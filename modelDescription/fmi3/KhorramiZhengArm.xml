@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="3.0" modelName="KhorramiZhengArm" instantiationToken="{fc299619-1d06-56e3-a0d8-d2ecf9d34ca4}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="KhorramiZhengArm" instantiationToken="{9cb89bc1-7318-55a4-b5d9-5cfb3a6a857f}" description="Two-link planar rigid-flexible arm: rigid first link, flexible forearm with two clamped-free modes as in Eq. 19 (Khorrami &amp; Zheng, ASME J. Dyn. Sys. Meas. Control 114, 1992)" generationTool="flexarm 0.1.0" version="0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" needsCompletedIntegratorStep="false"/>
   <CoSimulation modelIdentifier="KhorramiZhengArm" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" hasEventMode="false"/>
   <UnitDefinitions>
@@ -61,7 +61,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0.0" stopTime="3.0" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="68" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
+    <Float64 name="time" valueReference="69" description="Simulation time" causality="independent" variability="continuous" unit="s"/>
     <Float64 name="joint[1].torque" valueReference="0" description="Torque of the motor at joint 1, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
     <Float64 name="joint[2].torque" valueReference="1" description="Torque of the motor at joint 2, held over each step" causality="input" variability="continuous" start="0.0" unit="N.m"/>
     <Float64 name="joint[1].angle" valueReference="2" description="Angle of joint 1; its start value is the initial state" causality="output" variability="continuous" initial="exact" start="0.0" unit="rad" displayUnit="deg"/>
@@ -130,6 +130,7 @@
     <Float64 name="joint[2].limit.lowerEvent" valueReference="65" description="Event indicator of joint 2&apos;s lower stop: the distance to it, or while resting on it the contact torque" causality="local" variability="continuous" initial="calculated"/>
     <Float64 name="joint[2].limit.upperEvent" valueReference="66" description="Event indicator of joint 2&apos;s upper stop: the distance to it, or while resting on it minus the contact torque" causality="local" variability="continuous" initial="calculated"/>
     <Boolean name="link[2].geometricStiffening" valueReference="67" description="Whether link 2&apos;s bending stiffens as it spins: the foreshortening term of the axial displacement (docs/model-notes.md)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Boolean name="validity.warningStatus" valueReference="68" description="Whether a tip deflection beyond the model&apos;s range of validity also makes the call return the Warning status (fmi2Warning / fmi3Warning); by default it is logged with status Warning (category logStatusWarning) and the call returns OK, since many importers stop at any status but OK" causality="parameter" variability="fixed" initial="exact" start="false"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="2" dependenciesKind="constant"/>

@@ -5,6 +5,7 @@ import re
 import shutil
 import subprocess
 import sys
+import zipfile
 
 import pytest
 
@@ -64,6 +65,34 @@ def model_exchange(name, instance="me", start=None, fmi=2):
     return md, fmu, vr
 
 
+def fmi3_counts(path, booleans=None):
+    """An FMI 3.0 archive's count functions against its XML: instantiated as Model Exchange in
+    FMPy, `booleans` (name -> value) set before initialisation, returns
+    ((fmi3GetNumberOfContinuousStates, fmi3GetNumberOfEventIndicators) in initialisation mode,
+    the same in continuous-time mode, the XML's (ContinuousStateDerivatives, EventIndicators))."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi3 import FMU3Model
+
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU3Model(guid=md.instantiationToken, unzipDirectory=extract(str(path)),
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="counts")
+    fmu.instantiate()
+    if booleans:
+        fmu.setBoolean([vr[k] for k in booleans], list(booleans.values()))
+    fmu.enterInitializationMode()
+    early = (fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators())
+    fmu.exitInitializationMode()
+    while fmu.updateDiscreteStates()[0]:
+        pass
+    fmu.enterContinuousTimeMode()
+    late = (fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators())
+    fmu.terminate()
+    fmu.freeInstance()
+    xml = (len(md.derivatives), len(md.eventIndicators))
+    return early, late, xml
+
+
 def c_fmu(directory, model, version=2):
     """The hand-written C FMU tests/c/<model> compiled (every warning an error) into the unpacked
     FMI `version` FMU folder `directory`/<model><version>: its model description and its binary
@@ -87,6 +116,8 @@ def run(args, **kw):
 
 
 FMPY = [sys.executable, "-m", "fmpy"]
+# The C importer of tests/c (FMI 2.0 and 3.0 Co-Simulation; strict: any status but OK ends it).
+IMPORTER = ROOT / "tests" / "c" / "importer" / "importer.c"
 
 
 # What an FMU's binary may export: the FMI functions and the packager's describe hook
@@ -119,3 +150,51 @@ def exports(lib):
     nm = "aarch64-linux-gnu-nm" if "aarch64" in str(lib.parent) else "nm"
     out = subprocess.run([nm, "-D", "--defined-only", lib], capture_output=True, text=True, check=True).stdout
     return {line.split()[-1] for line in out.splitlines() if line.split()[1:2] not in (["w"], ["v"])}
+
+
+def unpack(name, into, fmi=2):
+    d = pathlib.Path(into) / (name if fmi == 2 else f"{name}-fmi3")
+    with zipfile.ZipFile(fmu_path(name, fmi)) as z:
+        z.extractall(d)
+    return d
+
+
+def windows_path(p):
+    """Wine maps the Unix root to drive Z:."""
+    return "Z:" + str(p).replace("/", "\\")
+
+
+class Unpacked:
+    """An unpacked FMU: its variables and, per platform, library path and resource URI."""
+
+    def __init__(self, name, tmp_path, fmi=2):
+        from fmpy import read_model_description
+
+        self.fmi = fmi
+        self.dir = unpack(name, tmp_path, fmi)
+        self.md = read_model_description(str(self.dir))
+        self.ident = self.md.coSimulation.modelIdentifier
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+
+    def inputs(self):
+        return {v.name for v in self.md.modelVariables if v.causality == "input"}
+
+    def fmu_line(self, instance, platform, command="fmu"):
+        if self.fmi == 3:
+            # FMI 3.0: platform tuples, and a resource path (with its trailing separator).
+            if platform == "linux64":
+                lib = self.dir / "binaries" / "x86_64-linux" / f"{self.ident}.so"
+                res = str(self.dir / "resources") + "/"
+            else:
+                lib = windows_path(self.dir / "binaries" / "x86_64-windows" / f"{self.ident}.dll")
+                res = windows_path(self.dir / "resources") + "\\"
+            command = {"fmu": "fmu3", "robust": "robust3"}[command]
+            return f"{command} {instance} {lib} {self.md.guid} {res}"
+        if platform == "linux64":
+            lib = self.dir / "binaries" / "linux64" / f"{self.ident}.so"
+            uri = "file://" + str(self.dir / "resources")
+        else:
+            lib = windows_path(self.dir / "binaries" / "win64" / f"{self.ident}.dll")
+            # A drive-letter URI, as Windows importers pass it.
+            uri = "file:///Z:" + str(self.dir / "resources")
+        return f"{command} {instance} {lib} {self.md.guid} {uri}"

@@ -4,6 +4,7 @@ validation in both FMI versions, the variable table the file implies, both inter
 physics the configuration asks for (gravity, friction, end stops), and clear refusals of bad
 files."""
 
+import shutil
 import zipfile
 
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT, fmu_path, run
+from conftest import ROOT, fmi3_counts, fmu_path, run
 
 FLEXARM = ROOT / "target" / "release" / "flexarm"
 EXAMPLES = ROOT / "examples" / "arms"
@@ -25,11 +26,15 @@ def package(out, file, *extra):
 
 @pytest.fixture(scope="module")
 def arms(tmp_path_factory):
-    out = tmp_path_factory.mktemp("arms")
+    """Both example arms packaged as a user does it: from a folder of theirs outside the
+    checkout, the arm file and the output folder given relative to it."""
+    user = tmp_path_factory.mktemp("user")
     for name in ("ThreeLinkArm", "KhorramiZhengArm4"):
-        r = package(out, EXAMPLES / f"{name}.json")
-        assert str(out / f"{name}.fmu") in r.stdout and str(out / "fmi3" / f"{name}.fmu") in r.stdout
-    return out
+        shutil.copy(EXAMPLES / f"{name}.json", user)
+        r = run([FLEXARM, "package", "--arm", f"{name}.json", "--platforms", "linux64", "--out", "arms"], cwd=user)
+        assert r.returncode == 0, r.stderr
+        assert f"wrote arms/{name}.fmu" in r.stdout and f"wrote arms/fmi3/{name}.fmu" in r.stdout, r.stdout
+    return user / "arms"
 
 
 @pytest.mark.parametrize("name", ["ThreeLinkArm", "KhorramiZhengArm4"])
@@ -38,6 +43,16 @@ def test_both_versions_validate_and_carry_the_file(arms, name):
         assert validate_fmu(str(path)) == [], path
         with zipfile.ZipFile(path) as z:
             assert z.read("resources/arm.json") == (EXAMPLES / f"{name}.json").read_bytes()
+
+
+@pytest.mark.parametrize("name", ["ThreeLinkArm", "KhorramiZhengArm4"])
+def test_fmi3_count_functions_equal_the_xml(arms, name):
+    """An arm of one's own declares two end-stop indicators per joint; the FMI 3.0 count
+    functions answer the XML's numbers."""
+    md = read_model_description(str(arms / "fmi3" / f"{name}.fmu"))
+    joints = sum(v.name.endswith(".torque") for v in md.modelVariables)
+    early, late, xml = fmi3_counts(arms / "fmi3" / f"{name}.fmu")
+    assert early == late == xml and xml[1] == 2 * joints, (early, late, xml)
 
 
 def test_the_table_is_the_files_arm(arms):

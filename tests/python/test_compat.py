@@ -66,3 +66,15 @@ def test_fmpy_reproduces_every_fmi2_cs_reference(listing, model):
     for n in names:
         scale = max(1.0, float(np.max(np.abs(ref[n]))))
         assert np.max(np.abs(r[n] - ref[n])) <= 1e-6 * scale, n
+
+
+def test_fmpys_cross_check_validator_finds_no_problem_in_any_entry(listing):
+    """FMPy's own validator of the fmi-cross-check vendor repository (file sizes, schema, FMI
+    version and interface against the folder, the options file, the CSVs' names) on every
+    entry, as the repository's CI runs it."""
+    from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
+
+    entries = sorted(p.parent for p in listing.rglob("*_ref.opt"))
+    assert len(entries) == sum(len(p) for p in PLATFORMS.values()) * 2 * len(ALL)
+    problems = {str(e.relative_to(listing)): validate_test_fmu(str(e)) for e in entries}
+    assert {e: p for e, p in problems.items() if p} == {}

@@ -5,6 +5,7 @@ both FMI versions, the step response against the analytic one, both robustness s
 mixed system with our De Luca arm that runs the same in our master and in FMPy."""
 
 import csv
+import os
 import sys
 import zipfile
 
@@ -24,14 +25,17 @@ R, L, K, N, ETA, LIMIT = 1.0, 0.01, 0.05, 10.0, 0.9, 2.0
 
 
 @pytest.fixture(scope="module")
-def motor():
+def motor(tmp_path_factory):
     """`flexarm package-crate examples/dc-motor` as a user runs it (the default platforms:
-    linux64 for glibc 2.17, win64, aarch64-linux, darwin64)."""
-    r = run([FLEXARM, "package-crate", CRATE, "--out", OUT])
+    linux64 for glibc 2.17, win64, aarch64-linux, darwin64), from a folder of the user's outside
+    the checkout, both paths relative to it."""
+    user = tmp_path_factory.mktemp("user")
+    r = run([FLEXARM, "package-crate", os.path.relpath(CRATE, user), "--out", os.path.relpath(OUT, user)], cwd=user)
     assert r.returncode == 0, r.stderr
     paths = {2: OUT / "DcMotor.fmu", 3: OUT / "fmi3" / "DcMotor.fmu"}
+    wrote = {(user / line.removeprefix("wrote ")).resolve() for line in r.stdout.splitlines()}
     for p in paths.values():
-        assert str(p) in r.stdout
+        assert p.resolve() in wrote, r.stdout
     return paths
 
 

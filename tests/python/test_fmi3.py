@@ -10,7 +10,7 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
-from conftest import ALL, PLANTS, fmu_path, model_exchange
+from conftest import ALL, PLANTS, fmi3_counts, fmu_path, model_exchange
 from test_closed_loop import run_deluca_inversion
 
 
@@ -143,6 +143,24 @@ def test_event_mode_is_refused_in_co_simulation():
         slave("JointPD", eventModeUsed=True)
 
 
+@pytest.mark.parametrize("stops", [False, True])
+@pytest.mark.parametrize("name", ALL)
+def test_count_functions_equal_the_xml(name, stops):
+    """fmi3GetNumberOfContinuousStates and fmi3GetNumberOfEventIndicators answer what the
+    modelDescription declares, in initialisation and continuous-time mode, for every FMU; the
+    arms with their end stops off (the default) and on (the indicators are declared either
+    way: two per joint)."""
+    md = read_model_description(fmu_path(name, 3))
+    names = {v.name for v in md.modelVariables}
+    booleans = {f"joint[{i}].limit.enabled": True for i in (1, 2)} if stops else None
+    if stops and not booleans.keys() <= names:
+        pytest.skip("no end stops")
+    early, late, xml = fmi3_counts(fmu_path(name, 3), booleans)
+    assert early == late == xml, (early, late, xml)
+    if name in PLANTS:
+        assert xml == (len(md.derivatives), 4) and xml[0] > 0
+
+
 @pytest.mark.parametrize("name", PLANTS)
 def test_model_exchange_counts_and_derivatives(name):
     """fmi3GetNumberOfContinuousStates equals the XML's state count, and the ME derivatives
@@ -150,7 +168,6 @@ def test_model_exchange_counts_and_derivatives(name):
     md, fmu, _ = model_exchange(name, fmi=3)
     n = fmu.getNumberOfContinuousStates()
     assert n == len(md.derivatives) > 0
-    assert fmu.getNumberOfEventIndicators() == 0
     x = np.linspace(-0.1, 0.1, n)
     xs = (ctypes.c_double * n)(*x)
     fmu.setContinuousStates(xs, n)

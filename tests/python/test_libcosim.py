@@ -54,11 +54,14 @@ class Cosim:
         self.arm = self.ex.slave_index_from_instance_name("arm")
         self.vrs = {v.name.decode(): v.reference for v in self.ex.slave_variables(self.arm)}
 
-    def run(self, steps, names):
+    def run(self, steps, names, every=1):
+        """`steps` steps, the arm's `names` read after every `every`-th."""
         rows = []
-        for _ in range(steps):
+        refs = [self.vrs[n] for n in names]
+        for k in range(steps):
             assert self.ex.step(), "libcosim step failed"
-            rows.append(self.obs.last_real_values(self.arm, [self.vrs[n] for n in names]))
+            if (k + 1) % every == 0:
+                rows.append(self.obs.last_real_values(self.arm, refs))
         return np.array(rows)
 
 

@@ -13,9 +13,8 @@ import zipfile
 import pytest
 from fmpy import read_model_description
 
-from conftest import ALL, FMU_EXPORT, ROOT, exports, fmu_path
+from conftest import ALL, FMU_EXPORT, IMPORTER, ROOT, Unpacked, exports, fmu_path, unpack, windows_path
 
-IMPORTER = ROOT / "tests" / "c" / "importer" / "importer.c"
 PRNG = ROOT / "tests" / "c" / "wine-prng" / "prng.c"
 WINE = shutil.which("wine64") or "/usr/lib/wine/wine64"
 # What a Rust cdylib built with mingw-w64 may import: Windows itself, nothing else.
@@ -38,13 +37,6 @@ def test_every_fmu_carries_linux64_win64_and_darwin64(name):
             f"binaries/linux64/{ident}.so")
         assert z3.read(f"binaries/x86_64-windows/{ident}.dll") == zipfile.ZipFile(fmu_path(name)).read(
             f"binaries/win64/{ident}.dll")
-
-
-def unpack(name, into, fmi=2):
-    d = pathlib.Path(into) / (name if fmi == 2 else f"{name}-fmi3")
-    with zipfile.ZipFile(fmu_path(name, fmi)) as z:
-        z.extractall(d)
-    return d
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -97,11 +89,6 @@ def importers(tmp_path_factory):
     return d, env
 
 
-def windows_path(p):
-    """Wine maps the Unix root to drive Z:."""
-    return "Z:" + str(p).replace("/", "\\")
-
-
 def plan_for(lines, path):
     path.write_text("\n".join(lines) + "\n")
     return path
@@ -119,40 +106,6 @@ def run_both(importers, tmp_path, make_plan):
         assert r.returncode == 0, f"{platform}: {r.stdout[-2000:]}{r.stderr[-2000:]}"
         out[platform] = r.stdout
     return out
-
-
-class Unpacked:
-    """An unpacked FMU: its variables and, per platform, library path and resource URI."""
-
-    def __init__(self, name, tmp_path, fmi=2):
-        self.fmi = fmi
-        self.dir = unpack(name, tmp_path, fmi)
-        self.md = read_model_description(str(self.dir))
-        self.ident = self.md.coSimulation.modelIdentifier
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-
-    def inputs(self):
-        return {v.name for v in self.md.modelVariables if v.causality == "input"}
-
-    def fmu_line(self, instance, platform, command="fmu"):
-        if self.fmi == 3:
-            # FMI 3.0: platform tuples, and a resource path (with its trailing separator).
-            if platform == "linux64":
-                lib = self.dir / "binaries" / "x86_64-linux" / f"{self.ident}.so"
-                res = str(self.dir / "resources") + "/"
-            else:
-                lib = windows_path(self.dir / "binaries" / "x86_64-windows" / f"{self.ident}.dll")
-                res = windows_path(self.dir / "resources") + "\\"
-            command = {"fmu": "fmu3", "robust": "robust3"}[command]
-            return f"{command} {instance} {lib} {self.md.guid} {res}"
-        if platform == "linux64":
-            lib = self.dir / "binaries" / "linux64" / f"{self.ident}.so"
-            uri = "file://" + str(self.dir / "resources")
-        else:
-            lib = windows_path(self.dir / "binaries" / "win64" / f"{self.ident}.dll")
-            # A drive-letter URI, as Windows importers pass it.
-            uri = "file:///Z:" + str(self.dir / "resources")
-        return f"{command} {instance} {lib} {self.md.guid} {uri}"
 
 
 @pytest.mark.parametrize("fmi", [2, 3])

@@ -25,9 +25,9 @@ const MAX_VARIABLES: usize = 10;
 
 #[derive(clap::Args)]
 pub struct Options {
-    /// Output folder.
-    #[arg(short, long, default_value = "out/compat")]
-    out: PathBuf,
+    /// Output folder (default: the workspace's out/compat).
+    #[arg(short, long)]
+    out: Option<PathBuf>,
 }
 
 /// The importers our CI runs the FMUs in, with their versions (tests/requirements.txt and
@@ -66,11 +66,7 @@ const IMPORTERS: &[(&str, &str, &str)] = &[
 ];
 
 pub fn run(o: Options) -> Result<(), String> {
-    let out = if o.out.is_relative() {
-        package::workspace_root().join(&o.out)
-    } else {
-        o.out.clone()
-    };
+    let out = crate::out_or_workspace(o.out, "out/compat");
     let fmus = package::workspace_root().join("target").join("fmus");
     let mut written = 0;
     for version in FmiVersion::ALL {

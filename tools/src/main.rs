@@ -67,7 +67,8 @@ enum CacheCmd {
 /// `flexarm run`'s options.
 #[derive(clap::Args)]
 struct RunArgs {
-    /// The system structure description.
+    /// The system: an SSP description (.ssd), an SSP bundle (.ssp), or one FMU (.fmu, or an
+    /// unpacked FMU's folder) run alone.
     system: PathBuf,
     // allow_negative_numbers: `--step -0.001` reaches our own check ("must be > 0")
     // instead of clap's "unexpected argument '-0'".
@@ -115,6 +116,11 @@ struct RunArgs {
     /// resources/<instance>.ssv), or `SET.ssv` whose names are instance.variable (repeatable).
     #[arg(long = "parameters", value_name = "[INSTANCE=]SET.ssv")]
     parameters: Vec<String>,
+    /// Input signals: a CSV with a `time` column and one column per unconnected input
+    /// (`instance.variable`, or the variable's name for one FMU run alone); Reals
+    /// interpolated linearly, Integers and Booleans held (docs/master.md).
+    #[arg(long, value_name = "CSV")]
+    input: Option<PathBuf>,
     /// Record only these instance.variable (repeatable); default all outputs.
     #[arg(long = "output")]
     outputs: Vec<String>,
@@ -138,13 +144,11 @@ struct RunArgs {
     max_unpacked_size: Option<u64>,
 }
 
-/// A relative output folder is taken from the workspace root.
-fn out_dir(out: PathBuf) -> PathBuf {
-    if out.is_relative() {
-        package::workspace_root().join(out)
-    } else {
-        out
-    }
+/// An output folder the user gave, taken from the current directory as every path a user
+/// gives is, or without one the workspace's own `default` (e.g. `target/fmus`, where the
+/// scenarios and tests find the FMUs).
+pub(crate) fn out_or_workspace(out: Option<PathBuf>, default: &str) -> PathBuf {
+    out.unwrap_or_else(|| package::workspace_root().join(default))
 }
 
 #[derive(Subcommand)]
@@ -152,9 +156,9 @@ enum Cmd {
     /// Build the FMU shared libraries (release), write every .fmu archive, and every paper
     /// scenario as a self-contained .ssp in the sibling folder ssp/ (target/ssp).
     Package {
-        /// Output folder.
-        #[arg(long, default_value = "target/fmus")]
-        out: PathBuf,
+        /// Output folder (default: the workspace's target/fmus).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Use the libraries already built instead of running cargo build.
         #[arg(long)]
         no_build: bool,
@@ -175,9 +179,9 @@ enum Cmd {
     PackageCrate {
         /// The crate's folder (or its Cargo.toml).
         dir: PathBuf,
-        /// Output folder.
-        #[arg(long, default_value = "target/fmus")]
-        out: PathBuf,
+        /// Output folder (default: the workspace's target/fmus).
+        #[arg(long)]
+        out: Option<PathBuf>,
         #[command(flatten)]
         build: BuildArgs,
     },
@@ -199,8 +203,9 @@ enum Cmd {
     /// Package the FMUs, run every paper scenario through the master, write CSVs, figures
     /// and report.md.
     Reproduce {
-        #[arg(long, default_value = "out/reproduce")]
-        out: PathBuf,
+        /// Output folder (default: the workspace's out/reproduce).
+        #[arg(long)]
+        out: Option<PathBuf>,
         #[arg(long, short)]
         quiet: bool,
         #[command(flatten)]
@@ -254,7 +259,7 @@ fn run(cli: Cli) -> Result<(), String> {
             id,
             build,
         } => {
-            let (out, build) = (out_dir(out), build.build());
+            let (out, build) = (out_or_workspace(out, "target/fmus"), build.build());
             let written = match arm {
                 Some(file) => package::package_arm(&file, id.as_deref(), &out, &build, no_build)?,
                 None => package::package_all(&out, &build, no_build)?,
@@ -265,7 +270,8 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Cmd::PackageCrate { dir, out, build } => {
-            for path in package::package_crate(&dir, &out_dir(out), &build.build())? {
+            let out = out_or_workspace(out, "target/fmus");
+            for path in package::package_crate(&dir, &out, &build.build())? {
                 println!("wrote {}", path.display());
             }
             Ok(())
@@ -294,11 +300,7 @@ fn run(cli: Cli) -> Result<(), String> {
             generated(files.collect(), check, "model descriptions", "flexarm xml")
         }
         Cmd::Reproduce { out, quiet, build } => {
-            let out = if out.is_relative() {
-                package::workspace_root().join(out)
-            } else {
-                out
-            };
+            let out = out_or_workspace(out, "out/reproduce");
             temp::remove_on_signal()?;
             reproduce::run(&out, quiet, &build.build())
         }
@@ -349,6 +351,7 @@ fn run_system(a: RunArgs) -> Result<(), String> {
         max_unpacked_size,
         check,
         list_variables,
+        input,
     } = a;
     if let Some(size) = max_unpacked_size {
         let limits = flexarm_master::archive::limits()?;
@@ -377,6 +380,10 @@ fn run_system(a: RunArgs) -> Result<(), String> {
         quiet,
         max_rows: Some(max_rows),
         tolerance,
+        inputs: input
+            .as_deref()
+            .map(flexarm_master::system::InputTable::read)
+            .transpose()?,
     };
     if !metrics.is_empty() && cases.is_none() && !check {
         return Err("--metric applies to a batch (--cases) or to --check".into());
@@ -427,6 +434,7 @@ fn run_system(a: RunArgs) -> Result<(), String> {
     // Nothing runs that would write over what it reads.
     let mut inputs = sys.inputs().to_vec();
     inputs.extend(cases.clone());
+    inputs.extend(input);
     for written in std::iter::once(&out).chain(trajectories.as_ref()) {
         if let Some(input) = inputs.iter().find(|i| same_file(i, written)) {
             return Err(format!(

@@ -204,8 +204,15 @@ fn figure(s: &Scenario, r: &Results, path: &Path) -> Result<(), String> {
 }
 
 fn run_one(path: &Path, opts: &RunOptions) -> Result<Results, String> {
+    Ok(run_logged(path, opts)?.0)
+}
+
+/// A run and the warnings its FMUs logged, `(instance, message)` (a plant leaving its range
+/// of validity: logged, the call returning OK; docs/fmus.md).
+fn run_logged(path: &Path, opts: &RunOptions) -> Result<(Results, Vec<(String, String)>), String> {
     let mut sys = System::from_file(path)?;
-    Ok(sys.run(opts)?)
+    let r = sys.run(opts)?;
+    Ok((r, sys.warnings()))
 }
 
 /// Continuous-time poles of a sampled signal by Prony's method: a least-squares
@@ -452,14 +459,16 @@ pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
     let mut deluca_me = HashMap::new();
     let mut khorrami_me = HashMap::new();
     let mut fmi3 = Vec::new();
+    let mut warnings = Vec::new();
     for s in scenarios::all() {
         let path = scen_dir.join(format!("{}.ssd", s.name));
         if !quiet {
             eprintln!("running {}", s.name);
         }
         let started = std::time::Instant::now();
-        let r = run_one(&path, &opts).map_err(|e| format!("{}: {e}", s.name))?;
+        let (r, logged) = run_logged(&path, &opts).map_err(|e| format!("{}: {e}", s.name))?;
         let wall = started.elapsed().as_secs_f64();
+        warnings.push((s.name, logged));
         fmi3.push((
             s.name,
             fmi3_difference(&path, &fmus, out, &opts, &r)
@@ -527,6 +536,7 @@ pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
         &damping,
         &ei,
         &fmi3,
+        &warnings,
     );
     let path = out.join("report.md");
     std::fs::write(&path, report).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
@@ -553,6 +563,7 @@ fn write_report(
     damping: &str,
     ei: &crate::ei_robustness::Study,
     fmi3: &[(&str, (f64, usize))],
+    warnings: &[(&str, Vec<(String, String)>)],
 ) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Reproduction report\n");
@@ -561,7 +572,24 @@ fn write_report(
     crate::ei_robustness::report(&mut s, ei);
     report_khorrami(&mut s, runs, at_1ms, paper_gain, damping);
     report_fmi3(&mut s, fmi3);
+    report_warnings(&mut s, warnings);
     s
+}
+
+/// What the FMUs warned of in each scenario's run (logged with status Warning; every call
+/// returned OK, so strict importers run on: docs/fmus.md, "Range of validity").
+fn report_warnings(s: &mut String, warnings: &[(&str, Vec<(String, String)>)]) {
+    let _ = writeln!(s, "\n## Validity warnings\n");
+    let _ = writeln!(s, "What the FMUs logged with status Warning in each scenario's run above (the plant past the range its small-deflection model holds for: docs/fmus.md, \"Range of validity\"); the calls returned OK, so importers that stop at any other status run on. The first message, and how many were logged.\n");
+    let _ = writeln!(s, "| scenario | warnings | first |");
+    let _ = writeln!(s, "|---|---|---|");
+    for (n, w) in warnings {
+        let first = w
+            .first()
+            .map(|(i, m)| format!("{i}: {}", m.replace('|', "\\|")))
+            .unwrap_or_else(|| "none".into());
+        let _ = writeln!(s, "| {n} | {} | {first} |", w.len());
+    }
 }
 
 /// The De Luca & Siciliano section: the paper's numbers beside ours, per coupling.

@@ -185,6 +185,7 @@ impl PlantFmu {
 
     fn build_arm(&mut self, v: &Values) -> Result<(), String> {
         self.arm = Some(self.vrs.arm.build(v)?);
+        self.validity.returned = v.boolean(self.vrs.warning_status);
         let friction: Vec<JointFriction> = self
             .vrs
             .friction
@@ -576,7 +577,7 @@ impl FmuModel for PlantFmu {
     }
 
     /// A tip deflection beyond the range of its link's model (see `validity`).
-    fn take_warning(&mut self) -> Option<String> {
+    fn take_warning(&mut self) -> Option<fmu_export::Warning> {
         self.validity.take()
     }
 

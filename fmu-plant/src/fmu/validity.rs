@@ -19,6 +19,9 @@ pub struct Validity {
     /// When the last warning was given (`None`: none yet).
     last: Option<f64>,
     pending: Option<String>,
+    /// Whether a warning is also returned as the call's status (`validity.warningStatus`);
+    /// by default it is logged and the call returns OK, which strict importers need.
+    pub returned: bool,
 }
 
 impl Validity {
@@ -29,6 +32,9 @@ impl Validity {
         tips: impl IntoIterator<Item = (usize, f64, f64, f64)>,
         time: f64,
     ) -> Result<(), String> {
+        // Printed to the nanosecond: an accumulated sub-step time would print as
+        // 0.24543500000000001.
+        let time_shown = (time * 1e9).round() / 1e9;
         // The tip furthest beyond its length (an error), and the one furthest beyond its range.
         type Tip = (usize, f64, f64, f64, f64);
         let (mut longest, mut worst): (Option<Tip>, Option<Tip>) = (None, None);
@@ -44,7 +50,7 @@ impl Validity {
         if let Some((k, w, l, _, ratio)) = longest {
             if ratio > 1.0 {
                 return Err(format!(
-                    "at t = {time}: the tip of link {k} deflects {w:.4} m, beyond the link's \
+                    "at t = {time_shown}: the tip of link {k} deflects {w:.4} m, beyond the link's \
                      length of {l} m: far outside the small deflections the model is valid for"
                 ));
             }
@@ -57,7 +63,7 @@ impl Validity {
             if due {
                 self.last = Some(time);
                 self.pending = Some(format!(
-                    "at t = {time}: the tip of link {k} deflects {w:.4} m, {:.0} % of its length: \
+                    "at t = {time_shown}: the tip of link {k} deflects {w:.4} m, {:.0} % of its length: \
                      beyond the {:.0} % the model's small-deflection assumption holds for \
                      (said again at most every {REPEAT} s while it lasts)",
                     100.0 * ratio,
@@ -69,8 +75,11 @@ impl Validity {
     }
 
     /// The warning to report, once.
-    pub fn take(&mut self) -> Option<String> {
-        self.pending.take()
+    pub fn take(&mut self) -> Option<fmu_export::Warning> {
+        let returned = self.returned;
+        self.pending
+            .take()
+            .map(|m| fmu_export::Warning::new(m, returned))
     }
 }
 
@@ -87,6 +96,11 @@ mod tests {
         v.check([(1, 0.01, 0.5, LIN), (2, -0.06, 0.5, LIN)], 1.0)
             .unwrap();
         let w = v.take().unwrap();
+        assert!(
+            matches!(w, fmu_export::Warning::Logged(_)),
+            "logged, OK returned"
+        );
+        let w = w.message();
         assert!(w.contains("link 2") && w.contains("12 %"), "{w}");
         let mut again = 0;
         for k in 1..=2000 {
@@ -111,7 +125,13 @@ mod tests {
         assert!(v.take().is_none(), "12 % stiffened, 8 % linear: fine");
         v.check([(1, 0.11, 0.5, SECOND), (2, 0.045, 0.5, LIN)], 5.0)
             .unwrap();
+        v.returned = true;
         let w = v.take().unwrap();
+        assert!(
+            matches!(w, fmu_export::Warning::Returned(_)),
+            "returned when asked"
+        );
+        let w = w.message();
         assert!(w.contains("link 1") && w.contains("beyond the 20 %"), "{w}");
         // The length is a bound whatever the range: a link past it fails even when another is
         // further beyond its range.

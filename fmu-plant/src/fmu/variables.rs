@@ -184,6 +184,11 @@ fmu_export::variables! {
         ),
         /// Geometric stiffening per flexible link (off by default: the papers' model).
         stiffening: Vec<Option<u32>> = |md| arm.declare_stiffening(md, ""),
+        /// How leaving the range of validity is reported (docs/fmus.md, "Range of validity").
+        warning_status = boolean(
+            "validity.warningStatus",
+            "Whether a tip deflection beyond the model's range of validity also makes the call return the Warning status (fmi2Warning / fmi3Warning); by default it is logged with status Warning (category logStatusWarning) and the call returns OK, since many importers stop at any status but OK",
+        ).fixed(false),
     }
 }
 

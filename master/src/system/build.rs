@@ -324,6 +324,8 @@ impl System {
             state_counts,
             inputs,
             ended: None,
+            inputs_bound: None,
+            lone: false,
             _unpacked: None,
         })
     }
@@ -339,6 +341,7 @@ impl System {
         let mut sys = Self::build_in(&desc, &origin, coupling)
             .map_err(|e| e.context(path.display().to_string()))?;
         sys._unpacked = unpacked;
+        sys.lone = crate::ssd::FileKind::of(path)? == crate::ssd::FileKind::Fmu;
         sys.inputs.insert(0, path.to_path_buf());
         Ok(sys)
     }

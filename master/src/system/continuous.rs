@@ -323,6 +323,7 @@ impl System {
             }
             offset += n;
         }
+        self.apply_inputs(t)?;
         self.propagate()?;
         self.write_back_links()
     }

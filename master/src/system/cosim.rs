@@ -30,6 +30,7 @@ impl System {
                     ended = Some((c, at));
                 }
             };
+            self.apply_inputs(t).map_err(at)?;
             match x.algorithm {
                 Algorithm::Jacobi => {
                     self.propagate().map_err(at)?;

@@ -37,7 +37,15 @@ fn whole(ratio: f64, what: &str, h: f64) -> Result<usize> {
 }
 
 impl Experiment {
-    pub fn resolve(o: &RunOptions, s: &Settings, first: Option<&ModelInfo>) -> Result<Self> {
+    /// `lone`: one FMU run alone, whose experiment falls back to FMPy's `simulate_fmu`
+    /// defaults where its DefaultExperiment is silent (a stop 1 s after the start, a step of a
+    /// 500th of the run), as users of `fmpy simulate` and fmusim expect.
+    pub fn resolve(
+        o: &RunOptions,
+        s: &Settings,
+        first: Option<&ModelInfo>,
+        lone: bool,
+    ) -> Result<Self> {
         let default = first.map(|i| i.default_experiment).unwrap_or_default();
         let start = o
             .start
@@ -48,11 +56,13 @@ impl Experiment {
             .stop
             .or(s.stop_time)
             .or(default.stop_time)
+            .or(lone.then_some(start + 1.0))
             .ok_or("no stop time (give --stop)")?;
         let h = o
             .step
             .or(s.step_size)
             .or(default.step_size)
+            .or(lone.then_some((stop - start) / 500.0))
             .ok_or("no step size (give --step)")?;
         let algorithm = match (o.algorithm, &s.algorithm) {
             (Some(a), _) => a,

@@ -180,7 +180,8 @@ impl System {
             let first = self.components.first().map(|c| &c.fmu.info);
             let mut ro = o.clone();
             ro.stop = Some(ro.stop.unwrap_or(1.0).max(ro.start.unwrap_or(0.0) + 1.0));
-            let x = super::experiment::Experiment::resolve(&ro, &self.settings, first)?;
+            let x = super::experiment::Experiment::resolve(&ro, &self.settings, first, self.lone)?;
+            self.inputs_bound = o.inputs.as_ref().map(|t| self.bind_inputs(t)).transpose()?;
             self.apply_parameters(o)?;
             self.initialize(&x)?;
             self.enter_continuous(x.start)

@@ -12,9 +12,11 @@ mod build;
 mod continuous;
 mod cosim;
 mod experiment;
+mod inputs;
 mod linearize;
 mod record;
 
+pub use inputs::InputTable;
 pub use record::{atomic_file, CsvWriter, Recorder, Results, DEFAULT_MAX_ROWS};
 
 use crate::error::Result;
@@ -89,6 +91,8 @@ pub struct RunOptions {
     /// absolute) and steps of at most the communication step; `None`: fixed-step RK4 at the
     /// communication step.
     pub tolerance: Option<f64>,
+    /// Signals for the inputs no connection drives (`--input`), set before every step.
+    pub inputs: Option<InputTable>,
 }
 
 /// Values of one base type moved along connections from one component to another.
@@ -134,6 +138,11 @@ pub struct System {
     inputs: Vec<std::path::PathBuf>,
     /// The component that ended the last run before its stop time, and when.
     ended: Option<(String, f64)>,
+    /// The run's input signals, bound to the components' inputs.
+    inputs_bound: Option<inputs::BoundInputs>,
+    /// An FMU run alone (`flexarm run MODEL.fmu`): its experiment falls back to FMPy's
+    /// defaults where its DefaultExperiment is silent.
+    lone: bool,
     /// The unpacked `.ssp` the FMUs came from, removed with the system.
     _unpacked: Option<crate::temp::TempDir>,
 }
@@ -243,6 +252,19 @@ impl System {
         &self.inputs
     }
 
+    /// The warnings each instance logged during the last run, `(instance, message)`, in
+    /// component order (a plant leaving its range of validity, say).
+    pub fn warnings(&self) -> Vec<(String, String)> {
+        self.components
+            .iter()
+            .flat_map(|c| {
+                crate::log::warnings(&c.name)
+                    .into_iter()
+                    .map(|w| (c.name.clone(), w))
+            })
+            .collect()
+    }
+
     /// The component that ended the last run early (it asked to terminate), and the time the
     /// run ended: the run is complete up to there.
     pub fn ended_early(&self) -> Option<(&str, f64)> {
@@ -275,6 +297,12 @@ impl System {
         Ok((c, v))
     }
 
+    /// The run's experiment from the options, the description and the first FMU.
+    fn experiment(&self, o: &RunOptions) -> Result<Experiment> {
+        let first = self.components.first().map(|c| &c.fmu.info);
+        Experiment::resolve(o, &self.settings, first, self.lone)
+    }
+
     /// The description's parameters and the run's overrides, set before initialisation.
     fn apply_parameters(&mut self, o: &RunOptions) -> Result<()> {
         let params = self.parameters.clone();
@@ -297,6 +325,7 @@ impl System {
             c.instance.setup(x.start, Some(x.stop)).map_err(init)?;
             c.instance.enter_initialization().map_err(init)?;
         }
+        self.apply_inputs(x.start).map_err(init)?;
         self.propagate().map_err(init)?;
         for c in &mut self.components {
             c.instance.exit_initialization().map_err(init)?;
@@ -309,10 +338,12 @@ impl System {
     /// the instances (each FMU checks its own ranges and causalities). The system is left
     /// instantiated and with those values set: [`System::reset`] before a run.
     pub fn check(&mut self, o: &RunOptions, read: &[String]) -> Result<(f64, f64)> {
-        let first = self.components.first().map(|c| &c.fmu.info);
-        let x = Experiment::resolve(o, &self.settings, first)?;
+        let x = self.experiment(o)?;
         Sampler::new(self, o.outputs.as_deref())?;
         Sampler::new(self, Some(read))?;
+        if let Some(t) = &o.inputs {
+            self.bind_inputs(t)?;
+        }
         self.apply_parameters(o)?;
         Ok((x.start, x.stop))
     }
@@ -344,10 +375,13 @@ impl System {
     /// [`System::run_into`] without the end: the instances stay where the stop time left
     /// them (for [`System::linearize`]).
     fn run_until_stop(&mut self, o: &RunOptions, rec: &mut dyn Recorder) -> Result<()> {
-        let first = self.components.first().map(|c| &c.fmu.info);
-        let x = Experiment::resolve(o, &self.settings, first)?;
+        let x = self.experiment(o)?;
         let mut sampler = Sampler::new(self, o.outputs.as_deref())?;
+        self.inputs_bound = o.inputs.as_ref().map(|t| self.bind_inputs(t)).transpose()?;
         self.ended = None;
+        for c in &self.components {
+            crate::log::clear(&c.name);
+        }
         self.apply_parameters(o)?;
         self.initialize(&x)?;
         rec.begin(&sampler.names)?;

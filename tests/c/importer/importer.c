@@ -1,20 +1,30 @@
 /* A minimal FMI 2.0 and FMI 3.0 Co-Simulation importer, the same source built for Linux (gcc, dlopen) and
  * for Windows (mingw-w64, LoadLibrary; run under wine64 in CI). It runs a plan written by
- * tests/python/test_windows.py and prints every recorded value with 17 significant digits, so
- * that the two builds' outputs can be compared bit for bit.
+ * tests/python/test_platforms.py and prints every recorded value with 17 significant digits, so
+ * that the two builds' outputs can be compared bit for bit. It is also a strict importer
+ * (tests/python/test_strict_importer.py): any status but OK from any call ends the run with
+ * exit status 3, as OMSimulator's Co-Simulation stepping does; warnings the FMUs log are
+ * printed on stderr ("importer: warning from NAME: ...") whatever IMPORTER_VERBOSE says.
  *
  * Plan lines (whitespace separated):
  *   fmu NAME LIBRARY GUID RESOURCE_URI   load the library, instantiate NAME (CS)
  *   fmu3 NAME LIBRARY TOKEN RESOURCE_DIR the same through the FMI 3.0 functions (a resource
  *                                        path, not a URI); every other line works on both
  *   set NAME VR VALUE                    fmi2SetReal before initialisation
- *   init                                 setup (start 0, no stop), enter, exit: every FMU
+ *   seti NAME VR VALUE                   fmi2SetInteger (fmi3SetInt32)
+ *   setb NAME VR VALUE                   fmi2SetBoolean (fmi3SetBoolean), VALUE 0 or 1
+ *   init                                 setup (start 0, no stop) and enter, every FMU; the
+ *                                        links declared so far; exit, every FMU
  *   link SRC VR DST VR                   copy SRC's output to DST's input before each step
+ *                                        (all links, as many passes as there are FMUs: a
+ *                                        chain of direct feedthrough settles, as in a Jacobi
+ *                                        master that propagates outputs at t_k)
  *   input NAME VR A W                    set NAME's input VR to A x / (1 + x^2), x = W t, before
  *                                        each step (rational: the same bits on every libm)
  *   record NAME VR                       a column of the output
- *   run H STEPS                          each step: links in order, inputs, every FMU steps;
- *                                        then one row: time and the recorded values
+ *   run H STEPS [EVERY]                  each step: links, inputs, every FMU steps; then,
+ *                                        every EVERY-th step (default 1), one row: time and
+ *                                        the recorded values
  *   robust NAME LIBRARY GUID URI         the C-ABI robustness subset on one FMU
  *   robust3 NAME LIBRARY TOKEN DIR       its FMI 3.0 counterpart
  */
@@ -58,6 +68,7 @@ typedef void (*FreeInstance)(fmi2Component);
 typedef fmi2Status (*SetupExperiment)(fmi2Component, fmi2Boolean, fmi2Real, fmi2Real, fmi2Boolean, fmi2Real);
 typedef fmi2Status (*Call)(fmi2Component);
 typedef fmi2Status (*RealIO)(fmi2Component, const fmi2ValueReference *, size_t, fmi2Real *);
+typedef fmi2Status (*IntIO)(fmi2Component, const fmi2ValueReference *, size_t, const int *);
 typedef fmi2Status (*DoStep)(fmi2Component, fmi2Real, fmi2Real, fmi2Boolean);
 
 /* The FMI 3.0 functions this importer needs (fmi3FunctionTypes.h); fmi3Boolean is C's bool. */
@@ -67,6 +78,8 @@ typedef void *(*Instantiate3)(const char *, const char *, const char *, fmi3Bool
                               fmi3Boolean, const unsigned *, size_t, void *, fmi3LogMessage, void *);
 typedef int (*Enter3)(void *, fmi3Boolean, double, double, fmi3Boolean, double);
 typedef int (*RealIO3)(void *, const unsigned *, size_t, double *, size_t);
+typedef int (*IntIO3)(void *, const unsigned *, size_t, const int *, size_t);
+typedef int (*BoolIO3)(void *, const unsigned *, size_t, const fmi3Boolean *, size_t);
 typedef int (*DoStep3)(void *, double, double, fmi3Boolean, fmi3Boolean *, fmi3Boolean *, fmi3Boolean *, double *);
 
 typedef struct {
@@ -78,10 +91,13 @@ typedef struct {
     SetupExperiment setup;
     Call enter, exit_init, terminate;
     RealIO get, set;
+    IntIO seti, setb;
     DoStep step;
     Instantiate3 instantiate3;
     Enter3 enter3;
     RealIO3 get3, set3;
+    IntIO3 seti3;
+    BoolIO3 setb3;
     DoStep3 step3;
     fmi2Component c;
 } Fmu;
@@ -90,13 +106,13 @@ static int errors_logged = 0, bad_format = 0;
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status, fmi2String category, fmi2String format, ...) {
     (void)env;
-    (void)name;
     (void)category;
     if (status >= 2) errors_logged++;
     if (!format || strcmp(format, "%s") != 0) bad_format++;
     va_list ap;
     va_start(ap, format);
-    if (getenv("IMPORTER_VERBOSE")) {
+    if (status == 1 || getenv("IMPORTER_VERBOSE")) {
+        if (status == 1) fprintf(stderr, "importer: warning from %s: ", name ? name : "(null)");
         vfprintf(stderr, format ? format : "(null)", ap);
         fputc('\n', stderr);
     }
@@ -111,11 +127,12 @@ static void die(const char *what, const char *detail) {
 }
 
 static int errors3 = 0;
+/* The instance environment is its Fmu's name (instantiate_cs passes it). */
 static void logger3(void *env, int status, const char *category, const char *message) {
-    (void)env;
     (void)category;
     if (status >= 2) errors3++;
-    if (getenv("IMPORTER_VERBOSE")) fprintf(stderr, "%s\n", message ? message : "(null)");
+    if (status == 1) fprintf(stderr, "importer: warning from %s: ", env ? (const char *)env : "(null)");
+    if (status == 1 || getenv("IMPORTER_VERBOSE")) fprintf(stderr, "%s\n", message ? message : "(null)");
 }
 
 /* The function `name` of f's library (NULL for no name); a missing one ends the run. */
@@ -147,6 +164,10 @@ static void load(Fmu *f, const char *name, const char *path, int v3) {
     SYM(get3, RealIO3, NULL, "fmi3GetFloat64")
     SYM(set, RealIO, "fmi2SetReal", NULL)
     SYM(set3, RealIO3, NULL, "fmi3SetFloat64")
+    SYM(seti, IntIO, "fmi2SetInteger", NULL)
+    SYM(seti3, IntIO3, NULL, "fmi3SetInt32")
+    SYM(setb, IntIO, "fmi2SetBoolean", NULL)
+    SYM(setb3, BoolIO3, NULL, "fmi3SetBoolean")
     SYM(step, DoStep, "fmi2DoStep", NULL)
     SYM(step3, DoStep3, NULL, "fmi3DoStep")
 #undef SYM
@@ -154,7 +175,7 @@ static void load(Fmu *f, const char *name, const char *path, int v3) {
 
 /* The calls of both versions, so that a plan runs unchanged on either. */
 static void *instantiate_cs(Fmu *f, const char *name, const char *token, const char *res) {
-    return f->v3 ? f->instantiate3(name, token, res, 0, 0, 0, 0, NULL, 0, NULL, logger3, NULL)
+    return f->v3 ? f->instantiate3(name, token, res, 0, 0, 0, 0, NULL, 0, f->name, logger3, NULL)
                  : f->instantiate(name, 1, token, res, &callbacks, 0, 0);
 }
 static int get_real(Fmu *f, fmi2ValueReference *vr, double *v) {
@@ -162,6 +183,13 @@ static int get_real(Fmu *f, fmi2ValueReference *vr, double *v) {
 }
 static int set_real(Fmu *f, fmi2ValueReference *vr, double *v) {
     return f->v3 ? f->set3(f->c, vr, 1, v, 1) : f->set(f->c, vr, 1, v);
+}
+static int set_integer(Fmu *f, fmi2ValueReference *vr, int v) {
+    return f->v3 ? f->seti3(f->c, vr, 1, &v, 1) : f->seti(f->c, vr, 1, &v);
+}
+static int set_boolean(Fmu *f, fmi2ValueReference *vr, int v) {
+    fmi3Boolean b = v != 0;
+    return f->v3 ? f->setb3(f->c, vr, 1, &b, 1) : f->setb(f->c, vr, 1, &v);
 }
 static int do_step(Fmu *f, double t, double h) {
     fmi3Boolean event, term, early;
@@ -178,10 +206,14 @@ static void check(fmi2Status s, const char *what, const Fmu *f) {
 
 /* enterInitializationMode of either version (FMI 3.0's with start time 0 and no stop time). */
 static int enter_init(Fmu *f) { return f->v3 ? f->enter3(f->c, 0, 0.0, 0.0, 0, 0.0) : f->enter(f->c); }
-/* Setup (FMI 2.0), enter and exit initialization: start time 0, no stop time. */
-static void initialise(Fmu *f) {
+/* Setup (FMI 2.0) and enter initialization: start time 0, no stop time. */
+static void enter_initialisation(Fmu *f) {
     if (!f->v3) check(f->setup(f->c, 0, 0.0, 0.0, 0, 0.0), "setup", f);
     check(enter_init(f), "enter", f);
+}
+/* Setup, enter and exit initialization. */
+static void initialise(Fmu *f) {
+    enter_initialisation(f);
     check(f->exit_init(f->c), "exit", f);
 }
 
@@ -200,6 +232,17 @@ static int find(const char *name) {
         if (strcmp(fmus[i].name, name) == 0) return i;
     die("no FMU named", name);
     return -1;
+}
+
+/* Every link's source output to its destination input, in as many passes as there are FMUs. */
+static void propagate(void) {
+    for (int pass = 0; pass < nfmus; pass++)
+        for (int i = 0; i < nlinks; i++) {
+            double v;
+            Fmu *s = &fmus[links[i].src], *dst = &fmus[links[i].dst];
+            check(get_real(s, &links[i].svr, &v), "get", s);
+            check(set_real(dst, &links[i].dvr, &v), "set", dst);
+        }
 }
 
 /* --- the robustness subset ------------------------------------------------------------- */
@@ -297,15 +340,22 @@ int main(int argc, char **argv) {
             load(f, a, b, strcmp(cmd, "fmu3") == 0);
             f->c = instantiate_cs(f, a, c, d);
             if (!f->c) die("instantiation failed for", a);
-        } else if (strcmp(cmd, "set") == 0) {
+        } else if (strcmp(cmd, "set") == 0 || strcmp(cmd, "seti") == 0 || strcmp(cmd, "setb") == 0) {
             unsigned vr;
             double v;
             if (sscanf(line, "%*s %1023s %u %lf", a, &vr, &v) != 3) die("bad line", line);
             Fmu *f = &fmus[find(a)];
             fmi2ValueReference r = vr;
-            check(set_real(f, &r, &v), "set", f);
+            if (cmd[3] == 'i')
+                check(set_integer(f, &r, (int)v), "setInteger", f);
+            else if (cmd[3] == 'b')
+                check(set_boolean(f, &r, v != 0), "setBoolean", f);
+            else
+                check(set_real(f, &r, &v), "set", f);
         } else if (strcmp(cmd, "init") == 0) {
-            for (int i = 0; i < nfmus; i++) initialise(&fmus[i]);
+            for (int i = 0; i < nfmus; i++) enter_initialisation(&fmus[i]);
+            propagate();
+            for (int i = 0; i < nfmus; i++) check(fmus[i].exit_init(fmus[i].c), "exit", &fmus[i]);
         } else if (strcmp(cmd, "link") == 0) {
             unsigned s, t;
             if (sscanf(line, "%*s %1023s %u %1023s %u", a, &s, b, &t) != 4) die("bad line", line);
@@ -328,23 +378,26 @@ int main(int argc, char **argv) {
             nrecords++;
         } else if (strcmp(cmd, "run") == 0) {
             double h;
-            long steps;
-            if (sscanf(line, "%*s %lf %ld", &h, &steps) != 2) die("bad line", line);
+            long steps, every = 1;
+            int n = sscanf(line, "%*s %lf %ld %ld", &h, &steps, &every);
+            if (n < 2 || every < 1) die("bad line", line);
             for (long k = 0; k < steps; k++) {
                 double t = k * h;
-                for (int i = 0; i < nlinks; i++) {
-                    double v;
-                    Fmu *s = &fmus[links[i].src], *dst = &fmus[links[i].dst];
-                    check(get_real(s, &links[i].svr, &v), "get", s);
-                    check(set_real(dst, &links[i].dvr, &v), "set", dst);
-                }
+                propagate();
                 for (int i = 0; i < ninputs; i++) {
                     double x = inputs[i].w * t;
                     double v = inputs[i].a * x / (1.0 + x * x);
                     Fmu *f = &fmus[inputs[i].fmu];
                     check(set_real(f, &inputs[i].vr, &v), "set", f);
                 }
-                for (int i = 0; i < nfmus; i++) check(do_step(&fmus[i], t, h), "doStep", &fmus[i]);
+                for (int i = 0; i < nfmus; i++) {
+                    int s = do_step(&fmus[i], t, h);
+                    if (s != 0) {
+                        fprintf(stderr, "importer: doStep of %s at t = %.17g returned %d\n", fmus[i].name, t, s);
+                        exit(3);
+                    }
+                }
+                if ((k + 1) % every != 0) continue;
                 printf("%.17g", (k + 1) * h);
                 for (int i = 0; i < nrecords; i++) {
                     double v;

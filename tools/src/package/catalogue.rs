@@ -63,6 +63,8 @@ pub fn shipped() -> Result<Vec<Entry>, String> {
 /// A user's crate: its folder's `resources/`, file by file (one level: what a model reads by
 /// name).
 pub fn of_crate(dir: &Path) -> Result<Entry, String> {
+    // From the current directory: cargo builds it from the workspace's.
+    let dir = &std::path::absolute(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let crate_dir = if dir.is_file() {
         dir.parent().unwrap_or(Path::new(".")).to_path_buf()
     } else {

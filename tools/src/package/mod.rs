@@ -903,7 +903,8 @@ pub fn write_ssp(
     // Each component's parameters travel as an SSP parameter set of its own,
     // resources/<component>.ssv, bound by source: a user swaps a set without editing the .ssd
     // (`flexarm run --parameters`, libcosim, OMSimulator).
-    let sets = ssd.parameter_sets();
+    // Every set is named after the scenario: Ecos applies bindings by set name.
+    let sets = ssd.parameter_sets(name);
     let set_of = |component: &str| {
         sets.iter()
             .any(|(c, _)| c == component)

@@ -10,6 +10,7 @@
 //! - Archives are read as streams (a 1 GB FMU costs its unpacked size on disk, not in memory).
 
 use crate::error::{Error, Result};
+use model_description::FmiVersion;
 use std::collections::HashSet;
 use std::io::{Read, Write};
 use std::path::{Component, Path};
@@ -387,6 +388,30 @@ pub fn unpack_some(
             .map_err(|err| bad(format!("entry '{name}': {err}")))?;
     }
     Ok(())
+}
+
+/// Unpacks the FMU `archive` into `dest` without the binaries of other platforms: nothing
+/// here loads them, and every later use of a cached FMU re-hashes what was unpacked (an FMU of
+/// ours carries three platforms' binaries for FMI 2.0, five for FMI 3.0).
+pub(crate) fn unpack_fmu(archive: &Path, dest: &Path) -> Result<()> {
+    let ours = [FmiVersion::Fmi2, FmiVersion::Fmi3].map(|v| platform_binary(v).0);
+    unpack_some(archive, dest, "an .fmu", &limits()?, |name| {
+        match name
+            .strip_prefix("binaries/")
+            .and_then(|rest| rest.split_once('/'))
+        {
+            Some((folder, _)) => ours.contains(&folder),
+            None => true,
+        }
+    })
+}
+
+/// The folder and file name of this platform's binary for `version`.
+pub(crate) fn platform_binary(version: FmiVersion) -> (&'static str, &'static str) {
+    match version {
+        FmiVersion::Fmi2 => ("linux64", "so"),
+        FmiVersion::Fmi3 => ("x86_64-linux", "so"),
+    }
 }
 
 #[cfg(test)]

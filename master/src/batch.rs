@@ -6,6 +6,7 @@
 //! FMU refuses), so that a case's result does not depend on the cases before it. A case that
 //! fails is recorded with its message and the batch goes on.
 
+use crate::csv::{csv_field, Table};
 use crate::ssd::ParamValue;
 use crate::system::{Results, RunOptions, System};
 use std::io::Write;
@@ -16,41 +17,6 @@ use std::path::Path;
 pub struct Case {
     pub id: String,
     pub overrides: Vec<(String, ParamValue)>,
-}
-
-/// Splits one CSV line into fields (RFC 4180 quoting: `"a,b"`, `""` for a quote).
-pub fn csv_fields(line: &str) -> Result<Vec<String>, String> {
-    let mut fields = Vec::new();
-    let mut field = String::new();
-    let mut chars = line.chars().peekable();
-    let mut quoted = false;
-    while let Some(c) = chars.next() {
-        match (quoted, c) {
-            (true, '"') if chars.peek() == Some(&'"') => {
-                field.push('"');
-                chars.next();
-            }
-            (true, '"') => quoted = false,
-            (true, c) => field.push(c),
-            (false, '"') if field.is_empty() => quoted = true,
-            (false, ',') => fields.push(std::mem::take(&mut field)),
-            (false, c) => field.push(c),
-        }
-    }
-    if quoted {
-        return Err(format!("unterminated quote in '{line}'"));
-    }
-    fields.push(field);
-    Ok(fields)
-}
-
-/// A CSV field, quoted when it has to be.
-pub fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }
 
 /// A value as `--set` reads it: true/false, an integer, or a real.
@@ -71,35 +37,23 @@ pub fn parse_value(name: &str, v: &str) -> Result<ParamValue, String> {
 pub fn read_cases(path: &Path) -> Result<Vec<Case>, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let at = |n: usize, e: String| format!("{}, line {n}: {e}", path.display());
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let (_, header) = lines
-        .next()
-        .ok_or(format!("{}: no header line", path.display()))?;
-    let header = csv_fields(header).map_err(|e| at(1, e))?;
-    if header.first().map(|h| h.trim()) != Some("case") {
-        return Err(at(1, "the first column must be 'case'".into()));
-    }
+    let table = Table::parse(
+        &text,
+        &path.display().to_string(),
+        "case",
+        "component.variable",
+    )?;
+    let header = &table.header;
     for name in &header[1..] {
         if !name.contains('.') {
-            return Err(at(1, format!("column '{name}' is not component.variable")));
+            return Err(table.at(1, format!("column '{name}' is not component.variable")));
         }
     }
     let mut cases = Vec::new();
-    for (k, line) in lines {
-        let fields = csv_fields(line).map_err(|e| at(k + 1, e))?;
-        if fields.len() != header.len() {
-            return Err(at(
-                k + 1,
-                format!("{} fields, the header has {}", fields.len(), header.len()),
-            ));
-        }
+    for (k, fields) in &table.rows {
         let id = fields[0].trim().to_string();
         if id.is_empty() || cases.iter().any(|c: &Case| c.id == id) {
-            return Err(at(k + 1, format!("case id '{id}' is empty or repeated")));
+            return Err(table.at(*k, format!("case id '{id}' is empty or repeated")));
         }
         let overrides = header[1..]
             .iter()
@@ -107,7 +61,7 @@ pub fn read_cases(path: &Path) -> Result<Vec<Case>, String> {
             .filter(|(_, v)| !v.trim().is_empty())
             .map(|(n, v)| parse_value(n, v).map(|p| (n.trim().to_string(), p)))
             .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| at(k + 1, e))?;
+            .map_err(|e| table.at(*k, e))?;
         cases.push(Case { id, overrides });
     }
     Ok(cases)
@@ -544,13 +498,5 @@ mod tests {
             .unwrap()
             .evaluate(&r)
             .is_err());
-    }
-
-    #[test]
-    fn csv_quoting_round_trips() {
-        let f = ["case 1", "rms(a, after=1)", "say \"hi\"", ""];
-        let line: Vec<String> = f.iter().map(|s| csv_field(s)).collect();
-        assert_eq!(csv_fields(&line.join(",")).unwrap(), f);
-        assert!(csv_fields("\"open").is_err());
     }
 }

@@ -233,7 +233,7 @@ fn keep(
     }
     if !dir.is_dir() {
         let tmp = TempDir::new_in(root, ".unpacking-")?;
-        crate::fmu::unpack_fmu(file, tmp.path())?;
+        archive::unpack_fmu(file, tmp.path())?;
         check(tmp.path())?;
         write_atomic(&tmp.path().join(MANIFEST), &manifest(tmp.path())?).map_err(ctx)?;
         if let Err(e) = tmp.persist(&dir) {

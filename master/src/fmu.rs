@@ -35,36 +35,8 @@ pub struct Fmu {
     binding: Arc<Binding>,
 }
 
-/// Unpacks the FMU `archive` into `dest` without the binaries of other platforms: nothing
-/// here loads them, and every later use of a cached FMU re-hashes what was unpacked (an FMU of
-/// ours carries three platforms' binaries for FMI 2.0, five for FMI 3.0).
-pub(crate) fn unpack_fmu(archive: &Path, dest: &Path) -> Result<()> {
-    let ours = [FmiVersion::Fmi2, FmiVersion::Fmi3].map(|v| platform_binary(v).0);
-    crate::archive::unpack_some(
-        archive,
-        dest,
-        "an .fmu",
-        &crate::archive::limits()?,
-        |name| match name
-            .strip_prefix("binaries/")
-            .and_then(|rest| rest.split_once('/'))
-        {
-            Some((folder, _)) => ours.contains(&folder),
-            None => true,
-        },
-    )
-}
-
 /// The largest model description read (a bigger one is not an FMU's).
 const MAX_MODEL_DESCRIPTION: u64 = 64 << 20;
-
-/// The folder and file name of this platform's binary for `version`.
-fn platform_binary(version: FmiVersion) -> (&'static str, &'static str) {
-    match version {
-        FmiVersion::Fmi2 => ("linux64", "so"),
-        FmiVersion::Fmi3 => ("x86_64-linux", "so"),
-    }
-}
 
 /// An unpacked FMU at `dir` (shown as `shown` in messages): its model description, read, and
 /// this platform's binary, a regular file inside `dir` (a link out of it is refused). What is
@@ -89,7 +61,7 @@ pub(crate) fn check_unpacked(dir: &Path, shown: &Path) -> Result<(ModelInfo, Str
             "{}: the model description declares neither Co-Simulation nor Model Exchange",
             shown.display()
         ))?;
-    let (folder, ext) = platform_binary(info.fmi_version);
+    let (folder, ext) = crate::archive::platform_binary(info.fmi_version);
     let lib = dir
         .join("binaries")
         .join(folder)
@@ -227,7 +199,7 @@ impl Fmu {
             )
         } else {
             let t = TempDir::new("flexarm-fmu-")?;
-            unpack_fmu(path, t.path())?;
+            crate::archive::unpack_fmu(path, t.path())?;
             (t.path().to_path_buf(), Some(t))
         };
         Self::from_dir(path, dir, temp)

@@ -5,6 +5,7 @@
 pub mod archive;
 pub mod batch;
 pub mod cache;
+pub mod csv;
 pub mod error;
 pub mod fmu;
 pub mod linearize;

@@ -2,7 +2,7 @@
 //! modal coordinates (each link's deformed centre line from its mode shapes), the rigid
 //! reference arm as a ghost, the tip's trace and the time, as an animated GIF.
 
-use flexarm_master::batch::csv_fields;
+use flexarm_master::csv::csv_fields;
 use fmu_plant::arm::Arm;
 use fmu_plant::config::ArmConfig;
 use nalgebra::DVector;
@@ -229,7 +229,7 @@ mod tests {
     /// The drawn tip is the FMU's own `link[2].tip.x/y`, at every recorded row.
     #[test]
     fn the_drawn_tip_is_the_fmus_tip() {
-        let root = crate::package::workspace_root();
+        let root = crate::checkout::workspace_root();
         let mut sys = System::from_file(&root.join("scenarios/deluca-fig4.ssd"))
             .expect("the scenario loads (run `flexarm package` first)");
         let r = sys

@@ -5,7 +5,7 @@
 //! (`<Model>_in.csv`, where it has inputs), the run's options (`<Model>_ref.opt`) and a ReadMe;
 //! `DIR/README.md` lists the importers the FMUs are tested with.
 
-use crate::package::{self, FmiVersion};
+use crate::package::FmiVersion;
 use flexarm_master::ssd::{Component, Settings, SystemDescription};
 use flexarm_master::system::Coupling;
 use flexarm_master::{ParamValue, RunOptions, System};
@@ -67,10 +67,12 @@ const IMPORTERS: &[(&str, &str, &str)] = &[
 
 pub fn run(o: Options) -> Result<(), String> {
     let out = crate::out_or_workspace(o.out, "out/compat");
-    let fmus = package::workspace_root().join("target").join("fmus");
+    let fmus = crate::checkout::workspace_root()
+        .join("target")
+        .join("fmus");
     let mut written = 0;
     for version in FmiVersion::ALL {
-        let dir = package::version_dir(version, &fmus);
+        let dir = crate::checkout::version_dir(version, &fmus);
         let mut ids: Vec<String> = std::fs::read_dir(&dir)
             .map_err(|e| {
                 format!(
@@ -87,7 +89,7 @@ pub fn run(o: Options) -> Result<(), String> {
             .collect();
         ids.sort();
         for id in ids {
-            let xml = package::committed_xml_path(&id, version);
+            let xml = crate::checkout::committed_xml_path(&id, version);
             let text = std::fs::read_to_string(&xml)
                 .map_err(|e| format!("cannot read {}: {e}", xml.display()))?;
             let info = ModelInfo::parse(&text).map_err(|e| format!("{}: {e}", xml.display()))?;

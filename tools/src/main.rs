@@ -2,6 +2,7 @@
 
 mod animate;
 mod bench;
+mod checkout;
 mod compat;
 mod design;
 mod ei_robustness;
@@ -148,7 +149,7 @@ struct RunArgs {
 /// gives is, or without one the workspace's own `default` (e.g. `target/fmus`, where the
 /// scenarios and tests find the FMUs).
 pub(crate) fn out_or_workspace(out: Option<PathBuf>, default: &str) -> PathBuf {
-    out.unwrap_or_else(|| package::workspace_root().join(default))
+    out.unwrap_or_else(|| checkout::workspace_root().join(default))
 }
 
 #[derive(Subcommand)]
@@ -282,14 +283,14 @@ fn run(cli: Cli) -> Result<(), String> {
                 let d = &fmu.described;
                 [
                     (
-                        package::committed_xml_path(
+                        checkout::committed_xml_path(
                             fmu.model_identifier(),
                             package::FmiVersion::Fmi2,
                         ),
                         d.xml2.clone(),
                     ),
                     (
-                        package::committed_xml_path(
+                        checkout::committed_xml_path(
                             fmu.model_identifier(),
                             package::FmiVersion::Fmi3,
                         ),
@@ -310,7 +311,7 @@ fn run(cli: Cli) -> Result<(), String> {
             loop_stop,
         } => bench::run(short, &only, loop_stop),
         Cmd::Scenarios { check } => {
-            let dir = package::workspace_root().join("scenarios");
+            let dir = checkout::workspace_root().join("scenarios");
             std::fs::create_dir_all(&dir)
                 .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
             let files = scenarios::all()

@@ -2,8 +2,9 @@
 //! write CSVs, PNG figures and `report.md` (ours beside the papers' numbers) to
 //! `out/reproduce/`.
 
+use crate::checkout::workspace_root;
 use crate::design;
-use crate::package::{package_all, workspace_root, Build};
+use crate::package::{package_all, Build};
 use crate::plot::{panels, Panel, Series, BLUE, GREEN, GREY, ORANGE};
 use crate::scenarios::{self, Paper, Scenario, KHORRAMI_INNER_STEP, KHORRAMI_PD_STEP};
 use flexarm_master::system::Coupling;

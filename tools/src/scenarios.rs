@@ -41,7 +41,8 @@ fn deg(x: f64) -> f64 {
 impl Builder {
     fn new() -> Self {
         Builder {
-            mds: crate::package::committed_models().expect("the committed model descriptions read"),
+            mds: crate::checkout::committed_models()
+                .expect("the committed model descriptions read"),
             components: Vec::new(),
             connections: Vec::new(),
         }

@@ -8,7 +8,7 @@
 //! hold. This is what FMPy's `simulate_fmu(input=...)` does with the same table.
 
 use super::System;
-use crate::batch::csv_fields;
+use crate::csv::Table;
 use crate::error::Result;
 use model_description::{BaseType, Causality};
 use std::path::Path;
@@ -37,48 +37,38 @@ impl InputTable {
     }
 
     pub fn parse(text: &str, source: &str) -> Result<InputTable> {
-        let at = |n: usize, e: String| format!("{source}, line {n}: {e}");
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty());
-        let (_, header) = lines
-            .next()
-            .ok_or(format!("{source}: no header line (time, then input names)"))?;
-        let header = csv_fields(header).map_err(|e| at(1, e))?;
-        if header.first().map(|h| h.trim()) != Some("time") {
-            return Err(at(1, "the first column must be 'time'".into()).into());
-        }
+        let table = Table::parse(text, source, "time", "input names")?;
+        let header = &table.header;
         let names: Vec<String> = header[1..].iter().map(|n| n.trim().to_string()).collect();
         if names.is_empty() {
-            return Err(at(1, "no input columns after 'time'".into()).into());
+            return Err(table.at(1, "no input columns after 'time'").into());
         }
         for (k, n) in names.iter().enumerate() {
             if n.is_empty() || names[..k].contains(n) {
-                return Err(at(1, format!("column '{n}' is empty or repeated")).into());
+                return Err(table
+                    .at(1, format!("column '{n}' is empty or repeated"))
+                    .into());
             }
         }
         let (mut times, mut values) = (Vec::new(), Vec::new());
-        for (k, line) in lines {
-            let fields = csv_fields(line).map_err(|e| at(k + 1, e))?;
-            if fields.len() != header.len() {
-                let e = format!("{} fields, the header has {}", fields.len(), header.len());
-                return Err(at(k + 1, e).into());
-            }
+        for (k, fields) in &table.rows {
             let mut row = Vec::with_capacity(fields.len());
-            for (name, f) in header.iter().zip(&fields) {
+            for (name, f) in header.iter().zip(fields) {
+                let name = name.trim();
                 let x: f64 = f
                     .trim()
                     .parse()
-                    .map_err(|_| at(k + 1, format!("{}: '{f}' is not a number", name.trim())))?;
+                    .map_err(|_| table.at(*k, format!("{name}: '{f}' is not a number")))?;
                 if !x.is_finite() {
-                    return Err(at(k + 1, format!("{}: {x} is not finite", name.trim())).into());
+                    return Err(table.at(*k, format!("{name}: {x} is not finite")).into());
                 }
                 row.push(x);
             }
             let t = row.remove(0);
             if times.last().is_some_and(|&last| t < last) {
-                return Err(at(k + 1, format!("time {t} is before the row above")).into());
+                return Err(table
+                    .at(*k, format!("time {t} is before the row above"))
+                    .into());
             }
             times.push(t);
             values.push(row);

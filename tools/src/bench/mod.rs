@@ -2,7 +2,7 @@
 //! beside its baseline (docs/performance.md). `--short` runs everything once, briefly, so that
 //! CI keeps the harness working; it asserts nothing about time.
 
-use crate::package::workspace_root;
+use crate::checkout::workspace_root;
 use flexarm_master::fmu::Fmu;
 use flexarm_master::SystemDescription;
 use flexarm_master::{RunOptions, System};
@@ -384,7 +384,7 @@ fn do_steps(b: &Bench) -> Result<(), String> {
     println!("\n2. one fmi2DoStep (1 ms) through the C ABI of the packaged FMU");
     let fmus = root.join("target").join("fmus");
     // Every shipped FMU, as its committed model description names it.
-    for info in crate::package::committed_models()? {
+    for info in crate::checkout::committed_models()? {
         let name = &info
             .co_simulation
             .as_ref()

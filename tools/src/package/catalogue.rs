@@ -2,7 +2,7 @@
 //! crate, each an FMU crate with the files of its `resources/` folder. Both go the same way
 //! through the packager.
 
-use super::workspace_root;
+use crate::checkout::workspace_root;
 use std::path::{Path, PathBuf};
 
 /// One FMU to package.

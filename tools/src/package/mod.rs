@@ -11,6 +11,7 @@ pub mod catalogue;
 pub mod crates;
 pub mod darwin;
 
+use crate::checkout::{target_dir, version_dir, workspace_root};
 use catalogue::Entry;
 use crates::{describe, CrateInfo, Described};
 use flexarm_master::SystemDescription;
@@ -21,20 +22,6 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use zip::write::SimpleFileOptions;
 use zip::{CompressionMethod, ZipWriter};
-
-/// The workspace root (this crate lives in `<root>/tools`).
-pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("tools/ has a parent")
-        .to_path_buf()
-}
-
-pub fn target_dir() -> PathBuf {
-    std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace_root().join("target"))
-}
 
 /// A platform an FMU carries a binary for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,17 +58,6 @@ const LINUX_GLIBC: &str = "2.17";
 const WINDOWS_TARGET: &str = "x86_64-pc-windows-gnu";
 const ARM_TARGET: &str = "aarch64-unknown-linux-gnu";
 const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
-
-/// Where the archives of `version` go, under the FMU folder (FMI 2.0 at its top, as every
-/// scenario expects; FMI 3.0 in `fmi3/`). One shared library exports both versions'
-/// functions, so the two archives of an FMU differ in their modelDescription.xml and folder
-/// names only.
-pub fn version_dir(version: FmiVersion, out: &Path) -> PathBuf {
-    match version {
-        FmiVersion::Fmi2 => out.to_path_buf(),
-        FmiVersion::Fmi3 => out.join("fmi3"),
-    }
-}
 
 impl Platform {
     /// The binaries of the library `stem` that an archive of `version` carries for this
@@ -933,30 +909,4 @@ pub fn write_ssp(
     }
     zip.finish().map_err(|e| err(&e))?;
     Ok(path)
-}
-
-/// The committed copy of an FMU's model description (FMI 3.0's in `modelDescription/fmi3/`).
-pub fn committed_xml_path(model_identifier: &str, version: FmiVersion) -> PathBuf {
-    version_dir(version, &workspace_root().join("modelDescription"))
-        .join(format!("{model_identifier}.xml"))
-}
-
-/// The committed FMI 2.0 model descriptions, read (what the scenarios are wired from).
-pub fn committed_models() -> Result<Vec<model_description::read::ModelInfo>, String> {
-    let dir = workspace_root().join("modelDescription");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| format!("cannot read {}: {e}", dir.display()))?
-        .flatten()
-        .map(|e| e.path())
-        .filter(|p| p.extension().is_some_and(|x| x == "xml"))
-        .collect();
-    files.sort();
-    files
-        .iter()
-        .map(|p| {
-            let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-            model_description::read::ModelInfo::parse(&text)
-                .map_err(|e| format!("{}: {e}", p.display()))
-        })
-        .collect()
 }

@@ -5,6 +5,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 tools/setup.sh
 cargo run -q --release -p flexarm-tools -- reproduce
+# The release files: the FMUs and bundles as a zip and as the `flexarm` wheel (docs/release.md).
+.venv/bin/python tools/dist.py
 # A user's own FMU (examples/dc-motor, made with fmu-export) driving our arm.
 cargo run -q --release -p flexarm-tools -- package-crate examples/dc-motor --out target/user-fmus
 cargo run -q --release -p flexarm-tools -- run examples/dc-motor/deluca-motors.ssd -q -o out/reproduce/deluca-motors.csv

@@ -35,14 +35,11 @@ struct Cli {
 /// What to build for: the options `package` and `package-crate` share.
 #[derive(clap::Args)]
 struct BuildArgs {
-    /// Platforms to build and package (linux64, win64, aarch64-linux: FMI 3.0 archives
-    /// only, darwin64: x86_64 + arm64 macOS), comma separated.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "linux64,win64,aarch64-linux,darwin64"
-    )]
-    platforms: Vec<package::Platform>,
+    /// Platforms to build and package, comma separated: each must build (linux64, win64,
+    /// aarch64-linux: FMI 3.0 archives only, darwin64: x86_64 + arm64 macOS). Default: every
+    /// platform whose toolchain this machine has, each one skipped named with what it lacks.
+    #[arg(long, value_delimiter = ',')]
+    platforms: Option<Vec<package::Platform>>,
     /// Link linux64 against this machine's glibc instead of the 2.17 baseline (no zig).
     #[arg(long)]
     native_linux: bool,
@@ -50,9 +47,16 @@ struct BuildArgs {
 
 impl BuildArgs {
     fn build(self) -> package::Build {
-        package::Build {
-            platforms: self.platforms,
-            native_linux: self.native_linux,
+        match self.platforms {
+            Some(platforms) => package::Build {
+                platforms,
+                native_linux: self.native_linux,
+                exactly: true,
+            },
+            None => package::Build {
+                native_linux: self.native_linux,
+                ..package::Build::default()
+            },
         }
     }
 }

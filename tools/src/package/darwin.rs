@@ -164,8 +164,17 @@ fn linker(lld: &Path) -> Result<PathBuf, String> {
 
 const OTHERWISE: &str = "or leave the platform out with --platforms linux64,win64,aarch64-linux";
 
-/// Builds `select` for both Apple architectures and joins each library into a universal one.
-pub(super) fn build(select: &Selection) -> Result<(), String> {
+/// The darwin64 route's tools: the build-std route, LLVM's Mach-O linker and lipo, zig's
+/// Darwin stubs.
+pub(super) struct Tools {
+    route: ZigBuildStd,
+    lld: PathBuf,
+    lipo: PathBuf,
+    zig: PathBuf,
+}
+
+/// The darwin64 route's tools, or the first one missing.
+pub(super) fn tools() -> Result<Tools, String> {
     let missing = |what: &str| format!("cannot build darwin64: {what}; {OTHERWISE}");
     let route = ZigBuildStd::find("darwin64", OTHERWISE)?;
     let lld = llvm_tool("ld64.lld").ok_or_else(|| {
@@ -179,6 +188,22 @@ pub(super) fn build(select: &Selection) -> Result<(), String> {
     let zig = zig_lib(&route.venv).ok_or_else(|| {
         missing("zig's Darwin stubs are missing (the ziglang wheel; tools/setup.sh installs it)")
     })?;
+    Ok(Tools {
+        route,
+        lld,
+        lipo,
+        zig,
+    })
+}
+
+/// Builds `select` for both Apple architectures and joins each library into a universal one.
+pub(super) fn build(select: &Selection) -> Result<(), String> {
+    let Tools {
+        route,
+        lld,
+        lipo,
+        zig,
+    } = tools()?;
     let sdk = sdk_root(&zig)?;
     let linker = linker(&lld)?;
     let headers = zig.join("libc/include/any-darwin-any");

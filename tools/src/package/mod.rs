@@ -125,6 +125,51 @@ pub struct Build {
     /// linux64 linked against the build machine's own glibc instead of the 2.17 baseline (for
     /// machines without zig; the binaries then need that glibc or newer).
     pub native_linux: bool,
+    /// `platforms` were asked for by name (`--platforms`): each must be built. Otherwise
+    /// ([`Build::resolve`]) a platform whose toolchain is missing is skipped, and linux64
+    /// without zig is built against this machine's glibc.
+    pub exactly: bool,
+}
+
+impl Build {
+    /// What can be built here: with `exactly`, the platforms asked for, or the first missing
+    /// tool as the error; otherwise every platform whose toolchain is found (linux64 always,
+    /// natively when zig is missing), and one line per platform skipped or changed, naming
+    /// the tool it lacks.
+    pub fn resolve(&self) -> Result<(Build, Vec<String>), String> {
+        let mut out = Build {
+            platforms: Vec::new(),
+            ..self.clone()
+        };
+        let mut notes = Vec::new();
+        for &p in &self.platforms {
+            match (missing_tool(p, out.native_linux), self.exactly) {
+                (None, _) => out.platforms.push(p),
+                (Some(why), true) => return Err(why),
+                (Some(why), false) if p == Platform::Linux64 => {
+                    out.native_linux = true;
+                    out.platforms.push(p);
+                    notes.push(format!(
+                        "{why}\n  so linux64 is built against this machine's glibc (the binaries \
+                         need it or newer)"
+                    ));
+                }
+                (Some(why), false) => notes.push(format!("skipped: {why}")),
+            }
+        }
+        Ok((out, notes))
+    }
+}
+
+/// The tool `p`'s build route lacks on this machine (its message), if any.
+fn missing_tool(p: Platform, native_linux: bool) -> Option<String> {
+    match p {
+        Platform::Linux64 if native_linux => None,
+        Platform::Linux64 => cargo_zigbuild(LINUX64_ZIG, LINUX64_OTHERWISE).err(),
+        Platform::Win64 => win64_tools().err(),
+        Platform::Aarch64Linux => aarch64_tools().err(),
+        Platform::Darwin64 => darwin::tools().err(),
+    }
 }
 
 impl Default for Build {
@@ -137,6 +182,7 @@ impl Default for Build {
                 Platform::Darwin64,
             ],
             native_linux: false,
+            exactly: false,
         }
     }
 }
@@ -391,6 +437,9 @@ fn cargo_zigbuild(platform: &str, otherwise: &str) -> Result<(PathBuf, PathBuf),
     Ok((zigbuild, venv))
 }
 
+const LINUX64_ZIG: &str = "linux64 for glibc 2.17";
+const LINUX64_OTHERWISE: &str = "or build against this machine's glibc with --native-linux";
+
 /// linux64: cargo-zigbuild with the glibc 2.17 baseline (zig from the `ziglang` wheel; both
 /// installed into `.venv` by tools/setup.sh), or the host's cargo with `native_linux`.
 fn build_linux64(select: &Selection, native: bool) -> Result<(), String> {
@@ -398,10 +447,7 @@ fn build_linux64(select: &Selection, native: bool) -> Result<(), String> {
     if native {
         return build_native(select, "linux64 (native glibc)", true);
     }
-    let (zigbuild, venv) = cargo_zigbuild(
-        "linux64 for glibc 2.17",
-        "or build against this machine's glibc with --native-linux",
-    )?;
+    let (zigbuild, venv) = cargo_zigbuild(LINUX64_ZIG, LINUX64_OTHERWISE)?;
     // cargo-zigbuild finds zig as `python -m ziglang`: the venv's python first.
     let path = std::env::join_paths(std::iter::once(venv).chain(std::env::split_paths(
         &std::env::var_os("PATH").unwrap_or_default(),
@@ -433,8 +479,9 @@ fn build_linux64(select: &Selection, native: bool) -> Result<(), String> {
 /// win64: a rustup-installed `x86_64-pc-windows-gnu` target if there is one; else Debian's
 /// Rust (`rustc-web`, `cargo-web`, `rust-web-src`) compiling std for the target
 /// (`-Z build-std`); both link with mingw-w64.
-fn build_win64(select: &Selection) -> Result<(), String> {
-    let root = workspace_root();
+/// win64's tools: the mingw-w64 linker, and whether a rustup target (else Debian's Rust with
+/// its std sources) compiles for Windows.
+fn win64_tools() -> Result<(PathBuf, bool), String> {
     let gcc = find_program(MINGW_GCC).ok_or(
         "cannot build win64: the mingw-w64 linker x86_64-w64-mingw32-gcc is missing \
          (Debian: gcc-mingw-w64-x86-64; tools/setup.sh installs it); or package linux64 only \
@@ -459,6 +506,12 @@ fn build_win64(select: &Selection) -> Result<(), String> {
                 .into(),
         );
     }
+    Ok((gcc, rustup_target))
+}
+
+fn build_win64(select: &Selection) -> Result<(), String> {
+    let root = workspace_root();
+    let (gcc, rustup_target) = win64_tools()?;
     let linker = mingw_linker(&gcc)?;
     let make = || {
         let mut cmd = if rustup_target {
@@ -492,10 +545,8 @@ fn build_win64(select: &Selection) -> Result<(), String> {
     run_rustc(make, select, Exports::Wrapped, "win64")
 }
 
-/// aarch64-linux: Debian's Rust compiling std for the target (`-Z build-std`, as for win64),
-/// linked by cargo-zigbuild against the glibc 2.17 symbols (zig from the venv), with the
-/// target's C headers from Debian's cross compiler for bindgen.
-fn build_aarch64(select: &Selection) -> Result<(), String> {
+/// aarch64-linux's tools: the build-std route and the target's C headers.
+fn aarch64_tools() -> Result<(ZigBuildStd, &'static Path), String> {
     let route = ZigBuildStd::find(
         "aarch64-linux",
         "or leave the platform out with --platforms linux64,win64",
@@ -508,6 +559,14 @@ fn build_aarch64(select: &Selection) -> Result<(), String> {
                 .into(),
         );
     }
+    Ok((route, headers))
+}
+
+/// aarch64-linux: Debian's Rust compiling std for the target (`-Z build-std`, as for win64),
+/// linked by cargo-zigbuild against the glibc 2.17 symbols (zig from the venv), with the
+/// target's C headers from Debian's cross compiler for bindgen.
+fn build_aarch64(select: &Selection) -> Result<(), String> {
+    let (route, headers) = aarch64_tools()?;
     let make = || {
         let mut cmd = route.command(&format!("{ARM_TARGET}.{LINUX_GLIBC}"));
         bindgen_headers(&mut cmd, ARM_TARGET, &[&headers.to_string_lossy()]);
@@ -700,23 +759,34 @@ fn built(
         .collect()
 }
 
-/// The FMUs of `entries`, built for `build`'s platforms and described.
+/// The FMUs of `entries`, built for what of `build` this machine can build
+/// ([`Build::resolve`], each platform skipped said on stderr) and described, with that build.
 pub fn build_and_describe(
     entries: &[Entry],
     build: &Build,
     no_build: bool,
-) -> Result<Vec<Fmu>, String> {
-    built(
+) -> Result<(Vec<Fmu>, Build), String> {
+    let build = if no_build {
+        build.clone()
+    } else {
+        let (resolved, notes) = build.resolve()?;
+        for n in notes {
+            eprintln!("flexarm: {n}");
+        }
+        resolved
+    };
+    let fmus = built(
         entries,
         |crates| {
             if no_build {
                 Ok(())
             } else {
-                build_crates(crates, build)
+                build_crates(crates, &build)
             }
         },
         |c| linux_library(&c.library, build.native_linux),
-    )
+    )?;
+    Ok((fmus, build))
 }
 
 /// The FMUs of `entries` described by this machine's native build (`flexarm xml`: no cross
@@ -760,8 +830,8 @@ pub fn write_fmus(fmus: &[Fmu], out: &Path, build: &Build) -> Result<Vec<PathBuf
 /// `flexarm package-crate DIR`: any crate whose `cdylib` uses `fmu_export::export_fmu!`, its
 /// `resources/` folder included, the same way as ours.
 pub fn package_crate(dir: &Path, out: &Path, build: &Build) -> Result<Vec<PathBuf>, String> {
-    let fmus = build_and_describe(&[catalogue::of_crate(dir)?], build, false)?;
-    write_fmus(&fmus, out, build)
+    let (fmus, build) = build_and_describe(&[catalogue::of_crate(dir)?], build, false)?;
+    write_fmus(&fmus, out, &build)
 }
 
 /// `flexarm package --arm FILE [--id ID]`: an arm of the user's own, the plant's crate with
@@ -799,16 +869,16 @@ pub fn package_arm(
         crate_dir: workspace_root().join("fmu-plant/fmu"),
         resources: vec![(fmu_plant::config::RESOURCE_FILE.to_string(), to)],
     };
-    let fmus = build_and_describe(&[entry], build, no_build)?;
-    write_fmus(&fmus, out, build)
+    let (fmus, build) = build_and_describe(&[entry], build, no_build)?;
+    write_fmus(&fmus, out, &build)
 }
 
 /// Builds (unless `no_build`) and writes every shipped FMU into `out`, and every paper
 /// scenario as a self-contained `.ssp` into the sibling folder `ssp/`; returns the files
 /// written.
 pub fn package_all(out: &Path, build: &Build, no_build: bool) -> Result<Vec<PathBuf>, String> {
-    let fmus = build_and_describe(&catalogue::shipped()?, build, no_build)?;
-    let mut written = write_fmus(&fmus, out, build)?;
+    let (fmus, build) = build_and_describe(&catalogue::shipped()?, build, no_build)?;
+    let mut written = write_fmus(&fmus, out, &build)?;
     let ssp_dir = out.with_file_name("ssp");
     for s in crate::scenarios::all() {
         written.push(write_ssp(s.name, &s.system, out, &ssp_dir)?);

@@ -6,6 +6,7 @@ mixed system with our De Luca arm that runs the same in our master and in FMPy."
 
 import csv
 import os
+import shutil
 import sys
 import zipfile
 
@@ -20,6 +21,7 @@ from slave import Slave
 FLEXARM = ROOT / "target" / "release" / "flexarm"
 OUT = ROOT / "target" / "user-fmus"
 CRATE = ROOT / "examples" / "dc-motor"
+FMU_EXPORT_CRATE = ROOT / "fmu-export"
 # The motor's defaults: R, L, k, n, eta, current limit
 R, L, K, N, ETA, LIMIT = 1.0, 0.01, 0.05, 10.0, 0.9, 2.0
 
@@ -140,6 +142,26 @@ def test_the_motors_drive_our_arm_in_the_master_as_in_fmpy(motor, tmp_path):
     # The back-EMF bounds joint 1 below its no-load rate V / (k n) = 2 rad/s.
     assert 0.5 < np.max(ours[:, 3]) < 2.0
     assert np.max(np.abs(ours - twin)) <= 1e-12
+
+
+def test_a_copy_of_the_crate_outside_the_checkout_packages_and_is_the_same_motor(motor, tmp_path):
+    """docs/own-fmus.md, "Your crate in a folder of your own": the crate copied elsewhere,
+    fmu-export named by absolute path, flexarm's Cargo.lock beside it."""
+    own = tmp_path / "my-fmus"
+    shutil.copytree(CRATE, own / "dc-motor", ignore=shutil.ignore_patterns("target"))
+    manifest = own / "dc-motor" / "Cargo.toml"
+    text = manifest.read_text()
+    assert 'fmu-export = { path = "../../fmu-export" }' in text
+    manifest.write_text(text.replace('"../../fmu-export"', f'"{FMU_EXPORT_CRATE}"'))
+    shutil.copy(ROOT / "Cargo.lock", own / "dc-motor")
+    r = run([FLEXARM, "package-crate", "dc-motor", "--out", "fmus"], cwd=own)
+    assert r.returncode == 0, r.stderr
+    for version, path in ((2, own / "fmus" / "DcMotor.fmu"), (3, own / "fmus" / "fmi3" / "DcMotor.fmu")):
+        assert validate_fmu(str(path)) == [], version
+        theirs, ours = (simulate_fmu(str(p), stop_time=0.05, output_interval=1e-3, start_values={"voltage": 10.0})
+                        for p in (path, motor[version]))
+        for name in ours.dtype.names:
+            assert np.array_equal(theirs[name], ours[name]), (version, name)
 
 
 def test_clear_errors_for_crates_that_are_not_fmus(tmp_path):

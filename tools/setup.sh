@@ -13,10 +13,11 @@ cd "$(dirname "$0")/.."
 # gcc-aarch64-linux-gnu (the target's C headers for bindgen, and the test importer) and
 # qemu-user: the aarch64-linux binaries of the FMI 3.0 archives and their tests; lld-22 (LLVM's
 # Mach-O linker) and llvm-22 (llvm-lipo, llvm-objdump, llvm-nm): the macOS binaries and their
-# structural checks; libtbb12: the Ecos binaries of ecospy (the .ssp bundles in a third master).
+# structural checks; libtbb12: the Ecos binaries of ecospy (the .ssp bundles in a third master);
+# chromium: renders out/reproduce/index.html headless in the tests.
 missing=""
 for p in libclang-dev fonts-dejavu-core gcc valgrind unzip rustc-web cargo-web rust-web-src \
-    gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu qemu-user lld-22 llvm-22 libtbb12; do
+    gcc-mingw-w64-x86-64 wine64 gcc-aarch64-linux-gnu qemu-user lld-22 llvm-22 libtbb12 chromium; do
     dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
 done
 if [ -n "$missing" ]; then

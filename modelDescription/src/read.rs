@@ -82,6 +82,8 @@ pub struct Variable {
     pub derivative_of: Option<usize>,
     /// The `start` attribute, as written.
     pub start: Option<String>,
+    /// The `unit` attribute (a unit definition's name), if any.
+    pub unit: Option<String>,
     pub description: String,
 }
 
@@ -235,6 +237,7 @@ fn variable(v: Node, typed: Node, type_name: &str, k: usize) -> Result<Variable,
         type_name: type_name.to_string(),
         derivative_of: None,
         start: typed.attribute("start").map(str::to_string),
+        unit: typed.attribute("unit").map(str::to_string),
         description: v.attribute("description").unwrap_or("").to_string(),
         value_reference,
         name,

@@ -179,7 +179,7 @@ fn finishes_from(points: &[Point], pick: fn(&Point) -> &Outcome) -> Option<f64> 
 
 pub fn report(s: &mut String, study: &Study) {
     let _ = writeln!(s, "### Robustness of the inversion to link 1's stiffness\n");
-    let _ = writeln!(s, "Not in the paper. The Fig. 4 loop with the plant's link 1 EI changed by -1 % to +1 % of the controller's model value ({:.3} N.m^2), the controller unchanged; `deluca-ei-robustness.png`. Largest joint 2 error [deg], or where the run stopped:\n", study.nominal);
+    let _ = writeln!(s, "Not in the paper. The Fig. 4 loop with the plant's link 1 EI changed by -1 % to +1 % of the controller's model value ({:.3} N.m^2), the controller unchanged. Largest joint 2 error [deg], or where the run stopped:\n\n![EI robustness: joint 2 error against time per EI change](deluca-ei-robustness.png)\n", study.nominal);
     let _ = writeln!(
         s,
         "| EI change | co-simulation, 1 ms | continuous coupling |"

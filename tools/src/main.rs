@@ -6,6 +6,7 @@ mod checkout;
 mod compat;
 mod design;
 mod ei_robustness;
+mod html;
 mod linearize;
 mod package;
 mod plot;
@@ -245,6 +246,9 @@ enum Cmd {
     },
     /// Draw a result's arm (deformed links, rigid reference ghost, tip trace) as an animated GIF.
     Animate(animate::Options),
+    /// Columns of result CSVs against time (several files overlaid, one panel per unit) as a
+    /// PNG: `flexarm plot out.csv -c arm.joint[1].angle -c arm.joint[2].angle -o angles.png`.
+    Plot(plot::command::Options),
     /// Design the outer-loop gain K of Khorrami & Zheng (output-feedback LQ, Eqs. 39-47).
     DesignOuterLoop(design::Options),
     /// Write the FMI compatibility information of every packaged FMU in fmi-standard.org's
@@ -329,6 +333,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Cmd::Linearize(options) => linearize::run(options),
         Cmd::Cache { what } => cache(what),
         Cmd::Animate(options) => animate::run(&options),
+        Cmd::Plot(options) => plot::command::run(&options),
         Cmd::Modes { arm, config } => modes(&arm, config),
     }
 }

@@ -540,10 +540,17 @@ pub fn run(out: &Path, quiet: bool, build: &Build) -> Result<(), String> {
         &warnings,
     );
     let path = out.join("report.md");
-    std::fs::write(&path, report).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    std::fs::write(&path, &report).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let page = out.join("index.html");
+    std::fs::write(
+        &page,
+        crate::html::page("flexarm: reproduction report", &report),
+    )
+    .map_err(|e| format!("cannot write {}: {e}", page.display()))?;
     println!(
-        "wrote {} and the scenarios' CSV and PNG files",
-        path.display()
+        "wrote {}, {} and the scenarios' CSV, PNG and GIF files",
+        path.display(),
+        page.display()
     );
     Ok(())
 }
@@ -574,7 +581,23 @@ fn write_report(
     report_khorrami(&mut s, runs, at_1ms, paper_gain, damping);
     report_fmi3(&mut s, fmi3);
     report_warnings(&mut s, warnings);
+    report_figures(&mut s, warnings.iter().map(|(n, _)| *n));
     s
+}
+
+/// Every scenario's figure, animation and result files, as the page shows them.
+fn report_figures<'a>(s: &mut String, names: impl Iterator<Item = &'a str>) {
+    let _ = writeln!(s, "\n## Figures and animations\n");
+    let _ = writeln!(s, "Per scenario: the figure (`<name>.png`), the animation (`<name>.gif`) and the results, from the master and under continuous coupling. `flexarm plot <name>.csv -c <column>` draws any other column (docs/master.md).\n");
+    for n in names {
+        let _ = writeln!(s, "### {n}\n");
+        let _ = writeln!(s, "![{n}: joint angles, tip, torques]({n}.png)\n");
+        let _ = writeln!(s, "![{n}: the arm moving]({n}.gif)\n");
+        let _ = writeln!(
+            s,
+            "Results: [{n}.csv]({n}.csv), [{n}-continuous.csv]({n}-continuous.csv)\n"
+        );
+    }
 }
 
 /// What the FMUs warned of in each scenario's run (logged with status Warning; every call
@@ -698,7 +721,7 @@ fn report_deluca(s: &mut String, runs: &Runs) {
         f5_tip,
         if f7.e2 < f5.e2 && f7_tip < f5_tip { "holds" } else { "does not hold" }
     );
-    let _ = writeln!(s, "\n| scenario, 1 ms | max joint 1 error [deg] | max joint 2 error [deg] | max |u_1| [N.m] | max |u_2| [N.m] | wall time [s] |\n|---|---|---|---|---|---|");
+    let _ = writeln!(s, "\n| scenario, 1 ms | max joint 1 error [deg] | max joint 2 error [deg] | max \\|u_1\\| [N.m] | max \\|u_2\\| [N.m] | wall time [s] |\n|---|---|---|---|---|---|");
     for n in [
         "deluca-fig3",
         "deluca-fig4",

@@ -1,4 +1,7 @@
-//! PNG figures of the reproduced scenarios (plotters, pure Rust; text in DejaVu Sans).
+//! PNG figures (plotters, pure Rust; text in DejaVu Sans): panels of series against a shared
+//! axis, for the reproduced scenarios and for `flexarm plot` ([`command`]).
+
+pub mod command;
 
 use plotters::prelude::*;
 use std::path::Path;

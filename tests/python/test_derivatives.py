@@ -198,6 +198,21 @@ def test_flexarm_linearize_writes_the_matrices_modes_and_a_bode_plot(tmp_path):
                         "-o", png], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # The same response as JSON: omega in rad/s and the frequency in Hz, as its units say;
+    # the gain at the lowest frequency is C (jw - A)^-1 B + D from the matrices beside it.
+    bode_json = tmp_path / "bode.json"
+    r = subprocess.run([flexarm, "linearize", path, "--bode", "joint[1].torque:link[2].tip.deflection",
+                        "-o", bode_json], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(bode_json.read_text())
+    fr = doc["frequency_response"]
+    assert "rad/s" in fr["units"] and "Hz" in fr["units"]
+    assert np.allclose(np.array(fr["frequency_hz"]) * 2 * np.pi, fr["omega"], rtol=1e-15)
+    A, B, C, D = (np.array(doc[k]) for k in "ABCD")
+    i, o = doc["inputs"].index(fr["input"]), doc["outputs"].index(fr["output"])
+    w = fr["omega"][0]
+    g = (C @ np.linalg.solve(1j * w * np.eye(len(A)) - A, B) + D)[o, i]
+    assert abs(complex(fr["re"][0], fr["im"][0]) - g) <= 1e-9 * abs(g)
     # A whole system, through its connections: the Khorrami loop with its outer loop is stable.
     sys_json = tmp_path / "sys.json"
     r = subprocess.run([flexarm, "linearize", ROOT / "scenarios" / "khorrami-fig4-outer.ssd",

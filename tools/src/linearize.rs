@@ -156,7 +156,9 @@ pub fn run(o: Options) -> Result<(), String> {
         });
         if let Some((i, y, w, g)) = &response {
             doc["frequency_response"] = json!({
+                "units": "omega in rad/s, frequency_hz in Hz (omega / 2 pi); re + i im: the complex gain, output unit per input unit",
                 "input": i, "output": y, "omega": w,
+                "frequency_hz": w.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect::<Vec<_>>(),
                 "re": g.iter().map(|c| c.re).collect::<Vec<_>>(),
                 "im": g.iter().map(|c| c.im).collect::<Vec<_>>(),
             });
@@ -226,10 +228,10 @@ fn bode_plot(
     let name = fmu
         .file_stem()
         .map_or("FMU".into(), |s| s.to_string_lossy().into_owned());
-    plot::panels_over(
+    plot::panels_over_log_x(
         path,
         &format!("{name}: {input} -> {output}"),
-        "log10 frequency [Hz]",
+        "frequency [Hz] (log scale)",
         &[
             Panel {
                 y_label: "magnitude [dB]".into(),

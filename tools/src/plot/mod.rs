@@ -53,6 +53,39 @@ pub fn panels_over(
     x_label: &str,
     panels: &[Panel],
 ) -> Result<(), String> {
+    draw(path, title, x_label, false, panels)
+}
+
+/// [`panels_over`] with the x values given as `log10(x)`, the axis labelled in `x` itself (a
+/// logarithmic axis: Bode plots).
+pub fn panels_over_log_x(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    panels: &[Panel],
+) -> Result<(), String> {
+    draw(path, title, x_label, true, panels)
+}
+
+/// `10^v` with three significant digits, as a tick label.
+fn power_of_ten(v: f64) -> String {
+    let x = 10f64.powf(v);
+    let digits = (2 - x.log10().floor() as i32).max(0) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+fn draw(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    log_x: bool,
+    panels: &[Panel],
+) -> Result<(), String> {
     font()?;
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     let height = 40 + 260 * panels.len() as u32;
@@ -86,8 +119,16 @@ pub fn panels_over(
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
             .map_err(|e| err(&e))?;
+        let ticks = |v: &f64| {
+            if log_x {
+                power_of_ten(*v)
+            } else {
+                format!("{v}")
+            }
+        };
         chart
             .configure_mesh()
+            .x_label_formatter(&ticks)
             .x_desc(x_label)
             .y_desc(panel.y_label.as_str())
             .label_style(("sans-serif", 13))
@@ -122,4 +163,15 @@ pub fn panels_over(
             .map_err(|e| err(&e))?;
     }
     root.present().map_err(|e| err(&e))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn log_ticks_read_as_the_value() {
+        assert_eq!(super::power_of_ten(0.0), "1");
+        assert_eq!(super::power_of_ten(-1.0), "0.1");
+        assert_eq!(super::power_of_ten(2.0), "100");
+        assert_eq!(super::power_of_ten(0.5), "3.16");
+    }
 }

@@ -4,6 +4,8 @@ plant locating the impacts inside its steps, and Model Exchange, CVode locating 
 the event indicators) and in our master under both couplings. Every run must bounce, never
 pass the stop, come to rest on it, and agree with the others."""
 
+import csv
+import re
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
@@ -103,7 +105,17 @@ def test_the_validity_guard_warns_beyond_a_tenth_of_the_length_and_not_in_de_luc
     assert fast.returncode == 0, fast.stderr
     warnings = [l for l in fast.stderr.splitlines() if l.startswith("flexarm: warning from arm")]
     assert warnings and "the tip of link 1 deflects" in warnings[0] and "of its length" in warnings[0], fast.stderr
-    assert len(warnings) <= 3, "at most once per simulated second"
+    crossings = [w for w in warnings if "deflects" in w]
+    ends = [w for w in warnings if "its peak:" in w]
+    assert len(crossings) + len(ends) == len(warnings)
+    assert len(crossings) <= 3, "at most once per simulated second"
+    # Each excursion ends with its peak: the largest is the run's largest deflection of the tip.
+    peaks = [abs(float(re.search(r"its peak: (-?[0-9.]+) m", w).group(1))) for w in ends]
+    assert ends and all(re.search(r"from t = [0-9.]+ to t = [0-9.]+", w) for w in ends), ends
+    with open(tmp_path / "fast.csv") as f:
+        rows = list(csv.DictReader(f))
+    largest = max(abs(float(r["arm.link[1].tip.deflection"])) for r in rows)
+    assert largest - 1e-4 <= max(peaks) <= 1.02 * largest, (peaks, largest)
     for name in ("deluca-fig3", "deluca-fig4", "deluca-fig5", "deluca-fig6", "deluca-fig7"):
         r = run([FLEXARM, "run", ROOT / "scenarios" / f"{name}.ssd", "-q", "-o", tmp_path / "x.csv"])
         assert r.returncode == 0 and "warning" not in r.stderr, (name, r.stderr)

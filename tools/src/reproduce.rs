@@ -9,6 +9,7 @@ use crate::plot::{panels, Panel, Series, BLUE, GREEN, GREY, ORANGE};
 use crate::scenarios::{self, Paper, Scenario, KHORRAMI_INNER_STEP, KHORRAMI_PD_STEP};
 use flexarm_master::system::Coupling;
 use flexarm_master::{Results, RunOptions, System};
+use fmu_plant::fmu::validity::LINEAR_RANGE;
 use nalgebra::{DMatrix, DVector};
 use std::collections::HashMap;
 use std::fmt::Write;
@@ -134,6 +135,22 @@ fn figure(s: &Scenario, r: &Results, path: &Path) -> Result<(), String> {
             )?,
         ],
     };
+    // The joint errors, on axes of their own: on the angles' scale they are invisible.
+    let t = col(r, "time")?;
+    let error = |j: usize, color, dashed| -> Result<Series, String> {
+        let q = col(r, &format!("arm.joint[{j}].angle"))?;
+        let d = col(r, &format!("reference.joint[{j}].angle"))?;
+        Ok(Series {
+            label: format!("joint {j}"),
+            points: (0..t.len()).map(|k| (t[k], deg * (q[k] - d[k]))).collect(),
+            dashed,
+            color,
+        })
+    };
+    let errors = Panel {
+        y_label: "joint error [deg]".into(),
+        series: vec![error(1, BLUE, false)?, error(2, ORANGE, true)?],
+    };
     let middle = match s.paper {
         Paper::DeLuca => {
             let t = col(r, "time")?;
@@ -175,17 +192,36 @@ fn figure(s: &Scenario, r: &Results, path: &Path) -> Result<(), String> {
                 ],
             }
         }
-        Paper::Khorrami => Panel {
-            y_label: "tip deflection [cm]".into(),
-            series: vec![series(
-                r,
-                "arm.link[2].tip.deflection",
-                "alpha_2(L_2, t)",
-                100.0,
-                BLUE,
-                false,
-            )?],
-        },
+        Paper::Khorrami => {
+            // The plant's range of validity (docs/fmus.md): 10 % of the forearm's length.
+            let arm = fmu_plant::config::ArmConfig::presets()
+                .into_iter()
+                .find(|a| a.model_identifier == "KhorramiZhengArm")
+                .ok_or("no KhorramiZhengArm preset")?;
+            let limit = 100.0 * LINEAR_RANGE * arm.links[1].length;
+            let (t0, t1) = (t[0], t[t.len() - 1]);
+            let line = |label: &str, y: f64| Series {
+                label: label.into(),
+                points: vec![(t0, y), (t1, y)],
+                dashed: true,
+                color: GREY,
+            };
+            Panel {
+                y_label: "tip deflection [cm]".into(),
+                series: vec![
+                    series(
+                        r,
+                        "arm.link[2].tip.deflection",
+                        "link 2 tip",
+                        100.0,
+                        BLUE,
+                        false,
+                    )?,
+                    line("+-10 % of L_2: the model's range", limit),
+                    line("", -limit),
+                ],
+            }
+        }
     };
     let torques = Panel {
         y_label: "torques [N.m]".into(),
@@ -201,7 +237,7 @@ fn figure(s: &Scenario, r: &Results, path: &Path) -> Result<(), String> {
             )?,
         ],
     };
-    panels(path, s.title, &[angles, middle, torques])
+    panels(path, s.title, &[angles, errors, middle, torques])
 }
 
 fn run_one(path: &Path, opts: &RunOptions) -> Result<Results, String> {

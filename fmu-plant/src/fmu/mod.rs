@@ -11,7 +11,7 @@ use model_description::ModelDescription;
 use nalgebra::DVector;
 use ode::{integrate_with, Method, Rhs, Scratch, Solver};
 
-mod validity;
+pub mod validity;
 mod variables;
 
 use variables::{table, Vrs, METHOD_DOPRI5, METHOD_RK4, METHOD_RODAS3, METHOD_ROSENBROCK};

@@ -18,10 +18,29 @@ pub const REPEAT: f64 = 1.0;
 pub struct Validity {
     /// When the last warning was given (`None`: none yet).
     last: Option<f64>,
+    /// The excursion beyond the range going on, if any: what its end reports.
+    excursion: Option<Excursion>,
     pending: Option<String>,
     /// Whether a warning is also returned as the call's status (`validity.warningStatus`);
     /// by default it is logged and the call returns OK, which strict importers need.
     pub returned: bool,
+}
+
+/// One stretch of time with a tip beyond its range: when it began, and its peak.
+#[derive(Clone, Copy, Debug)]
+struct Excursion {
+    start: f64,
+    link: usize,
+    deflection: f64,
+    ratio: f64,
+    range: f64,
+    at: f64,
+}
+
+/// A time printed to the nanosecond: an accumulated sub-step time would print as
+/// 0.24543500000000001.
+fn shown(time: f64) -> f64 {
+    (time * 1e9).round() / 1e9
 }
 
 impl Validity {
@@ -32,9 +51,11 @@ impl Validity {
         tips: impl IntoIterator<Item = (usize, f64, f64, f64)>,
         time: f64,
     ) -> Result<(), String> {
-        // Printed to the nanosecond: an accumulated sub-step time would print as
-        // 0.24543500000000001.
-        let time_shown = (time * 1e9).round() / 1e9;
+        let time_shown = shown(time);
+        // A time before the excursion began: the instance was reset, or a state restored.
+        if self.excursion.is_some_and(|x| time < x.start) {
+            self.excursion = None;
+        }
         // The tip furthest beyond its length (an error), and the one furthest beyond its range.
         type Tip = (usize, f64, f64, f64, f64);
         let (mut longest, mut worst): (Option<Tip>, Option<Tip>) = (None, None);
@@ -58,18 +79,50 @@ impl Validity {
         let Some((k, w, _, range, ratio)) = worst else {
             return Ok(());
         };
-        if ratio > range {
-            let due = self.last.is_none_or(|t| time - t >= REPEAT || time < t);
-            if due {
-                self.last = Some(time);
+        if ratio <= range {
+            // Back within range: the excursion's peak, once.
+            if let Some(x) = self.excursion.take() {
                 self.pending = Some(format!(
-                    "at t = {time_shown}: the tip of link {k} deflects {w:.4} m, {:.0} % of its length: \
-                     beyond the {:.0} % the model's small-deflection assumption holds for \
-                     (said again at most every {REPEAT} s while it lasts)",
-                    100.0 * ratio,
-                    100.0 * range
+                    "from t = {} to t = {time_shown}: the tip of link {} was beyond the {:.0} % \
+                     of its length the model holds for; its peak: {:.4} m, {:.0} % of its \
+                     length, at t = {}",
+                    shown(x.start),
+                    x.link,
+                    100.0 * x.range,
+                    x.deflection,
+                    100.0 * x.ratio,
+                    shown(x.at)
                 ));
             }
+            return Ok(());
+        }
+        let peak = Excursion {
+            start: time,
+            link: k,
+            deflection: w,
+            ratio,
+            range,
+            at: time,
+        };
+        match &mut self.excursion {
+            None => self.excursion = Some(peak),
+            Some(x) if ratio / range > x.ratio / x.range => {
+                *x = Excursion {
+                    start: x.start,
+                    ..peak
+                }
+            }
+            Some(_) => {}
+        }
+        if self.last.is_none_or(|t| time - t >= REPEAT || time < t) {
+            self.last = Some(time);
+            self.pending = Some(format!(
+                "at t = {time_shown}: the tip of link {k} deflects {w:.4} m, {:.0} % of its length: \
+                 beyond the {:.0} % the model's small-deflection assumption holds for \
+                 (said again at most every {REPEAT} s while it lasts; its peak when it ends)",
+                100.0 * ratio,
+                100.0 * range
+            ));
         }
         Ok(())
     }
@@ -109,6 +162,20 @@ mod tests {
             again += usize::from(v.take().is_some());
         }
         assert_eq!(again, 2, "once per {REPEAT} s of simulated time");
+        // Back within range: one warning with the excursion's peak.
+        v.check([(2, 0.07, 0.5, LIN)], 3.5).unwrap();
+        let _ = v.take();
+        v.check([(2, 0.01, 0.5, LIN)], 3.6).unwrap();
+        let end = v.take().unwrap();
+        let end = end.message();
+        assert!(
+            end.contains("from t = 1 to t = 3.6")
+                && end.contains("0.0700 m, 14 %")
+                && end.contains("at t = 3.5"),
+            "{end}"
+        );
+        v.check([(2, 0.01, 0.5, LIN)], 3.7).unwrap();
+        assert!(v.take().is_none(), "said once");
         assert!(v
             .check([(1, 0.6, 0.5, LIN)], 3.0)
             .unwrap_err()

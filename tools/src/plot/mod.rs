@@ -67,6 +67,46 @@ pub fn panels_over_log_x(
     draw(path, title, x_label, true, panels)
 }
 
+/// The corner of a panel whose legend box covers the fewest of its points (the legend's size
+/// estimated from its labels), so that the legend hides as little of the data as it can.
+fn emptiest_corner(
+    panel: &Panel,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> SeriesLabelPosition {
+    // The plotting area of a panel is about 800 x 200 pixels (900 x 260 less the axes).
+    let longest = panel
+        .series
+        .iter()
+        .map(|s| s.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    let w = ((longest as f64 * 7.5 + 40.0) / 800.0).min(1.0);
+    let h = ((panel.series.len() as f64 * 18.0 + 12.0) / 200.0).min(1.0);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let covered = |right: bool, upper: bool| {
+        let points = panel.series.iter().flat_map(|s| s.points.iter());
+        points
+            .filter(|(x, y)| {
+                let u = (x - x0) / (x1 - x0).max(f64::MIN_POSITIVE);
+                let v = (y - y0) / (y1 - y0).max(f64::MIN_POSITIVE);
+                let inside_x = if right { u >= 1.0 - w } else { u <= w };
+                let inside_y = if upper { v >= 1.0 - h } else { v <= h };
+                inside_x && inside_y
+            })
+            .count()
+    };
+    corners
+        .into_iter()
+        .min_by_key(|(_, right, upper)| covered(*right, *upper))
+        .map_or(SeriesLabelPosition::UpperRight, |(c, _, _)| c)
+}
+
 /// `10^v` with three significant digits, as a tick label.
 fn power_of_ten(v: f64) -> String {
     let x = 10f64.powf(v);
@@ -140,22 +180,32 @@ fn draw(
                 filled: false,
                 stroke_width: 2,
             };
-            if s.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, style))
-                    .map_err(|e| err(&e))?
-                    .label(s.label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            let drawn = if s.dashed {
+                chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 6, 4, style))
             } else {
-                chart
-                    .draw_series(LineSeries::new(s.points.iter().copied(), style))
-                    .map_err(|e| err(&e))?
-                    .label(s.label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                chart.draw_series(LineSeries::new(s.points.iter().copied(), style))
+            }
+            .map_err(|e| err(&e))?;
+            // A series without a label (a second line of the same meaning) has no legend row;
+            // a dashed one's swatch is dashed too.
+            if !s.label.is_empty() {
+                let dashed = s.dashed;
+                drawn.label(s.label.as_str()).legend(move |(x, y)| {
+                    let gap = if dashed {
+                        (x + 7, x + 13)
+                    } else {
+                        (x + 7, x + 7)
+                    };
+                    EmptyElement::at((0, 0))
+                        + PathElement::new(vec![(x, y), (gap.0, y)], style)
+                        + PathElement::new(vec![(gap.1, y), (x + 20, y)], style)
+                });
             }
         }
+        let corner = emptiest_corner(panel, (x0, x1), (y0 - pad, y1 + pad));
         chart
             .configure_series_labels()
+            .position(corner)
             .background_style(WHITE.mix(0.8))
             .border_style(BLACK)
             .label_font(("sans-serif", 13))

@@ -149,69 +149,103 @@ pub fn run(o: &Options) -> Result<(), String> {
     let t0 = table.rows.first().ok_or("no rows")?[time];
     let t1 = table.rows.last().ok_or("no rows")?[time];
     let frames = (((t1 - t0) / o.speed) * o.fps).floor() as usize + 1;
-    let delay = (1000.0 / o.fps).round() as u32;
-    let root = BitMapBackend::gif(&o.out, (o.size, o.size), delay)
-        .map_err(|e| format!("{}: {e}", o.out.display()))?
-        .into_drawing_area();
+    // The frame fitted to where the arm goes (its drawn lines and the ghost over the whole
+    // run, and the base), square so that lengths read the same both ways.
+    let mut bounds = Bounds::around((0.0, 0.0));
+    lines
+        .iter()
+        .flatten()
+        .flatten()
+        .for_each(|p| bounds.add(*p));
+    let ghosts: Vec<Vec<(f64, f64)>> = match &ghost_cols {
+        Some(cols) => table
+            .rows
+            .iter()
+            .map(|r| {
+                let mut q = DVector::zeros(arm.ndof());
+                for (k, c) in cols.iter().enumerate() {
+                    q[k] = r[*c];
+                }
+                std::iter::once((0.0, 0.0))
+                    .chain(
+                        arm.centre_lines(&q, 1, 0.0)
+                            .iter()
+                            .map(|l| *l.last().unwrap()),
+                    )
+                    .collect()
+            })
+            .collect(),
+        None => Vec::new(),
+    };
+    ghosts.iter().flatten().for_each(|p| bounds.add(*p));
+    let ((x0, x1), (y0, y1)) = bounds.square(0.08 * reach);
+    let scale = if factor == 1.0 {
+        "deflection true size".to_string()
+    } else {
+        format!("deflection x{factor}")
+    };
+    // Drawn at twice the size and averaged down: plotters' bitmap lines are not anti-aliased.
+    let (w, h) = (o.size, o.size);
+    let mut big = vec![0u8; (4 * w * h * 3) as usize];
+    let mut gif = GifWriter::new(&o.out, w, h, o.fps)?;
     let err = |e: &dyn std::fmt::Display| format!("{}: {e}", o.out.display());
     let mut trace: Vec<(f64, f64)> = Vec::new();
     let mut row = 0;
-    let lim = 1.1 * reach;
     for f in 0..frames {
         let t = t0 + f as f64 * o.speed / o.fps;
         while row + 1 < table.rows.len() && table.rows[row + 1][time] <= t + 1e-12 {
             row += 1;
             trace.push(*lines[row].last().unwrap().last().unwrap());
         }
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .margin(10)
-            .caption(
-                if factor == 1.0 {
-                    format!("{}   t = {:.2} s", o.arm, table.rows[row][time])
-                } else {
-                    format!(
-                        "{}   t = {:.2} s   deflection x{factor}",
-                        o.arm, table.rows[row][time]
-                    )
-                },
-                ("sans-serif", 16),
-            )
-            .build_cartesian_2d(-lim..lim, -lim..lim)
-            .map_err(|e| err(&e))?;
-        if let Some(cols) = &ghost_cols {
-            let mut q = DVector::zeros(arm.ndof());
-            for (k, c) in cols.iter().enumerate() {
-                q[k] = table.rows[row][*c];
+        {
+            let root = BitMapBackend::with_buffer(&mut big, (2 * w, 2 * h)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| err(&e))?;
+            let mut chart = ChartBuilder::on(&root)
+                .margin(16)
+                .x_label_area_size(56)
+                .y_label_area_size(76)
+                .caption(
+                    format!("{}   t = {:.2} s   {scale}", o.arm, table.rows[row][time]),
+                    ("sans-serif", 30),
+                )
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .x_desc("x [m]")
+                .y_desc("y [m]")
+                .label_style(("sans-serif", 24))
+                .light_line_style(RGBColor(242, 242, 242))
+                .bold_line_style(RGBColor(215, 215, 215))
+                .draw()
+                .map_err(|e| err(&e))?;
+            if let Some(ghost) = ghosts.get(row) {
+                chart
+                    .draw_series(LineSeries::new(
+                        ghost.iter().copied(),
+                        RGBColor(190, 190, 190).stroke_width(6),
+                    ))
+                    .map_err(|e| err(&e))?;
             }
-            let ghost = arm.centre_lines(&q, 1, 0.0);
-            let pts: Vec<(f64, f64)> = std::iter::once((0.0, 0.0))
-                .chain(ghost.iter().map(|l| *l.last().unwrap()))
-                .collect();
             chart
                 .draw_series(LineSeries::new(
-                    pts,
-                    RGBColor(190, 190, 190).stroke_width(3),
+                    trace.iter().copied(),
+                    RGBColor(230, 120, 0).stroke_width(2),
                 ))
                 .map_err(|e| err(&e))?;
+            for (k, l) in lines[row].iter().enumerate() {
+                let colour = if k % 2 == 0 {
+                    RGBColor(30, 90, 200)
+                } else {
+                    RGBColor(20, 150, 90)
+                };
+                chart
+                    .draw_series(LineSeries::new(l.iter().copied(), colour.stroke_width(8)))
+                    .map_err(|e| err(&e))?;
+            }
+            root.present().map_err(|e| err(&e))?;
         }
-        chart
-            .draw_series(LineSeries::new(
-                trace.iter().copied(),
-                RGBColor(230, 120, 0),
-            ))
-            .map_err(|e| err(&e))?;
-        for (k, l) in lines[row].iter().enumerate() {
-            let colour = if k % 2 == 0 {
-                RGBColor(30, 90, 200)
-            } else {
-                RGBColor(20, 150, 90)
-            };
-            chart
-                .draw_series(LineSeries::new(l.iter().copied(), colour.stroke_width(4)))
-                .map_err(|e| err(&e))?;
-        }
-        root.present().map_err(|e| err(&e))?;
+        gif.frame(&halved(&big, w, h))?;
     }
     println!(
         "wrote {} ({frames} frames at {} fps, deflection x{factor})",
@@ -219,6 +253,92 @@ pub fn run(o: &Options) -> Result<(), String> {
         o.fps
     );
     Ok(())
+}
+
+/// The smallest box holding every point added.
+struct Bounds {
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+impl Bounds {
+    fn around((x, y): (f64, f64)) -> Bounds {
+        Bounds {
+            x: (x, x),
+            y: (y, y),
+        }
+    }
+
+    fn add(&mut self, (x, y): (f64, f64)) {
+        if x.is_finite() && y.is_finite() {
+            self.x = (self.x.0.min(x), self.x.1.max(x));
+            self.y = (self.y.0.min(y), self.y.1.max(y));
+        }
+    }
+
+    /// A square of the larger side plus `margin` each way, centred on the box.
+    fn square(&self, margin: f64) -> ((f64, f64), (f64, f64)) {
+        let half = 0.5 * (self.x.1 - self.x.0).max(self.y.1 - self.y.0) + margin;
+        let (cx, cy) = (0.5 * (self.x.0 + self.x.1), 0.5 * (self.y.0 + self.y.1));
+        ((cx - half, cx + half), (cy - half, cy + half))
+    }
+}
+
+/// An RGB picture of `2w x 2h` averaged down to `w x h` (each pixel the mean of four).
+fn halved(big: &[u8], w: u32, h: u32) -> Vec<u8> {
+    let (w, h) = (w as usize, h as usize);
+    let mut out = vec![0u8; w * h * 3];
+    for y in 0..h {
+        for x in 0..w {
+            for c in 0..3 {
+                let at = |dx: usize, dy: usize| {
+                    u32::from(big[((2 * y + dy) * 2 * w + 2 * x + dx) * 3 + c])
+                };
+                out[(y * w + x) * 3 + c] =
+                    ((at(0, 0) + at(1, 0) + at(0, 1) + at(1, 1) + 2) / 4) as u8;
+            }
+        }
+    }
+    out
+}
+
+/// An animated GIF written frame by frame, looping.
+struct GifWriter {
+    encoder: gif::Encoder<std::io::BufWriter<std::fs::File>>,
+    size: (u16, u16),
+    /// Frame delay in hundredths of a second.
+    delay: u16,
+    path: PathBuf,
+}
+
+impl GifWriter {
+    fn new(path: &Path, w: u32, h: u32, fps: f64) -> Result<GifWriter, String> {
+        let err = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+        let size = (
+            u16::try_from(w).map_err(|e| err(&e))?,
+            u16::try_from(h).map_err(|e| err(&e))?,
+        );
+        let file = std::fs::File::create(path).map_err(|e| err(&e))?;
+        let mut encoder = gif::Encoder::new(std::io::BufWriter::new(file), size.0, size.1, &[])
+            .map_err(|e| err(&e))?;
+        encoder
+            .set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| err(&e))?;
+        Ok(GifWriter {
+            encoder,
+            size,
+            delay: (100.0 / fps).round().max(1.0) as u16,
+            path: path.to_path_buf(),
+        })
+    }
+
+    fn frame(&mut self, rgb: &[u8]) -> Result<(), String> {
+        let mut frame = gif::Frame::from_rgb_speed(self.size.0, self.size.1, rgb, 10);
+        frame.delay = self.delay;
+        self.encoder
+            .write_frame(&frame)
+            .map_err(|e| format!("{}: {e}", self.path.display()))
+    }
 }
 
 #[cfg(test)]

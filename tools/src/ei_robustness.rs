@@ -125,44 +125,52 @@ pub fn run(
     Ok(Study { nominal, points })
 }
 
+/// Where a lost run stopped: the time its message starts with (`at t = 0.512: ...`).
+fn lost_at(message: &str) -> Option<f64> {
+    let rest = message.split("at t = ").nth(1)?;
+    let end = rest.find(|c: char| !(c.is_ascii_digit() || c == '.' || c == '-' || c == 'e'))?;
+    rest[..end].parse().ok()
+}
+
 fn figure(points: &[Point], png: &Path) -> Result<(), String> {
-    // Finished runs by their error; lost runs drawn dashed at the bound that ended them.
+    // Finished runs by their largest error; a lost run has no error to show, only when it was
+    // lost: on a panel of its own.
     let line = |label: &str, color, pick: fn(&Point) -> &Outcome, finished: bool| Series {
         label: label.into(),
         points: points
             .iter()
             .filter_map(|p| match (pick(p), finished) {
                 (Outcome::Finished(e), true) => Some((p.change, *e)),
-                (Outcome::Stopped(_), false) => Some((p.change, LOST)),
+                (Outcome::Stopped(m), false) => lost_at(m).map(|t| (p.change, t)),
                 _ => None,
             })
             .collect(),
-        dashed: !finished,
+        dashed: color == ORANGE,
         color,
     };
+    let mut lost = Panel {
+        y_label: format!("lost (past {LOST} deg) at t [s]"),
+        series: vec![
+            line("co-simulation, 1 ms", BLUE, |p| &p.sampled, false),
+            line("continuous coupling", ORANGE, |p| &p.continuous, false),
+        ],
+    };
+    lost.series.retain(|s| !s.points.is_empty());
+    let mut panels = vec![Panel {
+        y_label: "max joint 2 error [deg]".into(),
+        series: vec![
+            line("co-simulation, 1 ms", BLUE, |p| &p.sampled, true),
+            line("continuous coupling", ORANGE, |p| &p.continuous, true),
+        ],
+    }];
+    if !lost.series.is_empty() {
+        panels.push(lost);
+    }
     panels_over(
         png,
         "De Luca & Siciliano, Fig. 4 loop: the plant's link 1 EI against the controller's model",
         "change of the plant's link 1 EI [%]",
-        &[Panel {
-            y_label: "max joint 2 error [deg]".into(),
-            series: vec![
-                line("co-simulation, 1 ms", BLUE, |p| &p.sampled, true),
-                line("continuous coupling", ORANGE, |p| &p.continuous, true),
-                line(
-                    &format!("co-simulation: lost (past {LOST} deg)"),
-                    BLUE,
-                    |p| &p.sampled,
-                    false,
-                ),
-                line(
-                    &format!("continuous: lost (past {LOST} deg)"),
-                    ORANGE,
-                    |p| &p.continuous,
-                    false,
-                ),
-            ],
-        }],
+        &panels,
     )
 }
 
@@ -213,4 +221,14 @@ pub fn report(s: &mut String, study: &Study) {
         _ => "the couplings differ: the sampling has a part in it",
     };
     let _ = writeln!(s, "\nEvery run finishes from an EI change of {} on with the 1 ms co-simulation and from {} with continuous coupling; {verdict}.\n", from(|p| &p.sampled), from(|p| &p.continuous));
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_lost_runs_time_is_read_from_its_message() {
+        let m = "at t = 0.512: joint 2 error past 45 deg";
+        assert_eq!(super::lost_at(m), Some(0.512));
+        assert_eq!(super::lost_at("stopped: no time"), None);
+    }
 }

@@ -135,17 +135,17 @@ fn draw(
         .titled(title, ("sans-serif", 18))
         .map_err(|e| err(&e))?;
     let areas = root.split_evenly((panels.len(), 1));
+    // One x range for every panel: they share the axis.
+    let every = panels
+        .iter()
+        .flat_map(|p| p.series.iter().flat_map(|s| s.points.iter()));
+    let (x0, x1) = every.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), (x, _)| {
+        (a.min(*x), b.max(*x))
+    });
     for (area, panel) in areas.iter().zip(panels) {
         let all = panel.series.iter().flat_map(|s| s.points.iter());
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for (x, y) in all {
-            x0 = x0.min(*x);
-            x1 = x1.max(*x);
+        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (_, y) in all {
             y0 = y0.min(*y);
             y1 = y1.max(*y);
         }
@@ -159,21 +159,15 @@ fn draw(
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
             .map_err(|e| err(&e))?;
-        let ticks = |v: &f64| {
-            if log_x {
-                power_of_ten(*v)
-            } else {
-                format!("{v}")
-            }
-        };
-        chart
-            .configure_mesh()
-            .x_label_formatter(&ticks)
-            .x_desc(x_label)
+        let ticks = |v: &f64| power_of_ten(*v);
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(x_label)
             .y_desc(panel.y_label.as_str())
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(|e| err(&e))?;
+            .label_style(("sans-serif", 13));
+        if log_x {
+            mesh.x_label_formatter(&ticks);
+        }
+        mesh.draw().map_err(|e| err(&e))?;
         for s in &panel.series {
             let style = ShapeStyle {
                 color: s.color.to_rgba(),

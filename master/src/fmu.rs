@@ -405,6 +405,7 @@ impl Fmu {
             binding: self.binding.clone(),
             _callbacks: callbacks,
             experiment: (0.0, None),
+            booleans: Vec::new(),
         })
     }
 }
@@ -472,6 +473,9 @@ pub struct Instance {
     _callbacks: Option<Box<sys::fmi2CallbackFunctions>>,
     /// Start and stop time: FMI 3.0 takes them at fmi3EnterInitializationMode.
     experiment: (f64, Option<f64>),
+    /// FMI 3.0's `bool` values of a Boolean get or set (FMI 2.0 passes `i32`s as they are),
+    /// kept so that a call allocates only when it passes more values than any before.
+    booleans: Vec<bool>,
 }
 
 // SAFETY: an FMI instance may be used from any thread as long as calls are not concurrent
@@ -594,24 +598,35 @@ impl Instance {
     /// Booleans as FMI 2.0's `int`s (FMI 3.0's `bool`s converted here).
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
         let n = vrs.len().min(values.len());
-        let bools: Vec<bool> = values.iter().map(|v| *v != 0).collect();
-        call!(self,
+        let mut bools = std::mem::take(&mut self.booleans);
+        if self.fmi_version() == FmiVersion::Fmi3 {
+            bools.clear();
+            bools.extend(values[..n].iter().map(|v| *v != 0));
+        }
+        let r = call!(self,
             "fmi2SetBoolean" => |b| b.fmi2SetBoolean(self.c, vrs.as_ptr(), n, values.as_ptr()),
-            "fmi3SetBoolean" => |b| b.fmi3SetBoolean(self.c, vrs.as_ptr(), n, bools.as_ptr(), n))
+            "fmi3SetBoolean" => |b| b.fmi3SetBoolean(self.c, vrs.as_ptr(), n, bools.as_ptr(), n));
+        self.booleans = bools;
+        r
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<()> {
         let n = vrs.len().min(out.len());
-        let mut bools = vec![false; n];
-        call!(self,
-            "fmi2GetBoolean" => |b| b.fmi2GetBoolean(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
-            "fmi3GetBoolean" => |b| b.fmi3GetBoolean(self.c, vrs.as_ptr(), n, bools.as_mut_ptr(), n))?;
+        let mut bools = std::mem::take(&mut self.booleans);
         if self.fmi_version() == FmiVersion::Fmi3 {
-            for (o, b) in out.iter_mut().zip(bools) {
-                *o = i32::from(b);
+            bools.clear();
+            bools.resize(n, false);
+        }
+        let r = call!(self,
+            "fmi2GetBoolean" => |b| b.fmi2GetBoolean(self.c, vrs.as_ptr(), n, out.as_mut_ptr()),
+            "fmi3GetBoolean" => |b| b.fmi3GetBoolean(self.c, vrs.as_ptr(), n, bools.as_mut_ptr(), n));
+        if r.is_ok() && self.fmi_version() == FmiVersion::Fmi3 {
+            for (o, b) in out.iter_mut().zip(&bools) {
+                *o = i32::from(*b);
             }
         }
-        Ok(())
+        self.booleans = bools;
+        r
     }
 
     /// Sets the variable `var` of this FMU to `v` by its type (a Real takes an integer too).

@@ -12,7 +12,7 @@ use fmi_sys::fmi2 as sys;
 use fmi_sys::fmi3 as sys3;
 use model_description::read::ModelInfo;
 use model_description::FmiVersion;
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_void, CString};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -130,46 +130,6 @@ fn check_symbols3(b: &sys3::Fmi3Binding, path: &Path) -> Result<()> {
         fmi3GetInt32, fmi3SetInt32, fmi3GetBoolean, fmi3SetBoolean, fmi3DoStep,
     );
     require_symbols(&present, path)
-}
-
-/// FMI 3.0's logger: the instance environment is the instance's name, so that messages reach
-/// the same collector as FMI 2.0's (fmi-sys's logger logs with module path "logger").
-unsafe extern "C" fn log3(
-    env: sys3::fmi3InstanceEnvironment,
-    status: sys3::fmi3Status,
-    _category: sys3::fmi3String,
-    message: sys3::fmi3String,
-) {
-    let name = if env.is_null() {
-        "<unknown instance>".to_string()
-    } else {
-        // SAFETY: env is the CString this master passed at instantiation; it outlives the
-        // instance.
-        unsafe { CStr::from_ptr(env as *const std::ffi::c_char) }
-            .to_string_lossy()
-            .into_owned()
-    };
-    let text = if message.is_null() {
-        String::new()
-    } else {
-        // SAFETY: the FMU passes a NUL-terminated message.
-        unsafe { CStr::from_ptr(message) }
-            .to_string_lossy()
-            .into_owned()
-    };
-    let level = match status {
-        sys3::fmi3Status_fmi3OK => log::Level::Info,
-        sys3::fmi3Status_fmi3Warning => log::Level::Warn,
-        _ => log::Level::Error,
-    };
-    log::logger().log(
-        &log::Record::builder()
-            .args(format_args!("{text}"))
-            .level(level)
-            .target(&name)
-            .module_path(Some("logger"))
-            .build(),
-    );
 }
 
 impl Fmu {
@@ -320,11 +280,14 @@ impl Fmu {
         let c = match &*self.binding {
             Binding::Fmi2(b) => {
                 let cb = Box::new(sys::fmi2CallbackFunctions {
-                    logger: Some(fmi_sys::fmi2::logger::callback_logger_handler),
+                    logger: Some(crate::logger::fmi2),
                     allocateMemory: Some(alloc),
                     freeMemory: Some(free),
                     stepFinished: None,
-                    componentEnvironment: std::ptr::null_mut(),
+                    // The logger's environment is the instance name (kept in the instance):
+                    // messages are filed under the name this master gave, whatever name the
+                    // FMU passes.
+                    componentEnvironment: cname.as_ptr() as *mut c_void,
                 });
                 let res = CString::new(self.resource_uri())
                     .map_err(|_| "resource path contains NUL".to_string())?;
@@ -364,7 +327,7 @@ impl Fmu {
                             false,
                             logging_on,
                             env,
-                            Some(log3),
+                            Some(crate::logger::fmi3),
                         )
                     } else {
                         b.fmi3InstantiateCoSimulation(
@@ -378,7 +341,7 @@ impl Fmu {
                             std::ptr::null(),
                             0,
                             env,
-                            Some(log3),
+                            Some(crate::logger::fmi3),
                             None,
                         )
                     }

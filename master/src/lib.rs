@@ -10,6 +10,7 @@ pub mod error;
 pub mod fmu;
 pub mod linearize;
 pub mod log;
+mod logger;
 pub mod ssd;
 pub mod system;
 pub mod temp;

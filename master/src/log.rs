@@ -1,11 +1,10 @@
-//! Collects what FMUs log (through fmi-sys's logger callback, which forwards to the `log`
-//! crate with the instance name as target), so that an error report can show the failing
-//! instance's own messages.
+//! Collects what FMUs log (through the master's logger callbacks, `logger.rs`, which forward to
+//! the `log` crate with the instance name as target), so that an error report can show the
+//! failing instance's own messages.
 //!
-//! Messages are kept per thread and instance name: FMI 2.0's logger names only the instance
-//! (fmi-sys passes no environment), and an FMU logs from the thread that called it, so two
-//! systems run in two threads (tests, a library user's pool) each keep their own even when
-//! their instances share a name.
+//! Messages are kept per thread and instance name: an FMU logs from the thread that called it,
+//! so two systems run in two threads (tests, a library user's pool) each keep their own even
+//! when their instances share a name.
 
 use std::collections::{HashMap, VecDeque};
 use std::sync::{Mutex, Once};

@@ -482,12 +482,17 @@ impl SystemDescription {
         })
     }
 
-    /// Reads an `.ssd` file, or the `SystemStructure.ssd` of an `.ssp` archive. Returns the
-    /// rule for the files it names ([`Origin`]); for an `.ssp`, the temporary folder it was
-    /// unpacked into, which must outlive the system built from it. Inside an archive every
-    /// source must stay inside the archive.
+    /// Reads an `.ssd` file, or the `SystemStructure.ssd` of an `.ssp` archive, or makes the
+    /// system of one FMU alone ([`SystemDescription::of_fmu`]). Returns the rule for the files
+    /// it names ([`Origin`]); for an `.ssp`, the temporary folder it was unpacked into, which
+    /// must outlive the system built from it. Inside an archive every source must stay inside
+    /// the archive.
     pub fn read(path: &Path) -> Result<(Self, Origin, Option<TempDir>)> {
-        let kind = FileKind::of(path)?;
+        Self::read_as(path, FileKind::of(path)?)
+    }
+
+    /// [`SystemDescription::read`] of a file whose kind is known.
+    pub fn read_as(path: &Path, kind: FileKind) -> Result<(Self, Origin, Option<TempDir>)> {
         if kind == FileKind::Fmu {
             let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
             return Ok((Self::of_fmu(path)?, Origin::Folder(base), None));

@@ -20,7 +20,9 @@ pub struct Validity {
     last: Option<f64>,
     /// The excursion beyond the range going on, if any: what its end reports.
     excursion: Option<Excursion>,
-    pending: Option<String>,
+    /// The message to log, and whether it reports a deflection beyond the range now (only
+    /// such a message makes the call return the Warning status when `returned`).
+    pending: Option<(String, bool)>,
     /// Whether a warning is also returned as the call's status (`validity.warningStatus`);
     /// by default it is logged and the call returns OK, which strict importers need.
     pub returned: bool,
@@ -82,7 +84,7 @@ impl Validity {
         if ratio <= range {
             // Back within range: the excursion's peak, once.
             if let Some(x) = self.excursion.take() {
-                self.pending = Some(format!(
+                let m = format!(
                     "from t = {} to t = {time_shown}: the tip of link {} was beyond the {:.0} % \
                      of its length the model holds for; its peak: {:.4} m, {:.0} % of its \
                      length, at t = {}",
@@ -92,7 +94,9 @@ impl Validity {
                     x.deflection,
                     100.0 * x.ratio,
                     shown(x.at)
-                ));
+                );
+                // Back within range: logged, and the call's status stays OK.
+                self.pending = Some((m, false));
             }
             return Ok(());
         }
@@ -116,13 +120,14 @@ impl Validity {
         }
         if self.last.is_none_or(|t| time - t >= REPEAT || time < t) {
             self.last = Some(time);
-            self.pending = Some(format!(
+            let m = format!(
                 "at t = {time_shown}: the tip of link {k} deflects {w:.4} m, {:.0} % of its length: \
                  beyond the {:.0} % the model's small-deflection assumption holds for \
                  (said again at most every {REPEAT} s while it lasts; its peak when it ends)",
                 100.0 * ratio,
                 100.0 * range
-            ));
+            );
+            self.pending = Some((m, true));
         }
         Ok(())
     }
@@ -132,7 +137,7 @@ impl Validity {
         let returned = self.returned;
         self.pending
             .take()
-            .map(|m| fmu_export::Warning::new(m, returned))
+            .map(|(m, beyond)| fmu_export::Warning::new(m, returned && beyond))
     }
 }
 
@@ -200,6 +205,14 @@ mod tests {
         );
         let w = w.message();
         assert!(w.contains("link 1") && w.contains("beyond the 20 %"), "{w}");
+        // The excursion's end is logged, but the tip is within range again: OK returned.
+        v.check([(1, 0.05, 0.5, SECOND), (2, 0.02, 0.5, LIN)], 6.0)
+            .unwrap();
+        let end = v.take().unwrap();
+        assert!(
+            matches!(end, fmu_export::Warning::Logged(_)) && end.message().contains("its peak"),
+            "{end:?}"
+        );
         // The length is a bound whatever the range: a link past it fails even when another is
         // further beyond its range.
         let e = v

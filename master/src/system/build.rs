@@ -330,18 +330,19 @@ impl System {
         })
     }
 
-    /// Builds the system of an `.ssd` or `.ssp` file.
+    /// Builds the system of an `.ssd` or `.ssp` file, or of one FMU alone.
     pub fn from_file(path: &Path) -> Result<System> {
         Self::from_file_coupled(path, Coupling::CoSimulation)
     }
 
-    /// Builds the system of an `.ssd` or `.ssp` file for `coupling`.
+    /// Builds the system of an `.ssd` or `.ssp` file, or of one FMU alone, for `coupling`.
     pub fn from_file_coupled(path: &Path, coupling: Coupling) -> Result<System> {
-        let (desc, origin, unpacked) = SystemDescription::read(path)?;
+        let kind = crate::ssd::FileKind::of(path)?;
+        let (desc, origin, unpacked) = SystemDescription::read_as(path, kind)?;
         let mut sys = Self::build_in(&desc, &origin, coupling)
             .map_err(|e| e.context(path.display().to_string()))?;
         sys._unpacked = unpacked;
-        sys.lone = crate::ssd::FileKind::of(path)? == crate::ssd::FileKind::Fmu;
+        sys.lone = kind == crate::ssd::FileKind::Fmu;
         sys.inputs.insert(0, path.to_path_buf());
         Ok(sys)
     }

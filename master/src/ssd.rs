@@ -57,6 +57,8 @@ impl FileKind {
                 false => Err(none()),
             };
         }
+        // A regular file only: opening a FIFO would wait for a writer forever.
+        crate::archive::regular_file(path, "file")?;
         let mut magic = [0u8; 4];
         let head = std::fs::File::open(path)
             .and_then(|mut f| std::io::Read::read(&mut f, &mut magic))

@@ -3,6 +3,8 @@ first (issue 40): each of our 16 archives and the C FMUs of tests/c, its Default
 the options, `--input CSV` for its inputs, and held against FMPy's `simulate_fmu` of the same
 FMU (where FMPy loads it); a file that is none of an SSD, an SSP and an FMU gets one line."""
 
+import os
+import subprocess
 import zipfile
 
 import numpy as np
@@ -136,3 +138,8 @@ def test_a_file_that_is_none_of_the_three_gets_one_line(tmp_path):
         assert r.returncode == 1, (name, r.stderr)
         assert r.stderr.startswith("flexarm: error: ") and r.stderr.count("\n") == 1, (name, r.stderr)
         assert says in r.stderr, (name, r.stderr)
+    # A FIFO is refused before it is opened (opening one waits for a writer forever).
+    os.mkfifo(tmp_path / "pipe.ssd")
+    r = subprocess.run([str(FLEXARM), "run", str(tmp_path / "pipe.ssd"), "-q", "-o", str(tmp_path / "o.csv")],
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 1 and "not a regular file" in r.stderr and r.stderr.count("\n") == 1, r.stderr

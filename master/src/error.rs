@@ -32,6 +32,17 @@ impl Status {
         }
     }
 
+    /// The status's number in FMI 2.0 and 3.0.
+    pub fn code(self) -> u32 {
+        match self {
+            Status::Discard => 2,
+            Status::Error => 3,
+            Status::Fatal => 4,
+            Status::Pending => 5,
+            Status::Unknown(n) => n,
+        }
+    }
+
     fn name(self) -> String {
         match self {
             Status::Discard => "Discard".into(),

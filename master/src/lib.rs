@@ -8,6 +8,7 @@ pub mod cache;
 pub mod csv;
 pub mod error;
 pub mod fmu;
+pub mod isolate;
 pub mod linearize;
 pub mod log;
 mod logger;

@@ -7,6 +7,7 @@
 //! when their instances share a name.
 
 use std::collections::{HashMap, VecDeque};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, Once};
 use std::thread::ThreadId;
 
@@ -37,28 +38,35 @@ impl log::Log for Collector {
         if record.module_path() != Some("logger") {
             return; // only the FMUs' messages
         }
-        if record.level() == log::Level::Warn {
-            // A warning comes with a call that succeeded: nothing else would show it.
-            eprintln!(
-                "flexarm: warning from {}: {}",
-                record.target(),
-                record.args()
-            );
-        }
-        let mut guard = MESSAGES.lock().unwrap_or_else(|p| p.into_inner());
-        let queue = guard
-            .get_or_insert_with(HashMap::new)
-            .entry(key(record.target()))
-            .or_default();
-        if queue.len() == KEEP {
-            queue.pop_front();
-        }
-        queue.push_back(Message {
-            level: record.level(),
-            text: record.args().to_string(),
-        });
+        keep(record.target(), record.level(), record.args().to_string());
     }
     fn flush(&self) {}
+}
+
+/// Whether a warning is printed on stderr when it is logged (not in an FMU host process: the
+/// master prints what its hosts forward).
+static ECHO: AtomicBool = AtomicBool::new(true);
+
+/// Files `text` under `instance` (at most [`KEEP`] messages each), a warning printed as well.
+pub(crate) fn keep(instance: &str, level: log::Level, text: String) {
+    if level == log::Level::Warn && ECHO.load(Ordering::Relaxed) {
+        // A warning comes with a call that succeeded: nothing else would show it.
+        eprintln!("flexarm: warning from {instance}: {text}");
+    }
+    let mut guard = MESSAGES.lock().unwrap_or_else(|p| p.into_inner());
+    let queue = guard
+        .get_or_insert_with(HashMap::new)
+        .entry(key(instance))
+        .or_default();
+    if queue.len() == KEEP {
+        queue.pop_front();
+    }
+    queue.push_back(Message { level, text });
+}
+
+/// Warnings are kept but not printed (an FMU host: its master prints them).
+pub(crate) fn quiet_warnings() {
+    ECHO.store(false, Ordering::Relaxed);
 }
 
 /// Installs the collector (once per process).

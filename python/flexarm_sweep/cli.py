@@ -21,7 +21,7 @@ import sys
 import tempfile
 import time
 
-from .runner import BinaryNotFound, flexarm_binary, run_batch
+from .runner import BinaryNotFound, flexarm_binary, option_args, run_batch
 from .spec import Spec, SpecError
 
 # Tries of a batch on other workers after its worker could not run it.
@@ -74,8 +74,7 @@ def check(spec, exe):
         args = [exe, "run", str(spec.system), "--check", "--cases", str(path)]
         for m in spec.metrics:
             args += ["--metric", m]
-        for k, v in spec.options.items():
-            args += [f"--{k.replace('_', '-')}", v if isinstance(v, str) else repr(v)]
+        args += option_args(spec.options)
         r = subprocess.run(args, capture_output=True, text=True)
     if r.returncode != 0:
         message = " ".join(r.stderr.split()).removeprefix("flexarm: error: ")

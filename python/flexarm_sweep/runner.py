@@ -55,6 +55,23 @@ def _run(args, timeout):
     return subprocess.CompletedProcess(p.args, p.returncode, out, err)
 
 
+# Run options that are flags: `isolate = true` runs every FMU in a process of its own
+# (`flexarm run --isolate`).
+FLAG_OPTIONS = ("isolate",)
+
+
+def option_args(options):
+    """The `flexarm run` arguments of a spec's run options."""
+    args = []
+    for k, v in options.items():
+        flag = f"--{k.replace('_', '-')}"
+        if k in FLAG_OPTIONS:
+            args += [flag] if v else []
+        else:
+            args += [flag, v if isinstance(v, str) else repr(v)]
+    return args
+
+
 def run_batch(batch_id, cases, ssp_bytes, metrics, options, flexarm=None, timeout=None):
     """Runs the cases of one batch; returns its rows (case id, status, message, metrics) and
     where it ran. `cases` is [(id, {component.variable: value})]. A batch this worker cannot
@@ -79,8 +96,7 @@ def run_batch(batch_id, cases, ssp_bytes, metrics, options, flexarm=None, timeou
         args = [exe, "run", system, "--cases", cases_csv, "-o", out, "-q"]
         for m in metrics:
             args += ["--metric", m]
-        for k, v in options.items():
-            args += [f"--{k.replace('_', '-')}", v if isinstance(v, str) else repr(v)]
+        args += option_args(options)
         r = _run(args, timeout)
         if r is None:
             return {**where, "failure": f"the batch did not finish within its timeout of {timeout} s"}

@@ -2,7 +2,8 @@
 
     system = "../target/ssp/khorrami-fig4-outer.ssp"   # relative to the spec file
     stop = 4.0                 # optional run options: start, stop, step, output_interval,
-                               # coupling, tolerance, algorithm (as `flexarm run` takes them)
+                               # coupling, tolerance, algorithm, isolate, call_timeout
+                               # (as `flexarm run` takes them)
     batch_size = 8
     batch_timeout = 3600       # seconds a batch may take on a worker
     metrics = ["rms(arm.link[2].tip.deflection, after=1.5)"]
@@ -40,9 +41,12 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
-NUMBER_OPTIONS = ("start", "stop", "step", "output_interval", "tolerance")
+from .runner import FLAG_OPTIONS
+
+NUMBER_OPTIONS = ("start", "stop", "step", "output_interval", "tolerance", "call_timeout")
 TEXT_OPTIONS = {"coupling": ("co-simulation", "continuous"), "algorithm": ("jacobi", "gauss-seidel")}
-RUN_OPTIONS = NUMBER_OPTIONS + tuple(TEXT_OPTIONS)
+RUN_OPTIONS = NUMBER_OPTIONS + tuple(TEXT_OPTIONS) + FLAG_OPTIONS
+
 
 
 class SpecError(ValueError):
@@ -196,6 +200,13 @@ class Spec:
                 if doc[k] not in allowed:
                     raise SpecError(f"{k} must be one of {', '.join(allowed)}, got {doc[k]!r}")
                 self.options[k] = doc[k]
+        for k in FLAG_OPTIONS:
+            if k in doc:
+                if not isinstance(doc[k], bool):
+                    raise SpecError(f"{k} must be true or false, got {doc[k]!r}")
+                self.options[k] = doc[k]
+        if "call_timeout" in self.options and not self.options.get("isolate"):
+            raise SpecError(f"{self.path}: call_timeout applies with isolate = true only")
         grid = doc.get("grid", {})
         rnd = doc.get("random", {})
         sets = doc.get("set", {})

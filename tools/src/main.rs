@@ -144,6 +144,14 @@ struct RunArgs {
     /// variability, type, start), and exit.
     #[arg(long)]
     list_variables: bool,
+    /// Run every FMU instance in a process of its own: an FMU that crashes or aborts ends the
+    /// run with one error naming the instance, the call and the time, the rows so far kept
+    /// (Unix; docs/robustness.md, "A faulty FMU").
+    #[arg(long)]
+    isolate: bool,
+    /// With --isolate: an FMU call that has not returned after this many seconds ends the run.
+    #[arg(long, value_name = "SECONDS", requires = "isolate")]
+    call_timeout: Option<f64>,
     /// The most an archive (.fmu, .ssp) may unpack to, e.g. 4G (default 1G; also
     /// FLEXARM_MAX_UNPACKED_SIZE; docs/robustness.md, "Files from others").
     #[arg(long, value_name = "SIZE", value_parser = flexarm_master::archive::parse_size)]
@@ -254,6 +262,9 @@ enum Cmd {
     /// Write the FMI compatibility information of every packaged FMU in fmi-standard.org's
     /// layout (reference results from this master, inputs, options, a ReadMe per model).
     Compat(compat::Options),
+    /// The host process of `flexarm run --isolate` (started by the master, not by hand).
+    #[command(hide = true)]
+    FmuHost,
     /// Linearise a Model Exchange FMU about an operating point: A, B, C, D as JSON (its exact
     /// directional derivatives), its modes on stdout, a Bode plot with --bode.
     Linearize(linearize::Options),
@@ -331,6 +342,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Cmd::DesignOuterLoop(options) => design::run(options),
         Cmd::Compat(o) => compat::run(o),
         Cmd::Linearize(options) => linearize::run(options),
+        Cmd::FmuHost => unreachable!("served in main"),
         Cmd::Cache { what } => cache(what),
         Cmd::Animate(options) => animate::run(&options),
         Cmd::Plot(options) => plot::command::run(&options),
@@ -362,6 +374,8 @@ fn run_system(a: RunArgs) -> Result<(), String> {
         check,
         list_variables,
         input,
+        isolate,
+        call_timeout,
     } = a;
     if let Some(size) = max_unpacked_size {
         let limits = flexarm_master::archive::limits()?;
@@ -406,8 +420,12 @@ fn run_system(a: RunArgs) -> Result<(), String> {
             return Err(format!("--tolerance must be > 0, got {t:?}"));
         }
     }
+    let host = match isolate {
+        true => Some(isolation_host(call_timeout)?),
+        false => None,
+    };
     temp::remove_on_signal()?;
-    let mut sys = System::from_file_coupled(&system, coupling)?;
+    let mut sys = System::from_file_with(&system, coupling, host)?;
     if list_variables {
         let mut out = std::io::stdout().lock();
         for (name, v) in sys.variables() {
@@ -480,7 +498,16 @@ fn run_system(a: RunArgs) -> Result<(), String> {
     }
     // Rows go to the file as they are taken: memory does not grow with the run.
     let mut csv = CsvWriter::create(&out)?;
-    sys.run_into(&opts, &mut csv)?;
+    if let Err(e) = sys.run_into(&opts, &mut csv) {
+        if csv.incomplete {
+            eprintln!(
+                "flexarm: kept {} rows in {}, its last line `# incomplete: ...`",
+                csv.rows,
+                out.display()
+            );
+        }
+        return Err(e.into());
+    }
     if let Some((who, t)) = sys.ended_early() {
         // Not an error: the standard's way for an FMU to end a simulation.
         eprintln!("flexarm: note: {who} ended the simulation at t = {t} s; the results end there");
@@ -494,6 +521,22 @@ fn run_system(a: RunArgs) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// The host of `--isolate`: this very program's hidden `fmu-host` command.
+pub(crate) fn isolation_host(call_timeout: Option<f64>) -> Result<flexarm_master::isolate::Host, String> {
+    let timeout = match call_timeout {
+        None => None,
+        Some(s) if s.is_finite() && s > 0.0 => Some(std::time::Duration::from_secs_f64(s)),
+        Some(s) => return Err(format!("--call-timeout must be > 0 seconds, got {s}")),
+    };
+    let exe = std::env::current_exe()
+        .map_err(|e| format!("--isolate: cannot find the flexarm program: {e}"))?;
+    Ok(flexarm_master::isolate::Host::new(
+        exe,
+        vec!["fmu-host".into()],
+        timeout,
+    )?)
 }
 
 /// `flexarm modes`: the natural frequencies and modal stiffness of an arm's links.
@@ -653,7 +696,11 @@ fn parse_set(s: &str, form: &str) -> Result<(String, ParamValue), String> {
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    if let Cmd::FmuHost = cli.command {
+        return flexarm_master::isolate::serve();
+    }
+    match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("flexarm: error: {e}");

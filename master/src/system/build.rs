@@ -6,6 +6,7 @@
 use super::{Component, Coupling, Link, System};
 use crate::error::{Error, Result};
 use crate::fmu::Fmu;
+use crate::isolate::Host;
 use crate::ssd::{Origin, SystemDescription};
 use model_description::read::{ModelInfo, Variable};
 use model_description::{BaseType, Causality};
@@ -73,6 +74,7 @@ fn components(
     desc: &SystemDescription,
     origin: &Origin,
     coupling: Coupling,
+    isolate: Option<&Arc<Host>>,
 ) -> Result<(Vec<Component>, Vec<Parameter>)> {
     let mut fmus: HashMap<&str, Arc<Fmu>> = HashMap::new();
     let mut names: HashSet<&str> = HashSet::new();
@@ -88,8 +90,8 @@ fn components(
             None => {
                 let path = origin.resolve(&c.source, "source").map_err(in_component)?;
                 let f = match origin.member(&c.source) {
-                    Some((archive, member)) => Fmu::load_member(archive, &member, &path),
-                    None => Fmu::load_from(&path, !origin.is_bundle()),
+                    Some((archive, member)) => Fmu::load_member(archive, &member, &path, isolate),
+                    None => Fmu::load_from(&path, !origin.is_bundle(), isolate),
                 }
                 .map_err(in_component)?;
                 let f = Arc::new(f);
@@ -273,8 +275,19 @@ impl System {
         origin: &Origin,
         coupling: Coupling,
     ) -> Result<System> {
+        Self::build_with(desc, origin, coupling, None)
+    }
+
+    /// As [`System::build_in`]; with `isolate`, every instance in a host process of its own.
+    pub fn build_with(
+        desc: &SystemDescription,
+        origin: &Origin,
+        coupling: Coupling,
+        isolate: Option<Host>,
+    ) -> Result<System> {
         crate::log::install();
-        let (components, parameters) = components(desc, origin, coupling)?;
+        let isolate = isolate.map(Arc::new);
+        let (components, parameters) = components(desc, origin, coupling, isolate.as_ref())?;
         let (links, edges) = links(desc, &components)?;
         let order = topological(&edges).map_err(|cycle| {
             let names: Vec<&str> = cycle.iter().map(|i| components[*i].name.as_str()).collect();
@@ -337,9 +350,19 @@ impl System {
 
     /// Builds the system of an `.ssd` or `.ssp` file, or of one FMU alone, for `coupling`.
     pub fn from_file_coupled(path: &Path, coupling: Coupling) -> Result<System> {
+        Self::from_file_with(path, coupling, None)
+    }
+
+    /// As [`System::from_file_coupled`]; with `isolate`, every instance in a host process of
+    /// its own.
+    pub fn from_file_with(
+        path: &Path,
+        coupling: Coupling,
+        isolate: Option<Host>,
+    ) -> Result<System> {
         let kind = crate::ssd::FileKind::of(path)?;
         let (desc, origin, unpacked) = SystemDescription::read_as(path, kind)?;
-        let mut sys = Self::build_in(&desc, &origin, coupling)
+        let mut sys = Self::build_with(&desc, &origin, coupling, isolate)
             .map_err(|e| e.context(path.display().to_string()))?;
         sys._unpacked = unpacked;
         sys.lone = kind == crate::ssd::FileKind::Fmu;

@@ -363,9 +363,16 @@ impl System {
             .collect()
     }
 
-    /// Runs the system, handing every recorded row to `rec` as it is taken.
+    /// Runs the system, handing every recorded row to `rec` as it is taken; a run that fails
+    /// tells `rec` why ([`Recorder::abandon`]: the rows so far are kept, marked incomplete).
     pub fn run_into(&mut self, o: &RunOptions, rec: &mut dyn Recorder) -> Result<()> {
-        self.run_until_stop(o, rec)?;
+        if let Err(e) = self.run_until_stop(o, rec) {
+            // The run's error is what the user needs; a failure to keep the rows comes second.
+            if let Err(kept) = rec.abandon(&e) {
+                return Err(e.context(format!("(the rows so far are lost: {kept})")));
+            }
+            return Err(e);
+        }
         for c in &mut self.components {
             c.instance.terminate()?;
         }

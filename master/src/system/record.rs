@@ -16,6 +16,11 @@ pub trait Recorder {
     fn finish(&mut self) -> Result<()> {
         Ok(())
     }
+    /// The run failed with `why` after the rows handed so far: keep them, said to be
+    /// incomplete (in memory they simply stay).
+    fn abandon(&mut self, _why: &Error) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// At most this many rows by default (`RunOptions::max_rows`): a run that would record more
@@ -64,13 +69,17 @@ impl Results {
 
 /// Rows written to a CSV file as they come (FMPy's and pandas' format: quoted header, `time`
 /// first, shortest round-trip numbers), into a temporary file beside the target that
-/// [`Recorder::finish`] renames into place: a run that fails leaves the target as it was.
+/// [`Recorder::finish`] renames into place. A run that fails after it began recording leaves
+/// every row it completed, then the line `# incomplete: <why>` ([`Recorder::abandon`]); one
+/// that fails before leaves the target as it was.
 pub struct CsvWriter {
     path: PathBuf,
     out: std::io::BufWriter<tempfile::NamedTempFile>,
     line: String,
     pub rows: usize,
     pub columns: usize,
+    /// The file ends with `# incomplete: ...` (the run failed).
+    pub incomplete: bool,
 }
 
 impl CsvWriter {
@@ -82,6 +91,7 @@ impl CsvWriter {
             line: String::new(),
             rows: 0,
             columns: 0,
+            incomplete: false,
         })
     }
     fn io(&self, source: std::io::Error) -> Error {
@@ -120,6 +130,16 @@ impl Recorder for CsvWriter {
         self.out
             .write_all(self.line.as_bytes())
             .map_err(|e| self.io(e))
+    }
+    fn abandon(&mut self, why: &Error) -> Result<()> {
+        if self.columns == 0 {
+            return Ok(()); // nothing recorded: the target stays as it was
+        }
+        // One line, whatever the error's log holds.
+        let why = why.to_string().replace(['\n', '\r'], " ");
+        writeln!(self.out, "# incomplete: {why}").map_err(|e| self.io(e))?;
+        self.incomplete = true;
+        self.finish()
     }
     fn finish(&mut self) -> Result<()> {
         self.out.flush().map_err(|e| self.io(e))?;

@@ -473,7 +473,47 @@ fn closed_loop(b: &Bench, loop_stop: Option<f64>) -> Result<(), String> {
             "the master ({master_result:?}) and the monolithic loop ({mono_result:?}) disagree"
         ));
     }
+    isolated(b, &scenario, &opts, master, &master_result)?;
     peers::whole_processes(b, &python, stop, if short { 1 } else { 7 })?;
+    Ok(())
+}
+
+/// What `--isolate` costs: the same loop with each FMU in a host process of its own (every
+/// call a message and its reply over a Unix socket), against `master` in process; the
+/// results must be the same bits.
+fn isolated(
+    b: &Bench,
+    scenario: &std::path::Path,
+    opts: &RunOptions,
+    master: Timing,
+    expected: &[f64],
+) -> Result<(), String> {
+    let host = crate::isolation_host(None)?;
+    let mut runs = Vec::new();
+    for _ in 0..b.reps.min(3) {
+        let mut sys = System::from_file_with(
+            scenario,
+            flexarm_master::system::Coupling::CoSimulation,
+            Some(host.clone()),
+        )?;
+        let s = Instant::now();
+        let r = sys.run(opts)?;
+        runs.push(s.elapsed().as_secs_f64());
+        let got = &r.rows.last().ok_or("no rows")?[1..];
+        if got != expected {
+            return Err(format!(
+                "isolated ({got:?}) and in process ({expected:?}) disagree"
+            ));
+        }
+    }
+    let iso = timings(runs);
+    let steps = (opts.stop.unwrap_or(0.0) / 1e-3).round().max(1.0);
+    println!(
+        "  --isolate (3 host processes) {}   {:.1}x in process, +{:.1} us per step",
+        fmt(iso, 1.0, "ms", 1e3),
+        iso.median / master.median,
+        1e6 * (iso.median - master.median) / steps
+    );
     Ok(())
 }
 

@@ -1,283 +1,47 @@
-//! Loading an FMI 2.0 or FMI 3.0 FMU (a `.fmu` archive or an unpacked folder) and driving one
-//! instance of it, Co-Simulation or Model Exchange. The C functions come from `fmi-sys`'s
-//! libloading bindings (the fmi-rs project); the `fmi` crate's importer is not used because
-//! its schema parsers reject schema-valid files (per-variable `<Annotations>` in FMI 2.0,
-//! `Float64` units in FMI 3.0; docs/master.md). [`Instance`] offers one set of calls for both
-//! versions: the version-specific part is which C function each one calls.
+//! An instance of an FMU whose library is loaded into this process: each call is the C
+//! function of the instance's FMI version, its status checked.
 
+use super::{log_tail, Binding, EventInfo, Fmu, Step, Sweep};
 use crate::error::{Error, Result, Status};
-use crate::log::{drain, Message};
-use crate::temp::TempDir;
 use fmi_sys::fmi2 as sys;
-use fmi_sys::fmi3 as sys3;
-use model_description::read::ModelInfo;
 use model_description::FmiVersion;
 use std::ffi::{c_void, CString};
-use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The loaded shared library, with the function table of its FMI version (one per FMU,
-/// behind an `Arc`: the size difference of the two tables does not matter).
-#[allow(clippy::large_enum_variant)]
-enum Binding {
-    Fmi2(sys::Fmi2Binding),
-    Fmi3(sys3::Fmi3Binding),
-}
-
-/// An FMU on disk: its model description and its loaded shared library.
-pub struct Fmu {
-    pub path: PathBuf,
-    pub info: ModelInfo,
-    /// The name of the binary: the Co-Simulation model identifier, else Model Exchange's.
-    pub model_identifier: String,
-    dir: PathBuf,
-    _temp: Option<TempDir>,
+/// An FMU instance in this process: its C handle and the binding that made it.
+pub(crate) struct Local {
+    c: *mut c_void,
+    pub name: String,
+    _name: CString,
     binding: Arc<Binding>,
+    /// FMI 2.0's callbacks, which must live as long as the instance.
+    _callbacks: Option<Box<sys::fmi2CallbackFunctions>>,
+    /// Start and stop time: FMI 3.0 takes them at fmi3EnterInitializationMode.
+    experiment: (f64, Option<f64>),
+    /// FMI 3.0's `bool` values of a Boolean get or set (FMI 2.0 passes `i32`s as they are),
+    /// kept so that a call allocates only when it passes more values than any before.
+    booleans: Vec<bool>,
 }
 
-/// The largest model description read (a bigger one is not an FMU's).
-const MAX_MODEL_DESCRIPTION: u64 = 64 << 20;
+// SAFETY: an FMI instance may be used from any thread as long as calls are not concurrent
+// (the standard's rule); `Local` is only ever used through `&mut`.
+unsafe impl Send for Local {}
 
-/// An unpacked FMU at `dir` (shown as `shown` in messages): its model description, read, and
-/// this platform's binary, a regular file inside `dir` (a link out of it is refused). What is
-/// checked before a cache keeps an entry, and before any code is loaded.
-pub(crate) fn check_unpacked(dir: &Path, shown: &Path) -> Result<(ModelInfo, String, PathBuf)> {
-    let xml_path = dir.join("modelDescription.xml");
-    let xml = crate::archive::read_text(&xml_path, "model description", MAX_MODEL_DESCRIPTION)
-        .map_err(|e| e.context(shown.display().to_string()))?;
-    let info = ModelInfo::parse(&xml).map_err(|source| Error::ModelDescription {
-        path: shown.to_path_buf(),
-        source,
-    })?;
-    // One binary serves both interfaces in the FMUs this master runs (checked when a Model
-    // Exchange instance is made): the Co-Simulation one, else the Model Exchange one. The
-    // reader has checked that it is a C identifier, so the path below stays in the folder.
-    let model_identifier = info
-        .co_simulation
-        .as_ref()
-        .or(info.model_exchange.as_ref())
-        .map(|i| i.model_identifier.clone())
-        .ok_or(format!(
-            "{}: the model description declares neither Co-Simulation nor Model Exchange",
-            shown.display()
-        ))?;
-    let (folder, ext) = crate::archive::platform_binary(info.fmi_version);
-    let lib = dir
-        .join("binaries")
-        .join(folder)
-        .join(format!("{model_identifier}.{ext}"));
-    if !lib.exists() {
-        return Err(format!(
-            "{}: no binary for this platform (binaries/{folder}/{model_identifier}.{ext} is \
-             missing)",
-            shown.display()
-        )
-        .into());
-    }
-    crate::archive::regular_file(&lib, "FMU binary")?;
-    let inside = match (dir.canonicalize(), lib.canonicalize()) {
-        (Ok(d), Ok(l)) => l.starts_with(d),
-        _ => false,
-    };
-    if !inside {
-        return Err(format!(
-            "{}: its binary {} resolves outside the FMU",
-            shown.display(),
-            lib.display()
-        )
-        .into());
-    }
-    Ok((info, model_identifier, lib))
-}
-
-/// A clear error naming the functions the library lacks (checked at load, so that a missing
-/// symbol is an error, not a panic in the bindings), from `(name, present)` pairs.
-fn require_symbols(present: &[(&str, bool)], path: &Path) -> Result<()> {
-    let missing: Vec<&str> = present
-        .iter()
-        .filter(|(_, ok)| !ok)
-        .map(|(n, _)| *n)
-        .collect();
-    if missing.is_empty() {
-        Ok(())
-    } else {
-        Err(format!("{} does not export {}", path.display(), missing.join(", ")).into())
-    }
-}
-
-/// `[(name, present)]` for each of the binding's functions `names`.
-macro_rules! symbols {
-    ($b:expr; $($name:ident),+ $(,)?) => {
-        [$((stringify!($name), $b.$name.is_ok())),+]
-    };
-}
-
-/// The FMI 2.0 functions the master calls.
-fn check_symbols(b: &sys::Fmi2Binding, path: &Path) -> Result<()> {
-    let present = symbols!(b;
-        fmi2Instantiate, fmi2FreeInstance, fmi2SetupExperiment, fmi2EnterInitializationMode,
-        fmi2ExitInitializationMode, fmi2Terminate, fmi2GetReal, fmi2SetReal, fmi2GetInteger,
-        fmi2SetInteger, fmi2GetBoolean, fmi2SetBoolean, fmi2DoStep,
-    );
-    require_symbols(&present, path)
-}
-
-/// The FMI 3.0 functions the master calls.
-fn check_symbols3(b: &sys3::Fmi3Binding, path: &Path) -> Result<()> {
-    let present = symbols!(b;
-        fmi3InstantiateCoSimulation, fmi3FreeInstance, fmi3EnterInitializationMode,
-        fmi3ExitInitializationMode, fmi3Terminate, fmi3Reset, fmi3GetFloat64, fmi3SetFloat64,
-        fmi3GetInt32, fmi3SetInt32, fmi3GetBoolean, fmi3SetBoolean, fmi3DoStep,
-    );
-    require_symbols(&present, path)
-}
-
-impl Fmu {
-    /// The number of continuous states (Model Exchange).
-    pub fn state_count(&self) -> usize {
-        self.info.states().len()
-    }
-
-    /// Loads an `.fmu` archive or an unpacked FMU folder.
-    pub fn load(path: &Path) -> Result<Fmu> {
-        Self::load_from(path, true)
-    }
-
-    /// [`Fmu::load`]; `remember`: index the archive's path in the cache (false for archives
-    /// at temporary paths, such as inside an unpacked `.ssp`).
-    pub(crate) fn load_from(path: &Path, remember: bool) -> Result<Fmu> {
-        if !path.exists() {
-            return Err(format!("FMU {} does not exist", path.display()).into());
-        }
-        let (dir, temp) = if path.is_dir() {
-            (path.to_path_buf(), None)
-        } else if let Some(root) = crate::cache::root() {
-            let check = |d: &Path| check_unpacked(d, path).map(|_| ());
-            (
-                crate::cache::unpacked_in(&root, path, remember, check)?,
-                None,
-            )
-        } else {
-            let t = TempDir::new("flexarm-fmu-")?;
-            crate::archive::unpack_fmu(path, t.path())?;
-            (t.path().to_path_buf(), Some(t))
-        };
-        Self::from_dir(path, dir, temp)
-    }
-
-    /// The FMU `member` of the `.ssp` `archive` (shown as `shown`), unpacked through the cache
-    /// without copying it out of the archive first.
-    pub(crate) fn load_member(archive: &Path, member: &str, shown: &Path) -> Result<Fmu> {
-        let root = crate::cache::root()
-            .ok_or("an FMU left inside its bundle needs the unpack cache (FLEXARM_CACHE_DIR)")?;
-        let check = |d: &Path| check_unpacked(d, shown).map(|_| ());
-        let dir = crate::cache::unpacked_member(&root, archive, member, check)?;
-        Self::from_dir(shown, dir, None)
-    }
-
-    /// The FMU unpacked at `dir` (from `path`), checked and its binary loaded; `temp` is
-    /// the folder to remove with it.
-    fn from_dir(path: &Path, dir: PathBuf, temp: Option<TempDir>) -> Result<Fmu> {
-        let (info, model_identifier, lib) = check_unpacked(&dir, path)?;
-        let load_error = |e: &dyn std::fmt::Display| {
-            format!("{}: cannot load {}: {e}", path.display(), lib.display())
-        };
-        let binding = match info.fmi_version {
-            // SAFETY (both): loading a shared library runs its initialisers; an FMU is
-            // trusted code by the nature of FMI, once checked to be the binary inside this
-            // FMU (check_unpacked).
-            FmiVersion::Fmi2 => {
-                let b = unsafe { sys::Fmi2Binding::new(&lib) }.map_err(|e| load_error(&e))?;
-                check_symbols(&b, &lib)?;
-                Binding::Fmi2(b)
-            }
-            FmiVersion::Fmi3 => {
-                let b = unsafe { sys3::Fmi3Binding::new(&lib) }.map_err(|e| load_error(&e))?;
-                check_symbols3(&b, &lib)?;
-                Binding::Fmi3(b)
-            }
-        };
-        Ok(Fmu {
-            path: path.to_path_buf(),
-            info,
-            model_identifier,
-            dir,
-            _temp: temp,
-            binding: Arc::new(binding),
-        })
-    }
-
-    /// FMI 3.0's resource path: the resources folder with a trailing separator.
-    fn resource_path(&self) -> String {
-        let abs = std::fs::canonicalize(self.dir.join("resources"))
-            .unwrap_or_else(|_| self.dir.join("resources"));
-        let mut p = abs.to_string_lossy().into_owned();
-        p.push(std::path::MAIN_SEPARATOR);
-        p
-    }
-
-    /// `file:` URI of the FMU's resources folder.
-    fn resource_uri(&self) -> String {
-        let abs = std::fs::canonicalize(self.dir.join("resources"))
-            .unwrap_or_else(|_| self.dir.join("resources"));
-        let mut uri = String::from("file://");
-        for b in abs.to_string_lossy().bytes() {
-            match b {
-                b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => {
-                    uri.push(b as char)
-                }
-                _ => uri.push_str(&format!("%{b:02X}")),
-            }
-        }
-        uri
-    }
-
-    /// A Co-Simulation instance.
-    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Instance> {
-        if self.info.co_simulation.is_none() {
-            return Err(format!(
-                "{} does not implement Co-Simulation (no <CoSimulation> in its model \
-                 description): run it with --coupling continuous",
-                self.path.display()
-            )
-            .into());
-        }
-        self.instantiate_as(name, logging_on, false)
-    }
-
-    /// A Model Exchange instance (the FMU's ME binary must be its CS binary, as in every FMU
-    /// that serves both from one library).
-    pub fn instantiate_model_exchange(&self, name: &str, logging_on: bool) -> Result<Instance> {
-        let me = self.info.model_exchange.as_ref().ok_or(format!(
-            "{} does not implement Model Exchange (no <ModelExchange> in its model description)",
-            self.path.display()
-        ))?;
-        if me.model_identifier != self.model_identifier {
-            return Err(format!(
-                "{}: its Model Exchange binary ({}) is not its Co-Simulation binary ({}); \
-                 such FMUs run with Co-Simulation coupling only",
-                self.path.display(),
-                me.model_identifier,
-                self.model_identifier
-            )
-            .into());
-        }
-        self.instantiate_as(name, logging_on, true)
-    }
-
-    fn instantiate_as(
-        &self,
+impl Local {
+    /// A new instance of `fmu` (whose library is `binding`), `model_exchange` or Co-Simulation.
+    pub(super) fn instantiate(
+        fmu: &Fmu,
+        binding: &Arc<Binding>,
         name: &str,
         logging_on: bool,
         model_exchange: bool,
-    ) -> Result<Instance> {
+    ) -> Result<Local> {
         let cname =
             CString::new(name).map_err(|_| format!("instance name '{name}' contains NUL"))?;
-        crate::log::clear(name);
         let guid =
-            CString::new(self.info.guid.as_str()).map_err(|_| "GUID contains NUL".to_string())?;
+            CString::new(fmu.info.guid.as_str()).map_err(|_| "GUID contains NUL".to_string())?;
         let mut callbacks = None;
-        let c = match &*self.binding {
+        let c = match &**binding {
             Binding::Fmi2(b) => {
                 let cb = Box::new(sys::fmi2CallbackFunctions {
                     logger: Some(crate::logger::fmi2),
@@ -289,7 +53,7 @@ impl Fmu {
                     // FMU passes.
                     componentEnvironment: cname.as_ptr() as *mut c_void,
                 });
-                let res = CString::new(self.resource_uri())
+                let res = CString::new(fmu.resource_uri())
                     .map_err(|_| "resource path contains NUL".to_string())?;
                 // SAFETY: all pointers are valid NUL-terminated strings and a callback struct
                 // that lives as long as the instance (it is moved into it).
@@ -312,7 +76,7 @@ impl Fmu {
                 c
             }
             Binding::Fmi3(b) => {
-                let res = CString::new(self.resource_path())
+                let res = CString::new(fmu.resource_path())
                     .map_err(|_| "resource path contains NUL".to_string())?;
                 // The logger's environment is the instance name (kept in the instance).
                 let env = cname.as_ptr() as *mut c_void;
@@ -349,23 +113,23 @@ impl Fmu {
             }
         };
         if c.is_null() {
-            let func = match (&*self.binding, model_exchange) {
+            let func = match (&**binding, model_exchange) {
                 (Binding::Fmi2(_), _) => "fmi2Instantiate",
                 (Binding::Fmi3(_), false) => "fmi3InstantiateCoSimulation",
                 (Binding::Fmi3(_), true) => "fmi3InstantiateModelExchange",
             };
             return Err(format!(
                 "{func} of {name} ({}) failed{}",
-                self.path.display(),
+                fmu.path.display(),
                 log_tail(name)
             )
             .into());
         }
-        Ok(Instance {
+        Ok(Local {
             c,
             name: name.to_string(),
             _name: cname,
-            binding: self.binding.clone(),
+            binding: binding.clone(),
             _callbacks: callbacks,
             experiment: (0.0, None),
             booleans: Vec::new(),
@@ -388,70 +152,6 @@ extern "C" {
     fn libc_calloc(n: usize, size: usize) -> *mut std::ffi::c_void;
     #[link_name = "free"]
     fn libc_free(p: *mut std::ffi::c_void);
-}
-
-/// The messages an instance logged recently, for error reports.
-pub fn log_tail(instance: &str) -> String {
-    let msgs: Vec<Message> = drain(instance);
-    if msgs.is_empty() {
-        String::new()
-    } else {
-        let lines: Vec<String> = msgs
-            .iter()
-            .rev()
-            .take(10)
-            .rev()
-            .map(|m| format!("\n    [{}] {}", m.level, m.text))
-            .collect();
-        format!("; its log:{}", lines.concat())
-    }
-}
-
-/// How a communication step ended.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Step {
-    Done,
-    /// The FMU asked to end the simulation; it reached `at`.
-    Terminated {
-        at: f64,
-    },
-}
-
-/// What one round of the event iteration tells the master.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct EventInfo {
-    pub new_discrete_states_needed: bool,
-    pub terminate_simulation: bool,
-    pub values_of_continuous_states_changed: bool,
-    pub next_event_time: Option<f64>,
-}
-
-/// One running FMU instance.
-pub struct Instance {
-    c: *mut c_void,
-    pub name: String,
-    _name: CString,
-    binding: Arc<Binding>,
-    /// FMI 2.0's callbacks, which must live as long as the instance.
-    _callbacks: Option<Box<sys::fmi2CallbackFunctions>>,
-    /// Start and stop time: FMI 3.0 takes them at fmi3EnterInitializationMode.
-    experiment: (f64, Option<f64>),
-    /// FMI 3.0's `bool` values of a Boolean get or set (FMI 2.0 passes `i32`s as they are),
-    /// kept so that a call allocates only when it passes more values than any before.
-    booleans: Vec<bool>,
-}
-
-// SAFETY: an FMI instance may be used from any thread as long as calls are not concurrent
-// (the standard's rule); `Instance` is only ever used through `&mut`.
-unsafe impl Send for Instance {}
-
-/// Which product of the Jacobian [`Instance::derivative`] computes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Sweep {
-    /// `out = J seed`: the seed over the knowns, the result over the unknowns.
-    Forward,
-    /// `out = J' seed`: the seed over the unknowns, the result over the knowns.
-    Adjoint,
 }
 
 /// Calls the FMI 2.0 or the FMI 3.0 function of the instance's binding and checks the
@@ -494,7 +194,7 @@ macro_rules! typed_io {
     )*};
 }
 
-impl Instance {
+impl Local {
     pub fn fmi_version(&self) -> FmiVersion {
         match &*self.binding {
             Binding::Fmi2(_) => FmiVersion::Fmi2,
@@ -590,30 +290,6 @@ impl Instance {
         }
         self.booleans = bools;
         r
-    }
-
-    /// Sets the variable `var` of this FMU to `v` by its type (a Real takes an integer too).
-    pub fn set_value(
-        &mut self,
-        var: &model_description::read::Variable,
-        v: &crate::ParamValue,
-    ) -> Result<()> {
-        use crate::ParamValue;
-        use model_description::BaseType;
-        let vr = [var.value_reference];
-        match (var.base_type, v) {
-            (Some(BaseType::Real), ParamValue::Real(x)) => self.set_real(&vr, &[*x]),
-            (Some(BaseType::Real), ParamValue::Integer(i)) => self.set_real(&vr, &[f64::from(*i)]),
-            (Some(BaseType::Integer), ParamValue::Integer(i)) => self.set_integer(&vr, &[*i]),
-            (Some(BaseType::Boolean), ParamValue::Boolean(b)) => {
-                self.set_boolean(&vr, &[i32::from(*b)])
-            }
-            (_, v) => Err(format!(
-                "{}.{}: cannot set a {} variable to {v:?}",
-                self.name, var.name, var.type_name
-            )
-            .into()),
-        }
     }
 
     /// One communication step from `t` by `h`: [`Step::Done`], or [`Step::Terminated`] at the
@@ -841,7 +517,7 @@ impl Instance {
     }
 }
 
-impl Drop for Instance {
+impl Drop for Local {
     fn drop(&mut self) {
         // SAFETY: c is live and freed exactly once, here.
         unsafe {

@@ -524,7 +524,9 @@ fn run_system(a: RunArgs) -> Result<(), String> {
 }
 
 /// The host of `--isolate`: this very program's hidden `fmu-host` command.
-pub(crate) fn isolation_host(call_timeout: Option<f64>) -> Result<flexarm_master::isolate::Host, String> {
+pub(crate) fn isolation_host(
+    call_timeout: Option<f64>,
+) -> Result<flexarm_master::isolate::Host, String> {
     let timeout = match call_timeout {
         None => None,
         Some(s) if s.is_finite() && s > 0.0 => Some(std::time::Duration::from_secs_f64(s)),

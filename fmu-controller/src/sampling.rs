@@ -33,8 +33,10 @@ pub fn variable() -> ScalarVariable {
 pub struct Sampling {
     pub period: u32,
     interface: Interface,
-    /// `k` of the last sample instant `k T` evaluated (none yet: -1).
-    last: i64,
+    /// `k` of the last sample instant `k T` evaluated (none yet: -1). A float, as the ratio
+    /// of time to period it comes from: an importer may set any time, and `time / T` beyond
+    /// the range of an integer overflowed `k + 1` (found by fuzzing, tools/fuzz.sh).
+    last: f64,
 }
 
 /// Sample instants are multiples of `T` up to this relative slack (an importer's clock).
@@ -45,7 +47,7 @@ impl Sampling {
         Sampling {
             period,
             interface,
-            last: -1,
+            last: -1.0,
         }
     }
 
@@ -55,10 +57,10 @@ impl Sampling {
     }
 
     /// The index of the last sample instant at or before `time`, and whether `time` is one.
-    fn instant(period: f64, time: f64) -> (i64, bool) {
+    fn instant(period: f64, time: f64) -> (f64, bool) {
         let ratio = time / period;
         let k = (ratio + SLACK).floor();
-        (k as i64, (ratio - k).abs() <= SLACK * k.max(1.0))
+        (k, (ratio - k).abs() <= SLACK * k.max(1.0))
     }
 
     /// Whether the law must be evaluated at `time` before its outputs are read.
@@ -85,16 +87,19 @@ impl Sampling {
             return None;
         }
         let (k, _) = Self::instant(period, time);
-        Some((k.max(self.last) + 1) as f64 * period)
+        // Past 2^53 periods the next instant is no longer a different number: no time event
+        // then, rather than one at the present time for ever.
+        let next = (k.max(self.last) + 1.0) * period;
+        (next.is_finite() && next > time).then_some(next)
     }
 
     /// For FMU state: the last instant taken.
     pub fn state(&self) -> f64 {
-        self.last as f64
+        self.last
     }
 
     pub fn restore(&mut self, last: f64) {
-        self.last = last as i64;
+        self.last = last;
     }
 }
 
@@ -145,5 +150,22 @@ mod tests {
         let mut s = Sampling::new(vr, Interface::ModelExchange);
         assert!(s.evaluate_now(&c, 0.3, false), "continuous: always");
         assert_eq!(s.next_instant(&c, 0.3), None);
+    }
+
+    /// Found by fuzzing (tools/fuzz.sh, target fmi_controller): a time of 1e300 s (an
+    /// importer's fmi3SetTime) overflowed the sample index; times beyond the period's
+    /// resolution now have no next instant, and the ordinary ones keep theirs.
+    #[test]
+    fn times_beyond_any_sample_index_neither_overflow_nor_repeat() {
+        let (v, vr) = values(1e-3);
+        for t in [1e300, f64::MAX, 2f64.powi(60) * 1e-3] {
+            let mut s = Sampling::new(vr, Interface::ModelExchange);
+            assert!(s.evaluate_now(&v, t, true));
+            assert_eq!(s.next_instant(&v, t), None, "t = {t}");
+        }
+        let mut s = Sampling::new(vr, Interface::ModelExchange);
+        assert!(s.evaluate_now(&v, 0.0, true));
+        assert_eq!(s.next_instant(&v, 2.5e-3), Some(3e-3));
+        assert_eq!(s.next_instant(&v, f64::NAN), None);
     }
 }

@@ -629,12 +629,17 @@ impl SystemDescription {
             );
             let _ = writeln!(x, "        <ssd:Connectors>");
             for k in &c.connectors {
+                // A connector without a type takes its FMU variable's (SSP 1.0 allows it; the
+                // writer once wrote `<ssc:/>` for it: found by fuzzing).
+                let ty = match k.ty.as_str() {
+                    "" => String::new(),
+                    ty => format!("<ssc:{ty}/>"),
+                };
                 let _ = writeln!(
                     x,
-                    r#"          <ssd:Connector name="{}" kind="{}"><ssc:{}/></ssd:Connector>"#,
+                    r#"          <ssd:Connector name="{}" kind="{}">{ty}</ssd:Connector>"#,
                     esc(&k.name),
-                    k.kind,
-                    k.ty
+                    esc(&k.kind),
                 );
             }
             let _ = writeln!(x, "        </ssd:Connectors>");
@@ -756,6 +761,24 @@ mod tests {
             SystemDescription::parse(&s.to_xml(), Path::new(".")).unwrap(),
             s
         );
+    }
+
+    /// Found by fuzzing (tools/fuzz.sh, target ssd): a connector without a type element was
+    /// written back as `<ssc:/>`, and its kind unescaped; both read back now.
+    #[test]
+    fn an_untyped_connector_and_an_odd_kind_round_trip() {
+        let mut s = sample();
+        s.components[0].connectors.push(Connector {
+            name: "joint[2].torque".into(),
+            kind: "in<put&".into(),
+            ty: String::new(),
+        });
+        let xml = s.to_xml();
+        assert!(
+            xml.contains(r#"kind="in&lt;put&amp;"></ssd:Connector>"#),
+            "{xml}"
+        );
+        assert_eq!(SystemDescription::parse(&xml, Path::new(".")).unwrap(), s);
     }
 
     /// Parameters bound from `.ssv` files of their own read back as the inline ones, and a

@@ -45,6 +45,10 @@ from .runner import FLAG_OPTIONS
 
 NUMBER_OPTIONS = ("start", "stop", "step", "output_interval", "tolerance", "call_timeout")
 TEXT_OPTIONS = {"coupling": ("co-simulation", "continuous"), "algorithm": ("jacobi", "gauss-seidel")}
+# The most cases a spec may stand for (a grid's `num`, random samples, their product): beyond,
+# the study is refused before anything is expanded (found by fuzzing: `num = 1e11` asked numpy
+# for 745 GiB). At ~0.05 s a case, a million is some 14 hours on one core.
+MAX_CASES = 1_000_000
 RUN_OPTIONS = NUMBER_OPTIONS + tuple(TEXT_OPTIONS) + FLAG_OPTIONS
 
 
@@ -69,6 +73,8 @@ def _values(name, v):
         return [float(x) for x in v]
     if isinstance(v, dict) and set(v) == {"start", "stop", "num"}:
         num = _number(f"[grid] {name}: num", v["num"], integer=True, positive=True)
+        if num > MAX_CASES:
+            raise SpecError(f"[grid] {name}: num = {num} is more than {MAX_CASES} cases")
         lo, hi = (_number(f"[grid] {name}: {k}", v[k]) for k in ("start", "stop"))
         return [float(x) for x in np.linspace(lo, hi, num)]
     raise SpecError(f"[grid] {name}: a list of numbers, or {{start, stop, num}}")
@@ -139,6 +145,9 @@ _OPS = {ast.Add: lambda a, b: a + b, ast.Sub: lambda a, b: a - b, ast.Mult: lamb
         ast.Div: lambda a, b: a / b, ast.Pow: lambda a, b: a ** b}
 
 
+MAX_EXPRESSION = 400
+
+
 def evaluate(expr, variables, base):
     """Evaluates a [set] expression: arithmetic on numbers, variables and base('...')."""
     def ev(n):
@@ -158,11 +167,20 @@ def evaluate(expr, variables, base):
                 and len(n.args) == 1 and isinstance(n.args[0], ast.Constant) and not n.keywords):
             return base(n.args[0].value)
         raise SpecError(f"'{expr}': only numbers, variables, + - * / ** and base('c.v') are allowed")
+    # A long chain of operators nests as deep as it is long (found by fuzzing: 1,500 terms
+    # exceeded Python's recursion limit); no physical expression comes near.
+    if len(expr) > MAX_EXPRESSION:
+        raise SpecError(f"'{expr[:40]}...': an expression of more than {MAX_EXPRESSION} characters")
     try:
         tree = ast.parse(expr, mode="eval")
     except SyntaxError as e:
         raise SpecError(f"'{expr}': {e.msg}") from None
-    return ev(tree)
+    except (RecursionError, MemoryError):
+        raise SpecError(f"'{expr[:40]}...': nested too deeply") from None
+    try:
+        return ev(tree)
+    except RecursionError:
+        raise SpecError(f"'{expr[:40]}...': nested too deeply") from None
 
 
 class Spec:
@@ -220,6 +238,9 @@ class Spec:
         self.random = {k: _distribution(k, v) for k, v in rnd.items()}
         if self.random and self.samples < 1:
             raise SpecError(f"{self.path}: [random] needs samples >= 1")
+        count = math.prod(len(v) for v in self.grid.values()) * (max(self.samples, 1) if self.random else 1)
+        if count > MAX_CASES:
+            raise SpecError(f"{self.path}: {count} cases is more than {MAX_CASES}; split the study")
         for k, expr in sets.items():
             if not isinstance(expr, (str, int, float)) or isinstance(expr, bool):
                 raise SpecError(f"[set] {k}: an expression (a string) or a number, got {expr!r}")

@@ -19,7 +19,7 @@ use fmu_plant::config::ArmConfig;
 use fmu_plant::parameters::{ArmParameters, LazyArm, NominalArm};
 use model_description::{ModelDescription, ScalarVariable as Var};
 use nalgebra::{DMatrix, DVector};
-use ode::{integrate, Method, Rhs, Solver};
+use ode::{integrate_with, Method, Rhs, Solver};
 
 const NOMINAL: &str = " (the controller's nominal model)";
 
@@ -164,12 +164,80 @@ impl InversionFeedback {
 const GAINS_CONSTANT: i32 = 1;
 const GAINS_SCHEDULED: i32 = 2;
 
+/// What the feedforward's equations compute into in the scalar `T`, kept from call to call
+/// (an evaluation allocates nothing once these have their sizes).
+struct Scratch<T> {
+    th: Vec<T>,
+    w: Vec<T>,
+    th_r: Vec<T>,
+    w_r: Vec<T>,
+    a_r: Vec<T>,
+    q: Vec<T>,
+    qd: Vec<T>,
+    e: Vec<T>,
+    u: Vec<T>,
+    y: Vec<T>,
+    dy: Vec<T>,
+    theta0: Vec<T>,
+    /// The constant estimates in `T` (converted once per nominal arm).
+    b_dd: Vec<T>,
+    b_td: Vec<T>,
+}
+
+// By hand: the derive would ask `T: Default` of the scalar, which dual numbers are not.
+impl<T> Default for Scratch<T> {
+    fn default() -> Self {
+        let v = Vec::new;
+        Scratch {
+            th: v(),
+            w: v(),
+            th_r: v(),
+            w_r: v(),
+            a_r: v(),
+            q: v(),
+            qd: v(),
+            e: v(),
+            u: v(),
+            y: v(),
+            dy: v(),
+            theta0: v(),
+            b_dd: v(),
+            b_td: v(),
+        }
+    }
+}
+
+/// `out` = the variables `vrs` (replacing its contents).
+fn fill<T: Real>(out: &mut Vec<T>, v: &impl Variables<T>, vrs: &[u32]) {
+    out.clear();
+    out.extend(vrs.iter().map(|r| v.real(*r)));
+}
+
+/// The scratch of the scalar `T`.
+trait Scratched<T> {
+    fn scratch(&mut self) -> &mut Scratch<T>;
+}
+
+impl Scratched<f64> for Nominal {
+    fn scratch(&mut self) -> &mut Scratch<f64> {
+        &mut self.scratch
+    }
+}
+
+impl Scratched<Dual64> for Nominal {
+    fn scratch(&mut self) -> &mut Scratch<Dual64> {
+        &mut self.dual_scratch
+    }
+}
+
 /// Constant estimates of Eq. 43 and the nominal model.
 struct Nominal {
     arm: Arm,
     ws: Workspace,
     /// A workspace in dual numbers, for derivatives (made when first needed).
     dual: Option<Workspace<Dual64>>,
+    scratch: Scratch<f64>,
+    dual_scratch: Scratch<Dual64>,
     /// diag(B_dd) and B_td (column-major) at the initial reference configuration.
     estimates: (Vec<f64>, Vec<f64>),
     k: DMatrix<f64>,
@@ -232,7 +300,7 @@ impl Nominal {
 
 struct Deflections<'a> {
     nominal: &'a Nominal,
-    accel_ref: DVector<f64>,
+    accel_ref: &'a [f64],
 }
 
 impl Rhs for Deflections<'_> {
@@ -242,7 +310,7 @@ impl Rhs for Deflections<'_> {
         self.nominal.deflection_rates(
             (b_dd, b_td),
             y.as_slice(),
-            self.accel_ref.as_slice(),
+            self.accel_ref,
             dy.as_mut_slice(),
         );
         Ok(())
@@ -266,6 +334,8 @@ pub struct InversionFeedforward {
     nominal: Option<Nominal>,
     /// The reference configuration at initialisation (where the estimates are taken).
     theta0: Vec<f64>,
+    /// A step's state, reference acceleration and integrator stages, kept between steps.
+    step: (DVector<f64>, Vec<f64>, ode::Scratch),
 }
 
 /// `der(x)` of Eq. 43's state `[delta; delta']`: the deflection rates, and the deflection
@@ -385,6 +455,7 @@ impl InversionFeedforward {
             delta_rate,
             nominal: None,
             theta0: Vec::new(),
+            step: (DVector::zeros(0), Vec::new(), ode::Scratch::default()),
         })
     }
 
@@ -401,6 +472,8 @@ impl InversionFeedforward {
             arm,
             ws,
             dual: None,
+            scratch: Scratch::default(),
+            dual_scratch: Scratch::default(),
             estimates,
             k,
             d,
@@ -410,23 +483,34 @@ impl InversionFeedforward {
 }
 
 impl InversionFeedforward {
-    /// Eq. 43 with the current reference acceleration, and its state `[delta; delta']`: what
-    /// Model Exchange evaluates and the Co-Simulation step integrates.
-    fn deflections(&mut self, v: &Values) -> Result<(Deflections<'_>, DVector<f64>), String> {
+    /// One Co-Simulation step of Eq. 43 with the current reference acceleration, its state
+    /// `[delta; delta']` from the variables and back into them.
+    fn step_deflections(&mut self, v: &mut Values, (t, h): (f64, f64)) -> Result<(), String> {
         if self.nominal.is_none() {
             self.build(v)?;
         }
-        let y = DVector::from_iterator(
-            2 * self.delta.len(),
-            read(v, &self.delta)
-                .into_iter()
-                .chain(read(v, &self.delta_rate)),
-        );
-        let rhs = Deflections {
+        let solver = Solver::new(Method::Rk4, v.real(self.max_step), 1e-6);
+        let (y, accel_ref, scratch) = &mut self.step;
+        let n = self.delta.len() + self.delta_rate.len();
+        if y.len() != n {
+            *y = DVector::zeros(n);
+        }
+        for (x, r) in y.iter_mut().zip(self.delta.iter().chain(&self.delta_rate)) {
+            *x = v.real(*r);
+        }
+        fill(accel_ref, v, &self.reference.acceleration);
+        let mut rhs = Deflections {
             nominal: self.nominal.as_ref().expect("built"),
-            accel_ref: DVector::from_vec(read(v, &self.reference.acceleration)),
+            accel_ref,
         };
-        Ok((rhs, y))
+        integrate_with(&mut rhs, y, t, h, &solver, scratch).map_err(|e| match e {
+            ode::Error::MaxStep(v) => format!("solver.maxStep must be > 0, got {v}"),
+            e => e.to_string(),
+        })?;
+        for (r, x) in self.delta.iter().chain(&self.delta_rate).zip(y.iter()) {
+            v.set_real(*r, *x);
+        }
+        Ok(())
     }
 }
 
@@ -456,17 +540,7 @@ impl Law for InversionFeedforward {
     }
 
     fn advance(&mut self, v: &mut Values, t: f64, h: f64) -> Result<(), String> {
-        let solver = Solver::new(Method::Rk4, v.real(self.max_step), 1e-6);
-        let (mut rhs, mut y) = self.deflections(v)?;
-        integrate(&mut rhs, &mut y, t, h, &solver).map_err(|e| match e {
-            ode::Error::MaxStep(v) => format!("solver.maxStep must be > 0, got {v}"),
-            e => e.to_string(),
-        })?;
-        drop(rhs);
-        for (r, x) in self.delta.iter().chain(&self.delta_rate).zip(y.iter()) {
-            v.set_real(*r, *x);
-        }
-        Ok(())
+        self.step_deflections(v, (t, h))
     }
 
     fn outputs(&mut self, v: &mut Values, _time: f64) -> Result<(), String> {
@@ -496,50 +570,52 @@ impl InversionFeedforward {
     /// The torque (Eqs. 34-37), once, in the scalar of the evaluation.
     fn output_law<T: Real>(&mut self, v: &mut impl Variables<T>) -> Result<(), String>
     where
-        Nominal: NominalArm<T>,
+        Nominal: NominalArm<T> + Scratched<T>,
     {
         if self.nominal.is_none() {
             self.build(v.values())?;
         }
-        let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
-        let (th_r, w_r, a_r) = (
-            read(v, &self.reference.angle),
-            read(v, &self.reference.rate),
-            read(v, &self.reference.acceleration),
-        );
-        let q: Vec<T> = th_r.iter().copied().chain(read(v, &self.delta)).collect();
-        let qd: Vec<T> = w_r
-            .iter()
-            .copied()
-            .chain(read(v, &self.delta_rate))
-            .collect();
-        let nj = th.len();
-        let ep: Vec<T> = (0..nj)
-            .map(|k| (th_r[k] - th[k]) * v.values().real(self.kp[k]))
-            .collect();
-        let ed: Vec<T> = (0..nj)
-            .map(|k| (w_r[k] - w[k]) * v.values().real(self.kd[k]))
-            .collect();
+        let nominal = self.nominal.as_mut().expect("built");
+        let mut s = std::mem::take(nominal.scratch());
+        fill(&mut s.th, v, &self.measured.angle);
+        fill(&mut s.w, v, &self.measured.rate);
+        fill(&mut s.th_r, v, &self.reference.angle);
+        fill(&mut s.w_r, v, &self.reference.rate);
+        fill(&mut s.a_r, v, &self.reference.acceleration);
+        s.q.clear();
+        s.q.extend(s.th_r.iter().copied());
+        s.q.extend(self.delta.iter().map(|r| v.real(*r)));
+        s.qd.clear();
+        s.qd.extend(s.w_r.iter().copied());
+        s.qd.extend(self.delta_rate.iter().map(|r| v.real(*r)));
+        let nj = s.th.len();
+        s.e.clear();
+        for k in 0..nj {
+            let ep = (s.th_r[k] - s.th[k]) * v.values().real(self.kp[k]);
+            let ed = (s.w_r[k] - s.w[k]) * v.values().real(self.kd[k]);
+            s.e.push(ep + ed);
+        }
         let scheduled = v.values().integer(self.gains) == GAINS_SCHEDULED;
-        let (arm, ws) = self.nominal.as_mut().expect("built").arm_in(v.values())?;
+        let (arm, ws) = nominal.arm_in(v.values())?;
         // Eq. 34: the inversion along the reference and the nominal deflections.
-        let mut u = vec![T::from_f64(0.0); nj];
-        arm.inversion_torque(&q, &qd, &a_r, ws, &mut u)?;
-        let e: Vec<T> = ep.iter().zip(&ed).map(|(p, d)| *p + *d).collect();
+        s.u.clear();
+        s.u.resize(nj, T::from_f64(0.0));
+        arm.inversion_torque(&s.q, &s.qd, &s.a_r, ws, &mut s.u)?;
         if scheduled {
             // Eqs. 35-36: the gains scaled by the Schur complement of the nominal inertia.
             let schur = arm.schur_factored(ws);
-            for (i, ui) in u.iter_mut().enumerate() {
-                *ui += (0..nj).map(|k| schur[k * nj + i] * e[k]).sum::<T>();
+            for (i, ui) in s.u.iter_mut().enumerate() {
+                *ui += (0..nj).map(|k| schur[k * nj + i] * s.e[k]).sum::<T>();
             }
         } else {
-            for (ui, ei) in u.iter_mut().zip(&e) {
+            for (ui, ei) in s.u.iter_mut().zip(&s.e) {
                 *ui += *ei;
             }
         }
-        for (r, x) in self.torque.iter().zip(u.iter()) {
+        for (r, x) in self.torque.iter().zip(s.u.iter()) {
             v.set_real(*r, *x);
         }
+        *nominal.scratch() = s;
         Ok(())
     }
 
@@ -552,33 +628,43 @@ impl InversionFeedforward {
         initialization: bool,
     ) -> Result<(), String>
     where
-        Nominal: NominalArm<T>,
+        Nominal: NominalArm<T> + Scratched<T>,
     {
         if self.nominal.is_none() {
             self.build(v.values())?;
         }
-        let y: Vec<T> = read(v, &self.delta)
-            .into_iter()
-            .chain(read(v, &self.delta_rate))
-            .collect();
-        let a_r = read(v, &self.reference.acceleration);
-        let theta0 = read(v, &self.reference.angle);
         let nominal = self.nominal.as_mut().expect("built");
-        let (b_dd, b_td) = if initialization {
+        let mut s = std::mem::take(nominal.scratch());
+        s.y.clear();
+        s.y.extend(
+            self.delta
+                .iter()
+                .chain(&self.delta_rate)
+                .map(|r| v.real(*r)),
+        );
+        fill(&mut s.a_r, v, &self.reference.acceleration);
+        if initialization {
+            fill(&mut s.theta0, v, &self.reference.angle);
             let (arm, ws) = nominal.arm_in(v.values())?;
-            estimates(arm, &theta0, ws)
-        } else {
+            (s.b_dd, s.b_td) = estimates(arm, &s.theta0, ws);
+        } else if s.b_dd.len() != nominal.estimates.0.len() {
+            // After initialisation the estimates are the constants taken there: in T once.
             let (b_dd, b_td) = &nominal.estimates;
-            (
-                b_dd.iter().map(|x| T::from_f64(*x)).collect(),
-                b_td.iter().map(|x| T::from_f64(*x)).collect(),
-            )
-        };
-        let mut dy = vec![T::from_f64(0.0); y.len()];
-        nominal.deflection_rates((&b_dd, &b_td), &y, &a_r, &mut dy);
-        for (r, x) in self.der.iter().zip(&dy) {
+            s.b_dd = b_dd.iter().map(|x| T::from_f64(*x)).collect();
+            s.b_td = b_td.iter().map(|x| T::from_f64(*x)).collect();
+        }
+        s.dy.clear();
+        s.dy.resize(s.y.len(), T::from_f64(0.0));
+        nominal.deflection_rates((&s.b_dd, &s.b_td), &s.y, &s.a_r, &mut s.dy);
+        for (r, x) in self.der.iter().zip(&s.dy) {
             v.set_real(*r, *x);
         }
+        if initialization {
+            // Estimates of a point being set: not the constants of later calls.
+            s.b_dd.clear();
+            s.b_td.clear();
+        }
+        *nominal.scratch() = s;
         Ok(())
     }
 }

@@ -2,7 +2,7 @@
 
 use crate::config::{per_joint, PdConfig};
 use crate::generic_law;
-use crate::signals::{read, Measured, Reference};
+use crate::signals::{Measured, Reference};
 use fmu_export::derivatives::{Real, Variables};
 use model_description::ModelDescription;
 
@@ -49,17 +49,15 @@ impl JointPd {
 generic_law!(JointPd);
 
 impl JointPd {
-    /// The law, once, in the scalar of the evaluation.
+    /// The law, once, in the scalar of the evaluation (each joint's inputs read where they
+    /// are used: an evaluation allocates nothing).
     fn law<T: Real>(&self, v: &mut impl Variables<T>) {
-        let (th, w) = (read(v, &self.measured.angle), read(v, &self.measured.rate));
-        let (th_r, w_r) = (
-            read(v, &self.reference.angle),
-            read(v, &self.reference.rate),
-        );
-        let p = &self.v;
+        let (m, r, p) = (&self.measured, &self.reference, &self.v);
         for k in 0..p.torque.len() {
+            let (th, w) = (v.real(m.angle[k]), v.real(m.rate[k]));
+            let (th_r, w_r) = (v.real(r.angle[k]), v.real(r.rate[k]));
             let (kp, kd) = (v.values().real(p.kp[k]), v.values().real(p.kd[k]));
-            let u = (th_r[k] - th[k]) * kp + (w_r[k] - w[k]) * kd + v.real(p.feedforward[k]);
+            let u = (th_r - th) * kp + (w_r - w) * kd + v.real(p.feedforward[k]);
             v.set_real(p.torque[k], u);
         }
     }

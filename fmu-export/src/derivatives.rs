@@ -163,6 +163,44 @@ impl Variables<Dual64> for DualValues<'_> {
     }
 }
 
+/// [`forward`] reusing the dual numbers' storage kept in `values` (the default
+/// [`FmuModel::directional_derivative`](crate::FmuModel): it allocates nothing once that
+/// storage has grown to the model's size).
+pub(crate) fn forward_in(
+    (values, initialization): (&mut Values, bool),
+    (knowns, seed): (&[u32], &[f64]),
+    (unknowns, out): (&[u32], &mut [f64]),
+    eval: impl FnOnce(&mut DualValues) -> crate::Result,
+) -> crate::Result {
+    let mut computed = std::mem::take(&mut values.duals.0);
+    computed.clear();
+    let mut x = DualValues {
+        values,
+        initialization,
+        knowns,
+        seed,
+        computed,
+    };
+    let result = eval(&mut x).and_then(|()| read_out(&x, unknowns, out));
+    values.duals.0 = x.computed;
+    result
+}
+
+/// The derivatives of `unknowns` that an evaluation on `x` computed, into `out`.
+fn read_out(x: &DualValues, unknowns: &[u32], out: &mut [f64]) -> crate::Result {
+    for (o, u) in out.iter_mut().zip(unknowns) {
+        match x.computed.iter().rev().find(|(r, _)| r == u) {
+            Some((_, d)) => *o = d.eps,
+            None => {
+                return Err(
+                    format!("the model computed no derivative of value reference {u}").into(),
+                )
+            }
+        }
+    }
+    Ok(())
+}
+
 /// One directional derivative by forward-mode automatic differentiation at `values` (in
 /// initialization mode or not): `eval` computes the unknowns on [`DualValues`] seeded along
 /// `seed` (over `knowns`); `out[i]` becomes the
@@ -181,15 +219,5 @@ pub fn forward(
         computed: Vec::new(),
     };
     eval(&mut x)?;
-    for (o, u) in out.iter_mut().zip(unknowns) {
-        match x.computed.iter().rev().find(|(r, _)| r == u) {
-            Some((_, d)) => *o = d.eps,
-            None => {
-                return Err(
-                    format!("the model computed no derivative of value reference {u}").into(),
-                )
-            }
-        }
-    }
-    Ok(())
+    read_out(&x, unknowns, out)
 }

@@ -108,6 +108,11 @@ pub struct Instance<M: FmuModel> {
     /// `marks[vr] == stamp`: `vr` already appeared in the current set call.
     marks: Vec<u32>,
     stamp: u32,
+    /// Scratch of the directional derivatives, kept so that the calls allocate nothing.
+    derivative: derivative::Scratch,
+    /// The continuous states before an event's discrete update (to tell whether it changed
+    /// them), kept for the same reason.
+    states_before: Vec<f64>,
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -194,6 +199,8 @@ impl<M: FmuModel> Instance<M> {
             access,
             marks,
             stamp: 0,
+            derivative: derivative::Scratch::default(),
+            states_before: Vec::new(),
         })
     }
 

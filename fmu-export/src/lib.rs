@@ -102,8 +102,16 @@
 //! - No panic crosses the C ABI (`catch_unwind` around every entry; build with
 //!   `panic = "unwind"`): a panicking model gives an error status and an error state.
 //! - A non-finite output after a step is an error, never a value returned with OK.
-//! - get and set allocate nothing per call for scalars; messages go through the importer's
-//!   logger (`"%s"` as the FMI 2.0 format).
+//! - **No heap allocation in a call after initialisation** that does not log: get and set,
+//!   doStep, the Model Exchange calls (time, states, derivatives, event indicators, event mode,
+//!   the discrete update, completed steps) and the directional derivatives of the default
+//!   dual-number implementation reuse buffers sized at their first call, so that a real-time
+//!   host's step loop never enters the allocator, provided the model's own hooks allocate
+//!   nothing either (ours do not: `tests/no_alloc_plant.rs` and `tests/no_alloc_controller.rs`
+//!   count every allocation of 20 steps of every FMU we ship, FMI 2.0 and 3.0, CS and ME, with
+//!   a counting global allocator; write yours with kept buffers as these do). A message (an
+//!   error, a warning) allocates its text; instantiation and initialisation allocate.
+//! - Messages go through the importer's logger (`"%s"` as the FMI 2.0 format).
 //!
 //! # Declaring variables
 //!
@@ -297,7 +305,7 @@ pub trait FmuModel: Send + Sized + 'static {
         knowns: (&[u32], &[f64]),
         unknowns: (&[u32], &mut [f64]),
     ) -> Result {
-        derivatives::forward((values, initialization), knowns, unknowns, |v| {
+        derivatives::forward_in((values, initialization), knowns, unknowns, |v| {
             match self.dual_equations(v, time)? {
                 true => Ok(()),
                 false => Err("this model provides no directional derivatives".into()),

@@ -7,6 +7,31 @@ use model_description::{ModelDescription, Value};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Values {
     slots: Vec<Value>,
+    /// Where the directional derivatives keep their dual numbers between calls.
+    pub(crate) duals: DualScratch,
+}
+
+/// Storage the default directional derivative reuses, so that its calls allocate nothing. Not
+/// a value: every two are equal, a clone is empty.
+#[derive(Default)]
+pub(crate) struct DualScratch(pub(crate) Vec<(u32, crate::derivatives::Dual64)>);
+
+impl Clone for DualScratch {
+    fn clone(&self) -> Self {
+        DualScratch::default()
+    }
+}
+
+impl PartialEq for DualScratch {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl std::fmt::Debug for DualScratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("DualScratch")
+    }
 }
 
 impl Values {
@@ -18,11 +43,15 @@ impl Values {
                 .iter()
                 .map(|v| v.start.clone().unwrap_or_else(|| Value::zero(v.base_type)))
                 .collect(),
+            duals: DualScratch::default(),
         }
     }
 
     pub(crate) fn from_slots(slots: Vec<Value>) -> Self {
-        Values { slots }
+        Values {
+            slots,
+            duals: DualScratch::default(),
+        }
     }
 
     pub fn slots(&self) -> &[Value] {

@@ -79,7 +79,7 @@ fn gravity_forces_are_the_gradient_of_the_potential() {
             let mut potential = |q: &DVector<f64>| {
                 let (k, _) = arm.stiffness_and_damping();
                 arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws2);
-                arm.energies(q, &zero, &ws2).1 - 0.5 * q.dot(&(k * q))
+                arm.energies(q, &zero, &mut ws2).1 - 0.5 * q.dot(&(k * q))
             };
             let grad = DVector::from_fn(n, |k, _| {
                 let (mut qp, mut qm) = (q.clone(), q.clone());
@@ -110,7 +110,7 @@ fn energy_is_conserved_with_gravity() {
             let (q, qd) = (y.rows(0, n).into_owned(), y.rows(n, n).into_owned());
             let mut ws = Workspace::new(&arm);
             arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
-            let (t, v) = arm.energies(&q, &qd, &ws);
+            let (t, v) = arm.energies(&q, &qd, &mut ws);
             (t, v)
         };
         let (t0, v0) = energy(&y);

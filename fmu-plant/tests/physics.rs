@@ -66,7 +66,7 @@ fn energy_and_momentum(arm: &Arm, y: &DVector<f64>) -> (f64, f64) {
     let qd = y.rows(n, n).into_owned();
     let mut ws = Workspace::new(arm);
     arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
-    let (t, v) = arm.energies(&q, &qd, &ws);
+    let (t, v) = arm.energies(&q, &qd, &mut ws);
     // theta_1 turns the whole arm about the base, so dT/dtheta_1' is the angular momentum.
     (t + v, (&ws.b * &qd)[0])
 }

@@ -10,6 +10,16 @@ use crate::state_machine::Mode::InitializationMode;
 use crate::FmuModel;
 use model_description::{BaseType, Causality};
 
+/// What a derivative call computes into, kept by the instance between calls.
+#[derive(Default)]
+pub(crate) struct Scratch {
+    kinds: Vec<Unknown>,
+    computed: Vec<u32>,
+    d: Vec<f64>,
+    unit: Vec<f64>,
+    column: Vec<f64>,
+}
+
 /// What an unknown is, for the derivative.
 #[derive(Clone, Copy, PartialEq)]
 enum Unknown {
@@ -56,13 +66,14 @@ impl<M: FmuModel> Instance<M> {
     }
 
     /// The checks every derivative call makes: the capability, the state, the references,
-    /// the seed. Returns the kind of each unknown.
+    /// the seed. Writes the kind of each unknown into `kinds`.
     fn check_derivative_call(
         &mut self,
         unknowns: &[u32],
         knowns: &[u32],
         seed: &[f64],
-    ) -> Outcome<Vec<Unknown>> {
+        kinds: &mut Vec<Unknown>,
+    ) -> Outcome {
         if !self
             .description()
             .capabilities
@@ -71,10 +82,10 @@ impl<M: FmuModel> Instance<M> {
             return Err(Error::new("this FMU provides no directional derivatives"));
         }
         self.require(Call::Get)?;
-        let kinds = unknowns
-            .iter()
-            .map(|u| self.derivative_unknown(*u))
-            .collect::<Outcome<Vec<_>>>()?;
+        kinds.clear();
+        for u in unknowns {
+            kinds.push(self.derivative_unknown(*u)?);
+        }
         for k in knowns {
             self.derivative_known(*k)?;
         }
@@ -86,7 +97,7 @@ impl<M: FmuModel> Instance<M> {
         if self.mode == InitializationMode && self.dirty {
             self.recompute()?;
         }
-        Ok(kinds)
+        Ok(())
     }
 
     /// `out = J seed`, `J` the Jacobian of `unknowns` over `knowns` at the current point; with
@@ -99,52 +110,68 @@ impl<M: FmuModel> Instance<M> {
         seed: &[f64],
         out: &mut [f64],
     ) -> Outcome {
-        let kinds = self.check_derivative_call(unknowns, knowns, seed)?;
+        // The scratch is out of the instance for the call (returned on success; an error
+        // costs its buffers).
+        let mut s = std::mem::take(&mut self.derivative);
+        self.check_derivative_call(unknowns, knowns, seed, &mut s.kinds)?;
         if !adjoint {
-            return self.forward(&kinds, unknowns, knowns, seed, out);
+            self.forward(&mut s, unknowns, knowns, seed, out)?;
+            self.derivative = s;
+            return Ok(());
         }
-        let mut unit = vec![0.0; knowns.len()];
-        let mut column = vec![0.0; unknowns.len()];
+        let (mut unit, mut column) = (std::mem::take(&mut s.unit), std::mem::take(&mut s.column));
+        unit.clear();
+        unit.resize(knowns.len(), 0.0);
+        column.clear();
+        column.resize(unknowns.len(), 0.0);
         for (j, o) in out.iter_mut().enumerate() {
             unit.fill(0.0);
             unit[j] = 1.0;
-            self.forward(&kinds, unknowns, knowns, &unit, &mut column)?;
+            self.forward(&mut s, unknowns, knowns, &unit, &mut column)?;
             *o = column.iter().zip(seed).map(|(c, s)| c * s).sum();
         }
+        (s.unit, s.column) = (unit, column);
+        self.derivative = s;
         Ok(())
     }
 
     fn forward(
         &mut self,
-        kinds: &[Unknown],
+        scratch: &mut Scratch,
         unknowns: &[u32],
         knowns: &[u32],
         seed: &[f64],
         out: &mut [f64],
     ) -> Outcome {
         out.fill(0.0);
-        let computed: Vec<u32> = unknowns
-            .iter()
-            .zip(kinds)
-            .filter(|(_, k)| **k == Unknown::Computed)
-            .map(|(u, _)| *u)
-            .collect();
+        let Scratch {
+            kinds, computed, d, ..
+        } = scratch;
+        computed.clear();
+        computed.extend(
+            unknowns
+                .iter()
+                .zip(kinds.iter())
+                .filter(|(_, k)| **k == Unknown::Computed)
+                .map(|(u, _)| *u),
+        );
         if !computed.is_empty() && !knowns.is_empty() {
-            let mut d = vec![0.0; computed.len()];
+            d.clear();
+            d.resize(computed.len(), 0.0);
             self.model.directional_derivative(
                 &mut self.values,
                 (self.time, self.mode == InitializationMode),
                 (knowns, seed),
-                (&computed, &mut d),
+                (computed, d),
             )?;
-            let mut d = d.into_iter();
-            for (o, k) in out.iter_mut().zip(kinds) {
+            let mut d = d.iter().copied();
+            for (o, k) in out.iter_mut().zip(kinds.iter()) {
                 if *k == Unknown::Computed {
                     *o = d.next().expect("one per computed unknown");
                 }
             }
         }
-        for ((o, u), k) in out.iter_mut().zip(unknowns).zip(kinds) {
+        for ((o, u), k) in out.iter_mut().zip(unknowns).zip(kinds.iter()) {
             if *k == Unknown::State {
                 *o = knowns
                     .iter()

@@ -123,11 +123,9 @@ impl<M: FmuModel> Instance<M> {
         if self.dirty {
             self.recompute()?;
         }
-        let before: Vec<f64> = self
-            .states
-            .iter()
-            .map(|(x, _)| self.values.real(*x))
-            .collect();
+        let mut before = std::mem::take(&mut self.states_before);
+        before.clear();
+        before.extend(self.states.iter().map(|(x, _)| self.values.real(*x)));
         self.model
             .update_discrete_states(&mut self.values, self.time)?;
         // A model may re-initialise its continuous states at an event (an impact reverses a
@@ -137,6 +135,7 @@ impl<M: FmuModel> Instance<M> {
             .iter()
             .zip(&before)
             .any(|((x, _), b)| self.values.real(*x).to_bits() != b.to_bits());
+        self.states_before = before;
         if values_changed {
             self.invalidate();
         }

@@ -134,23 +134,29 @@ impl Arm {
     }
 
     /// Kinetic energy `q' B q' / 2` (needs `ws.b` at this q) and potential energy: elastic
-    /// `delta' K delta / 2` plus [`Arm::gravity_potential`].
-    pub fn energies(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &Workspace) -> (f64, f64) {
+    /// `delta' K delta / 2` plus [`Arm::gravity_potential`]. Its products go to the
+    /// workspace's scratch (an output read allocates nothing); `ws.b` and the tip are kept.
+    pub fn energies(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &mut Workspace) -> (f64, f64) {
         self.energies_of(q.as_slice(), qd.as_slice(), ws)
     }
 
     /// [`Arm::energies`] in any scalar.
-    pub fn energies_of<T: Real>(&self, q: &[T], qd: &[T], ws: &Workspace<T>) -> (T, T) {
+    pub fn energies_of<T: Real>(&self, q: &[T], qd: &[T], ws: &mut Workspace<T>) -> (T, T) {
         let n = self.ndof;
         let zero = T::from_f64(0.0);
         let b = ws.b.as_slice(); // column-major
-        let bqd: Vec<T> = (0..n)
-            .map(|r| (0..n).map(|c| b[c * n + r] * qd[c]).sum())
-            .collect();
-        let kinetic = dot(qd, &bqd) * 0.5;
-        let mut f = vec![zero; n];
-        self.elastic_into(q, &vec![zero; n], &mut f);
-        let mut potential = dot(q, &f) * 0.5 + self.gravity_potential_of(q);
+        let bqd = &mut ws.z.as_mut_slice()[..n];
+        for (r, x) in bqd.iter_mut().enumerate() {
+            *x = (0..n).map(|c| b[c * n + r] * qd[c]).sum();
+        }
+        let kinetic = dot(qd, bqd) * 0.5;
+        let (f, still) = (
+            &mut ws.a.as_mut_slice()[..n],
+            &mut ws.jo0.as_mut_slice()[..n],
+        );
+        still.fill(zero);
+        self.elastic_into(q, still, f);
+        let mut potential = dot(q, f) * 0.5 + self.gravity_potential_of(q);
         if let Some(fs) = &self.foreshortening {
             for (i, link) in self.links.iter().enumerate() {
                 let d = &q[link.offset..link.offset + link.mode_count()];

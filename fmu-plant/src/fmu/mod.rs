@@ -92,6 +92,26 @@ fn write_kinematics<T: fmu_export::derivatives::Real>(
 }
 
 /// One instance of an arm FMU.
+/// What the calls other than a step compute into, kept from call to call.
+#[derive(Default)]
+struct Buffers {
+    y: DVector<f64>,
+    dy_state: DVector<f64>,
+    dy: Vec<f64>,
+    u: Vec<f64>,
+    z: Vec<f64>,
+    dual: DualBuffers,
+}
+
+/// The directional derivatives' state, torques, derivative and workspace over dual numbers.
+#[derive(Default)]
+struct DualBuffers {
+    y: Vec<Dual64>,
+    u: Vec<Dual64>,
+    dy: Vec<Dual64>,
+    ws: Option<Workspace<Dual64>>,
+}
+
 pub struct PlantFmu {
     md: ModelDescription,
     vrs: Vrs,
@@ -117,6 +137,9 @@ pub struct PlantFmu {
     y: DVector<f64>,
     u: Vec<f64>,
     scratch: Scratch,
+    /// Scratch of the other calls (derivatives, derived outputs, indicators, events,
+    /// directional derivatives), sized at their first call: no call allocates after it.
+    calls: Buffers,
     /// The tip deflections watched against the model's range of validity.
     validity: validity::Validity,
 }
@@ -160,6 +183,7 @@ impl PlantFmu {
             y: DVector::zeros(0),
             u: Vec::new(),
             scratch: Scratch::default(),
+            calls: Buffers::default(),
             validity: validity::Validity::default(),
         }
     }
@@ -185,6 +209,7 @@ impl PlantFmu {
 
     fn build_arm(&mut self, v: &Values) -> Result<(), String> {
         self.arm = Some(self.vrs.arm.build(v)?);
+        self.calls.dual.ws = None;
         self.validity.returned = v.boolean(self.vrs.warning_status);
         let friction: Vec<JointFriction> = self
             .vrs
@@ -228,21 +253,24 @@ impl PlantFmu {
 
     /// Writes the end stops' event indicators (constant 1 without stops).
     fn write_indicators(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
-        let mut z = vec![1.0; 2 * self.stops.limits.len()];
+        let mut b = std::mem::take(&mut self.calls);
+        b.z.clear();
+        b.z.resize(2 * self.stops.limits.len(), 1.0);
         if self.stops.active() {
-            let y = self.state(v);
-            let u = self.torques(v);
+            self.read_state_into(v, &mut b.y);
+            self.read_torques(v, &mut b.u);
             let (arm, ws) = self.arm.as_mut().expect("arm built before indicators");
             let mut rhs = ArmRhs {
                 friction: &self.friction,
-                ..ArmRhs::new(arm, ws, &u)
+                ..ArmRhs::new(arm, ws, &b.u)
             };
-            StopRhs::new(&mut rhs, &self.stops).indicators(time, &y, &mut z)?;
+            StopRhs::new(&mut rhs, &self.stops).indicators(time, &b.y, &mut b.z)?;
         }
-        for (&(lo, up), z) in self.vrs.stop_indicators.iter().zip(z.chunks(2)) {
+        for (&(lo, up), z) in self.vrs.stop_indicators.iter().zip(b.z.chunks(2)) {
             v.set_real(lo, z[0]);
             v.set_real(up, z[1]);
         }
+        self.calls = b;
         self.indicators_stale = false;
         Ok(())
     }
@@ -253,17 +281,19 @@ impl PlantFmu {
         if !self.stops.active() {
             return Ok(());
         }
-        let mut y = self.state(v);
-        let u = self.torques(v);
+        let mut b = std::mem::take(&mut self.calls);
+        self.read_state_into(v, &mut b.y);
+        self.read_torques(v, &mut b.u);
         let (arm, ws) = self.arm.as_mut().expect("arm built before events");
         let mut rhs = ArmRhs {
             friction: &self.friction,
-            ..ArmRhs::new(arm, ws, &u)
+            ..ArmRhs::new(arm, ws, &b.u)
         };
-        if stops::handle_event(&mut self.stops, &mut rhs, time, &mut y)? {
-            self.write_state(v, &y);
+        if stops::handle_event(&mut self.stops, &mut rhs, time, &mut b.y)? {
+            self.write_state(v, &b.y);
             self.derived_stale = ALL_DERIVED;
         }
+        self.calls = b;
         self.indicators_stale = true;
         Ok(())
     }
@@ -288,11 +318,20 @@ impl PlantFmu {
             .map_err(|e| format!("{e} (state q = {:?})", &y[..n]))
     }
 
-    /// The state `[q; q']` from the state outputs.
+    /// The state `[q; q']` from the state outputs, in a new vector (initialisation only: the
+    /// calls after it read into their buffers).
     fn state(&self, v: &Values) -> DVector<f64> {
-        let mut y = DVector::zeros(self.md_state_len());
-        self.read_state(v, &mut y);
+        let mut y = DVector::zeros(0);
+        self.read_state_into(v, &mut y);
         y
+    }
+
+    /// The state `[q; q']` from the state outputs into `y`, sized to it first.
+    fn read_state_into(&self, v: &Values, y: &mut DVector<f64>) {
+        if y.len() != self.md_state_len() {
+            *y = DVector::zeros(self.md_state_len());
+        }
+        self.read_state(v, y);
     }
 
     /// The state `[q; q']` from the state outputs into `y` (of the state's length).
@@ -304,12 +343,6 @@ impl PlantFmu {
 
     fn md_state_len(&self) -> usize {
         self.state_vrs.len()
-    }
-
-    fn torques(&self, v: &Values) -> Vec<f64> {
-        let mut u = Vec::new();
-        self.read_torques(v, &mut u);
-        u
     }
 
     /// The joint torque inputs into `u` (replacing its contents).
@@ -347,11 +380,10 @@ impl PlantFmu {
         which: [bool; 2],
     ) -> Result<(), String> {
         let dynamics = which[Derived::Dynamics as usize];
-        let u = if dynamics {
-            self.torques(v)
-        } else {
-            Vec::new()
-        };
+        let mut b = std::mem::take(&mut self.calls);
+        if dynamics {
+            self.read_torques(v, &mut b.u);
+        }
         let (arm, ws) = self.arm.as_mut().expect("arm built before outputs");
         let n = arm.ndof();
         let (q, qd) = y.as_slice().split_at(n);
@@ -362,8 +394,10 @@ impl PlantFmu {
         }
         if dynamics {
             // The accelerations of the state derivative: with joint friction, if any.
-            let mut dy = vec![0.0; 2 * n];
-            arm.first_order(y.as_slice(), &u, &self.friction, ws, &mut dy)?;
+            let dy = &mut b.dy;
+            dy.clear();
+            dy.resize(2 * n, 0.0);
+            arm.first_order(y.as_slice(), &b.u, &self.friction, ws, dy)?;
             let (at, an) = arm.tip_acceleration_of(&dy[n..], ws);
             let (ek, ep) = arm.energies_of(q, qd, ws);
             v.set_real(vr.acc_tangential, at);
@@ -372,6 +406,7 @@ impl PlantFmu {
             v.set_real(vr.potential, ep);
             self.derived_stale[Derived::Dynamics as usize] = false;
         }
+        self.calls = b;
         Ok(())
     }
 }
@@ -476,23 +511,28 @@ impl FmuModel for PlantFmu {
         if self.arm.is_none() {
             self.build_arm(v)?;
         }
-        let u = self.torques(v);
-        let y = self.state(v);
-        let mut dy = DVector::zeros(y.len());
+        let mut b = std::mem::take(&mut self.calls);
+        self.read_torques(v, &mut b.u);
+        self.read_state_into(v, &mut b.y);
+        if b.dy_state.len() != b.y.len() {
+            b.dy_state = DVector::zeros(b.y.len());
+        }
         let (arm, ws) = self.arm.as_mut().expect("arm built");
         let mut rhs = ArmRhs {
             friction: &self.friction,
-            ..ArmRhs::new(arm, ws, &u)
+            ..ArmRhs::new(arm, ws, &b.u)
         };
         if self.stops.active() {
-            StopRhs::new(&mut rhs, &self.stops).eval(time, &y, &mut dy)?;
+            StopRhs::new(&mut rhs, &self.stops).eval(time, &b.y, &mut b.dy_state)?;
         } else {
-            rhs.eval(time, &y, &mut dy)?;
+            rhs.eval(time, &b.y, &mut b.dy_state)?;
         }
-        for (r, x) in self.vrs.der.iter().zip(dy.iter()) {
+        for (r, x) in self.vrs.der.iter().zip(b.dy_state.iter()) {
             v.set_real(*r, *x);
         }
-        Ok(self.check_validity(y.as_slice(), time)?)
+        let checked = self.check_validity(b.y.as_slice(), time);
+        self.calls = b;
+        Ok(checked?)
     }
 
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64) -> fmu_export::Result {
@@ -555,20 +595,26 @@ impl FmuModel for PlantFmu {
         }
         let (arm, _) = self.arm.as_ref().expect("arm built");
         let vrs = &self.vrs;
-        let y: Vec<Dual64> = self.state_vrs.iter().map(|r| x.real(*r)).collect();
-        let u: Vec<Dual64> = vrs.torque.iter().map(|r| x.real(*r)).collect();
-        let mut ws = Workspace::<Dual64>::of(arm);
-        let mut dy = vec![Dual64::from_re(0.0); y.len()];
-        arm.first_order(&y, &u, &self.friction, &mut ws, &mut dy)?;
-        for (r, d) in vrs.der.iter().zip(&dy) {
+        let d = &mut self.calls.dual;
+        d.y.clear();
+        d.y.extend(self.state_vrs.iter().map(|r| x.real(*r)));
+        d.u.clear();
+        d.u.extend(vrs.torque.iter().map(|r| x.real(*r)));
+        d.dy.clear();
+        d.dy.resize(d.y.len(), Dual64::from_re(0.0));
+        // The workspace of this arm's shape (a rebuilt arm drops it: `build_arm`).
+        let ws = d.ws.get_or_insert_with(|| Workspace::<Dual64>::of(arm));
+        let (y, u, dy) = (&d.y, &d.u, &mut d.dy);
+        arm.first_order(y, u, &self.friction, ws, dy)?;
+        for (r, d) in vrs.der.iter().zip(dy.iter()) {
             x.set_real(*r, *d);
         }
         let n = arm.ndof();
         let (q, qd) = y.split_at(n);
         write_kinematics(arm, &self.links, q, qd, x);
         // `first_order` left B(q) and the tip's Jacobian in `ws`.
-        let (at, an) = arm.tip_acceleration_of(&dy[n..], &ws);
-        let (ek, ep) = arm.energies_of(q, qd, &ws);
+        let (at, an) = arm.tip_acceleration_of(&dy[n..], ws);
+        let (ek, ep) = arm.energies_of(q, qd, ws);
         x.set_real(vrs.acc_tangential, at);
         x.set_real(vrs.acc_normal, an);
         x.set_real(vrs.kinetic, ek);

@@ -44,7 +44,7 @@ pub struct InnerLoop {
     nominal: LazyArm,
     /// theta, theta', v and u of the last evaluation: kept so that an evaluation allocates
     /// nothing.
-    buffers: [Vec<f64>; 4],
+    buffers: crate::Buffers<4>,
 }
 
 impl InnerLoop {

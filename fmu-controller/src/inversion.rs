@@ -82,7 +82,7 @@ pub struct InversionFeedback {
     torque: Vec<u32>,
     nominal: LazyArm,
     /// q, q', a and u of the last evaluation: kept so that an evaluation allocates nothing.
-    buffers: [Vec<f64>; 4],
+    buffers: crate::Buffers<4>,
 }
 
 impl InversionFeedback {

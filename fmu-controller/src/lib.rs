@@ -69,7 +69,7 @@ pub trait Law: Send {
 /// `generic_law!(Type, nominal)` for a model-based `fn law<T>(&mut self, v, buffers) ->
 /// Result` over its nominal arm (`self.nominal`, rebuilt at initialisation and after a state
 /// restore; `fn prepare(&mut self, v)` checks what else it needs then), its f64 buffers kept
-/// in `self.buffers` so that a step allocates nothing.
+/// in `self.buffers` ([`Buffers`], one set per scalar) so that no call allocates.
 macro_rules! generic_law {
     ($law:ty) => {
         impl $crate::Law for $law {
@@ -103,9 +103,9 @@ macro_rules! generic_law {
                 self.outputs(v, time)
             }
             fn outputs(&mut self, v: &mut fmu_export::Values, _time: f64) -> Result<(), String> {
-                let mut buffers = std::mem::take(&mut self.buffers);
+                let mut buffers = std::mem::take(&mut self.buffers.real);
                 let result = self.law(v, &mut buffers);
-                self.buffers = buffers;
+                self.buffers.real = buffers;
                 result
             }
             fn dual_equations(
@@ -113,7 +113,10 @@ macro_rules! generic_law {
                 v: &mut fmu_export::derivatives::DualValues,
                 _t: f64,
             ) -> Result<bool, String> {
-                self.law(v, &mut Default::default()).map(|()| true)
+                let mut buffers = std::mem::take(&mut self.buffers.dual);
+                let result = self.law(v, &mut buffers);
+                self.buffers.dual = buffers;
+                result.map(|()| true)
             }
             fn restored(
                 &mut self,
@@ -127,6 +130,22 @@ macro_rules! generic_law {
     };
 }
 pub(crate) use generic_law;
+
+/// A model-based law's `N` scratch vectors in both scalars of its evaluations (`f64` for
+/// simulation, dual numbers for derivatives), kept from call to call.
+pub(crate) struct Buffers<const N: usize> {
+    pub(crate) real: [Vec<f64>; N],
+    pub(crate) dual: [Vec<fmu_export::derivatives::Dual64>; N],
+}
+
+impl<const N: usize> Default for Buffers<N> {
+    fn default() -> Self {
+        Buffers {
+            real: std::array::from_fn(|_| Vec::new()),
+            dual: std::array::from_fn(|_| Vec::new()),
+        }
+    }
+}
 
 /// Builds the law a configuration names (with the nominal arm for model-based laws).
 pub fn build(config: &ControllerConfig, arm: Option<&ArmConfig>) -> Result<Box<dyn Law>, String> {

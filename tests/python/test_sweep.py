@@ -169,9 +169,9 @@ def test_resume_reruns_only_missing_batches_and_a_finished_sweep_can_be_rerun(tm
     while time.time() < deadline and len(list(parts.glob("batch-*.parquet"))) < 3:
         time.sleep(0.05)
     p.send_signal(signal.SIGINT)
-    p.communicate(timeout=60)
+    _, err = p.communicate(timeout=60)
     first = len(list(parts.glob("batch-*.parquet")))
-    assert 3 <= first < 12, f"interrupted after {first} of 12 batches"
+    assert 3 <= first < 12, f"interrupted after {first} of 12 batches; its stderr: {err.decode()[-2000:]}"
     # Without --resume an unfinished sweep is not overwritten. (Its finished batches only: a
     # batch interrupted while being written may leave its `.parquet.tmp`, which resume replaces.)
     r = run(cli, env=ENV)

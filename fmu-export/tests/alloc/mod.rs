@@ -178,6 +178,8 @@ pub struct Buffers {
     pub z: Vec<f64>,
     pub seed: Vec<f64>,
     pub sens: Vec<f64>,
+    /// The outputs' sensitivity to the first Real input.
+    pub out_sens: Vec<f64>,
 }
 
 impl Buffers {
@@ -202,8 +204,9 @@ impl Buffers {
             x: vec![0.0; s.states.len()],
             dx: vec![0.0; s.states.len()],
             z: vec![0.0; s.indicators],
-            seed: vec![1.0; s.states.len()],
+            seed: vec![1.0; s.states.len().max(1)],
             sens: vec![0.0; s.derivatives.len()],
+            out_sens: vec![0.0; s.reals_out.len()],
         }
     }
 }
@@ -396,6 +399,22 @@ macro_rules! no_allocation_tests {
                             ),
                         );
                     }
+                    if !s.reals_in.is_empty() && !s.reals_out.is_empty() {
+                        // The outputs along the first input (every law, stateless ones too).
+                        let no = s.reals_out.len();
+                        alloc::ok(
+                            "fmi2GetDirectionalDerivative (outputs)",
+                            fmi2GetDirectionalDerivative(
+                                c,
+                                s.reals_out.as_ptr(),
+                                no,
+                                s.reals_in.as_ptr(),
+                                1,
+                                b.seed.as_ptr(),
+                                b.out_sens.as_mut_ptr(),
+                            ),
+                        );
+                    }
                     for (x, d) in b.x.iter_mut().zip(&b.dx) {
                         *x += 1e-3 * d;
                     }
@@ -558,6 +577,23 @@ macro_rules! no_allocation_tests {
                                 1,
                                 b.sens.as_mut_ptr(),
                                 nd,
+                            ),
+                        );
+                    }
+                    if !s.reals_in.is_empty() && !s.reals_out.is_empty() {
+                        let no = s.reals_out.len();
+                        alloc::ok(
+                            "fmi3GetDirectionalDerivative (outputs)",
+                            fmi3GetDirectionalDerivative(
+                                c,
+                                s.reals_out.as_ptr(),
+                                no,
+                                s.reals_in.as_ptr(),
+                                1,
+                                b.seed.as_ptr(),
+                                1,
+                                b.out_sens.as_mut_ptr(),
+                                no,
                             ),
                         );
                     }

@@ -6,15 +6,7 @@ use std::path::Path;
 
 pub const RESOURCE_FILE: &str = "controller.json";
 
-/// The controller FMUs shipped; `flexarm package` builds one FMU per preset.
-pub const PRESETS: &[&str] = &[
-    include_str!("../presets/JointTrajectory.json"),
-    include_str!("../presets/JointPD.json"),
-    include_str!("../presets/InnerLoop.json"),
-    include_str!("../presets/TipVelocityFeedback.json"),
-    include_str!("../presets/InversionFeedback.json"),
-    include_str!("../presets/InversionFeedforward.json"),
-];
+pub use crate::{LawConfig, KINDS, PRESETS};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -96,17 +88,6 @@ pub struct FeedforwardConfig {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", deny_unknown_fields)]
-pub enum LawConfig {
-    JointTrajectory(TrajectoryConfig),
-    JointPD(PdConfig),
-    InnerLoop(InnerLoopConfig),
-    TipVelocityFeedback(TipFeedbackConfig),
-    InversionFeedback(InversionConfig),
-    InversionFeedforward(FeedforwardConfig),
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "camelCase")]
 pub struct ControllerConfig {
     pub model_identifier: String,
@@ -181,5 +162,32 @@ pub fn per_joint(joints: usize, lists: &[(&str, &[f64])]) -> Result<(), String> 
             "invalid controller configuration: {name} has {} entries for {joints} joints",
             values.len()
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The list of laws (`laws!`) and the presets folder agree: every law has its preset,
+    /// named by its kind, with that kind and model identifier; no preset is left out.
+    #[test]
+    fn every_law_has_its_preset_and_every_preset_a_law() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("presets");
+        let mut files: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+            .collect();
+        files.sort();
+        let mut kinds: Vec<String> = KINDS.iter().map(|k| k.to_string()).collect();
+        kinds.sort();
+        assert_eq!(files, kinds, "presets/ and the list of laws");
+        for (kind, preset) in KINDS.iter().zip(ControllerConfig::presets()) {
+            let json = serde_json::to_value(&preset.law).unwrap();
+            assert_eq!(json["kind"], *kind);
+            assert_eq!(preset.model_identifier, *kind);
+        }
     }
 }

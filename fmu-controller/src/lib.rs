@@ -25,7 +25,7 @@ pub mod signals;
 pub mod tip_feedback;
 pub mod trajectory;
 
-use config::{ControllerConfig, LawConfig};
+use config::ControllerConfig;
 use fmu_export::derivatives::DualValues;
 use fmu_export::{FmuModel, InstantiateContext, Values};
 use fmu_plant::config::ArmConfig;
@@ -52,6 +52,11 @@ pub trait Law: Send {
     /// without inputs or states, whose derivatives are never asked for).
     fn dual_equations(&mut self, _v: &mut DualValues, _t: f64) -> Result<bool, String> {
         Ok(false)
+    }
+    /// Whether the law can run as a digital controller (`samplePeriod`, after its own
+    /// variables): every control law; a reference trajectory is not sampled.
+    fn sampled(&self) -> bool {
+        true
     }
     /// Internal state beyond the variable values, for FMU state get/set/serialize.
     fn internal_state(&self) -> Vec<f64> {
@@ -147,6 +152,55 @@ impl<const N: usize> Default for Buffers<N> {
     }
 }
 
+/// Every law we ship, once: its `kind` in `controller.json` (also its preset's file,
+/// `presets/<kind>.json`), its configuration, and how it is made from the table begun `md`,
+/// its configuration `c` and `arm()`, the nominal arm of the model-based laws. `LawConfig`,
+/// `PRESETS` and [`build`] come from this list; `flexarm package`, the tests and the
+/// catalogue from those (docs/layout.md, "a new control law").
+macro_rules! laws {
+    ($($kind:ident($config:ty) => |$md:ident, $c:ident, $arm:ident| $new:expr;)*) => {
+        /// A law and its configuration (`"kind"` in `controller.json`).
+        #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(tag = "kind", deny_unknown_fields)]
+        pub enum LawConfig {
+            $($kind($config),)*
+        }
+
+        /// The controller FMUs shipped, one preset per law; `flexarm package` builds one FMU
+        /// per preset.
+        pub const PRESETS: &[&str] =
+            &[$(include_str!(concat!("../presets/", stringify!($kind), ".json")),)*];
+
+        /// The laws' kinds, in the list's order (each also its preset's file name).
+        pub const KINDS: &[&str] = &[$(stringify!($kind),)*];
+
+        fn make<'a>(
+            config: &LawConfig,
+            md: ModelDescription,
+            arm: &dyn Fn() -> Result<&'a ArmConfig, String>,
+        ) -> Result<Box<dyn Law>, String> {
+            Ok(match config {
+                $(LawConfig::$kind($c) => {
+                    let ($md, $arm) = (md, arm);
+                    Box::new($new)
+                })*
+            })
+        }
+    };
+}
+
+laws! {
+    JointTrajectory(config::TrajectoryConfig) => |md, c, _arm| trajectory::Trajectory::new(md, c)?;
+    JointPD(config::PdConfig) => |md, c, _arm| pd::JointPd::new(md, c)?;
+    InnerLoop(config::InnerLoopConfig) => |md, c, arm| inner_loop::InnerLoop::new(md, c, arm()?)?;
+    TipVelocityFeedback(config::TipFeedbackConfig) =>
+        |md, c, _arm| tip_feedback::TipVelocityFeedback::new(md, c)?;
+    InversionFeedback(config::InversionConfig) =>
+        |md, c, arm| inversion::InversionFeedback::new(md, c, arm()?)?;
+    InversionFeedforward(config::FeedforwardConfig) =>
+        |md, c, arm| inversion::InversionFeedforward::new(md, c, arm()?)?;
+}
+
 /// Builds the law a configuration names (with the nominal arm for model-based laws).
 pub fn build(config: &ControllerConfig, arm: Option<&ArmConfig>) -> Result<Box<dyn Law>, String> {
     let need_arm = || {
@@ -162,30 +216,16 @@ pub fn build(config: &ControllerConfig, arm: Option<&ArmConfig>) -> Result<Box<d
         &config.model_identifier,
         &config.description,
     );
-    Ok(match &config.law {
-        LawConfig::JointTrajectory(c) => Box::new(trajectory::Trajectory::new(md, c)?),
-        LawConfig::JointPD(c) => Box::new(pd::JointPd::new(md, c)?),
-        LawConfig::InnerLoop(c) => Box::new(inner_loop::InnerLoop::new(md, c, need_arm()?)?),
-        LawConfig::TipVelocityFeedback(c) => {
-            Box::new(tip_feedback::TipVelocityFeedback::new(md, c)?)
-        }
-        LawConfig::InversionFeedback(c) => {
-            Box::new(inversion::InversionFeedback::new(md, c, need_arm()?)?)
-        }
-        LawConfig::InversionFeedforward(c) => {
-            Box::new(inversion::InversionFeedforward::new(md, c, need_arm()?)?)
-        }
-    })
+    make(&config.law, md, &need_arm)
 }
 
 /// The variable table of a controller FMU: its law's, and for a control law (not the
 /// trajectory) `samplePeriod` after them.
-fn table(config: &ControllerConfig, law: &dyn Law) -> (ModelDescription, Option<u32>) {
+fn table(law: &dyn Law) -> (ModelDescription, Option<u32>) {
     let mut md = law.description().clone();
     // Every law is written over dual numbers too: exact derivatives (docs/fmi.md).
     md.capabilities.provides_directional_derivatives = true;
-    let sampled = !matches!(config.law, LawConfig::JointTrajectory(_));
-    let period = sampled.then(|| md.add(sampling::variable()));
+    let period = law.sampled().then(|| md.add(sampling::variable()));
     (md, period)
 }
 
@@ -194,7 +234,7 @@ pub fn model_description(
     config: &ControllerConfig,
     arm: Option<&ArmConfig>,
 ) -> Result<ModelDescription, String> {
-    Ok(table(config, build(config, arm)?.as_ref()).0)
+    Ok(table(build(config, arm)?.as_ref()).0)
 }
 
 /// One instance of a controller FMU.
@@ -214,7 +254,7 @@ impl FmuModel for ControllerFmu {
             None => config::builtin_with_guid(&ctx.guid)?,
         };
         let law = build(&config, arm.as_ref())?;
-        let (md, period) = table(&config, law.as_ref());
+        let (md, period) = table(law.as_ref());
         Ok(ControllerFmu {
             law,
             md,

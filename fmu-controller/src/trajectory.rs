@@ -79,6 +79,11 @@ impl Law for Trajectory {
         &self.md
     }
 
+    /// A reference, not a controller: no sample period.
+    fn sampled(&self) -> bool {
+        false
+    }
+
     fn initialize(&mut self, v: &mut Values, time: f64) -> Result<(), String> {
         let t = v.real(self.v.travel_time);
         if t.is_nan() || t <= 0.0 {

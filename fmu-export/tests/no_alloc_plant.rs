@@ -12,5 +12,5 @@ alloc::no_allocation_tests!();
 
 #[test]
 fn no_arm_allocates_in_a_step() {
-    check_all::<fmu_plant::PlantFmu>("fmu-plant/fmu", 2);
+    check_all::<fmu_plant::PlantFmu>(shipped("fmu-plant/fmu"), 2);
 }

@@ -13,16 +13,25 @@ use fmi::schema::fmi2::{
 use fmi::traits::FmiImport;
 use std::path::{Path, PathBuf};
 
-const FMUS: [&str; 8] = [
-    "DeLucaSicilianoArm",
-    "KhorramiZhengArm",
-    "JointTrajectory",
-    "JointPD",
-    "InnerLoop",
-    "TipVelocityFeedback",
-    "InversionFeedback",
-    "InversionFeedforward",
-];
+/// Every FMU we ship: one per arm preset, one per law (each law's preset file is named by it).
+fn shipped() -> Vec<String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut names = Vec::new();
+    for dir in ["fmu-plant/presets", "fmu-controller/presets"] {
+        let mut here: Vec<String> = std::fs::read_dir(root.join(dir))
+            .expect("the presets")
+            .filter_map(|e| {
+                let p = e.ok()?.path();
+                let stem = p.file_stem()?.to_string_lossy().into_owned();
+                (p.extension()? == "json").then_some(stem)
+            })
+            .collect();
+        here.sort();
+        names.extend(here);
+    }
+    assert!(names.len() >= 8, "{names:?}");
+    names
+}
 const STEPS: usize = 200;
 const H: f64 = 1e-3;
 
@@ -138,7 +147,7 @@ fn record(
 
 #[test]
 fn every_packaged_fmu_runs_in_the_fmi_crate_as_in_our_master() {
-    for name in FMUS {
+    for name in &shipped() {
         let (inputs, outputs, rows) = run_fmi_crate(name);
         assert!(
             rows.iter().flatten().all(|x| x.is_finite()),
@@ -250,7 +259,7 @@ fn run_fmi_crate_fmi3(name: &str, inputs: &[u32], outputs: &[u32]) -> Vec<Vec<f6
 
 #[test]
 fn every_fmi3_fmu_runs_in_the_fmi_crate_as_its_fmi2_archive() {
-    for name in FMUS {
+    for name in &shipped() {
         let (inputs, outputs, rows) = run_fmi_crate(name);
         let rows3 = run_fmi_crate_fmi3(name, &inputs, &outputs);
         assert_eq!(rows, rows3, "{name}: FMI 3.0 and FMI 2.0 disagree");

@@ -11,9 +11,11 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 FMU_DIR = ROOT / "target" / "fmus"
-PLANTS = ["DeLucaSicilianoArm", "KhorramiZhengArm"]
-CONTROLLERS = ["JointTrajectory", "JointPD", "InnerLoop", "TipVelocityFeedback",
-               "InversionFeedback", "InversionFeedforward"]
+# The shipped FMUs, from where the product takes them: one arm per preset of fmu-plant, one
+# controller per law (each law's preset is fmu-controller/presets/<kind>.json; the list of
+# laws, `laws!` in fmu-controller/src/lib.rs, has a test that the two agree).
+PLANTS = sorted(p.stem for p in (ROOT / "fmu-plant" / "presets").glob("*.json"))
+CONTROLLERS = sorted(p.stem for p in (ROOT / "fmu-controller" / "presets").glob("*.json"))
 ALL = PLANTS + CONTROLLERS
 
 

@@ -622,15 +622,10 @@ macro_rules! no_allocation_tests {
             }
         }
 
-        /// Every FMU of `crate_dir` that fmus.json lists (at least `least`), in every interface;
-        /// fails naming each one that allocated, and where.
-        pub fn check_all<M: fmu_export::FmuModel>(crate_dir: &str, least: usize) {
-            let fmus = shipped(crate_dir);
-            assert!(
-                fmus.len() >= least,
-                "fmus.json lists {} FMUs of {crate_dir}",
-                fmus.len()
-            );
+        /// Every FMU of `fmus` (their resources; at least `least`), in every interface; fails
+        /// naming each one that allocated, and where.
+        pub fn check_all<M: fmu_export::FmuModel>(fmus: Vec<Vec<(String, String)>>, least: usize) {
+            assert!(fmus.len() >= least, "{} FMUs to check", fmus.len());
             let mut failures = Vec::new();
             for resources in fmus {
                 let s = Subject::new::<M>(&resources);

@@ -55,9 +55,39 @@ pub fn read(path: &Path) -> Result<Vec<Entry>, String> {
         .collect())
 }
 
-/// The FMUs this repository ships.
+/// The FMUs this repository ships: the catalogue file's (the arms), then one per control
+/// law.
 pub fn shipped() -> Result<Vec<Entry>, String> {
-    read(&path())
+    let mut entries = read(&path())?;
+    entries.extend(controllers());
+    Ok(entries)
+}
+
+/// One FMU per law of `fmu_controller`'s list (its preset `fmu-controller/presets/<kind>.json`
+/// as controller.json, and the shipped arm it names as arm.json): the list of laws is the
+/// controllers' catalogue, so that a new law needs no entry in fmus.json.
+fn controllers() -> Vec<Entry> {
+    let root = workspace_root();
+    let presets = fmu_controller::config::ControllerConfig::presets();
+    presets
+        .iter()
+        .zip(fmu_controller::config::KINDS)
+        .map(|(config, kind)| {
+            let mut resources = vec![(
+                "controller.json".to_string(),
+                root.join(format!("fmu-controller/presets/{kind}.json")),
+            )];
+            if let Some(arm) = &config.arm {
+                let from = root.join(format!("fmu-plant/presets/{arm}.json"));
+                resources.push(("arm.json".to_string(), from));
+            }
+            resources.sort();
+            Entry {
+                crate_dir: root.join("fmu-controller/fmu"),
+                resources,
+            }
+        })
+        .collect()
 }
 
 /// A user's crate: its folder's `resources/`, file by file (one level: what a model reads by

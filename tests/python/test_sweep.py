@@ -162,7 +162,9 @@ def test_resume_reruns_only_missing_batches_and_a_finished_sweep_can_be_rerun(tm
     spec = write_spec(tmp_path, "resume", grid, batch_size=1, stop=3.0)
     out = tmp_path / "resume.parquet"
     parts = tmp_path / "resume.parquet.parts"
-    exe, count = wrapper(tmp_path, "resume")
+    # Each batch at least 0.3 s, so that the interrupt lands mid-sweep: a batch of the real
+    # binary takes 0.05 s with the FMU cache warm, and the sweep ended before 3 were polled.
+    exe, count = wrapper(tmp_path, "resume", then=f'sleep 0.3; exec "{FLEXARM}" "$@"')
     cli = sweep_cli(spec, "-o", out, "--workers", 1, "--flexarm", exe)
     p = subprocess.Popen(cli, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.time() + 120

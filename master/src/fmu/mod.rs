@@ -448,6 +448,16 @@ dispatch! {
 }
 
 impl Instance {
+    /// Isolated, a set's reply is read with the next call's (docs/robustness.md): this waits
+    /// for every call made so far and returns the first error among them.
+    pub fn sync(&mut self) -> Result<()> {
+        match &mut self.inner {
+            Inner::Local(_) => Ok(()),
+            #[cfg(unix)]
+            Inner::Remote(r) => r.sync(),
+        }
+    }
+
     pub fn fmi_version(&self) -> FmiVersion {
         match &self.inner {
             Inner::Local(l) => l.fmi_version(),
@@ -465,7 +475,7 @@ impl Instance {
         use crate::ParamValue;
         use model_description::BaseType;
         let vr = [var.value_reference];
-        match (var.base_type, v) {
+        let set = match (var.base_type, v) {
             (Some(BaseType::Real), ParamValue::Real(x)) => self.set_real(&vr, &[*x]),
             (Some(BaseType::Real), ParamValue::Integer(i)) => self.set_real(&vr, &[f64::from(*i)]),
             (Some(BaseType::Integer), ParamValue::Integer(i)) => self.set_integer(&vr, &[*i]),
@@ -477,6 +487,8 @@ impl Instance {
                 self.name, var.name, var.type_name
             )
             .into()),
-        }
+        };
+        // A parameter's refusal is reported with it, isolated too.
+        set.and_then(|()| self.sync())
     }
 }

@@ -35,6 +35,7 @@ pub fn serve() -> std::process::ExitCode {
 }
 
 /// The instance, and scratch reused from call to call.
+#[cfg(unix)]
 #[derive(Default)]
 struct Server {
     fmu: Option<Fmu>,
@@ -46,8 +47,9 @@ struct Server {
     ints: Vec<i32>,
 }
 
+#[cfg(unix)]
 impl Server {
-    fn run(&mut self, mut stream: impl std::io::Read + std::io::Write) -> Result<()> {
+    fn run(&mut self, stream: std::os::unix::net::UnixStream) -> Result<()> {
         crate::log::install();
         crate::log::quiet_warnings();
         let io = |source| Error::Io {
@@ -56,23 +58,33 @@ impl Server {
                 .into(),
             source,
         };
-        let (mut buf, mut reply, mut payload) = (Vec::new(), Out::default(), Out::default());
-        while receive(&mut stream, &mut buf).map_err(io)? {
-            payload.0.clear();
-            let result = self.execute(&buf, &mut payload);
-            reply.start();
+        // Buffered reads: the calls posted together arrive in one read.
+        let mut reader = std::io::BufReader::new(stream.try_clone().map_err(io)?);
+        let mut writer = stream;
+        let (mut buf, mut replies, mut payload) = (Vec::new(), Out::default(), Out::default());
+        while receive(&mut reader, &mut buf).map_err(io)? {
+            payload.clear();
+            let mut r = In::new(&buf);
+            let (op, wait) = (r.u8()?, r.bool()?);
+            if wait {
+                // The replies of the calls posted before go first: should this call crash the
+                // host, the master reads them and knows the call it died in.
+                replies.flush(&mut writer).map_err(io)?;
+            }
+            let result = self.execute(op, r, &mut payload);
+            replies.start();
             // What the FMU logged during the call (an error carries its own log).
             let name = self.instance.as_ref().map(|i| i.name.clone());
             let logged = name.map(|n| crate::log::drain(&n)).unwrap_or_default();
-            reply.len(logged.len());
+            replies.len(logged.len());
             for m in &logged {
-                reply.u8(m.level as u8);
-                reply.str(&m.text);
+                replies.u8(m.level as u8);
+                replies.str(&m.text);
             }
             match result {
                 Ok(()) => {
-                    reply.u8(Reply::Ok as u8);
-                    reply.0.extend_from_slice(&payload.0);
+                    replies.u8(Reply::Ok as u8);
+                    replies.extend(payload.bytes());
                 }
                 Err(e) => match e.root() {
                     Error::Call {
@@ -81,26 +93,29 @@ impl Server {
                         log,
                         ..
                     } => {
-                        reply.u8(Reply::Call as u8);
-                        reply.str(function);
-                        reply.u32(status.code());
-                        reply.str(log);
+                        replies.u8(Reply::Call as u8);
+                        replies.str(function);
+                        replies.u32(status.code());
+                        replies.str(log);
                     }
                     _ => {
-                        reply.u8(Reply::Other as u8);
-                        reply.str(&e.to_string());
+                        replies.u8(Reply::Other as u8);
+                        replies.str(&e.to_string());
                     }
                 },
             }
-            reply.send(&mut stream).map_err(io)?;
+            replies.end().map_err(io)?;
+            // The replies of calls the master does not wait for go with the next it does.
+            if wait {
+                replies.flush(&mut writer).map_err(io)?;
+            }
         }
         Ok(())
     }
 
-    /// Makes the call in `msg`, writing what it returns to `out`.
-    fn execute(&mut self, msg: &[u8], out: &mut Out) -> Result<()> {
-        let mut r = In::new(msg);
-        let op = Op::from_u8(r.u8()?).ok_or("an unknown call (a version mismatch?)")?;
+    /// Makes the call `op` with the arguments in `r`, writing what it returns to `out`.
+    fn execute(&mut self, op: u8, mut r: In, out: &mut Out) -> Result<()> {
+        let op = Op::from_u8(op).ok_or("an unknown call (a version mismatch?)")?;
         if op == Op::Instantiate {
             if self.instance.is_some() {
                 return Err("a host serves one instance".into());

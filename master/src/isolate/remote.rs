@@ -16,7 +16,10 @@ pub(crate) struct Remote {
     name: String,
     version: FmiVersion,
     child: Child,
+    /// The connection: written whole batches at a time, read through a buffer (the replies
+    /// of a batch arrive in one read).
     stream: UnixStream,
+    reader: std::io::BufReader<UnixStream>,
     out: Out,
     buf: Vec<u8>,
     /// Where the reply's return values start in `buf`.
@@ -27,7 +30,14 @@ pub(crate) struct Remote {
     step: f64,
     /// Why the host is gone, once it is.
     gone: Option<String>,
+    /// Calls sent whose replies are not read yet (sets: their replies are read before the
+    /// next call that returns something, so that a step's sets cost no round trip each).
+    pending: Vec<Op>,
 }
+
+/// At most this many calls in flight: far below what the socket buffers hold, so that
+/// neither side blocks on a write while the other does.
+const MAX_PENDING: usize = 32;
 
 /// What ended a host process, said for a user.
 fn ended(status: std::process::ExitStatus) -> String {
@@ -78,10 +88,15 @@ impl Remote {
                 what: "cannot set the call timeout".into(),
                 source,
             })?;
+        let reader = stream.try_clone().map_err(|source| Error::Io {
+            what: "cannot read the connection to an FMU host".into(),
+            source,
+        })?;
         let mut remote = Remote {
             name: name.to_string(),
             version: fmu.info.fmi_version,
             child,
+            reader: std::io::BufReader::new(reader),
             stream,
             out: Out::default(),
             buf: Vec::new(),
@@ -89,9 +104,9 @@ impl Remote {
             time: 0.0,
             step: 0.0,
             gone: None,
+            pending: Vec::with_capacity(MAX_PENDING),
         };
-        remote.out.start();
-        remote.out.u8(Op::Instantiate as u8);
+        remote.begin(Op::Instantiate);
         remote.out.str(&fmu.dir.to_string_lossy());
         remote.out.str(&fmu.path.to_string_lossy());
         remote.out.str(name);
@@ -105,10 +120,16 @@ impl Remote {
         self.version
     }
 
-    /// Starts the message of a call.
+    /// Waits for the calls posted (sets): their first error, or `Ok`.
+    pub fn sync(&mut self) -> Result<()> {
+        self.settle()
+    }
+
+    /// Starts the message of a call (after the calls posted and not sent yet).
     fn begin(&mut self, op: Op) -> &mut Out {
         self.out.start();
         self.out.u8(op as u8);
+        self.out.bool(true); // waited for, unless posted
         &mut self.out
     }
 
@@ -132,15 +153,93 @@ impl Remote {
 
     /// Sends the message begun, waits for the reply and reads its head (what the FMU logged,
     /// how the call ended): `Ok` when the call returned OK or Warning, its return values then
-    /// in [`Remote::reply`].
+    /// in [`Remote::reply`]. The replies of the calls posted before are read first (the host
+    /// answers in order); an error among them is the result, as the first failed call's.
     fn exchange(&mut self, op: Op) -> Result<()> {
+        self.out.wait(true);
+        self.send(op)?;
+        let posted = self.settle();
+        if self.gone.is_some() {
+            return posted;
+        }
+        let own = self.receive(op);
+        posted.and(own)
+    }
+
+    /// Sends the message begun without waiting for its reply: a set, whose reply (nothing but
+    /// a status) is read with the next call's.
+    fn post(&mut self, op: Op) -> Result<()> {
         if let Some(why) = &self.gone {
+            self.out.clear();
             return Err(format!("{}'s host is gone: {why}", self.name).into());
         }
+        if self.pending.len() + 1 >= MAX_PENDING {
+            // Enough in flight: this one is waited for, with those before it.
+            return self.exchange(op);
+        }
+        self.out.wait(false);
+        if let Err(e) = self.out.end() {
+            return Err(self.unsendable(op, e));
+        }
+        self.pending.push(op);
+        Ok(())
+    }
+
+    /// Sends the frame begun (waited for) and every frame posted before it, in one write.
+    fn send(&mut self, op: Op) -> Result<()> {
+        if let Some(why) = &self.gone {
+            self.out.clear();
+            return Err(format!("{}'s host is gone: {why}", self.name).into());
+        }
+        if let Err(e) = self.out.end() {
+            return Err(self.unsendable(op, e));
+        }
+        match self.out.flush(&mut self.stream) {
+            Ok(()) => Ok(()),
+            // A closed connection: the host died, in this call or in one posted before.
+            Err(_) => {
+                let op = self.pending.first().copied().unwrap_or(op);
+                Err(self.died(op))
+            }
+        }
+    }
+
+    /// A message that cannot be framed (too long): nothing of it or of the calls posted with
+    /// it is sent, so the instance is given up.
+    fn unsendable(&mut self, op: Op, e: std::io::Error) -> Error {
+        self.out.clear();
+        self.pending.clear();
+        self.fail(op, e.to_string())
+    }
+
+    /// Reads the replies of the calls posted: the first error among them, or `Ok`.
+    fn settle(&mut self) -> Result<()> {
+        if !self.out.bytes().is_empty() {
+            // Posted and not sent (a sync): the last of them now asks for the replies.
+            self.out.wait(true);
+            if self.out.flush(&mut self.stream).is_err() {
+                let op = self.pending.first().copied().unwrap_or(Op::SetReal);
+                self.pending.clear();
+                return Err(self.died(op));
+            }
+        }
+        let mut first = Ok(());
+        for k in 0..self.pending.len() {
+            let r = self.receive(self.pending[k]);
+            if self.gone.is_some() {
+                self.pending.clear();
+                return first.and(r);
+            }
+            first = first.and(r);
+        }
+        self.pending.clear();
+        first
+    }
+
+    /// Reads the reply of `op`.
+    fn receive(&mut self, op: Op) -> Result<()> {
         let started = Instant::now();
-        let sent = self.out.send(&mut self.stream);
-        let got = sent.and_then(|()| receive(&mut self.stream, &mut self.buf));
-        match got {
+        match receive(&mut self.reader, &mut self.buf) {
             Ok(true) => self.head(op),
             Err(e)
                 if matches!(
@@ -156,16 +255,17 @@ impl Remote {
                     format!("the call did not return within {waited:.1} s (--call-timeout); its process was killed"),
                 ))
             }
-            _ => {
-                // The host closed the connection: it died in the call.
-                let status = self.child.wait();
-                let what = match status {
-                    Ok(s) => ended(s),
-                    Err(e) => format!("its process is gone ({e})"),
-                };
-                Err(self.fail(op, what))
-            }
+            _ => Err(self.died(op)),
         }
+    }
+
+    /// The host closed the connection: it died in `op`.
+    fn died(&mut self, op: Op) -> Error {
+        let what = match self.child.wait() {
+            Ok(s) => ended(s),
+            Err(e) => format!("its process is gone ({e})"),
+        };
+        self.fail(op, what)
     }
 
     /// Reads the reply's log and status.
@@ -234,7 +334,7 @@ impl Remote {
         let o = self.begin(Op::SetReal);
         o.u32s(&vrs[..n]);
         o.f64s(&values[..n]);
-        self.exchange(Op::SetReal)
+        self.post(Op::SetReal)
     }
 
     fn set_ints(&mut self, op: Op, vrs: &[u32], values: &[i32]) -> Result<()> {
@@ -242,7 +342,7 @@ impl Remote {
         let o = self.begin(op);
         o.u32s(&vrs[..n]);
         o.i32s(&values[..n]);
-        self.exchange(op)
+        self.post(op)
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
@@ -318,12 +418,12 @@ impl Remote {
     pub fn set_time(&mut self, t: f64) -> Result<()> {
         self.time = t;
         self.begin(Op::SetTime).f64(t);
-        self.exchange(Op::SetTime)
+        self.post(Op::SetTime)
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Result<()> {
         self.begin(Op::SetContinuousStates).f64s(x);
-        self.exchange(Op::SetContinuousStates)
+        self.post(Op::SetContinuousStates)
     }
 
     fn get_vector(&mut self, op: Op, x: &mut [f64]) -> Result<()> {

@@ -69,27 +69,50 @@ pub enum Reply {
     Other = 2,
 }
 
-/// A message being written (reused: writing allocates only when it outgrows every earlier one).
+/// Messages being written: frames appended one after the other and sent together (reused:
+/// writing allocates only when it outgrows every earlier batch). A frame's first bytes after
+/// its length are its [`Op`] and whether its sender waits for the reply ([`Out::wait`]).
 #[derive(Default)]
-pub struct Out(pub Vec<u8>);
+pub struct Out {
+    buf: Vec<u8>,
+    /// Where the frame being written starts (its length).
+    frame: usize,
+}
 
 impl Out {
-    /// Starts a new frame (room for its length).
+    /// Starts a new frame after those not sent yet (room for its length).
     pub fn start(&mut self) {
-        self.0.clear();
-        self.0.extend_from_slice(&[0; 4]);
+        self.frame = self.buf.len();
+        self.buf.extend_from_slice(&[0; 4]);
+    }
+    /// The bytes written (for a buffer that is no frame: a reply's return values).
+    pub fn bytes(&self) -> &[u8] {
+        &self.buf
+    }
+    pub fn clear(&mut self) {
+        self.buf.clear();
+        self.frame = 0;
+    }
+    pub fn extend(&mut self, bytes: &[u8]) {
+        self.buf.extend_from_slice(bytes);
+    }
+    /// Marks the frame begun with `op` as one whose reply is waited for (`true`) or read later.
+    pub fn wait(&mut self, wait: bool) {
+        if let Some(flag) = self.buf.get_mut(self.frame + 5) {
+            *flag = u8::from(wait);
+        }
     }
     pub fn u8(&mut self, v: u8) {
-        self.0.push(v);
+        self.buf.push(v);
     }
     pub fn bool(&mut self, v: bool) {
-        self.0.push(u8::from(v));
+        self.buf.push(u8::from(v));
     }
     pub fn u32(&mut self, v: u32) {
-        self.0.extend_from_slice(&v.to_le_bytes());
+        self.buf.extend_from_slice(&v.to_le_bytes());
     }
     pub fn f64(&mut self, v: f64) {
-        self.0.extend_from_slice(&v.to_le_bytes());
+        self.buf.extend_from_slice(&v.to_le_bytes());
     }
     pub fn len(&mut self, n: usize) {
         // Frames are bounded far below u32::MAX; a longer slice fails at send.
@@ -97,7 +120,7 @@ impl Out {
     }
     pub fn str(&mut self, s: &str) {
         self.len(s.len());
-        self.0.extend_from_slice(s.as_bytes());
+        self.buf.extend_from_slice(s.as_bytes());
     }
     pub fn u32s(&mut self, v: &[u32]) {
         self.len(v.len());
@@ -108,7 +131,7 @@ impl Out {
     pub fn i32s(&mut self, v: &[i32]) {
         self.len(v.len());
         for x in v {
-            self.0.extend_from_slice(&x.to_le_bytes());
+            self.buf.extend_from_slice(&x.to_le_bytes());
         }
     }
     pub fn f64s(&mut self, v: &[f64]) {
@@ -117,16 +140,22 @@ impl Out {
             self.f64(*x);
         }
     }
-    /// Writes the frame to `w`.
-    pub fn send(&mut self, w: &mut impl Write) -> std::io::Result<()> {
-        let n = self.0.len() - 4;
+    /// Ends the frame begun: writes its length.
+    pub fn end(&mut self) -> std::io::Result<()> {
+        let n = self.buf.len() - self.frame - 4;
         if n > MAX_FRAME {
             return Err(std::io::Error::other(format!(
                 "a message of {n} bytes is too long"
             )));
         }
-        self.0[..4].copy_from_slice(&(n as u32).to_le_bytes());
-        w.write_all(&self.0)
+        self.buf[self.frame..self.frame + 4].copy_from_slice(&(n as u32).to_le_bytes());
+        Ok(())
+    }
+    /// Writes every frame ended so far to `w`, in one write, and forgets them.
+    pub fn flush(&mut self, w: &mut impl Write) -> std::io::Result<()> {
+        let r = w.write_all(&self.buf);
+        self.clear();
+        r
     }
 }
 
@@ -258,6 +287,7 @@ mod tests {
         let mut out = Out::default();
         out.start();
         out.u8(Op::DoStep as u8);
+        out.bool(true);
         out.f64(0.5);
         out.u32s(&[1, 2, 3]);
         out.i32s(&[-1]);
@@ -265,11 +295,13 @@ mod tests {
         out.str("joint[1]");
         out.bool(true);
         let mut wire = Vec::new();
-        out.send(&mut wire).unwrap();
+        out.end().unwrap();
+        out.flush(&mut wire).unwrap();
         let mut buf = Vec::new();
         assert!(receive(&mut wire.as_slice(), &mut buf).unwrap());
         let mut r = In::new(&buf);
         assert_eq!(Op::from_u8(r.u8().unwrap()), Some(Op::DoStep));
+        assert!(r.bool().unwrap(), "waits for its reply");
         assert_eq!(r.f64().unwrap(), 0.5);
         let (mut u, mut i, mut f) = (Vec::new(), Vec::new(), Vec::new());
         r.u32s(&mut u).unwrap();
@@ -295,7 +327,7 @@ mod tests {
         out.start();
         out.u32(u32::MAX);
         let mut v = Vec::new();
-        assert!(In::new(&out.0[4..]).f64s(&mut v).is_err());
-        assert!(In::new(&out.0[4..]).str().is_err());
+        assert!(In::new(&out.bytes()[4..]).f64s(&mut v).is_err());
+        assert!(In::new(&out.bytes()[4..]).str().is_err());
     }
 }

@@ -166,7 +166,10 @@ def test_resume_reruns_only_missing_batches_and_a_finished_sweep_can_be_rerun(tm
     # binary takes 0.05 s with the FMU cache warm, and the sweep ended before 3 were polled.
     exe, count = wrapper(tmp_path, "resume", then=f'sleep 0.3; exec "{FLEXARM}" "$@"')
     cli = sweep_cli(spec, "-o", out, "--workers", 1, "--flexarm", exe)
-    p = subprocess.Popen(cli, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    # SIGINT as a terminal would send it: a shell that runs the suite in the background (`cmd &`)
+    # starts it with SIGINT ignored, which a child inherits, and the sweep then ran to its end.
+    p = subprocess.Popen(cli, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.time() + 120
     while time.time() < deadline and len(list(parts.glob("batch-*.parquet"))) < 3:
         time.sleep(0.05)

@@ -160,44 +160,62 @@ pub struct Arm {
     foreshortening: Option<Foreshortening>,
 }
 
-/// Which instantiation of the right-hand side's code an arm runs ([`crate::shape`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Kernel {
-    /// Two links with two modes each (De Luca & Siciliano).
-    TwoTwo,
-    /// A rigid link then one with two modes (Khorrami & Zheng).
-    ZeroTwo,
-    /// Two rigid links (the inner loop's nominal arm).
-    ZeroZero,
-    /// Khorrami & Zheng's arm with four forearm modes (examples/arms/KhorramiZhengArm4.json,
-    /// what its clamped-free modes need for 1 % against finite elements).
-    ZeroFour,
-    /// Any other layout: the sizes read from `layout`.
-    Any,
-}
+/// The layouts that run a copy of the right-hand side's code with their sizes constant,
+/// listed once: `kernels!` makes of the list the [`Kernel`] of each, how an arm finds its own
+/// ([`Kernel::of`]), and [`with_shape!`], which runs a body with the arm's [`Shape`]. A new
+/// constant layout is one line here (its test is `shape.rs`'s, which takes every layout).
+macro_rules! kernels {
+    ($d:tt; $($(#[$doc:meta])* $k:ident = ($a:literal, $b:literal),)*) => {
+        /// Which instantiation of the right-hand side's code an arm runs ([`crate::shape`]).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        enum Kernel {
+            $($(#[$doc])* $k,)*
+            /// Any other layout: the sizes read from `layout`.
+            Any,
+        }
 
-/// Runs `$body` with `$s` bound to the arm's [`Shape`]: a constant one for the papers'
-/// layouts, else the arm's own (one source of code, instantiated per layout).
-macro_rules! with_shape {
-    ($arm:expr, $s:ident => $body:expr) => {
-        with_shape!(@kernels $arm, $s => $body;
-            TwoTwo = (2, 2), ZeroTwo = (0, 2), ZeroZero = (0, 0), ZeroFour = (0, 4))
-    };
-    (@kernels $arm:expr, $s:ident => $body:expr; $($k:ident = ($a:literal, $b:literal)),*) => {
-        match $arm.kernel {
-            $(Kernel::$k => {
-                let $s = TwoLinks::<$a, $b>;
-                $body
-            })*
-            Kernel::Any => {
-                let $s = Dynamic {
-                    n: $arm.ndof,
-                    links: &$arm.layout,
-                };
-                $body
+        impl Kernel {
+            /// The kernel of an arm whose links have `modes` modes each.
+            fn of(modes: &[usize]) -> Kernel {
+                match modes {
+                    $([$a, $b] => Kernel::$k,)*
+                    _ => Kernel::Any,
+                }
             }
         }
+
+        /// Runs `$body` with `$s` bound to the arm's [`Shape`]: a constant one for the
+        /// listed layouts, else the arm's own (one source of code, instantiated per layout).
+        macro_rules! with_shape {
+            ($d arm:expr, $d s:ident => $d body:expr) => {
+                match $d arm.kernel {
+                    $(Kernel::$k => {
+                        let $d s = TwoLinks::<$a, $b>;
+                        $d body
+                    })*
+                    Kernel::Any => {
+                        let $d s = Dynamic {
+                            n: $d arm.ndof,
+                            links: &$d arm.layout,
+                        };
+                        $d body
+                    }
+                }
+            };
+        }
     };
+}
+
+kernels! { $;
+    /// Two links with two modes each (De Luca & Siciliano).
+    TwoTwo = (2, 2),
+    /// A rigid link then one with two modes (Khorrami & Zheng).
+    ZeroTwo = (0, 2),
+    /// Two rigid links (the inner loop's nominal arm).
+    ZeroZero = (0, 0),
+    /// Khorrami & Zheng's arm with four forearm modes (examples/arms/KhorramiZhengArm4.json,
+    /// what its clamped-free modes need for 1 % against finite elements).
+    ZeroFour = (0, 4),
 }
 
 /// Each evaluation of the arm, dispatched to the copy of its shape-generic implementation
@@ -485,13 +503,7 @@ impl Arm {
         let layout: Vec<(usize, usize)> =
             links.iter().map(|l| (l.offset, l.mode_count())).collect();
         let modes: Vec<usize> = layout.iter().map(|l| l.1).collect();
-        let kernel = match modes.as_slice() {
-            [2, 2] => Kernel::TwoTwo,
-            [0, 2] => Kernel::ZeroTwo,
-            [0, 0] => Kernel::ZeroZero,
-            [0, 4] => Kernel::ZeroFour,
-            _ => Kernel::Any,
-        };
+        let kernel = Kernel::of(&modes);
         let mut arm = Arm {
             links,
             hubs: p.hubs.clone(),

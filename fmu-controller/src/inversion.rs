@@ -265,7 +265,7 @@ fn estimates<T: Real>(arm: &Arm, theta0: &[T], ws: &mut Workspace<T>) -> (Vec<T>
     let mut q = vec![zero; n];
     q[..nj].copy_from_slice(theta0);
     arm.mass_and_bias(&q, &vec![zero; n], ws);
-    let b = ws.b.as_slice(); // column-major: B[r, c] = b[c n + r]
+    let b = ws.mass_matrix().expect("just evaluated").as_slice(); // B[r, c] = b[c n + r]
     let b_dd = (nj..n).map(|r| b[r * n + r]).collect();
     let b_td = (nj..n)
         .flat_map(|c| (0..nj).map(move |r| b[c * n + r]))

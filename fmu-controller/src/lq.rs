@@ -97,14 +97,14 @@ pub fn linearise(
     let zero = DVector::zeros(n);
     let mut ws = Workspace::new(&arm);
     arm.mass_and_bias(q.as_slice(), zero.as_slice(), &mut ws);
-    let m = ws.b.clone();
+    let m = ws.mass_matrix().expect("just evaluated").clone();
     let chol = m.cholesky().ok_or("B(q_f) is not positive definite")?;
     let (k, d) = arm.stiffness_and_damping();
     // Inner-loop inertia D(theta_f) of the rigid nominal model.
     let mut rws = Workspace::new(&rigid);
     let qr = DVector::from_column_slice(theta_f);
     rigid.mass_and_bias(qr.as_slice(), DVector::zeros(nj).as_slice(), &mut rws);
-    let mut dn = rws.b.clone();
+    let mut dn = rws.mass_matrix().expect("just evaluated").clone();
     if scaling == Scaling::Printed {
         if nj != 2 {
             return Err("the printed scaling of Eq. 22 is defined for two links only".into());

@@ -230,7 +230,11 @@ macro_rules! entry_points {
         $(#[$doc])*
         $vis fn $name<T: Real>(&self, $($arg: $ty),*) $(-> $ret)? {
             $($ws.everything = $all;)?
-            with_shape!(self, s => self.$inner(s, $($arg),*))
+            let result = with_shape!(self, s => self.$inner(s, $($arg),*));
+            // B stands whole in the workspace only after an evaluation that fills everything
+            // (a step's leaves its factors there).
+            $($ws.b_whole = $all;)?
+            result
         }
     )*};
 }
@@ -300,7 +304,10 @@ struct TipJacobian<T: Real> {
 /// evaluation (`f64`; dual numbers for derivatives).
 #[derive(Clone, Debug)]
 pub struct Workspace<T: Real = f64> {
-    pub b: DMatrix<T>,
+    /// `B(q)`; read it through [`Workspace::mass_matrix`], which knows whether it is current.
+    pub(crate) b: DMatrix<T>,
+    /// Whether `b` holds the whole `B` of the last evaluation (not a step's factors).
+    b_whole: bool,
     pub h: DVector<T>,
     tip: TipJacobian<T>,
     // Scratch for mass_and_bias and accelerations, so that an evaluation allocates nothing.
@@ -355,7 +362,15 @@ impl<T: Real> Workspace<T> {
             torque: vec![zero; arm.joints()],
             local: vec![zero; arm.foreshortening.as_ref().map_or(0, |f| f.scratch(n))],
             everything: true,
+            b_whole: false,
         }
+    }
+
+    /// `B(q)` of the last evaluation that filled it whole ([`Arm::mass_and_bias`],
+    /// [`Arm::accelerations`], [`Arm::first_order`]); `None` after an integration step or an
+    /// inversion, which leave factors or a triangle there.
+    pub fn mass_matrix(&self) -> Option<&DMatrix<T>> {
+        self.b_whole.then_some(&self.b)
     }
 }
 

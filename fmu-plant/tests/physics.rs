@@ -68,7 +68,7 @@ fn energy_and_momentum(arm: &Arm, y: &DVector<f64>) -> (f64, f64) {
     arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
     let (t, v) = arm.energies(&q, &qd, &mut ws);
     // theta_1 turns the whole arm about the base, so dT/dtheta_1' is the angular momentum.
-    (t + v, (&ws.b * &qd)[0])
+    (t + v, (ws.mass_matrix().unwrap() * &qd)[0])
 }
 
 #[test]
@@ -77,7 +77,7 @@ fn inertia_matrix_is_symmetric_positive_definite() {
         for seed in 0..20 {
             let (q, qd) = state(&arm, seed);
             arm.mass_and_bias(q.as_slice(), qd.as_slice(), &mut ws);
-            let b = &ws.b;
+            let b = ws.mass_matrix().unwrap();
             assert!((b - b.transpose()).abs().max() < 1e-14 * b.abs().max());
             let eig = b.clone().symmetric_eigen().eigenvalues;
             assert!(eig.min() > 0.0, "eigenvalues {eig}");
@@ -94,7 +94,7 @@ fn velocity_terms_are_the_christoffel_terms_of_b() {
         let zero = DVector::zeros(n);
         let b_at = |q: &DVector<f64>, ws: &mut Workspace| {
             arm.mass_and_bias(q.as_slice(), zero.as_slice(), ws);
-            ws.b.clone()
+            ws.mass_matrix().unwrap().clone()
         };
         for seed in 0..5 {
             let (q, qd) = state(&arm, 100 + seed);
@@ -182,7 +182,7 @@ fn rigid_flexible_inertia_matches_khorrami_appendix() {
             - rho2 * l1 * s2 * sum_eta_phi
             + rho2 * l2 * sum_eta2;
         let m22 = rho2 * l2.powi(3) / 3.0 + rho2 * l2 * sum_eta2;
-        let b = &ws.b;
+        let b = ws.mass_matrix().unwrap();
         let tol = 1e-12;
         assert!((b[(0, 0)] - m11).abs() < tol, "m11 {} vs {m11}", b[(0, 0)]);
         assert!((b[(0, 1)] - m12).abs() < tol, "m12 {} vs {m12}", b[(0, 1)]);
@@ -226,7 +226,7 @@ fn rigid_limit_is_the_textbook_two_link_arm() {
         let s2 = q[1].sin();
         let h1 = -bcoef * s2 * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]);
         let h2 = bcoef * s2 * qd[0] * qd[0];
-        let b = &ws.b;
+        let b = ws.mass_matrix().unwrap();
         for (got, want) in [
             (b[(0, 0)], m11),
             (b[(0, 1)], m12),
@@ -346,5 +346,29 @@ fn centre_lines_end_at_the_kinematic_tips() {
         }
         // The first link starts at the base (clamped: w(0) = 0 to rounding).
         assert!(lines[0][0].0.abs() < 1e-12 && lines[0][0].1.abs() < 1e-12);
+    }
+}
+
+/// `B(q)` is offered only while it is current: an integration step leaves its factors in the
+/// workspace, which once read as B would have given wrong energies silently.
+#[test]
+fn the_mass_matrix_is_offered_only_when_current() {
+    for p in arms() {
+        let arm = Arm::new(&p).unwrap();
+        let n = arm.ndof();
+        let mut ws = Workspace::new(&arm);
+        assert!(ws.mass_matrix().is_none(), "nothing evaluated yet");
+        let y: Vec<f64> = (0..2 * n).map(|k| 0.1 * (k as f64 + 1.0)).collect();
+        let (u, mut dy) = (vec![0.5; arm.joints()], vec![0.0; 2 * n]);
+        arm.first_order(&y, &u, &[], &mut ws, &mut dy).unwrap();
+        let b = ws
+            .mass_matrix()
+            .expect("an output evaluation fills B")
+            .clone();
+        assert!((&b - b.transpose()).abs().max() < 1e-12, "B symmetric");
+        arm.step_derivative(&y, &u, &[], &mut ws, &mut dy).unwrap();
+        assert!(ws.mass_matrix().is_none(), "a step leaves factors, not B");
+        arm.mass_and_bias(&y[..n], &y[n..], &mut ws);
+        assert_eq!(ws.mass_matrix(), Some(&b), "the same B again");
     }
 }

@@ -170,7 +170,10 @@ fn it_is_off_by_default_and_of_second_order_in_the_deflection() {
         a.mass_and_bias(&q, &qd, &mut wa);
         b.mass_and_bias(&q, &qd, &mut wb);
         assert!(
-            (&wa.b - &wb.b).abs().max() > 1e-6,
+            (wa.mass_matrix().unwrap() - wb.mass_matrix().unwrap())
+                .abs()
+                .max()
+                > 1e-6,
             "{name}: bent, B changes"
         );
         assert!((&wa.h - &wb.h).abs().max() > 1e-6, "{name}: and h");
@@ -179,7 +182,10 @@ fn it_is_off_by_default_and_of_second_order_in_the_deflection() {
         a.mass_and_bias(&q, &qd, &mut wa);
         b.mass_and_bias(&q, &qd, &mut wb);
         assert!(
-            (&wa.b - &wb.b).abs().max() < 1e-13 * wa.b.abs().max(),
+            (wa.mass_matrix().unwrap() - wb.mass_matrix().unwrap())
+                .abs()
+                .max()
+                < 1e-13 * wa.mass_matrix().unwrap().abs().max(),
             "{name}: straight, B"
         );
         assert!(

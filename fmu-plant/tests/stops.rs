@@ -50,7 +50,7 @@ fn momentum_and_energy(arm: &Arm, ws: &mut Workspace, y: &DVector<f64>) -> (DVec
     let n = arm.ndof();
     let (q, qd) = (y.rows(0, n).into_owned(), y.rows(n, n).into_owned());
     arm.mass_and_bias(q.as_slice(), qd.as_slice(), ws);
-    let p = &ws.b * &qd;
+    let p = ws.mass_matrix().unwrap() * &qd;
     let t = 0.5 * qd.dot(&p);
     (p, t)
 }

@@ -52,7 +52,7 @@ fn independent(name: &str, angles: &[f64]) -> DMatrix<f64> {
     q[..angles.len()].copy_from_slice(angles);
     let mut ws = Workspace::new(&arm);
     arm.mass_and_bias(&q, &vec![0.0; n], &mut ws);
-    let b_inv = ws.b.clone().try_inverse().unwrap();
+    let b_inv = ws.mass_matrix().unwrap().clone().try_inverse().unwrap();
     let (k, d) = arm.stiffness_and_damping();
     let mut a = DMatrix::zeros(2 * n, 2 * n);
     a.view_mut((0, n), (n, n)).fill_with_identity();

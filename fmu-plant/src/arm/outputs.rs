@@ -133,7 +133,7 @@ impl Arm {
         (c * a0 + s * a1, c * a1 - s * a0)
     }
 
-    /// Kinetic energy `q' B q' / 2` (needs `ws.b` at this q) and potential energy: elastic
+    /// Kinetic energy `q' B q' / 2` (needs [`Workspace::mass_matrix`] at this q) and potential energy: elastic
     /// `delta' K delta / 2` plus [`Arm::gravity_potential`]. Its products go to the
     /// workspace's scratch (an output read allocates nothing); `ws.b` and the tip are kept.
     pub fn energies(&self, q: &DVector<f64>, qd: &DVector<f64>, ws: &mut Workspace) -> (f64, f64) {
@@ -144,6 +144,12 @@ impl Arm {
     pub fn energies_of<T: Real>(&self, q: &[T], qd: &[T], ws: &mut Workspace<T>) -> (T, T) {
         let n = self.ndof;
         let zero = T::from_f64(0.0);
+        // An output evaluation has just filled B (the caller's contract): a stale one would
+        // give a wrong energy silently.
+        assert!(
+            ws.mass_matrix().is_some(),
+            "energies need B at this q: evaluate the arm (first_order, mass_and_bias) first"
+        );
         let b = ws.b.as_slice(); // column-major
         let bqd = &mut ws.z.as_mut_slice()[..n];
         for (r, x) in bqd.iter_mut().enumerate() {

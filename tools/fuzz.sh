@@ -36,9 +36,9 @@ RUSTFLAGS="--cfg fuzzing -Cpasses=sancov-module -Cllvm-args=-sanitizer-coverage-
 
 # Seeds: our own files of each kind (copied in each run; libFuzzer keeps what grows coverage).
 seed() {  # seed TARGET FILE...
-    mkdir -p "$out/corpus/$1"
-    shift_target=$1; shift
-    for f in "$@"; do [ -f "$f" ] && cp "$f" "$out/corpus/$shift_target/seed-$(basename "$f")"; done
+    local target=$1; shift
+    mkdir -p "$out/corpus/$target"
+    for f in "$@"; do [ -f "$f" ] && cp "$f" "$out/corpus/$target/seed-$(basename "$f")"; done
     return 0
 }
 seed model_description modelDescription/*.xml tests/c/*/modelDescription*.xml

@@ -169,10 +169,7 @@ impl Remote {
     /// Sends the message begun without waiting for its reply: a set, whose reply (nothing but
     /// a status) is read with the next call's.
     fn post(&mut self, op: Op) -> Result<()> {
-        if let Some(why) = &self.gone {
-            self.out.clear();
-            return Err(format!("{}'s host is gone: {why}", self.name).into());
-        }
+        self.alive()?;
         if self.pending.len() + 1 >= MAX_PENDING {
             // Enough in flight: this one is waited for, with those before it.
             return self.exchange(op);
@@ -187,19 +184,34 @@ impl Remote {
 
     /// Sends the frame begun (waited for) and every frame posted before it, in one write.
     fn send(&mut self, op: Op) -> Result<()> {
-        if let Some(why) = &self.gone {
-            self.out.clear();
-            return Err(format!("{}'s host is gone: {why}", self.name).into());
-        }
+        self.alive()?;
         if let Err(e) = self.out.end() {
             return Err(self.unsendable(op, e));
         }
+        self.flush(op)
+    }
+
+    /// Writes every frame ended so far, in one write.
+    fn flush(&mut self, op: Op) -> Result<()> {
         match self.out.flush(&mut self.stream) {
             Ok(()) => Ok(()),
             // A closed connection: the host died, in this call or in one posted before.
             Err(_) => {
                 let op = self.pending.first().copied().unwrap_or(op);
+                self.pending.clear();
                 Err(self.died(op))
+            }
+        }
+    }
+
+    /// `Ok` while the host is there; once it is gone, what is begun is dropped and every call
+    /// says why.
+    fn alive(&mut self) -> Result<()> {
+        match &self.gone {
+            None => Ok(()),
+            Some(why) => {
+                self.out.clear();
+                Err(format!("{}'s host is gone: {why}", self.name).into())
             }
         }
     }
@@ -217,11 +229,7 @@ impl Remote {
         if !self.out.bytes().is_empty() {
             // Posted and not sent (a sync): the last of them now asks for the replies.
             self.out.wait(true);
-            if self.out.flush(&mut self.stream).is_err() {
-                let op = self.pending.first().copied().unwrap_or(Op::SetReal);
-                self.pending.clear();
-                return Err(self.died(op));
-            }
+            self.flush(Op::SetReal)?;
         }
         let mut first = Ok(());
         for k in 0..self.pending.len() {
@@ -240,7 +248,7 @@ impl Remote {
     fn receive(&mut self, op: Op) -> Result<()> {
         let started = Instant::now();
         match receive(&mut self.reader, &mut self.buf) {
-            Ok(true) => self.head(op),
+            Ok(true) => self.head(),
             Err(e)
                 if matches!(
                     e.kind(),
@@ -269,7 +277,7 @@ impl Remote {
     }
 
     /// Reads the reply's log and status.
-    fn head(&mut self, op: Op) -> Result<()> {
+    fn head(&mut self) -> Result<()> {
         let mut r = In::new(&self.buf);
         for _ in 0..r.len()? {
             let level = match r.u8()? {
@@ -298,7 +306,6 @@ impl Remote {
                 log,
             });
         }
-        let _ = op;
         Err(r.str()?.to_string().into())
     }
 

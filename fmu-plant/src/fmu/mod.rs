@@ -132,13 +132,11 @@ pub struct PlantFmu {
     /// The value references of the state `[q; q']`, in order (joint angles, modal
     /// coordinates link by link, then their rates).
     state_vrs: Vec<u32>,
-    /// The state and torques of the current step, and the integrator's stages: kept so that
-    /// a step allocates nothing.
-    y: DVector<f64>,
-    u: Vec<f64>,
+    /// The integrator's stages: kept so that a step allocates nothing.
     scratch: Scratch,
-    /// Scratch of the other calls (derivatives, derived outputs, indicators, events,
-    /// directional derivatives), sized at their first call: no call allocates after it.
+    /// Scratch of every call (the state and torques of a step, derivatives, derived outputs,
+    /// indicators, events, directional derivatives), sized at its first use: no call
+    /// allocates after it.
     calls: Buffers,
     /// The tip deflections watched against the model's range of validity.
     validity: validity::Validity,
@@ -180,8 +178,6 @@ impl PlantFmu {
             stops: Stops::default(),
             indicators_stale: false,
             state_vrs,
-            y: DVector::zeros(0),
-            u: Vec::new(),
             scratch: Scratch::default(),
             calls: Buffers::default(),
             validity: validity::Validity::default(),
@@ -361,15 +357,11 @@ impl PlantFmu {
     /// Writes the outputs derived from the state and the torque of the groups `which`
     /// (`[kinematics, dynamics]`, [`Derived`]).
     fn write_derived(&mut self, v: &mut Values, which: [bool; 2]) -> Result<(), String> {
-        // The step's state buffer (free between steps), so that reading an output allocates
-        // nothing.
-        let mut y = std::mem::replace(&mut self.y, DVector::zeros(0));
-        if y.len() != self.md_state_len() {
-            y = DVector::zeros(self.md_state_len());
-        }
-        self.read_state(v, &mut y);
+        // The state buffer is out of `calls` while `write_derived_at` uses the rest of it.
+        let mut y = std::mem::take(&mut self.calls.y);
+        self.read_state_into(v, &mut y);
         let result = self.write_derived_at(v, &y, which);
-        self.y = y;
+        self.calls.y = y;
         result
     }
 
@@ -540,39 +532,34 @@ impl FmuModel for PlantFmu {
             self.build_arm(v)?;
         }
         let solver = self.solver(v)?;
-        let len = self.md_state_len();
-        if self.y.len() != len {
-            self.y = DVector::zeros(len);
-        }
-        let mut y = std::mem::replace(&mut self.y, DVector::zeros(0));
-        self.read_state(v, &mut y);
-        let mut u = std::mem::take(&mut self.u);
-        self.read_torques(v, &mut u);
-        self.u = u;
+        let mut b = std::mem::take(&mut self.calls);
+        self.read_state_into(v, &mut b.y);
+        self.read_torques(v, &mut b.u);
         let (arm, ws) = self.arm.as_mut().expect("arm built");
         let mut rhs = ArmRhs {
             friction: &self.friction,
-            ..ArmRhs::new(arm, ws, &self.u)
+            ..ArmRhs::new(arm, ws, &b.u)
         };
+        let y = &mut b.y;
         let result = if self.stops.active() {
             stops::step(
                 &mut self.stops,
                 &mut rhs,
-                &mut y,
+                y,
                 (time, h),
                 &solver,
                 &mut self.scratch,
             )
         } else {
-            integrate_with(&mut rhs, &mut y, time, h, &solver, &mut self.scratch)
+            integrate_with(&mut rhs, y, time, h, &solver, &mut self.scratch)
                 .map(|_| ())
                 .map_err(solver_error)
         };
         if result.is_ok() {
-            self.write_state(v, &y);
+            self.write_state(v, &b.y);
         }
-        let checked = result.and_then(|()| self.check_validity(y.as_slice(), time + h));
-        self.y = y;
+        let checked = result.and_then(|()| self.check_validity(b.y.as_slice(), time + h));
+        self.calls = b;
         checked?;
         self.derived_stale = ALL_DERIVED;
         self.indicators_stale = self.stops.active();
